@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(cefc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(CEFC_WERROR "Treat warnings as errors (CI)" OFF)
+option(CEFC_BUILD_TESTS "Build tests" ON)
+option(CEFC_BUILD_BENCH "Build benchmarks" ON)
+
+# One warning set for every target of the project. Floating-point contraction is
+# off so that the in-process simulator and the distributed agents, compiled in
+# different translation units, produce bit-identical results (the lockstep test).
+add_library(cefc_options INTERFACE)
+target_compile_options(cefc_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -ffp-contract=off $<$<BOOL:${CEFC_WERROR}>:-Werror>)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+enable_testing()
+set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
+
+# Folders are added when present, so each component owns its own CMakeLists.
+foreach(dir core netem sim idl agent plant tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(CEFC_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+  add_subdirectory(tests)
+endif()
+if(CEFC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,34 @@
+# Thin front end over CMake. `make demo` and `make test` each do all the set-up.
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+CMAKE_FLAGS ?=
+OUT ?= results
+
+.PHONY: deps configure build test test-unit test-integration demo bench clean
+
+deps:
+	./deploy/install-deps.sh
+
+configure: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600
+
+test-unit: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L unit
+
+test-integration: build
+	ctest --test-dir $(BUILD) --output-on-failure -L integration
+
+demo: build
+	./deploy/demo.sh $(BUILD) $(OUT)
+
+bench: build
+	./bench/run.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD)

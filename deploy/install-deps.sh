@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages cefc needs. Idempotent: installs only what is missing,
+# and does nothing (no apt-get at all) when everything is present.
+set -euo pipefail
+pkgs=(build-essential cmake make git pkg-config
+      cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev libfmt-dev
+      libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+      libgtest-dev libgmock-dev libbenchmark-dev
+      python3 python3-matplotlib python3-numpy iproute2 nftables)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages: ${missing[*]} (run as root, or install them)" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
