@@ -1,0 +1,96 @@
+// The three formation-control laws of Kwon et al. (Appl. Sci. 2024), as pure functions
+// of what one robot knows. All vectors are world frame; positions [m], velocities [m/s].
+//
+//   baseline, eq. (19):  v_i = v_{i-1} + k e_i
+//   coupled,  eqs. (9), (12):  E_i = e_i - q e_{i+1}
+//                              v_i = (v_{i-1} + q v_{i+1}) / (1 + q) + k E_i     (i < n)
+//             eqs. (11), (13): E_n = e_n,  v_n = v_{n-1} + k e_n                 (tail)
+//   adaptive, eq. (20):  the coupled law with q_i = k_d |e_{i+1}|
+//
+// with e_i = p_{i-1} + offset_i - p_i (eq. 7). Where the neighbour velocities come from
+// (one step old over a network, or solved at one instant) is the caller's reading; see
+// chain_solver.hpp for the exact one.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "core/formation.hpp"
+#include "core/types.hpp"
+
+namespace cefc::core {
+
+enum class LawKind : std::uint8_t { kBaseline, kCoupled, kAdaptive };
+
+/// Gains of a law. Plain struct; validate() once at the edge.
+struct LawParams {
+  LawKind kind = LawKind::kCoupled;
+  double k = 1.0;   ///< error gain k (baseline: k_x = k_y = k) [1/s], > 0
+  double q = 5.0;   ///< constant coupling ratio, eq. (9) [-], > 0 (coupled only)
+  double kd = 50.0; ///< adaptive gain, q = k_d |e_{i+1}|, eq. (20) [1/m], > 0 (adaptive only)
+
+  /// Throws std::invalid_argument naming the field, the value and the allowed range.
+  void validate() const;
+};
+
+const char* to_string(LawKind kind);
+/// Parses "baseline" | "coupled" | "adaptive"; throws std::invalid_argument otherwise.
+LawKind law_kind_from_string(const char* name);
+
+/// What robot i knows at one control step (world frame).
+struct RobotView {
+  Vec2 p_self = Vec2::Zero();        ///< own position [m]
+  Vec2 p_pred = Vec2::Zero();        ///< predecessor (i-1) position [m]
+  Vec2 v_pred = Vec2::Zero();        ///< predecessor velocity [m/s]
+  Vec2 offset = Vec2::Zero();        ///< own link offset, eq. (6) [m]
+  bool has_follower = false;         ///< false: robot i acts as the tail (eq. 13)
+  Vec2 p_follower = Vec2::Zero();    ///< follower (i+1) position [m]
+  Vec2 v_follower = Vec2::Zero();    ///< follower velocity [m/s]
+  Vec2 offset_follower = Vec2::Zero();///< follower's link offset [m]
+};
+
+/// The law's result: the unsaturated velocity and its diagnostics.
+struct LawOutput {
+  Vec2 v = Vec2::Zero();  ///< commanded velocity before saturation [m/s]
+  Vec2 e = Vec2::Zero();  ///< own position error e_i, eq. (7) [m]
+  Vec2 E = Vec2::Zero();  ///< coupled error E_i, eq. (9) / (11) [m] (baseline: e_i)
+  double q = 0.0;         ///< coupling ratio used (0 for the baseline and the tail) [-]
+};
+
+enum class LawStatus : std::uint8_t { kOk, kNonFiniteInput };
+
+/// Coupling ratio robot i uses, given its follower's error (eqs. 9, 20); 0 at the tail.
+inline double coupling_ratio(const LawParams& law, bool has_follower, const Vec2& e_follower) {
+  if (!has_follower) return 0.0;
+  switch (law.kind) {
+    case LawKind::kCoupled: return law.q;
+    case LawKind::kAdaptive: return law.kd * e_follower.norm();
+    case LawKind::kBaseline: break;
+  }
+  return 0.0;
+}
+
+/// One robot's control step. Never throws; with a non-finite input it returns
+/// kNonFiniteInput and leaves `out` zero, and the caller picks the fallback.
+inline LawStatus compute_law(const LawParams& law, const RobotView& in, LawOutput& out) {
+  out.e = position_error(in.p_pred, in.offset, in.p_self);
+  if (law.kind == LawKind::kBaseline || !in.has_follower) {
+    // eq. (19), or the tail eqs. (11), (13): E_n = e_n, v_n = v_{n-1} + k e_n.
+    out.E = out.e;
+    out.q = 0.0;
+    out.v = in.v_pred + law.k * out.e;
+  } else {
+    const Vec2 e_f = position_error(in.p_self, in.offset_follower, in.p_follower);
+    const double q = coupling_ratio(law, true, e_f);
+    out.q = q;
+    out.E = out.e - q * e_f;                                      // eq. (9)
+    out.v = (in.v_pred + q * in.v_follower) / (1.0 + q) + law.k * out.E;  // eq. (12)
+  }
+  if (!is_finite(out.v) || !std::isfinite(out.q)) {
+    out = LawOutput{};
+    return LawStatus::kNonFiniteInput;
+  }
+  return LawStatus::kOk;
+}
+
+}  // namespace cefc::core

@@ -1,0 +1,61 @@
+// Run metrics, accumulated step by step so a run needs no stored trajectory.
+//
+//   formation completion time: the first t_k after which every follower (i >= 2) keeps
+//       |e_i| < threshold to the end of the run; empty if never (the last step violates)
+//   leader IAE = sum_k |e_1(k)| dt,  leader RMS = sqrt(mean_k |e_1(k)|^2)
+//   max |e_i| per robot, final |e_i|, string amplification max_i max|e_{i+1}| / max|e_i|
+//   V(t) of Theorem 2, eq. (14): V = sum_i 1/2 * 1/(1+q_i) |E_i|^2
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/laws.hpp"
+
+namespace cefc::core {
+
+/// V of eq. (14) over robots 1..n of out[].
+inline double lyapunov_V(const LawOutput* out, int n) {
+  double v = 0.0;
+  for (int i = 1; i <= n; ++i) v += 0.5 / (1.0 + out[i].q) * out[i].E.squaredNorm();
+  return v;
+}
+
+struct Metrics {
+  std::optional<double> formation_time_s;  ///< [s]
+  double leader_iae = 0.0;                  ///< [m s]
+  double leader_rms = 0.0;                  ///< [m]
+  std::vector<double> max_error;            ///< max_k |e_i(k)| [m], index i = 1..n (0 unused)
+  std::vector<double> final_error;          ///< |e_i| at the last step [m], index 1..n
+  std::vector<double> string_ratio;         ///< max|e_{i+1}| / max|e_i|, index i = 1..n-1
+  std::optional<double> string_amplification;  ///< max of string_ratio (empty for n = 1)
+  double V_initial = 0.0, V_final = 0.0;    ///< eq. (14) at the first and last step [m^2]
+  double V_max_increase = 0.0;              ///< max_k (V(k+1) - V(k)), <= 0 when V never grows
+  std::int64_t steps = 0;
+  bool finite = true;                       ///< no NaN or infinity was seen
+  bool converged = false;  ///< formation completed, leader within threshold at the end, finite
+};
+
+class MetricsAccumulator {
+ public:
+  /// n robots (1..n), control period dt [s], completion threshold [m] (> 0).
+  MetricsAccumulator(int n, double dt, double threshold);
+
+  /// Adds step k (k = 0, 1, ... in order) from the law outputs out[1..n].
+  void add(std::int64_t k, const LawOutput* out);
+
+  Metrics finish() const;
+
+ private:
+  int n_;
+  double dt_, thr2_;
+  std::int64_t steps_ = 0;
+  std::int64_t last_violation_ = -1;  // last step with a follower at |e| >= threshold
+  double iae_ = 0.0, sq_sum_ = 0.0;
+  double v_prev_ = 0.0, v_first_ = 0.0, v_max_inc_ = 0.0;
+  std::vector<double> max2_, final2_;
+  bool finite_ = true;
+};
+
+}  // namespace cefc::core

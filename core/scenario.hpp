@@ -1,0 +1,52 @@
+// A run's complete description as a plain struct with defaults (the paper's scenario).
+// Parsed from YAML at the edge (config/); validate() checks every value once.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/formation.hpp"
+#include "core/laws.hpp"
+#include "core/reference.hpp"
+#include "core/saturation.hpp"
+#include "core/swerve.hpp"
+
+namespace cefc::core {
+
+/// Where a robot's neighbour velocities come from (README, "Discrete semantics").
+enum class Reading : std::uint8_t {
+  kDelayed,  ///< neighbours' velocities of step k-1, as a network delivers them
+  kExact,    ///< the chain solved at step k (chain_solver.hpp)
+};
+const char* to_string(Reading r);
+
+enum class PlantKind : std::uint8_t { kIdeal, kSwerve };
+const char* to_string(PlantKind p);
+
+struct Scenario {
+  /// Initial poses; robots[0] is robot 0, the reference. Size n + 1.
+  std::vector<Pose2> robots{{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}};
+  /// One link per follower: links[j] belongs to robot j + 2.
+  std::vector<Link> formation{{1.0, 1.5707963267948966}};
+  std::vector<ReferenceSegment> reference{
+      {20.0, Vec2(0.3, 0.0)}, {40.0, Vec2(0.0, 0.3)}, {ReferenceSegment{}.until, Vec2(0.3, 0.0)}};
+  LawParams law;
+  Reading reading = Reading::kDelayed;
+  Limits limits;
+  double dt = 0.01;         ///< control period [s]
+  double duration = 80.0;   ///< [s]
+  double threshold = 0.05;  ///< formation completion threshold [m]
+  int record_every = 1;     ///< trajectory row every N steps; 0 = none
+  PlantKind plant = PlantKind::kIdeal;
+  SwervePlantParams swerve;
+  std::uint64_t seed = 1;   ///< one seed for the whole run
+
+  int n() const { return static_cast<int>(robots.size()) - 1; }
+  /// Number of control steps: round(duration / dt).
+  std::int64_t steps() const;
+  /// Throws std::invalid_argument naming the key, the value and what is allowed.
+  void validate() const;
+};
+
+}  // namespace cefc::core

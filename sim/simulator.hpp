@@ -1,0 +1,102 @@
+// In-process simulation of a whole chain with the discrete semantics of the README
+// ("Discrete semantics"), which the distributed lockstep reproduces bit for bit:
+//
+//   step k, t_k = k dt, all velocities of step -1 are 0:
+//   1. e_i(k) from positions p(k) (eq. 7); adaptive: q_i(k) = k_d |e_{i+1}(k)|
+//   2. delayed reading: robot i uses its neighbours' applied velocities of step k-1
+//      (robot 0's included) and their current positions; exact reading: the chain
+//      solved at step k with v_0 = reference(t_k) (chain_solver.hpp)
+//   3. saturate, giving the applied v_i(k)
+//   4. p_i(k+1) = p_i(k) + dt v_i(k) (ideal plant, eq. 5; or the swerve plant);
+//      robot 0 moves with reference(t_k)
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/chain_solver.hpp"
+#include "core/metrics.hpp"
+#include "core/scenario.hpp"
+
+namespace cefc::sim {
+
+using core::LawOutput;
+using core::Pose2;
+using core::Vec2;
+
+/// One step of the whole chain as the trajectory writer sees it. Index i = 0..n;
+/// robot 0's law output is zero and its velocity is the reference.
+struct StepView {
+  std::int64_t k = 0;
+  double t = 0.0;
+  int n = 0;
+  const Pose2* poses = nullptr;       ///< p_i(k)
+  const Vec2* v_applied = nullptr;    ///< v_i(k) after saturation (world) [m/s]
+  const LawOutput* law = nullptr;     ///< e, E, q of step k
+};
+
+/// Receives the recorded steps (every `record_every`-th step).
+class StepSink {
+ public:
+  virtual ~StepSink() = default;
+  virtual void on_step(const StepView& step) = 0;
+};
+
+/// Delivers neighbour state between robots: the sample-level network. Given that
+/// robot `from` published (p_from(k), v_from(k-1)) at step k, it decides what robot
+/// `to` holds at step k. Without one, every sample arrives in the same step.
+class SampleNetwork {
+ public:
+  virtual ~SampleNetwork() = default;
+  struct Sample {
+    Vec2 p = Vec2::Zero();
+    Vec2 v = Vec2::Zero();
+    std::int64_t tick = -1;  ///< step at which it was published; -1: nothing held yet
+  };
+  /// Called once per step for each directed link (from, to) with |from - to| = 1, in a
+  /// fixed order; returns the sample robot `to` uses at step k.
+  virtual Sample deliver(int from, int to, std::int64_t k, const Sample& published) = 0;
+};
+
+struct RunResult {
+  core::Metrics metrics;
+  std::int64_t steps = 0;
+  std::int64_t nonfinite_steps = 0;  ///< law calls that rejected their input
+};
+
+class Simulator {
+ public:
+  /// Validates the scenario (throws std::invalid_argument).
+  explicit Simulator(const core::Scenario& scenario);
+
+  /// Runs the whole scenario from its initial state. `sink` gets the recorded steps
+  /// (none when record_every = 0); `network` (optional) delays and drops samples in
+  /// the delayed reading.
+  RunResult run(StepSink* sink = nullptr, SampleNetwork* network = nullptr);
+
+  const core::Scenario& scenario() const { return sc_; }
+
+ private:
+  void step_delayed(std::int64_t k, SampleNetwork* net);
+  void step_exact(std::int64_t k);
+  void integrate(std::int64_t k);
+
+  core::Scenario sc_;
+  core::FormationChain chain_;
+  core::ReferenceProfile ref_;
+  core::ChainSolver solver_;
+  int n_;
+  std::vector<Pose2> pose_;
+  std::vector<Vec2> p_;           // positions of step k
+  std::vector<Vec2> v_prev_;      // applied velocities of step k-1
+  std::vector<Vec2> v_;           // applied velocities of step k
+  std::vector<LawOutput> out_;
+  std::vector<core::SwerveState> swerve_;
+  std::int64_t nonfinite_ = 0;
+};
+
+/// Convenience: Simulator(scenario).run(sink).
+RunResult simulate(const core::Scenario& scenario, StepSink* sink = nullptr);
+
+}  // namespace cefc::sim
