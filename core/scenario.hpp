@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,21 @@ const char* to_string(Reading r);
 enum class PlantKind : std::uint8_t { kIdeal, kSwerve };
 const char* to_string(PlantKind p);
 
+/// The scenario's `network` section, as written (netem spec strings); netem/ turns it
+/// into per-link models. Empty default and no overrides or windows: a perfect network.
+struct NetworkWindow {
+  double from = 0.0;               ///< start [s], inclusive
+  double to = 0.0;                 ///< end [s], exclusive
+  std::vector<std::string> links;  ///< directed links "2->1"; empty = all links
+  std::string spec;                ///< netem spec in force inside the window
+};
+struct NetworkSection {
+  std::string default_spec;                   ///< every directed link, 0->1 included
+  std::map<std::string, std::string> links;   ///< per directed link overrides, "2->1"
+  std::vector<NetworkWindow> windows;
+  bool empty() const { return default_spec.empty() && links.empty() && windows.empty(); }
+};
+
 struct Scenario {
   /// Initial poses; robots[0] is robot 0, the reference. Size n + 1.
   std::vector<Pose2> robots{{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}};
@@ -41,6 +57,7 @@ struct Scenario {
   PlantKind plant = PlantKind::kIdeal;
   SwervePlantParams swerve;
   std::uint64_t seed = 1;   ///< one seed for the whole run
+  NetworkSection network;
 
   int n() const { return static_cast<int>(robots.size()) - 1; }
   /// Number of control steps: round(duration / dt).
