@@ -52,6 +52,9 @@ void Scenario::validate() const {
   if (steps() > 2'000'000'000LL) reject("time.duration", duration, "at most 2e9 steps of time.dt");
   positive("metrics.threshold", threshold);
   if (record_every < 0) reject("record.every", record_every, "must be >= 0 (0 = no trajectory)");
+  if (fallback.silent_after < 0) {
+    reject("fallback.silent_after", static_cast<double>(fallback.silent_after), "must be >= 0 periods");
+  }
   if (plant == PlantKind::kSwerve) {
     positive("plant.wheelbase", swerve.geometry.wheelbase);
     positive("plant.track", swerve.geometry.track);

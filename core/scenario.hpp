@@ -9,6 +9,7 @@
 
 #include "core/formation.hpp"
 #include "core/laws.hpp"
+#include "core/neighbours.hpp"
 #include "core/reference.hpp"
 #include "core/saturation.hpp"
 #include "core/swerve.hpp"
@@ -58,6 +59,7 @@ struct Scenario {
   SwervePlantParams swerve;
   std::uint64_t seed = 1;   ///< one seed for the whole run
   NetworkSection network;
+  FallbackPolicy fallback;  ///< silent-neighbour rule (neighbours.hpp)
 
   int n() const { return static_cast<int>(robots.size()) - 1; }
   /// Number of control steps: round(duration / dt).

@@ -17,6 +17,7 @@
 
 #include "core/chain_solver.hpp"
 #include "core/metrics.hpp"
+#include "core/neighbours.hpp"
 #include "core/scenario.hpp"
 
 namespace cefc::sim {
@@ -43,26 +44,26 @@ class StepSink {
   virtual void on_step(const StepView& step) = 0;
 };
 
-/// Delivers neighbour state between robots: the sample-level network. Given that
-/// robot `from` published (p_from(k), v_from(k-1)) at step k, it decides what robot
-/// `to` holds at step k. Without one, every sample arrives in the same step.
+/// Delivers neighbour state between robots: the sample-level network. Robot `from`
+/// publishes (p_from(k), v_from(k-1)) at step k; the network returns the sample robot
+/// `to` holds at step k (the newest delivered so far, with the step it arrived at).
+/// Without one, every sample arrives in the step it was published.
 class SampleNetwork {
  public:
   virtual ~SampleNetwork() = default;
-  struct Sample {
-    Vec2 p = Vec2::Zero();
-    Vec2 v = Vec2::Zero();
-    std::int64_t tick = -1;  ///< step at which it was published; -1: nothing held yet
-  };
-  /// Called once per step for each directed link (from, to) with |from - to| = 1, in a
-  /// fixed order; returns the sample robot `to` uses at step k.
-  virtual Sample deliver(int from, int to, std::int64_t k, const Sample& published) = 0;
+  /// Called once per step for each directed link between neighbours, in the order
+  /// i = 1..n: (i-1 -> i), then (i+1 -> i) when i < n.
+  virtual core::HeldSample deliver(int from, int to, std::int64_t k,
+                                   const core::HeldSample& published) = 0;
 };
 
 struct RunResult {
   core::Metrics metrics;
   std::int64_t steps = 0;
   std::int64_t nonfinite_steps = 0;  ///< law calls that rejected their input
+  std::int64_t hold_steps = 0;       ///< robot-steps spent holding (predecessor silent)
+  std::int64_t tail_steps = 0;       ///< robot-steps acting as tail (follower silent)
+  bool interrupted = false;          ///< stopped early by request_stop()
 };
 
 class Simulator {
@@ -77,8 +78,12 @@ class Simulator {
 
   const core::Scenario& scenario() const { return sc_; }
 
+  /// Asks a running run() to stop after the current step (async-signal-safe flag).
+  static void request_stop();
+
  private:
-  void step_delayed(std::int64_t k, SampleNetwork* net);
+  void step_delayed(std::int64_t k);
+  void step_networked(std::int64_t k, SampleNetwork& net);
   void step_exact(std::int64_t k);
   void integrate(std::int64_t k);
 
@@ -93,7 +98,9 @@ class Simulator {
   std::vector<Vec2> v_;           // applied velocities of step k
   std::vector<LawOutput> out_;
   std::vector<core::SwerveState> swerve_;
-  std::int64_t nonfinite_ = 0;
+  std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
+  core::FallbackPolicy fallback_;
+  RunResult result_;
 };
 
 /// Convenience: Simulator(scenario).run(sink).

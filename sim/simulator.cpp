@@ -1,0 +1,139 @@
+#include "sim/simulator.hpp"
+
+#include <atomic>
+
+#include "core/saturation.hpp"
+
+namespace cefc::sim {
+namespace {
+std::atomic<bool> g_stop{false};
+}  // namespace
+
+void Simulator::request_stop() { g_stop.store(true, std::memory_order_relaxed); }
+
+Simulator::Simulator(const core::Scenario& scenario)
+    : sc_((scenario.validate(), scenario)),
+      chain_(scenario.n(), scenario.formation),
+      ref_(scenario.reference),
+      solver_(scenario.n()),
+      n_(scenario.n()) {}
+
+RunResult simulate(const core::Scenario& scenario, StepSink* sink) {
+  return Simulator(scenario).run(sink);
+}
+
+void Simulator::step_delayed(std::int64_t /*k*/) {
+  // Robot i uses its neighbours' applied velocities of step k-1 and their current
+  // positions (README, discrete semantics, step 2, delayed reading).
+  const auto& off = chain_.offsets();
+  core::RobotView view;
+  for (int i = 1; i <= n_; ++i) {
+    view.p_self = p_[i];
+    view.p_pred = p_[i - 1];
+    view.v_pred = v_prev_[i - 1];
+    view.offset = off[i];
+    view.has_follower = i < n_;
+    if (view.has_follower) {
+      view.p_follower = p_[i + 1];
+      view.v_follower = v_prev_[i + 1];
+      view.offset_follower = off[i + 1];
+    }
+    if (core::compute_law(sc_.law, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
+    v_[i] = core::saturate(out_[i].v, sc_.limits);
+  }
+}
+
+void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
+  const auto& off = chain_.offsets();
+  core::RobotView view;
+  for (int i = 1; i <= n_; ++i) {
+    const core::HeldSample pub_pred{p_[i - 1], v_prev_[i - 1], k, k};
+    held_[2 * i] = net.deliver(i - 1, i, k, pub_pred);
+    const core::HeldSample* follower = nullptr;
+    if (i < n_) {
+      const core::HeldSample pub_f{p_[i + 1], v_prev_[i + 1], k, k};
+      held_[2 * i + 1] = net.deliver(i + 1, i, k, pub_f);
+      follower = &held_[2 * i + 1];
+    }
+    const Vec2 off_f = i < n_ ? off[i + 1] : Vec2::Zero();
+    const auto mode = core::build_view(p_[i], off[i], off_f, held_[2 * i], follower, k, fallback_, view);
+    if (mode == core::ViewMode::kHold) ++result_.hold_steps;
+    if (mode == core::ViewMode::kTail) ++result_.tail_steps;
+    if (core::control_step(sc_.law, mode, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
+    v_[i] = core::saturate(out_[i].v, sc_.limits);
+  }
+}
+
+void Simulator::step_exact(std::int64_t /*k*/) {
+  if (solver_.solve(sc_.law, p_.data(), chain_.offsets().data(), v_[0], out_.data()) !=
+      core::LawStatus::kOk) {
+    ++result_.nonfinite_steps;
+  }
+  for (int i = 1; i <= n_; ++i) v_[i] = core::saturate(out_[i].v, sc_.limits);
+}
+
+void Simulator::integrate(std::int64_t /*k*/) {
+  const double dt = sc_.dt;
+  // Robot 0 and the ideal plant: eq. (5), p(k+1) = p(k) + dt v(k).
+  const int first = sc_.plant == core::PlantKind::kIdeal ? 1 : n_ + 1;
+  pose_[0].x += dt * v_[0].x();
+  pose_[0].y += dt * v_[0].y();
+  for (int i = first; i <= n_; ++i) {
+    pose_[i].x += dt * v_[i].x();
+    pose_[i].y += dt * v_[i].y();
+  }
+  if (sc_.plant == core::PlantKind::kSwerve) {
+    for (int i = 1; i <= n_; ++i) {
+      swerve_[i].pose = pose_[i];
+      core::swerve_step(sc_.swerve, v_[i], dt, swerve_[i]);
+      pose_[i] = swerve_[i].pose;
+    }
+  }
+  for (int i = 0; i <= n_; ++i) p_[i] = Vec2(pose_[i].x, pose_[i].y);
+}
+
+RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
+  g_stop.store(false, std::memory_order_relaxed);
+  const size_t m = static_cast<size_t>(n_) + 1;
+  pose_ = sc_.robots;
+  p_.resize(m);
+  for (size_t i = 0; i < m; ++i) p_[i] = pose_[i].position();
+  v_prev_.assign(m, Vec2::Zero());  // all velocities of step -1 are 0
+  v_.assign(m, Vec2::Zero());
+  out_.assign(m, LawOutput{});
+  swerve_.assign(m, core::SwerveState{});
+  held_.assign(2 * m, core::HeldSample{});
+  fallback_ = sc_.fallback;
+  result_ = RunResult{};
+  core::MetricsAccumulator metrics(n_, sc_.dt, sc_.threshold);
+
+  const std::int64_t steps = sc_.steps();
+  const int every = sc_.record_every;
+  std::int64_t k = 0;
+  for (; k < steps; ++k) {
+    if (g_stop.load(std::memory_order_relaxed)) {
+      result_.interrupted = true;
+      break;
+    }
+    const double t = core::step_time(k, sc_.dt);
+    v_[0] = ref_.velocity(t);
+    if (sc_.reading == core::Reading::kExact) {
+      step_exact(k);
+    } else if (network != nullptr) {
+      step_networked(k, *network);
+    } else {
+      step_delayed(k);
+    }
+    metrics.add(k, out_.data());
+    if (sink != nullptr && every > 0 && k % every == 0) {
+      sink->on_step(StepView{k, t, n_, pose_.data(), v_.data(), out_.data()});
+    }
+    integrate(k);
+    std::swap(v_prev_, v_);
+  }
+  result_.steps = k;
+  result_.metrics = metrics.finish();
+  return result_;
+}
+
+}  // namespace cefc::sim
