@@ -18,6 +18,7 @@ LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* of
     for (int i = 1; i <= n; ++i) {  // eq. (19) in chain order
       out[i].E = out[i].e;
       out[i].q = 0.0;
+      out[i].V = 0.5 * out[i].E.squaredNorm();
       out[i].v = v_prev + law.k * out[i].e;
       v_prev = out[i].v;
     }
@@ -32,6 +33,7 @@ LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* of
       out[i].q = q;
       out[i].E = tail ? out[i].e : Vec2(out[i].e - q * out[i + 1].e);
       const double a = tail ? -1.0 : -1.0 / (1.0 + q);
+      out[i].V = 0.5 * -a * out[i].E.squaredNorm();  // eq. (14), -a = 1/(1+q)
       const double c = tail ? 0.0 : -q / (1.0 + q);
       Vec2 d = law.k * out[i].E;
       double denom = 1.0;

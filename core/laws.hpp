@@ -55,6 +55,7 @@ struct LawOutput {
   Vec2 e = Vec2::Zero();  ///< own position error e_i, eq. (7) [m]
   Vec2 E = Vec2::Zero();  ///< coupled error E_i, eq. (9) / (11) [m] (baseline: e_i)
   double q = 0.0;         ///< coupling ratio used (0 for the baseline and the tail) [-]
+  double V = 0.0;         ///< V_i = 1/2 |E_i|^2 / (1 + q), Theorem 2's eq. (14) [m^2]
 };
 
 enum class LawStatus : std::uint8_t { kOk, kNonFiniteInput };
@@ -79,12 +80,15 @@ inline LawStatus compute_law(const LawParams& law, const RobotView& in, LawOutpu
     out.E = out.e;
     out.q = 0.0;
     out.v = in.v_pred + law.k * out.e;
+    out.V = 0.5 * out.E.squaredNorm();
   } else {
     const Vec2 e_f = position_error(in.p_self, in.offset_follower, in.p_follower);
     const double q = coupling_ratio(law, true, e_f);
+    const double inv = 1.0 / (1.0 + q);
     out.q = q;
-    out.E = out.e - q * e_f;                                      // eq. (9)
-    out.v = (in.v_pred + q * in.v_follower) / (1.0 + q) + law.k * out.E;  // eq. (12)
+    out.E = out.e - q * e_f;                                           // eq. (9)
+    out.v = (in.v_pred + q * in.v_follower) * inv + law.k * out.E;     // eq. (12)
+    out.V = 0.5 * inv * out.E.squaredNorm();                           // eq. (14)
   }
   if (!is_finite(out.v) || !std::isfinite(out.q)) {
     out = LawOutput{};

@@ -19,26 +19,18 @@ MetricsAccumulator::MetricsAccumulator(int n, double dt, double threshold)
   v_max_inc_ = -std::numeric_limits<double>::infinity();
 }
 
-void MetricsAccumulator::add(std::int64_t k, const LawOutput* out) {
-  bool violation = false;
-  for (int i = 1; i <= n_; ++i) {
-    const double e2 = out[i].e.squaredNorm();
-    if (!std::isfinite(e2)) finite_ = false;
-    max2_[i] = std::max(max2_[i], e2);
-    final2_[i] = e2;
-    if (i >= 2 && !(e2 < thr2_)) violation = true;
-  }
-  if (violation) last_violation_ = k;
+void MetricsAccumulator::end_step(std::int64_t k) {
+  if (step_violation_) last_violation_ = k;
+  if (!std::isfinite(step_V_)) finite_ = false;  // any non-finite E makes V non-finite
   const double e1 = std::sqrt(final2_[1]);
   iae_ += e1 * dt_;
   sq_sum_ += final2_[1];
-  const double V = lyapunov_V(out, n_);
   if (steps_ == 0) {
-    v_first_ = V;
+    v_first_ = step_V_;
   } else {
-    v_max_inc_ = std::max(v_max_inc_, V - v_prev_);
+    v_max_inc_ = std::max(v_max_inc_, step_V_ - v_prev_);
   }
-  v_prev_ = V;
+  v_prev_ = step_V_;
   steps_ = k + 1;
 }
 

@@ -15,10 +15,10 @@
 
 namespace cefc::core {
 
-/// V of eq. (14) over robots 1..n of out[].
+/// V of eq. (14) over robots 1..n of out[] (each law output carries its V_i).
 inline double lyapunov_V(const LawOutput* out, int n) {
   double v = 0.0;
-  for (int i = 1; i <= n; ++i) v += 0.5 / (1.0 + out[i].q) * out[i].E.squaredNorm();
+  for (int i = 1; i <= n; ++i) v += out[i].V;
   return v;
 }
 
@@ -43,7 +43,26 @@ class MetricsAccumulator {
   MetricsAccumulator(int n, double dt, double threshold);
 
   /// Adds step k (k = 0, 1, ... in order) from the law outputs out[1..n].
-  void add(std::int64_t k, const LawOutput* out);
+  void add(std::int64_t k, const LawOutput* out) {
+    begin_step();
+    for (int i = 1; i <= n_; ++i) add_robot(i, out[i]);
+    end_step(k);
+  }
+
+  /// The same, fused into a caller's loop: begin_step, add_robot for i = 1..n, end_step.
+  void begin_step() {
+    step_V_ = 0.0;
+    step_violation_ = false;
+  }
+  void add_robot(int i, const LawOutput& o) {
+    const double e2 = o.e.squaredNorm();
+    double& mx = max2_[static_cast<size_t>(i)];
+    mx = e2 > mx ? e2 : mx;
+    final2_[static_cast<size_t>(i)] = e2;
+    step_violation_ |= (i >= 2) & !(e2 < thr2_);  // NaN counts as a violation
+    step_V_ += o.V;
+  }
+  void end_step(std::int64_t k);
 
   Metrics finish() const;
 
@@ -56,6 +75,8 @@ class MetricsAccumulator {
   double v_prev_ = 0.0, v_first_ = 0.0, v_max_inc_ = 0.0;
   std::vector<double> max2_, final2_;
   bool finite_ = true;
+  double step_V_ = 0.0;
+  bool step_violation_ = false;
 };
 
 }  // namespace cefc::core

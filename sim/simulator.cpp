@@ -22,7 +22,7 @@ RunResult simulate(const core::Scenario& scenario, StepSink* sink) {
   return Simulator(scenario).run(sink);
 }
 
-void Simulator::step_delayed(std::int64_t /*k*/) {
+void Simulator::step_delayed(std::int64_t /*k*/, core::MetricsAccumulator& metrics) {
   // Robot i uses its neighbours' applied velocities of step k-1 and their current
   // positions (README, discrete semantics, step 2, delayed reading).
   const auto& off = chain_.offsets();
@@ -40,6 +40,7 @@ void Simulator::step_delayed(std::int64_t /*k*/) {
     }
     if (core::compute_law(sc_.law, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
     v_[i] = core::saturate(out_[i].v, sc_.limits);
+    metrics.add_robot(i, out_[i]);
   }
 }
 
@@ -74,22 +75,28 @@ void Simulator::step_exact(std::int64_t /*k*/) {
 
 void Simulator::integrate(std::int64_t /*k*/) {
   const double dt = sc_.dt;
-  // Robot 0 and the ideal plant: eq. (5), p(k+1) = p(k) + dt v(k).
-  const int first = sc_.plant == core::PlantKind::kIdeal ? 1 : n_ + 1;
-  pose_[0].x += dt * v_[0].x();
-  pose_[0].y += dt * v_[0].y();
-  for (int i = first; i <= n_; ++i) {
-    pose_[i].x += dt * v_[i].x();
-    pose_[i].y += dt * v_[i].y();
+  // Robot 0 and the ideal plant: eq. (5), p(k+1) = p(k) + dt v(k). With the ideal plant
+  // the positions p_ are the state (theta stays as given); pose_ is synced for the sink.
+  p_[0] += dt * v_[0];
+  if (sc_.plant == core::PlantKind::kIdeal) {
+    for (int i = 1; i <= n_; ++i) p_[i] += dt * v_[i];
+    return;
   }
-  if (sc_.plant == core::PlantKind::kSwerve) {
-    for (int i = 1; i <= n_; ++i) {
-      swerve_[i].pose = pose_[i];
-      core::swerve_step(sc_.swerve, v_[i], dt, swerve_[i]);
+  for (int i = 1; i <= n_; ++i) {
+    core::swerve_step(sc_.swerve, v_[i], dt, swerve_[i]);
+    p_[i] = swerve_[i].pose.position();
+  }
+}
+
+void Simulator::sync_poses() {
+  for (int i = 0; i <= n_; ++i) {
+    if (sc_.plant == core::PlantKind::kSwerve && i > 0) {
       pose_[i] = swerve_[i].pose;
+    } else {
+      pose_[i].x = p_[i].x();
+      pose_[i].y = p_[i].y();
     }
   }
-  for (int i = 0; i <= n_; ++i) p_[i] = Vec2(pose_[i].x, pose_[i].y);
 }
 
 RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
@@ -102,6 +109,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   v_.assign(m, Vec2::Zero());
   out_.assign(m, LawOutput{});
   swerve_.assign(m, core::SwerveState{});
+  for (size_t i = 0; i < m; ++i) swerve_[i].pose = pose_[i];
   held_.assign(2 * m, core::HeldSample{});
   fallback_ = sc_.fallback;
   result_ = RunResult{};
@@ -117,15 +125,20 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
     }
     const double t = core::step_time(k, sc_.dt);
     v_[0] = ref_.velocity(t);
-    if (sc_.reading == core::Reading::kExact) {
-      step_exact(k);
-    } else if (network != nullptr) {
-      step_networked(k, *network);
+    if (sc_.reading == core::Reading::kDelayed && network == nullptr) {
+      metrics.begin_step();
+      step_delayed(k, metrics);  // the hot path: metrics fused into the law loop
+      metrics.end_step(k);
     } else {
-      step_delayed(k);
+      if (sc_.reading == core::Reading::kExact) {
+        step_exact(k);
+      } else {
+        step_networked(k, *network);
+      }
+      metrics.add(k, out_.data());
     }
-    metrics.add(k, out_.data());
     if (sink != nullptr && every > 0 && k % every == 0) {
+      sync_poses();
       sink->on_step(StepView{k, t, n_, pose_.data(), v_.data(), out_.data()});
     }
     integrate(k);
@@ -133,6 +146,10 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   }
   result_.steps = k;
   result_.metrics = metrics.finish();
+  if (result_.nonfinite_steps > 0) {  // the law zeroes bad outputs: do not call that converged
+    result_.metrics.finite = false;
+    result_.metrics.converged = false;
+  }
   return result_;
 }
 

@@ -82,7 +82,8 @@ class Simulator {
   static void request_stop();
 
  private:
-  void step_delayed(std::int64_t k);
+  void step_delayed(std::int64_t k, core::MetricsAccumulator& metrics);
+  void sync_poses();
   void step_networked(std::int64_t k, SampleNetwork& net);
   void step_exact(std::int64_t k);
   void integrate(std::int64_t k);
@@ -93,7 +94,7 @@ class Simulator {
   core::ChainSolver solver_;
   int n_;
   std::vector<Pose2> pose_;
-  std::vector<Vec2> p_;           // positions of step k
+  std::vector<Vec2> p_;           // positions of step k (the ideal plant's state)
   std::vector<Vec2> v_prev_;      // applied velocities of step k-1
   std::vector<Vec2> v_;           // applied velocities of step k
   std::vector<LawOutput> out_;

@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+if(TARGET cefc_sim)
+  add_executable(cefc_bench_sim sim_bench.cpp)
+  target_link_libraries(cefc_bench_sim PRIVATE cefc_sim benchmark::benchmark cefc_options)
+endif()
