@@ -4,8 +4,7 @@ namespace cefc::core {
 
 void ChainSolver::resize(int n_robots) {
   n_ = n_robots;
-  cprime_.assign(static_cast<size_t>(n_robots) + 1, 0.0);
-  dprime_.assign(static_cast<size_t>(n_robots) + 1, Vec2::Zero());
+  w_.assign(static_cast<size_t>(n_robots) + 1, Vec2::Zero());
 }
 
 LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* offsets,
@@ -23,34 +22,23 @@ LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* of
       v_prev = out[i].v;
     }
   } else {
-    // Forward sweep. For row i: lower a = -1/(1+q_i) (tail: -1), diagonal 1,
-    // upper c = -q_i/(1+q_i) (tail: 0), right-hand side k E_i.
-    Vec2 d_prev = Vec2::Zero();
-    double c_prev = 0.0;
-    for (int i = 1; i <= n; ++i) {
+    // With w_i = v_i - v_{i-1}, row i < n reads w_i - q_i w_{i+1} = (1 + q_i) k E_i and
+    // row n reads w_n = k e_n: one backward pass for w, one forward sum for v. A Thomas
+    // sweep on the rows as written loses about q^n * eps of relative accuracy (its pivots
+    // 1 - |c'_i| shrink like q^-i) and divides by zero for long chains with q > 1.
+    for (int i = n; i >= 1; --i) {
       const bool tail = (i == n);
       const double q = tail ? 0.0 : coupling_ratio(law, true, out[i + 1].e);
       out[i].q = q;
-      out[i].E = tail ? out[i].e : Vec2(out[i].e - q * out[i + 1].e);
-      const double a = tail ? -1.0 : -1.0 / (1.0 + q);
-      out[i].V = 0.5 * -a * out[i].E.squaredNorm();  // eq. (14), -a = 1/(1+q)
-      const double c = tail ? 0.0 : -q / (1.0 + q);
-      Vec2 d = law.k * out[i].E;
-      double denom = 1.0;
-      if (i == 1) {
-        d -= a * v0;  // v_0 is known: move it to the right-hand side
-      } else {
-        denom = 1.0 - a * c_prev;
-        d -= a * d_prev;
-      }
-      cprime_[i] = c / denom;
-      dprime_[i] = d / denom;
-      c_prev = cprime_[i];
-      d_prev = dprime_[i];
+      out[i].E = tail ? out[i].e : Vec2(out[i].e - q * out[i + 1].e);  // eqs. (9), (11)
+      out[i].V = 0.5 * (1.0 / (1.0 + q)) * out[i].E.squaredNorm();       // eq. (14)
+      w_[i] = tail ? Vec2(law.k * out[i].e) : Vec2((1.0 + q) * law.k * out[i].E + q * w_[i + 1]);
     }
-    // Back substitution.
-    out[n].v = dprime_[n];
-    for (int i = n - 1; i >= 1; --i) out[i].v = dprime_[i] - cprime_[i] * out[i + 1].v;
+    Vec2 v_prev = v0;
+    for (int i = 1; i <= n; ++i) {
+      out[i].v = v_prev + w_[i];
+      v_prev = out[i].v;
+    }
   }
   for (int i = 1; i <= n; ++i) {
     if (!is_finite(out[i].v)) {

@@ -5,9 +5,10 @@
 //   -a_i v_{i-1} + v_i - b_i v_{i+1} = k E_i,  a_i = 1/(1+q_i), b_i = q_i/(1+q_i)  (i < n)
 //   -v_{n-1} + v_n = k e_n                                                        (i = n)
 //
-// solved per axis in O(n) by the Thomas algorithm. Row 1 is strictly diagonally
-// dominant (b_1 < 1) and the others weakly, so the system is non-singular and the
-// sweep needs no pivoting. The baseline's exact reading is eq. (19) in chain order.
+// solved in O(n) in the velocity differences w_i = v_i - v_{i-1}, in which the system is
+// upper bidiagonal (w_i - q_i w_{i+1} = (1 + q_i) k E_i, w_n = k e_n): non-singular, no
+// division, relative accuracy ~eps even where the solution grows like q^n (q > 1).
+// The baseline's exact reading is eq. (19) in chain order.
 #pragma once
 
 #include <vector>
@@ -28,8 +29,7 @@ class ChainSolver {
                   LawOutput* out);
 
  private:
-  std::vector<double> cprime_;
-  std::vector<Vec2> dprime_;
+  std::vector<Vec2> w_;  // w_i = v_i - v_{i-1}
   int n_ = 0;
 };
 
