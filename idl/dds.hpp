@@ -1,0 +1,418 @@
+// A small typed RAII layer over Cyclone DDS's C API (0.10.x). No C++ binding exists
+// for the Debian package, so this is ours: move-only owners of entity handles, a QoS
+// builder, typed writers and readers over idlc-generated C types, loans that return
+// themselves, waitsets, and the status getters the agents need.
+//
+// Lifetimes. dds_delete(parent) deletes its children recursively, and deleting an
+// already-deleted handle is an error, so an owner must never outlive its parent's
+// handle. Here every entity holds a shared reference to the handles it was created
+// from (writer -> publisher and topic -> participant -> domain). A handle is deleted
+// when the last reference goes, always child first; destroying a Participant object
+// while a Writer made from it is alive is therefore safe: the participant's DDS entity
+// lives until the writer is gone. Nothing ever calls dds_delete on a parent with live
+// C++ children, so no handle is deleted twice.
+//
+// Errors. Creating an entity throws std::runtime_error naming what was being created
+// and dds_strretcode's text; invalid arguments throw std::invalid_argument. The data
+// path (write, take, read, wait) never throws: it returns the dds_return_t.
+//
+// Network safety: a Participant always runs on an explicit config (make_config_xml in
+// idl/config.hpp, loopback and unicast by default), never on Cyclone's defaults or on
+// the CYCLONEDDS_URI environment variable.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <iterator>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace cefc::dds {
+
+using Duration = std::chrono::nanoseconds;
+using InstanceHandle = dds_instance_handle_t;
+/// Per-sample metadata: valid_data, source_timestamp [ns, CLOCK_REALTIME of the
+/// writer], instance and publication handles, sample/instance states.
+using SampleInfo = dds_sample_info_t;
+
+inline constexpr Duration kInfinite{DDS_INFINITY};
+/// Most samples one take/read call moves (buffers of pointers live on the stack).
+inline constexpr std::size_t kMaxBatch = 32;
+
+/// Throws std::runtime_error("cefc::dds: cannot <what>: <dds_strretcode(rc)> (rc)").
+[[noreturn]] void throw_dds_error(const std::string& what, dds_return_t rc);
+/// dds_strretcode as a std::string.
+std::string retcode_text(dds_return_t rc);
+
+namespace detail {
+/// Owns one entity handle and keeps the handles it was created from alive.
+class Handle {
+ public:
+  Handle(dds_entity_t h, std::shared_ptr<const void> parent,
+         std::shared_ptr<const void> other = nullptr) noexcept
+      : h_(h), parent_(std::move(parent)), other_(std::move(other)) {}
+  ~Handle();
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  dds_entity_t get() const noexcept { return h_; }
+
+ private:
+  dds_entity_t h_;
+  std::shared_ptr<const void> parent_;  // released after h_ is deleted
+  std::shared_ptr<const void> other_;   // e.g. the topic of a reader or writer
+};
+using HandlePtr = std::shared_ptr<const Handle>;
+}  // namespace detail
+
+/// Base of every owner: move-only, holds a shared reference to its handle.
+class Entity {
+ public:
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  Entity(Entity&&) noexcept = default;
+  Entity& operator=(Entity&&) noexcept = default;
+  ~Entity() = default;
+
+  /// The raw handle (0 after a move), for C calls this layer does not wrap.
+  dds_entity_t handle() const noexcept { return h_ ? h_->get() : 0; }
+  explicit operator bool() const noexcept { return static_cast<bool>(h_); }
+  /// Shared lifetime of the handle, for entities created from this one.
+  const detail::HandlePtr& lifetime() const noexcept { return h_; }
+  /// Which statuses trigger this entity in a waitset (DDS_*_STATUS bits).
+  void set_status_mask(std::uint32_t mask) const;
+
+ protected:
+  Entity() = default;
+  explicit Entity(detail::HandlePtr h) : h_(std::move(h)) {}
+  detail::HandlePtr h_;
+};
+
+enum class Durability : std::uint8_t { kVolatile, kTransientLocal };
+enum class Liveliness : std::uint8_t { kAutomatic, kManualByParticipant, kManualByTopic };
+
+/// QoS builder; every setter returns *this. Copyable (dds_copy_qos). Cyclone copies a
+/// QoS at entity creation, so a Qos may be reused or destroyed right after.
+class Qos {
+ public:
+  Qos();
+  Qos(const Qos& other);
+  Qos& operator=(const Qos& other);
+  Qos(Qos&&) noexcept = default;
+  Qos& operator=(Qos&&) noexcept = default;
+  ~Qos() = default;
+
+  /// Reliable; a write blocks at most max_blocking when the history is full.
+  Qos& reliable(Duration max_blocking = std::chrono::milliseconds(100));
+  Qos& best_effort();
+  /// Keep the last depth samples per instance; throws std::invalid_argument if depth < 1.
+  Qos& keep_last(std::int32_t depth);
+  Qos& keep_all();
+  Qos& durability(Durability kind);
+  /// Expected maximum period between samples of an instance; offered (writer) <= requested.
+  Qos& deadline(Duration period);
+  Qos& liveliness(Liveliness kind, Duration lease);
+  /// Partition names (publisher or subscriber QoS; patterns * ? allowed on either side).
+  Qos& partitions(const std::vector<std::string>& names);
+
+  const dds_qos_t* get() const noexcept { return q_.get(); }
+
+  /// Lockstep streams: reliable (1 s max blocking), keep-last 16, volatile.
+  static Qos lockstep();
+  /// Realtime state: best-effort, keep-last 1, volatile, deadline = 2 periods.
+  static Qos realtime(Duration period);
+
+ private:
+  struct Deleter {
+    void operator()(dds_qos_t* q) const noexcept { dds_delete_qos(q); }
+  };
+  std::unique_ptr<dds_qos_t, Deleter> q_;
+};
+
+/// A domain participant on an explicit Cyclone config.
+///
+/// One Cyclone domain per domain id per process: the first Participant on a domain
+/// creates it with dds_create_domain(domain_id, config_xml), later ones share it and
+/// must pass the same XML (std::invalid_argument otherwise); the domain is deleted with
+/// its last participant. An empty config_xml means make_config_xml({.domain_id =
+/// domain_id}) (loopback only). An XML whose Domain Id names another domain throws
+/// std::invalid_argument, because Cyclone would silently fall back to its defaults.
+class Participant : public Entity {
+ public:
+  explicit Participant(int domain_id, const std::string& config_xml = {});
+  int domain_id() const noexcept { return domain_id_; }
+
+ private:
+  int domain_id_ = -1;
+};
+
+/// Publisher in the given partitions (empty: the default partition "").
+class Publisher : public Entity {
+ public:
+  explicit Publisher(const Participant& participant,
+                     const std::vector<std::string>& partitions = {}, const Qos& qos = {});
+};
+
+/// Subscriber in the given partitions (empty: the default partition "").
+class Subscriber : public Entity {
+ public:
+  explicit Subscriber(const Participant& participant,
+                      const std::vector<std::string>& partitions = {}, const Qos& qos = {});
+};
+
+/// Maps a sample type to its generated descriptor and default topic name. Specialized
+/// in idl/msg_traits.hpp (wire types) and idl/adapter.hpp (plain structs):
+///   static const dds_topic_descriptor_t* descriptor();
+///   static constexpr const char* kTopicName;
+template <class T>
+struct TopicTraits;
+
+class TopicBase : public Entity {
+ public:
+  const std::string& name() const noexcept { return name_; }
+
+ protected:
+  TopicBase(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+            std::string name, const Qos& qos);
+
+ private:
+  std::string name_;
+};
+
+template <class T>
+class Topic : public TopicBase {
+ public:
+  explicit Topic(const Participant& participant, const Qos& qos = {},
+                 std::string name = TopicTraits<T>::kTopicName)
+      : TopicBase(participant, TopicTraits<T>::descriptor(), std::move(name), qos) {}
+};
+
+/// Untyped writer operations.
+class WriterBase : public Entity {
+ public:
+  dds_publication_matched_status_t publication_matched() const;
+  dds_offered_deadline_missed_status_t offered_deadline_missed() const;
+  dds_liveliness_lost_status_t liveliness_lost() const;
+  /// Instance handles of the matched readers.
+  std::vector<InstanceHandle> matched_subscriptions() const;
+  /// Polls (1 ms) until at least n readers are matched or timeout passes; returns the
+  /// last matched count.
+  int wait_for_readers(int n, Duration timeout) const;
+  /// For MANUAL_BY_* liveliness: asserts this writer is alive.
+  dds_return_t assert_liveliness() const noexcept { return dds_assert_liveliness(handle()); }
+
+ protected:
+  WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos);
+};
+
+template <class T>
+class Writer : public WriterBase {
+ public:
+  Writer(const Publisher& publisher, const Topic<T>& topic, const Qos& qos = {})
+      : WriterBase(publisher, topic, qos) {}
+  /// Writer in the participant's implicit publisher (default partition).
+  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = {})
+      : WriterBase(participant, topic, qos) {}
+
+  /// DDS_RETCODE_OK, or the error (e.g. DDS_RETCODE_TIMEOUT when reliable and blocked).
+  dds_return_t write(const T& sample) const noexcept { return dds_write(handle(), &sample); }
+  /// With an explicit source timestamp [ns].
+  dds_return_t write(const T& sample, dds_time_t source_ts) const noexcept {
+    return dds_write_ts(handle(), &sample, source_ts);
+  }
+  /// Unregisters the sample's instance (readers see NOT_ALIVE_NO_WRITERS).
+  dds_return_t unregister(const T& sample) const noexcept {
+    return dds_unregister_instance(handle(), &sample);
+  }
+};
+
+/// What a reader knows of a matched writer (from DCPSPublication).
+struct PublicationInfo {
+  InstanceHandle handle = 0;                ///< the writer's instance handle
+  std::array<std::uint8_t, 16> guid{};      ///< the writer's GUID
+  std::array<std::uint8_t, 16> participant_guid{};
+  InstanceHandle participant_handle = 0;    ///< the writer's participant, as seen locally
+  std::string topic_name;
+  std::string type_name;
+  std::vector<std::string> partitions;      ///< of the writer's publisher
+};
+
+class ReaderBase;
+
+/// Samples on loan from a reader; returns the loan when destroyed. Move-only.
+/// Iterate with `for (const auto& [sample, info] : loan)`; check info.valid_data.
+template <class T>
+class Loan {
+ public:
+  struct Item {
+    const T& sample;
+    const SampleInfo& info;
+  };
+  class iterator {
+   public:
+    using iterator_category = std::forward_iterator_tag;
+    using value_type = Item;
+    using difference_type = std::ptrdiff_t;
+    iterator(const Loan* l, std::size_t i) : l_(l), i_(i) {}
+    Item operator*() const { return {(*l_)[i_], l_->info(i_)}; }
+    iterator& operator++() {
+      ++i_;
+      return *this;
+    }
+    bool operator==(const iterator& o) const { return i_ == o.i_; }
+
+   private:
+    const Loan* l_;
+    std::size_t i_;
+  };
+
+  Loan(Loan&& o) noexcept
+      : reader_(std::move(o.reader_)), ptrs_(o.ptrs_), infos_(o.infos_), rc_(o.rc_) {
+    o.rc_ = 0;
+  }
+  Loan& operator=(Loan&& o) noexcept {
+    if (this != &o) {
+      release();
+      reader_ = std::move(o.reader_);
+      ptrs_ = o.ptrs_;
+      infos_ = o.infos_;
+      rc_ = o.rc_;
+      o.rc_ = 0;
+    }
+    return *this;
+  }
+  Loan(const Loan&) = delete;
+  Loan& operator=(const Loan&) = delete;
+  ~Loan() { release(); }
+
+  /// Number of samples (0 on error; see status()).
+  std::size_t size() const noexcept { return rc_ > 0 ? static_cast<std::size_t>(rc_) : 0; }
+  bool empty() const noexcept { return size() == 0; }
+  /// The take/read result: the count, or a negative dds_return_t.
+  dds_return_t status() const noexcept { return rc_; }
+  const T& operator[](std::size_t i) const noexcept { return *static_cast<const T*>(ptrs_[i]); }
+  const SampleInfo& info(std::size_t i) const noexcept { return infos_[i]; }
+  iterator begin() const { return {this, 0}; }
+  iterator end() const { return {this, size()}; }
+
+ private:
+  friend class ReaderBase;
+  Loan() = default;
+  void release() noexcept {
+    if (rc_ > 0 && reader_) dds_return_loan(reader_->get(), ptrs_.data(), rc_);
+    rc_ = 0;
+  }
+  detail::HandlePtr reader_;
+  std::array<void*, kMaxBatch> ptrs_{};
+  std::array<SampleInfo, kMaxBatch> infos_{};
+  dds_return_t rc_ = 0;
+};
+
+/// Untyped reader operations.
+class ReaderBase : public Entity {
+ public:
+  dds_subscription_matched_status_t subscription_matched() const;
+  dds_liveliness_changed_status_t liveliness_changed() const;
+  dds_requested_deadline_missed_status_t requested_deadline_missed() const;
+  dds_sample_lost_status_t sample_lost() const;
+  /// Instance handles of the matched writers (dds_get_matched_publications).
+  std::vector<InstanceHandle> matched_publications() const;
+  /// The matched writer's description, or nullopt if ih is not a matched writer.
+  std::optional<PublicationInfo> matched_publication(InstanceHandle ih) const;
+  /// Polls (1 ms) until at least n writers are matched or timeout passes; returns the
+  /// last matched count.
+  int wait_for_writers(int n, Duration timeout) const;
+
+ protected:
+  ReaderBase(const Entity& parent, const TopicBase& topic, const Qos& qos);
+  // Raw take/read into caller buffers; at most kMaxBatch samples.
+  dds_return_t take_raw(void* samples, std::size_t size, std::size_t n, SampleInfo* infos,
+                        std::uint32_t mask, bool take) const noexcept;
+  template <class T>
+  Loan<T> loan_raw(std::size_t max, std::uint32_t mask, bool take) const noexcept {
+    Loan<T> l;
+    l.reader_ = h_;
+    l.rc_ = loan_into(l.ptrs_.data(), l.infos_.data(), max, mask, take);
+    return l;
+  }
+
+ private:
+  dds_return_t loan_into(void** ptrs, SampleInfo* infos, std::size_t max, std::uint32_t mask,
+                         bool take) const noexcept;
+};
+
+template <class T>
+class Reader : public ReaderBase {
+ public:
+  Reader(const Subscriber& subscriber, const Topic<T>& topic, const Qos& qos = {})
+      : ReaderBase(subscriber, topic, qos) {}
+  /// Reader in the participant's implicit subscriber (default partition).
+  Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos = {})
+      : ReaderBase(participant, topic, qos) {}
+
+  /// Takes up to min(samples.size(), infos.size(), kMaxBatch) samples into the caller's
+  /// buffer; returns the count or a negative dds_return_t. mask: DDS_*_STATE bits.
+  dds_return_t take(std::span<T> samples, std::span<SampleInfo> infos,
+                    std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+    return take_raw(samples.data(), sizeof(T), std::min(samples.size(), infos.size()),
+                    infos.data(), mask, true);
+  }
+  /// Like take, but leaves the samples in the reader (marked read).
+  dds_return_t read(std::span<T> samples, std::span<SampleInfo> infos,
+                    std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+    return take_raw(samples.data(), sizeof(T), std::min(samples.size(), infos.size()),
+                    infos.data(), mask, false);
+  }
+  /// Takes up to max (<= kMaxBatch) samples on loan, without copying.
+  Loan<T> take_loan(std::size_t max = kMaxBatch, std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+    return loan_raw<T>(max, mask, true);
+  }
+  Loan<T> read_loan(std::size_t max = kMaxBatch, std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+    return loan_raw<T>(max, mask, false);
+  }
+};
+
+/// Triggered by hand (e.g. to wake a waiting loop on shutdown). trigger() takes a lock:
+/// call it from a normal thread (a sigwait thread), not from inside a signal handler.
+class GuardCondition : public Entity {
+ public:
+  explicit GuardCondition(const Participant& participant);
+  dds_return_t trigger() const noexcept { return dds_set_guardcondition(handle(), true); }
+  dds_return_t reset() const noexcept { return dds_set_guardcondition(handle(), false); }
+  bool triggered() const noexcept;
+};
+
+/// Triggers while the reader holds samples matching mask (default: not-read samples).
+class ReadCondition : public Entity {
+ public:
+  explicit ReadCondition(const ReaderBase& reader,
+                         std::uint32_t mask = DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
+                                              DDS_ANY_INSTANCE_STATE);
+};
+
+/// Blocks a thread until one of the attached entities triggers. Attaching a reader or
+/// writer itself triggers on its enabled statuses (set_status_mask); attach a
+/// ReadCondition to wait for data.
+class WaitSet : public Entity {
+ public:
+  explicit WaitSet(const Participant& participant);
+  /// token comes back from wait() when e triggers. Throws on error (setup time).
+  void attach(const Entity& e, dds_attach_t token);
+  void detach(const Entity& e);
+  /// Waits up to timeout; returns the number of triggered entities (0: timeout) with
+  /// their tokens in the first entries of triggered, or a negative dds_return_t.
+  dds_return_t wait(std::span<dds_attach_t> triggered, Duration timeout) const noexcept;
+  dds_return_t wait(Duration timeout) const noexcept;
+};
+
+/// CLOCK_MONOTONIC now [ns]: the stamp_ns of every message.
+std::int64_t monotonic_ns() noexcept;
+
+}  // namespace cefc::dds
