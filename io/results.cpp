@@ -1,0 +1,270 @@
+#include "io/results.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/build_info.hpp"
+#include "io/scenario_io.hpp"
+
+extern char** environ;
+
+namespace cefc::io {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+// Robots 1..n of a vector indexed by robot (index 0 unused).
+json per_robot(const std::vector<double>& v, size_t first, size_t last) {
+  json a = json::array();
+  for (size_t i = first; i <= last && i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void write_file_atomically(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + ": " + ec.message());
+}
+
+void make_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create directory " + dir.string() + ": " + ec.message());
+}
+
+std::string num(double v, int precision = 4) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "NaN" : (v > 0 ? "inf" : "-inf");
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+FigureResult run_python(const std::vector<std::string>& args, const fs::path& log) {
+  FigureResult r;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0].c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    r.message = "cannot start " + args[0] + ": " + std::strerror(rc);
+    return r;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      r.message = std::string("waiting for the plotting script failed: ") + std::strerror(errno);
+      return r;
+    }
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+    r.ok = true;
+    return r;
+  }
+  std::ostringstream m;
+  m << args[1] << " failed (";
+  if (WIFEXITED(status)) {
+    m << "exit " << WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    m << "signal " << WTERMSIG(status);
+  }
+  m << "; log " << log.string() << ")";
+  const std::string last = last_line(log);
+  if (!last.empty()) m << ": " << last;
+  r.message = m.str();
+  return r;
+}
+
+}  // namespace
+
+json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& metrics,
+                  const RunInfo& info) {
+  json j;
+  j["tool"] = "cefc";
+  j["version"] = tool_version();
+  j["command"] = info.command;
+  j["git_commit"] = git_commit();
+  j["created_utc"] = utc_now();
+  j["wall_time_s"] = info.wall_time_s;
+  j["interrupted"] = info.interrupted;
+  j["n"] = sc.n();
+  j["dt"] = sc.dt;
+  j["steps"] = info.steps_completed >= 0 ? info.steps_completed
+                                         : (metrics ? metrics->steps : sc.steps());
+  const size_t n = static_cast<size_t>(sc.n());
+  if (metrics) {
+    const core::Metrics& m = *metrics;
+    j["formation_time_s"] = opt(m.formation_time_s);
+    j["converged"] = m.converged;
+    j["finite"] = m.finite;
+    j["leader_iae"] = m.leader_iae;
+    j["leader_rms"] = m.leader_rms;
+    j["leader_max_error"] = m.max_error.size() > 1 ? json(m.max_error[1]) : json(nullptr);
+    j["max_error"] = per_robot(m.max_error, 1, n);
+    j["final_error"] = per_robot(m.final_error, 1, n);
+    j["string_ratio"] = n >= 2 ? per_robot(m.string_ratio, 1, n - 1) : json::array();
+    j["string_amplification"] = opt(m.string_amplification);
+    j["V_initial"] = m.V_initial;
+    j["V_final"] = m.V_final;
+    j["V_max_increase"] = m.V_max_increase;
+  } else {
+    for (const char* k : {"formation_time_s", "converged", "finite", "leader_iae", "leader_rms",
+                          "leader_max_error", "max_error", "final_error", "string_ratio",
+                          "string_amplification", "V_initial", "V_final", "V_max_increase"}) {
+      j[k] = nullptr;
+    }
+  }
+  j["nonfinite_steps"] = info.nonfinite_steps;
+  j["scenario"] = scenario_to_json(sc);
+  j["extra"] = info.extra.is_null() ? json::object() : info.extra;
+  return j;
+}
+
+fs::path write_summary_json(const fs::path& dir, const core::Scenario& sc,
+                            const std::optional<core::Metrics>& metrics, const RunInfo& info) {
+  make_dir(dir);
+  const fs::path file = dir / "summary.json";
+  write_file_atomically(file, summary_json(sc, metrics, info).dump(2) + "\n");
+  return file;
+}
+
+fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
+                         const std::optional<core::Metrics>& metrics, const RunInfo& info) {
+  make_dir(dir);
+  std::ostringstream r;
+  const auto& law = sc.law;
+  std::string gains = "k = " + num(law.k);
+  if (law.kind == core::LawKind::kCoupled) gains = "q = " + num(law.q) + ", " + gains;
+  if (law.kind == core::LawKind::kAdaptive) gains = "k_d = " + num(law.kd) + ", " + gains;
+  r << "# cefc " << info.command << ": " << core::to_string(law.kind) << " law, n = " << sc.n()
+    << "\n\n";
+  r << "## Scenario\n\n";
+  r << "- chain: " << sc.n() << " robots after robot 0 (the reference); ";
+  r << "leader starts at (" << num(sc.robots[1].x) << ", " << num(sc.robots[1].y) << ") m\n";
+  r << "- law: " << core::to_string(law.kind) << " (" << gains << "), reading `"
+    << core::to_string(sc.reading) << "`\n";
+  r << "- limits: v_max = " << num(sc.limits.v_max) << " m/s ("
+    << (sc.limits.saturation == core::SaturationKind::kNorm ? "norm" : "per axis") << ")\n";
+  r << "- time: dt = " << num(sc.dt) << " s, duration = " << num(sc.duration) << " s ("
+    << sc.steps() << " steps); plant `" << core::to_string(sc.plant) << "`; seed " << sc.seed << "\n";
+  r << "- network: "
+    << (sc.network.empty() ? std::string("perfect (every sample arrives in its step)")
+                           : "default `" + sc.network.default_spec + "`, " +
+                                 std::to_string(sc.network.links.size()) + " link override(s), " +
+                                 std::to_string(sc.network.windows.size()) + " window(s)")
+    << "\n\n";
+  r << "## Results\n\n";
+  if (info.interrupted) {
+    r << "**Interrupted** after " << info.steps_completed << " of " << sc.steps() << " steps.\n\n";
+  }
+  if (metrics) {
+    const core::Metrics& m = *metrics;
+    r << "| metric | value |\n|---|---|\n";
+    r << "| formation completion time (all followers within " << num(sc.threshold) << " m) | "
+      << (m.formation_time_s ? num(*m.formation_time_s) + " s" : std::string("never")) << " |\n";
+    r << "| leader IAE | " << num(m.leader_iae) << " m s |\n";
+    r << "| leader RMS error | " << num(m.leader_rms) << " m |\n";
+    r << "| max leader error | " << (m.max_error.size() > 1 ? num(m.max_error[1]) : "-") << " m |\n";
+    r << "| max follower error (i >= 2) | ";
+    double mf = 0.0;
+    for (size_t i = 2; i < m.max_error.size(); ++i) mf = std::max(mf, m.max_error[i]);
+    r << (m.max_error.size() > 2 ? num(mf) + " m" : std::string("-")) << " |\n";
+    r << "| string amplification max|e_{i+1}|/max|e_i| | "
+      << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
+    r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
+      << ", " << num(m.V_max_increase) << " m^2 |\n";
+    r << "| converged | " << (m.converged ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
+      << " |\n\n";
+    if (sc.n() <= 20) {
+      r << "| robot | max |e_i| [m] | final |e_i| [m] |\n|---|---|---|\n";
+      for (size_t i = 1; i < m.max_error.size(); ++i) {
+        r << "| " << i << " | " << num(m.max_error[i]) << " | "
+          << (i < m.final_error.size() ? num(m.final_error[i]) : "-") << " |\n";
+      }
+      r << "\n";
+    }
+  } else {
+    r << "No metrics (the run did not finish).\n\n";
+  }
+  r << "## Figures\n\n";
+  bool any = false;
+  for (const char* f : {"routes", "errors", "d", "q", "V"}) {
+    if (fs::exists(dir / "figures" / (std::string(f) + ".png"))) {
+      r << "![" << f << "](figures/" << f << ".png)\n\n";
+      any = true;
+    }
+  }
+  if (!any) r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
+  r << "---\ncefc " << tool_version() << ", commit " << git_commit() << ", wall time "
+    << num(info.wall_time_s) << " s; data in `trajectory.csv` and `summary.json`.\n";
+  const fs::path file = dir / "report.md";
+  write_file_atomically(file, r.str());
+  return file;
+}
+
+FigureResult make_figures(const fs::path& dir, const std::string& python, const std::string& script) {
+  std::error_code ec;
+  fs::create_directories(dir / "figures", ec);
+  if (ec) return {false, "cannot create " + (dir / "figures").string() + ": " + ec.message()};
+  return run_python({python, script, dir.string()}, dir / "figures" / "plot.log");
+}
+
+FigureResult make_figures(const fs::path& dir) { return make_figures(dir, python_path(), plot_script()); }
+
+FigureResult make_compare_figures(const fs::path& out,
+                                  const std::vector<std::pair<std::string, fs::path>>& runs) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return {false, "cannot create " + out.string() + ": " + ec.message()};
+  std::vector<std::string> args{python_path(), compare_script(), out.string()};
+  for (const auto& [label, dir] : runs) args.push_back(label + "=" + dir.string());
+  return run_python(args, out / "plot.log");
+}
+
+}  // namespace cefc::io

@@ -1,0 +1,79 @@
+// The one results writer: every run (cefc sim, cefc run, an agent) writes the same
+// directory layout through these functions:
+//
+//   DIR/trajectory.csv   TrajectoryCsvWriter (trajectory_csv.hpp)
+//   DIR/summary.json     write_summary_json: metrics, the scenario as parsed, commit, ...
+//   DIR/figures/*.png    make_figures: tools/plot_run.py (routes, errors, d, q, V)
+//   DIR/report.md        write_report_md: a short human report linking the figures
+//
+// summary.json keys (arrays over robots 1..n are in robot order, robot i at [i-1]):
+//   tool, version, command, git_commit, created_utc, wall_time_s, interrupted,
+//   n, steps, dt, formation_time_s (null if never), converged, finite,
+//   leader_iae [m s], leader_rms [m], leader_max_error [m], max_error [m] (1..n),
+//   final_error [m] (1..n), string_ratio (max|e_{i+1}|/max|e_i|, i = 1..n-1),
+//   string_amplification (null for n = 1), V_initial, V_final, V_max_increase [m^2],
+//   nonfinite_steps, scenario (scenario_to_json), extra (the caller's object).
+// Metric keys are null when no metrics are given (a run stopped before its end).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/metrics.hpp"
+#include "core/scenario.hpp"
+
+namespace cefc::io {
+
+/// What the caller knows about the run besides the scenario and its metrics.
+struct RunInfo {
+  std::string command = "sim";        ///< which front end made the run ("sim", "run", ...)
+  double wall_time_s = 0.0;           ///< wall-clock time of the run [s]
+  bool interrupted = false;           ///< stopped early (SIGINT/SIGTERM)
+  std::int64_t steps_completed = -1;  ///< steps that ran; -1: all of them
+  std::int64_t nonfinite_steps = 0;   ///< law calls that rejected their input
+  nlohmann::json extra = nlohmann::json::object();  ///< free-form (network counters, ...)
+};
+
+/// The summary.json document.
+nlohmann::json summary_json(const core::Scenario& scenario,
+                            const std::optional<core::Metrics>& metrics, const RunInfo& info);
+
+/// Writes DIR/summary.json (via a temporary file and a rename, so a reader never sees
+/// half a file); creates DIR. Returns the path. Throws std::runtime_error on I/O errors.
+std::filesystem::path write_summary_json(const std::filesystem::path& dir,
+                                         const core::Scenario& scenario,
+                                         const std::optional<core::Metrics>& metrics,
+                                         const RunInfo& info);
+
+/// Writes DIR/report.md: the scenario in a few lines, the metric table, and links to
+/// the figures present in DIR/figures. Returns the path. Throws std::runtime_error.
+std::filesystem::path write_report_md(const std::filesystem::path& dir,
+                                      const core::Scenario& scenario,
+                                      const std::optional<core::Metrics>& metrics,
+                                      const RunInfo& info);
+
+/// Outcome of running a plotting script. Never throws: a run's results stay valid when
+/// the plots fail (no matplotlib, no display, ...).
+struct FigureResult {
+  bool ok = false;
+  std::string message;  ///< on failure, one line: what failed and the script's last words
+};
+
+/// Runs `python script DIR` (default: CEFC_PY tools/plot_run.py), which writes
+/// DIR/figures/{routes,errors,d,q,V}.png; its output goes to DIR/figures/plot.log.
+FigureResult make_figures(const std::filesystem::path& dir);
+FigureResult make_figures(const std::filesystem::path& dir, const std::string& python,
+                          const std::string& script);
+
+/// Overlays several runs: `python tools/plot_compare.py OUT LABEL=RUN_DIR ...`, the
+/// same figure kinds with one line per run (for the paper's Figs. 5-8). `runs` are
+/// (label, run directory) pairs; the log goes to OUT/plot.log.
+FigureResult make_compare_figures(const std::filesystem::path& out,
+                                  const std::vector<std::pair<std::string, std::filesystem::path>>& runs);
+
+}  // namespace cefc::io

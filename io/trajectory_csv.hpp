@@ -1,0 +1,73 @@
+// trajectory.csv: one row per robot per recorded step, robot 0 included, rows by step
+// then robot. Columns (SI units, world frame):
+//
+//   t       step time t_k [s]
+//   robot   robot index i (0 = the reference)
+//   x,y,theta   pose p_i(k) [m, m, rad]
+//   vx,vy   velocity applied at step k, after saturation [m/s]
+//   ex,ey   position error e_i(k), eq. (7) [m]          (0 for robot 0)
+//   Ex,Ey   coupled error E_i(k), eq. (9)/(11) [m]      (0 for robot 0)
+//   q       coupling ratio q_i(k) [-]                    (0 for robot 0, the tail, baseline)
+//
+// Doubles are written in the shortest form that reads back (strtod) to the same bits.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/laws.hpp"
+#include "core/types.hpp"
+
+namespace cefc::io {
+
+/// Buffered writer of trajectory.csv. Not thread-safe.
+class TrajectoryCsvWriter {
+ public:
+  static constexpr const char* kHeader = "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q";
+
+  /// Creates (truncates) `file` and writes the header. Throws std::runtime_error when
+  /// the file cannot be opened.
+  explicit TrajectoryCsvWriter(const std::filesystem::path& file);
+  /// Flushes; errors at this point are swallowed (call flush() to see them).
+  ~TrajectoryCsvWriter();
+  TrajectoryCsvWriter(const TrajectoryCsvWriter&) = delete;
+  TrajectoryCsvWriter& operator=(const TrajectoryCsvWriter&) = delete;
+
+  /// Appends one row: time [s], robot index, pose, applied velocity, the law's output.
+  void write_row(double t, int robot, const core::Pose2& pose, const core::Vec2& v_applied,
+                 const core::LawOutput& law);
+  /// Writes the buffer to the file and flushes it. Throws std::runtime_error on a
+  /// write error (e.g. a full disk).
+  void flush();
+
+  std::int64_t rows() const { return rows_; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void put(double v);
+
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+  std::string buf_;
+  std::int64_t rows_ = 0;
+};
+
+/// One parsed row of trajectory.csv.
+struct TrajectoryRow {
+  double t = 0.0;
+  int robot = 0;
+  core::Pose2 pose;
+  core::Vec2 v = core::Vec2::Zero();
+  core::Vec2 e = core::Vec2::Zero();
+  core::Vec2 E = core::Vec2::Zero();
+  double q = 0.0;
+};
+
+/// Reads a trajectory.csv back (exact doubles). Throws std::runtime_error naming the
+/// line when the file is missing, the header differs or a row is malformed.
+std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file);
+
+}  // namespace cefc::io
