@@ -15,6 +15,7 @@ double wrap_angle(double a) {
   const double two_pi = 2.0 * std::numbers::pi;
   double r = std::fmod(a + std::numbers::pi, two_pi);
   if (r < 0) r += two_pi;
+  if (r >= two_pi) r -= two_pi;  // r = -tiny rounds up to 2 pi: a = -pi - ulp gave +pi
   return r - std::numbers::pi;
 }
 
