@@ -21,7 +21,7 @@ extern char** environ;
 namespace cefc::io {
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
 json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
@@ -162,7 +162,7 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
   }
   j["nonfinite_steps"] = info.nonfinite_steps;
   j["scenario"] = scenario_to_json(sc);
-  j["extra"] = info.extra.is_null() ? json::object() : info.extra;
+  j["extra"] = info.extra.is_null() ? json::object() : json(info.extra);
   return j;
 }
 
@@ -215,14 +215,14 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
     double mf = 0.0;
     for (size_t i = 2; i < m.max_error.size(); ++i) mf = std::max(mf, m.max_error[i]);
     r << (m.max_error.size() > 2 ? num(mf) + " m" : std::string("-")) << " |\n";
-    r << "| string amplification max|e_{i+1}|/max|e_i| | "
+    r << "| string amplification max\\|e_{i+1}\\| / max\\|e_i\\| | "
       << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
     r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
       << ", " << num(m.V_max_increase) << " m^2 |\n";
     r << "| converged | " << (m.converged ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
       << " |\n\n";
     if (sc.n() <= 20) {
-      r << "| robot | max |e_i| [m] | final |e_i| [m] |\n|---|---|---|\n";
+      r << "| robot | max \\|e_i\\| [m] | final \\|e_i\\| [m] |\n|---|---|---|\n";
       for (size_t i = 1; i < m.max_error.size(); ++i) {
         r << "| " << i << " | " << num(m.max_error[i]) << " | "
           << (i < m.final_error.size() ? num(m.final_error[i]) : "-") << " |\n";

@@ -39,8 +39,8 @@ struct RunInfo {
   nlohmann::json extra = nlohmann::json::object();  ///< free-form (network counters, ...)
 };
 
-/// The summary.json document.
-nlohmann::json summary_json(const core::Scenario& scenario,
+/// The summary.json document (keys in the order above).
+nlohmann::ordered_json summary_json(const core::Scenario& scenario,
                             const std::optional<core::Metrics>& metrics, const RunInfo& info);
 
 /// Writes DIR/summary.json (via a temporary file and a rename, so a reader never sees

@@ -677,8 +677,8 @@ std::string scenario_to_yaml(const core::Scenario& s) {
   return y.str();
 }
 
-nlohmann::json scenario_to_json(const core::Scenario& s) {
-  using nlohmann::json;
+nlohmann::ordered_json scenario_to_json(const core::Scenario& s) {
+  using json = nlohmann::ordered_json;
   json j;
   json robots = json::array();
   for (const auto& r : s.robots) robots.push_back({r.x, r.y, r.theta});

@@ -65,6 +65,6 @@ std::string scenario_to_yaml(const core::Scenario& s);
 
 /// The same tree as JSON (for summary.json); also loadable by load_scenario_string.
 /// An infinite v_max is written as the string "inf".
-nlohmann::json scenario_to_json(const core::Scenario& s);
+nlohmann::ordered_json scenario_to_json(const core::Scenario& s);
 
 }  // namespace cefc::io

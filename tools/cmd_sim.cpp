@@ -1,0 +1,155 @@
+// `cefc sim SCENARIO.yaml --out DIR`: the whole chain in this process (sim/), results
+// through the one writer (io/): DIR/trajectory.csv, summary.json, figures/, report.md.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/metrics.hpp"
+#include "io/results.hpp"
+#include "io/scenario_io.hpp"
+#include "io/trajectory_csv.hpp"
+#include "sim/simulator.hpp"
+#include "tools/commands.hpp"
+#include "tools/stop_signal.hpp"
+
+namespace cefc::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimOptions {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> sets;
+  bool no_figures = false;
+  bool quiet = false;
+};
+
+/// Thrown out of the simulator's loop by the sink when a stop was requested.
+struct Interrupted {
+  std::int64_t k = 0;  // the step that did not run; steps 0..k-1 did
+};
+
+// Writes every recorded step's rows (robot 0 first) and, when every step is recorded,
+// accumulates the metrics too, so an interrupted run still reports what it did.
+class CsvSink final : public sim::StepSink {
+ public:
+  CsvSink(const fs::path& file, const core::Scenario& sc)
+      : csv_(file), partial_(sc.n(), sc.dt, sc.threshold), every_step_(sc.record_every == 1) {}
+
+  void on_step(const sim::StepView& s) override {
+    if (stop_requested()) throw Interrupted{s.k};
+    for (int i = 0; i <= s.n; ++i) csv_.write_row(s.t, i, s.poses[i], s.v_applied[i], s.law[i]);
+    if (every_step_) partial_.add(s.k, s.law);
+  }
+  void flush() { csv_.flush(); }
+  std::optional<core::Metrics> partial_metrics(std::int64_t steps) const {
+    if (!every_step_ || steps <= 0) return std::nullopt;
+    return partial_.finish();
+  }
+
+ private:
+  io::TrajectoryCsvWriter csv_;
+  core::MetricsAccumulator partial_;
+  bool every_step_;
+};
+
+std::string fmt(double v, int precision = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+  return buf;
+}
+
+std::string law_text(const core::LawParams& law) {
+  std::string s = core::to_string(law.kind);
+  s += " law (";
+  if (law.kind == core::LawKind::kCoupled) s += "q = " + fmt(law.q) + ", ";
+  if (law.kind == core::LawKind::kAdaptive) s += "k_d = " + fmt(law.kd) + ", ";
+  return s + "k = " + fmt(law.k) + ")";
+}
+
+int run_sim(const SimOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
+  sim::Simulator simulator(sc);
+  const fs::path out(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw std::runtime_error("cannot create " + out.string() + ": " + ec.message());
+
+  install_stop_handlers();
+  io::RunInfo info;
+  info.command = "sim";
+  std::optional<core::Metrics> metrics;
+  {
+    CsvSink sink(out / "trajectory.csv", sc);
+    try {
+      const sim::RunResult r = simulator.run(sc.record_every > 0 ? &sink : nullptr);
+      metrics = r.metrics;
+      info.nonfinite_steps = r.nonfinite_steps;
+    } catch (const Interrupted& stop) {
+      info.interrupted = true;
+      info.steps_completed = stop.k;
+      metrics = sink.partial_metrics(stop.k);
+    }
+    sink.flush();
+  }
+  info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_summary_json(out, sc, metrics, info);
+
+  std::string figures = "figures/";
+  if (o.no_figures) {
+    figures = "no figures";
+  } else {
+    const io::FigureResult fr = io::make_figures(out);
+    if (!fr.ok) {
+      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
+      figures = "no figures";
+    }
+  }
+  io::write_report_md(out, sc, metrics, info);
+
+  if (!o.quiet) {
+    std::string p = "cefc sim: " + law_text(sc.law) + ", n = " + std::to_string(sc.n()) + ", " +
+                    core::to_string(sc.reading) + " reading, " + std::to_string(sc.steps()) +
+                    " steps of dt = " + fmt(sc.dt) + " s in " + fmt(info.wall_time_s, 3) + " s wall. ";
+    if (info.interrupted) {
+      p += "Interrupted after " + std::to_string(info.steps_completed) + " steps. ";
+    }
+    if (metrics) {
+      const core::Metrics& m = *metrics;
+      p += m.formation_time_s
+               ? "Formation completed at t = " + fmt(*m.formation_time_s) + " s (every follower within " +
+                     fmt(sc.threshold) + " m from then on); "
+               : "Formation never completed (threshold " + fmt(sc.threshold) + " m); ";
+      p += "leader IAE " + fmt(m.leader_iae) + " m s, leader RMS error " + fmt(m.leader_rms) +
+           " m; converged: " + (m.converged ? "yes" : "no") + ".";
+    }
+    std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s).\n", p.c_str(),
+                out.string().c_str(), figures.c_str());
+  }
+  return info.interrupted ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace
+
+Command add_sim_command(CLI::App& app) {
+  auto o = std::make_shared<SimOptions>();
+  CLI::App* sub = app.add_subcommand("sim", "Simulate a whole chain in this process and write a results directory");
+  sub->add_option("scenario", o->scenario, "Scenario YAML file (see scenarios/paper.yaml)")->required();
+  sub->add_option("--out,-o", o->out, "Results directory (created; files in it are replaced)")->required();
+  sub->add_option("--set", o->sets,
+                  "Override one scenario value, key.path=value with a YAML value "
+                  "(law.q=10, reading=exact, formation[0].psi=0); repeatable")
+      ->allow_extra_args(false)
+      ->take_all();
+  sub->add_flag("--no-figures", o->no_figures, "Do not run tools/plot_run.py");
+  sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
+  return {sub, [o] { return run_sim(*o); }};
+}
+
+}  // namespace cefc::tools

@@ -1,0 +1,33 @@
+// The subcommands of `cefc`. Each lives in its own cmd_<name>.cpp and registers itself
+// on the application; main() parses and runs the one chosen.
+//
+// Exit codes, for every subcommand: 0 success, 1 the run failed, 2 bad input (an
+// invalid scenario or option: std::invalid_argument), 130 stopped by SIGINT/SIGTERM
+// after writing what had run.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace cefc::tools {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailed = 1;
+constexpr int kExitBadInput = 2;
+constexpr int kExitInterrupted = 130;
+
+/// What a subcommand does once its options are parsed; returns the exit code. May
+/// throw: main() turns std::invalid_argument into exit 2, any other std::exception
+/// into exit 1, each with one line `cefc: <message>` on stderr.
+using Runner = std::function<int()>;
+
+struct Command {
+  CLI::App* app = nullptr;  ///< the subcommand, owned by the parent CLI::App
+  Runner run;
+};
+
+/// `cefc sim SCENARIO.yaml --out DIR [--set key=value ...] [--no-figures] [--quiet]`
+Command add_sim_command(CLI::App& app);
+
+}  // namespace cefc::tools

@@ -1,0 +1,154 @@
+#include "tools/process.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace cefc::tools {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string ChildExit::describe() const {
+  if (signal != 0) return "signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+  return "exit " + std::to_string(code);
+}
+
+ProcessSupervisor::~ProcessSupervisor() { stop_all(std::chrono::milliseconds(1000)); }
+
+size_t ProcessSupervisor::spawn(const std::string& name, const std::vector<std::string>& argv,
+                                const fs::path& log) {
+  if (argv.empty()) throw std::invalid_argument("spawn " + name + ": empty argv");
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // The children stay in our process group: a terminal's Ctrl-C reaches them too, so
+  // they stop even if this process is killed before it can forward the stop.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t def;
+  sigemptyset(&def);
+  sigaddset(&def, SIGINT);
+  sigaddset(&def, SIGTERM);
+  sigaddset(&def, SIGPIPE);
+  posix_spawnattr_setsigdefault(&attr, &def);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+
+  std::vector<char*> cargv;
+  cargv.reserve(argv.size() + 1);
+  for (const auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, &attr, cargv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) {
+    throw std::runtime_error("cannot start " + name + " (" + argv[0] + "): " + std::strerror(rc));
+  }
+  Child c;
+  c.name = name;
+  c.argv = argv;
+  c.log = log;
+  c.pid = pid;
+  children_.push_back(std::move(c));
+  return children_.size() - 1;
+}
+
+void ProcessSupervisor::reap(size_t i, int status) {
+  ChildExit e;
+  if (WIFEXITED(status)) e.code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) e.signal = WTERMSIG(status);
+  children_[i].exit = e;
+}
+
+std::vector<size_t> ProcessSupervisor::poll() {
+  std::vector<size_t> reaped;
+  for (size_t i = 0; i < children_.size(); ++i) {
+    if (!children_[i].running()) continue;
+    int status = 0;
+    const pid_t r = waitpid(children_[i].pid, &status, WNOHANG);
+    if (r == children_[i].pid) {
+      reap(i, status);
+      reaped.push_back(i);
+    } else if (r < 0 && errno == ECHILD) {  // not ours any more: never signal it again
+      children_[i].exit = ChildExit{};
+      reaped.push_back(i);
+    }
+  }
+  return reaped;
+}
+
+void ProcessSupervisor::signal(size_t i, int sig) {
+  poll();  // never signal a pid that has already been reaped
+  if (!children_[i].running()) return;
+  children_[i].signalled_by_us = true;
+  ::kill(children_[i].pid, sig);
+}
+
+bool ProcessSupervisor::wait(size_t i, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    poll();
+    if (!children_.at(i).running()) return true;
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void ProcessSupervisor::stop(size_t i, std::chrono::milliseconds grace) {
+  signal(i, SIGTERM);
+  if (wait(i, grace)) return;
+  signal(i, SIGKILL);
+  int status = 0;
+  if (children_[i].running() && waitpid(children_[i].pid, &status, 0) == children_[i].pid) {
+    reap(i, status);
+  }
+}
+
+void ProcessSupervisor::stop_all(std::chrono::milliseconds grace) {
+  for (size_t i = 0; i < children_.size(); ++i) signal(i, SIGTERM);
+  const auto deadline = Clock::now() + grace;
+  while (any_running() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    poll();
+  }
+  for (size_t i = 0; i < children_.size(); ++i) {
+    if (!children_[i].running()) continue;
+    signal(i, SIGKILL);
+    int status = 0;
+    if (children_[i].running() && waitpid(children_[i].pid, &status, 0) == children_[i].pid) {
+      reap(i, status);
+    }
+  }
+}
+
+bool ProcessSupervisor::any_running() const {
+  for (const auto& c : children_) {
+    if (c.running()) return true;
+  }
+  return false;
+}
+
+fs::path self_exe_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  return exe.parent_path();
+}
+
+}  // namespace cefc::tools

@@ -1,0 +1,77 @@
+// Child-process supervision for `cefc run`: spawn (posix_spawn) with stdout and stderr
+// redirected to a log file, non-blocking reaping, SIGTERM then SIGKILL after a grace
+// period. Only pids this object spawned are ever signalled, and only while they are
+// known to be unreaped (a reaped pid may already belong to someone else).
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cefc::tools {
+
+/// How a child ended, as waitpid reported it.
+struct ChildExit {
+  int code = -1;     ///< exit status when it exited normally, else -1
+  int signal = 0;    ///< terminating signal, else 0
+  bool ok() const { return signal == 0 && code == 0; }
+  /// "exit 0", "exit 4", "signal 9 (Killed)".
+  std::string describe() const;
+};
+
+struct Child {
+  std::string name;                  ///< "plant", "agent_3"
+  std::vector<std::string> argv;     ///< argv[0] is the executable's path
+  std::filesystem::path log;         ///< stdout and stderr go here (truncated at start)
+  pid_t pid = -1;
+  std::optional<ChildExit> exit;     ///< set once reaped
+  bool signalled_by_us = false;      ///< we sent SIGTERM/SIGKILL (a stop we asked for)
+  bool running() const { return pid > 0 && !exit.has_value(); }
+};
+
+class ProcessSupervisor {
+ public:
+  ProcessSupervisor() = default;
+  /// Stops every child still running (SIGTERM, SIGKILL after 1 s) and reaps it.
+  ~ProcessSupervisor();
+  ProcessSupervisor(const ProcessSupervisor&) = delete;
+  ProcessSupervisor& operator=(const ProcessSupervisor&) = delete;
+
+  /// Starts argv (argv[0] an executable path) with stdin from /dev/null and stdout and
+  /// stderr appended to `log` (created, truncated). Returns the child's index. Throws
+  /// std::runtime_error naming the executable and the errno text when it cannot start.
+  size_t spawn(const std::string& name, const std::vector<std::string>& argv,
+               const std::filesystem::path& log);
+
+  /// Reaps every child that has ended, without blocking. Returns the indexes reaped.
+  std::vector<size_t> poll();
+
+  /// Sends SIGTERM to child i (if running), waits up to `grace` for it to end, then
+  /// SIGKILL and reaps it. Returns when it is reaped.
+  void stop(size_t i, std::chrono::milliseconds grace);
+  /// The same for every running child at once: SIGTERM to all, one shared grace period,
+  /// SIGKILL to whoever is left.
+  void stop_all(std::chrono::milliseconds grace);
+
+  /// Waits until child i ended or `timeout` passed; returns whether it ended.
+  bool wait(size_t i, std::chrono::milliseconds timeout);
+
+  const std::vector<Child>& children() const { return children_; }
+  const Child& child(size_t i) const { return children_.at(i); }
+  bool any_running() const;
+
+ private:
+  void reap(size_t i, int status);
+  void signal(size_t i, int sig);
+
+  std::vector<Child> children_;
+};
+
+/// Directory of the running executable (/proc/self/exe), empty if unknown.
+std::filesystem::path self_exe_dir();
+
+}  // namespace cefc::tools
