@@ -222,6 +222,7 @@ TEST(LinkModel, FourStateLossRate) {
     for (int a = 0; a < 4; ++a) pi[a] = nx[a];
   }
   const double expected = pi[2] + pi[3];
+  std::printf("  4-state stationary loss pi3 + pi4 = %.6f\n", expected);
   LinkModel m = model("loss state 1% 30% 10% 40% 0.5%");
   const auto lost = loss_sequence(m);
   const Interval ci = batch_mean_interval(lost);
