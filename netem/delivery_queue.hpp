@@ -14,11 +14,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "netem/link_model.hpp"
+#include "netem/network.hpp"
 
 namespace cefc::netem {
 
@@ -115,6 +117,45 @@ class DeliveryQueue {
   std::vector<Item> heap_;
   std::uint64_t seq_ = 0;
   Clock clock_ = Clock::kUnset;
+};
+
+/// The lockstep reading of one directed link, shared by sim and agent so that both hold
+/// the same sample at every step: at step k the sender's sample (published at k) goes
+/// through the network at t_k = k dt, then every copy released by step k is taken and the
+/// receiver keeps the freshest by publication step (a late, reordered or duplicate copy
+/// of an older step never replaces a newer one). Nothing held yet: std::nullopt.
+template <class T>
+class LockstepReceiver {
+ public:
+  LockstepReceiver(int from, int to) : from_(from), to_(to) {}
+
+  /// One call per step k (k increasing) with the sample published at k.
+  const std::optional<T>& step(Network& net, std::int64_t k, double dt, const T& published,
+                               std::size_t bytes) {
+    const Decision d = net.decide(from_, to_, static_cast<double>(k) * dt, bytes);
+    queue_.push_step(Stamped{k, published}, d, k, dt);
+    for (Stamped& s : queue_.pop_ready_step(k)) {
+      if (s.k > held_k_) {
+        held_k_ = s.k;
+        held_ = std::move(s.sample);
+      }
+    }
+    return held_;
+  }
+
+  /// Publication step of the held sample, -1 when none.
+  std::int64_t held_step() const { return held_k_; }
+  const std::optional<T>& held() const { return held_; }
+
+ private:
+  struct Stamped {
+    std::int64_t k;
+    T sample;
+  };
+  int from_, to_;
+  DeliveryQueue<Stamped> queue_;
+  std::optional<T> held_;
+  std::int64_t held_k_ = -1;
 };
 
 }  // namespace cefc::netem

@@ -40,7 +40,9 @@ void LinkModel::reset_state() {
 }
 
 Decision LinkModel::decide(double now_s, std::size_t packet_bytes) {
-  return decide_ns(std::llround(now_s * 1e9), packet_bytes);
+  // A non-finite time is treated as "no time has passed" rather than undefined rounding.
+  const std::int64_t now_ns = std::isfinite(now_s) ? std::llround(now_s * 1e9) : last_now_ns_;
+  return decide_ns(now_ns, packet_bytes);
 }
 
 void LinkModel::prune(std::int64_t now_ns) {
@@ -180,6 +182,9 @@ void LinkModel::enqueue(std::int64_t now_ns, std::size_t bytes, Delivery d, Deci
 }
 
 Decision LinkModel::decide_ns(std::int64_t now_ns, std::size_t packet_bytes) {
+  // Time must not run backwards: an earlier now is taken as the latest one seen.
+  now_ns = std::max(now_ns, last_now_ns_);
+  last_now_ns_ = now_ns;
   prune(now_ns);
   ++counters_.sent;
   Decision out;

@@ -78,8 +78,9 @@ class LinkModel {
   /// The stream is derived from (seed, from, to): same arguments, same decisions.
   LinkModel(const Spec& spec, std::uint64_t seed, int from, int to);
 
-  /// Decides the fate of a packet of `packet_bytes` offered at `now_s` [s]. Time must be
-  /// non-decreasing between calls. Never throws.
+  /// Decides the fate of a packet of `packet_bytes` offered at `now_s` [s]. Time should
+  /// be non-decreasing; an earlier (or non-finite) time is taken as the latest seen.
+  /// Never throws.
   Decision decide(double now_s, std::size_t packet_bytes);
   /// The same with integer nanoseconds.
   Decision decide_ns(std::int64_t now_ns, std::size_t packet_bytes);
@@ -115,6 +116,7 @@ class LinkModel {
   std::uint32_t counter_ = 0;
   std::priority_queue<std::int64_t, std::vector<std::int64_t>, std::greater<>> queued_;
   std::int64_t last_release_ns_ = 0;  // max release among queued packets (if any)
+  std::int64_t last_now_ns_ = INT64_MIN;
   LinkCounters counters_;
 };
 

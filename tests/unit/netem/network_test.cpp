@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -190,6 +191,45 @@ TEST(DeliveryQueue, SecondsReleaseOrderWithJitterAndDuplicates) {
   }
   EXPECT_EQ(popped, pushed);
   EXPECT_TRUE(out_of_order);  // jitter alone reorders, as in netem's tfifo
+}
+
+}  // namespace
+}  // namespace cefc::netem
+
+namespace cefc::netem {
+namespace {
+
+TEST(LockstepReceiver, HoldsTheFreshestSample) {
+  // delay 30 ms 20 ms at dt = 20 ms: copies arrive 1..3 steps late and out of order; the
+  // receiver never goes back to an older step, and two receivers built alike agree.
+  NetworkConfig c;
+  c.seed = 5;
+  c.default_spec = "delay 30ms 20ms loss 20% duplicate 10%";
+  Network a(c, 2), b(c, 2);
+  LockstepReceiver<int> ra(1, 2), rb(1, 2);
+  std::int64_t last = -1;
+  int empty_steps = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const auto& ha = ra.step(a, k, 0.02, 10 * k, 100);
+    const auto& hb = rb.step(b, k, 0.02, 10 * k, 100);
+    ASSERT_EQ(ha, hb);
+    if (!ha) {
+      ++empty_steps;
+      continue;
+    }
+    EXPECT_GE(ra.held_step(), last);
+    EXPECT_LE(ra.held_step(), k - 1);  // at least 10 ms late: never the same step
+    EXPECT_EQ(*ha, 10 * ra.held_step());
+    last = ra.held_step();
+  }
+  EXPECT_LT(empty_steps, 10);
+}
+
+TEST(LinkModel, TimeGoingBackIsClamped) {
+  LinkModel m(parse_spec("delay 10ms"), 1, 1, 2);
+  EXPECT_EQ(m.decide(1.0, 100)[0].release_ns, 1'010'000'000);
+  EXPECT_EQ(m.decide(0.5, 100)[0].release_ns, 1'010'000'000);
+  EXPECT_EQ(m.decide(NAN, 100)[0].release_ns, 1'010'000'000);
 }
 
 }  // namespace
