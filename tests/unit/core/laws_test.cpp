@@ -56,6 +56,7 @@ void expect_zero_output(const LawOutput& out) {
   EXPECT_EQ(out.e, Vec2::Zero());
   EXPECT_EQ(out.E, Vec2::Zero());
   EXPECT_EQ(out.q, 0.0);
+  EXPECT_EQ(out.V, 0.0);
 }
 
 TEST(PositionError, Eq7IsPredecessorPlusOffsetMinusSelf) {
@@ -84,6 +85,8 @@ TEST(CoupledLaw, Eq9CoupledErrorAndEq12Velocity) {
   // X = (0.3 + 5 * 0.6) / 6 = 0.55, Y = (0 + 5 * -0.6) / 6 = -0.5;
   // v = (0.55 + 2 * -4, -0.5 + 2 * -3) = (-7.45, -6.5).
   expect_vec(out.v, -7.45, -6.5);
+  // V_1 = 1/2 |E_1|^2 / (1 + q) = 0.5 * 25 / 6, eq. (14).
+  EXPECT_NEAR(out.V, 12.5 / 6.0, kTol);
 }
 
 TEST(CoupledLaw, Eq13TailUsesOnlyThePredecessor) {
@@ -96,6 +99,8 @@ TEST(CoupledLaw, Eq13TailUsesOnlyThePredecessor) {
   expect_vec(out.E, 1.0, -0.5);
   EXPECT_EQ(out.q, 0.0);
   expect_vec(out.v, 2.3, -1.0);
+  // V_n = 1/2 |e_n|^2 = 0.5 * 1.25 (q = 0 at the tail).
+  EXPECT_NEAR(out.V, 0.625, kTol);
 }
 
 TEST(BaselineLaw, Eq19IgnoresTheFollower) {

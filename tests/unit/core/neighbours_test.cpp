@@ -1,0 +1,75 @@
+// Unit tests of core/neighbours.hpp: when a neighbour counts as silent, the view each
+// mode builds, and the hold fallback.
+#include "core/neighbours.hpp"
+
+#include <gtest/gtest.h>
+
+namespace cefc::core {
+namespace {
+
+HeldSample sample(Vec2 p, Vec2 v, std::int64_t tick, std::int64_t received) {
+  HeldSample s;
+  s.p = p;
+  s.v = v;
+  s.tick = tick;
+  s.received = received;
+  return s;
+}
+
+TEST(Neighbours, SilentAfterMoreThanSilentAfterPeriods) {
+  const FallbackPolicy pol{3};
+  EXPECT_TRUE(is_silent(HeldSample{}, 0, pol));  // nothing ever held
+  const HeldSample s = sample(Vec2::Zero(), Vec2::Zero(), 10, 10);
+  // Received at 10: 13 - 10 = 3 periods is still fresh, 14 - 10 = 4 > 3 is silent.
+  EXPECT_FALSE(is_silent(s, 13, pol));
+  EXPECT_TRUE(is_silent(s, 14, pol));
+}
+
+TEST(Neighbours, ModesAndTheViewTheyBuild) {
+  const FallbackPolicy pol{3};
+  const HeldSample pred = sample(Vec2(1, 2), Vec2(0.3, 0), 5, 5);
+  const HeldSample foll = sample(Vec2(-1, 0), Vec2(0, 0.2), 5, 5);
+  RobotView view;
+  // Both fresh: normal, follower data copied.
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 6, pol, view),
+            ViewMode::kNormal);
+  EXPECT_TRUE(view.has_follower);
+  EXPECT_EQ(view.p_pred, Vec2(1, 2));
+  EXPECT_EQ(view.v_pred, Vec2(0.3, 0));
+  EXPECT_EQ(view.p_follower, Vec2(-1, 0));
+  EXPECT_EQ(view.v_follower, Vec2(0, 0.2));
+  EXPECT_EQ(view.offset, Vec2(0, 1));
+  EXPECT_EQ(view.offset_follower, Vec2(1, 0));
+  // The chain's last robot has no follower: normal mode, the tail law.
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, nullptr, 6, pol, view),
+            ViewMode::kNormal);
+  EXPECT_FALSE(view.has_follower);
+  // Follower silent (9 - 5 = 4 > 3): act as the tail.
+  const HeldSample pred_fresh = sample(Vec2(1, 2), Vec2(0.3, 0), 9, 9);
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred_fresh, &foll, 9, pol, view),
+            ViewMode::kTail);
+  EXPECT_FALSE(view.has_follower);
+  // Predecessor silent: hold.
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 9, pol, view),
+            ViewMode::kHold);
+}
+
+TEST(Neighbours, HoldCommandsZeroAndNormalRunsTheLaw) {
+  LawParams law;
+  law.kind = LawKind::kBaseline;
+  law.k = 2.0;
+  RobotView view;
+  view.p_pred = Vec2(1.0, 0.0);
+  view.v_pred = Vec2(0.5, 0.0);
+  LawOutput out;
+  out.v = Vec2(9, 9);
+  EXPECT_EQ(control_step(law, ViewMode::kHold, view, out), LawStatus::kOk);
+  EXPECT_EQ(out.v, Vec2::Zero());
+  // Normal: eq. (19), v = (0.5, 0) + 2 (1, 0) = (2.5, 0).
+  EXPECT_EQ(control_step(law, ViewMode::kNormal, view, out), LawStatus::kOk);
+  EXPECT_NEAR(out.v.x(), 2.5, 1e-12);
+  EXPECT_NEAR(out.v.y(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace cefc::core
