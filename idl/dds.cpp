@@ -39,8 +39,9 @@ dds_duration_t to_dds(Duration d) { return d == kInfinite ? DDS_INFINITY : d.cou
 class DomainRegistry {
  public:
   static DomainRegistry& instance() {
-    static DomainRegistry r;
-    return r;
+    // Never destroyed: a participant released during static destruction still finds it.
+    static DomainRegistry* r = new DomainRegistry;
+    return *r;
   }
   void acquire(int domain_id, const std::string& xml) {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -13,3 +13,11 @@ cefc_add_test(NAME idl_dds_test SOURCES dds_test.cpp LIBS cefc_dds cefc_idl Thre
               LABELS unit)
 target_compile_definitions(idl_dds_test PRIVATE CEFC_IDL_DDS_PEER="$<TARGET_FILE:idl_dds_peer>")
 add_dependencies(idl_dds_test idl_dds_peer)
+
+# The deploy scripts' entry point: cefc-dds-config prints the same generated XML.
+add_test(NAME idl_cli_config_prints_loopback_xml
+         COMMAND cefc-dds-config --domain 229 --participants 30 --tag cli)
+set_tests_properties(idl_cli_config_prints_loopback_xml PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "Domain Id=\"229\".*address=\"127.0.0.1\".*<AllowMulticast>false.*<MaxAutoParticipantIndex>34<.*<Peer Address=\"127.0.0.1\"/>.*<Tag>cli</Tag>")
+add_test(NAME idl_cli_config_rejects_bad_domain COMMAND cefc-dds-config --domain 231)
+set_tests_properties(idl_cli_config_rejects_bad_domain PROPERTIES LABELS unit WILL_FAIL TRUE)

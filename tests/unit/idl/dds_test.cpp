@@ -346,10 +346,15 @@ TEST(DdsLatency, CrossProcessRoundTripOnLoopback) {
     rtt_us.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
+  // The first round can wait for the peer's writer to finish matching our reader
+  // (discovery completes on each side independently): report it apart.
+  const double first = rtt_us.front();
+  rtt_us.erase(rtt_us.begin());
   std::sort(rtt_us.begin(), rtt_us.end());
-  const double median = rtt_us[kRounds / 2], p99 = rtt_us[kRounds * 99 / 100];
-  std::printf("round trip over loopback, %d rounds: median %.1f us, p99 %.1f us, max %.1f us\n",
-              kRounds, median, p99, rtt_us.back());
+  const std::size_t n = rtt_us.size();
+  const double median = rtt_us[n / 2], p99 = rtt_us[n * 99 / 100];
+  std::printf("round trip over loopback: first %.1f us; next %zu: median %.1f us, p99 %.1f us, "
+              "max %.1f us\n", first, n, median, p99, rtt_us.back());
   RecordProperty("rtt_median_us", std::to_string(median));
   RecordProperty("rtt_p99_us", std::to_string(p99));
   EXPECT_LT(median, 5000.0);  // a lockstep step costs a few of these
