@@ -17,6 +17,12 @@ void positive(const std::string& key, double v) {
 }
 }  // namespace
 
+std::vector<Pose2> paper_robots() { return {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}}; }
+std::vector<Link> paper_formation() { return {{1.0, 1.5707963267948966}}; }
+std::vector<ReferenceSegment> paper_reference() {
+  return {{20.0, Vec2(0.3, 0.0)}, {40.0, Vec2(0.0, 0.3)}, {ReferenceSegment{}.until, Vec2(0.3, 0.0)}};
+}
+
 const char* to_string(Reading r) { return r == Reading::kDelayed ? "delayed" : "exact"; }
 const char* to_string(PlantKind p) { return p == PlantKind::kIdeal ? "ideal" : "swerve"; }
 

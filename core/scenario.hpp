@@ -41,13 +41,19 @@ struct NetworkSection {
   bool empty() const { return default_spec.empty() && links.empty() && windows.empty(); }
 };
 
+/// The paper's scenario (Section 4): robot 0 (0, 0, 0), leader (-4, 2, 0), follower
+/// (-8, 2, 0); L = 1, psi = pi/2; (0.3, 0) m/s until 20 s, (0, 0.3) until 40 s, then (0.3, 0).
+/// (Out of line: GCC 12 warns falsely on inlined initializer lists here.)
+std::vector<Pose2> paper_robots();
+std::vector<Link> paper_formation();
+std::vector<ReferenceSegment> paper_reference();
+
 struct Scenario {
   /// Initial poses; robots[0] is robot 0, the reference. Size n + 1.
-  std::vector<Pose2> robots{{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}};
+  std::vector<Pose2> robots = paper_robots();
   /// One link per follower: links[j] belongs to robot j + 2.
-  std::vector<Link> formation{{1.0, 1.5707963267948966}};
-  std::vector<ReferenceSegment> reference{
-      {20.0, Vec2(0.3, 0.0)}, {40.0, Vec2(0.0, 0.3)}, {ReferenceSegment{}.until, Vec2(0.3, 0.0)}};
+  std::vector<Link> formation = paper_formation();
+  std::vector<ReferenceSegment> reference = paper_reference();
   LawParams law;
   Reading reading = Reading::kDelayed;
   Limits limits;
