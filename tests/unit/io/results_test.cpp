@@ -1,0 +1,115 @@
+// summary.json, report.md and the figure runner's failure path.
+#include "io/results.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/build_info.hpp"
+#include "io/scenario_io.hpp"
+
+namespace cefc::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("cefc_results_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+core::Metrics some_metrics() {
+  core::Metrics m;
+  m.formation_time_s = 11.41;
+  m.leader_iae = 37.5;
+  m.leader_rms = 1.25;
+  m.max_error = {0.0, 5.5, 4.0};
+  m.final_error = {0.0, 1e-14, 2e-14};
+  m.string_ratio = {0.0, 0.72};
+  m.string_amplification = 0.72;
+  m.V_initial = 33.9;
+  m.V_final = 1e-29;
+  m.V_max_increase = 4e-6;
+  m.steps = 8000;
+  m.converged = true;
+  return m;
+}
+
+TEST(Summary, HasTheKeysTheIssueAsksFor) {
+  RunInfo info;
+  info.wall_time_s = 0.01;
+  info.extra = {{"network", {{"dropped", 3}}}};
+  const auto j = summary_json(core::Scenario{}, some_metrics(), info);
+  for (const char* k : {"formation_time_s", "leader_iae", "leader_rms", "max_error", "final_error",
+                        "string_amplification", "converged", "steps", "V_initial", "V_final",
+                        "V_max_increase", "scenario", "git_commit", "version", "wall_time_s", "extra"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["formation_time_s"].get<double>(), 11.41);
+  EXPECT_EQ(j["max_error"].size(), 2u);  // robots 1..n
+  EXPECT_EQ(j["max_error"][0].get<double>(), 5.5);
+  EXPECT_EQ(j["leader_max_error"].get<double>(), 5.5);
+  EXPECT_EQ(j["string_ratio"].size(), 1u);
+  EXPECT_EQ(j["steps"].get<long>(), 8000);
+  EXPECT_EQ(j["extra"]["network"]["dropped"].get<int>(), 3);
+  EXPECT_EQ(j["git_commit"].get<std::string>(), git_commit());
+}
+
+TEST(Summary, NeverFormedIsNull) {
+  core::Metrics m = some_metrics();
+  m.formation_time_s.reset();
+  m.string_amplification.reset();
+  const auto j = summary_json(core::Scenario{}, m, RunInfo{});
+  EXPECT_TRUE(j["formation_time_s"].is_null());
+  EXPECT_TRUE(j["string_amplification"].is_null());
+  const auto none = summary_json(core::Scenario{}, std::nullopt, RunInfo{});
+  EXPECT_TRUE(none["leader_iae"].is_null());
+}
+
+TEST(Summary, FileParsesAndItsScenarioReloads) {
+  const fs::path dir = temp_dir("summary");
+  core::Scenario sc = load_scenario_string("law: {name: adaptive, kd: 20}\nseed: 9");
+  const fs::path file = write_summary_json(dir, sc, some_metrics(), RunInfo{});
+  std::ifstream in(file);
+  const auto j = nlohmann::json::parse(in);
+  const core::Scenario back = load_scenario_string(j["scenario"].dump());
+  EXPECT_EQ(back.law.kind, core::LawKind::kAdaptive);
+  EXPECT_EQ(back.law.kd, 20.0);
+  EXPECT_EQ(back.seed, 9u);
+  EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+}
+
+TEST(Report, NamesTheMetrics) {
+  const fs::path dir = temp_dir("report");
+  const fs::path file = write_report_md(dir, core::Scenario{}, some_metrics(), RunInfo{});
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_NE(s.str().find("11.41 s"), std::string::npos) << s.str();
+  EXPECT_NE(s.str().find("leader IAE"), std::string::npos);
+  EXPECT_NE(s.str().find("coupled"), std::string::npos);
+}
+
+TEST(Figures, AMissingPythonIsReportedNotFatal) {
+  const fs::path dir = temp_dir("figures");
+  const FigureResult r = make_figures(dir, "/nonexistent/python3", plot_script());
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("/nonexistent/python3"), std::string::npos) << r.message;
+}
+
+TEST(Figures, AFailingScriptIsReportedWithItsLastLine) {
+  const fs::path dir = temp_dir("figures_fail");
+  // No trajectory.csv in dir: plot_run.py exits 1 with a one-line reason.
+  const FigureResult r = make_figures(dir);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("plot_run.py"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace cefc::io
