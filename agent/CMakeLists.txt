@@ -1,0 +1,11 @@
+# cefc_agent: robot i's control loop over DDS (lockstep and realtime); cefc-agent: its main.
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(cefc_agent agent.cpp)
+target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_agent PUBLIC cefc_core PRIVATE cefc_dds cefc_io spdlog::spdlog
+                      cefc_options)
+
+add_executable(cefc-agent main.cpp)
+target_link_libraries(cefc-agent PRIVATE cefc_agent cefc_io CLI11::CLI11 cefc_options)

@@ -1,0 +1,699 @@
+#include "agent/agent.hpp"
+
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <time.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include "core/formation.hpp"
+#include "core/neighbours.hpp"
+#include "core/saturation.hpp"
+#include "idl/adapter.hpp"
+#include "idl/config.hpp"
+#include "io/trajectory_csv.hpp"
+
+namespace cefc::agent {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+using Clock = std::chrono::steady_clock;
+using dds::RobotStateData;
+
+bool finite_state(const RobotStateData& s) {
+  return std::isfinite(s.pose.x) && std::isfinite(s.pose.y) && std::isfinite(s.pose.theta) &&
+         core::is_finite(s.v);
+}
+
+bool finite_pose(const dds::PoseData& p) {
+  return std::isfinite(p.pose.x) && std::isfinite(p.pose.y) && std::isfinite(p.pose.theta);
+}
+
+// Writes `text` to `path` atomically (tmp + rename), so a watcher never sees half a file.
+void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << text;
+    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+// At most one message per interval; counts what it swallowed.
+class RateLimit {
+ public:
+  explicit RateLimit(std::chrono::milliseconds every = std::chrono::seconds(1)) : every_(every) {}
+  bool allow() {
+    const auto now = Clock::now();
+    if (now - last_ < every_) {
+      ++suppressed_;
+      return false;
+    }
+    last_ = now;
+    return true;
+  }
+  std::int64_t take_suppressed() { return std::exchange(suppressed_, 0); }
+
+ private:
+  std::chrono::milliseconds every_;
+  Clock::time_point last_{};
+  std::int64_t suppressed_ = 0;
+};
+
+// One chain neighbour as this agent sees it.
+struct Neighbour {
+  int id = -1;
+  std::map<std::int64_t, RobotStateData> pending;  // lockstep: samples by tick
+  core::HeldSample held;                           // realtime: the newest sample
+  std::int64_t last_tick = -1;                     // newest accepted tick (ordering)
+  dds::InstanceHandle writer = 0;                  // publication of the last sample
+  std::int64_t last_stamp_ns = 0;                  // stamp of the newest sample
+  bool lost = false;                               // DDS says the writer is gone
+  // counters
+  std::int64_t received = 0;
+  std::int64_t dropped_nonfinite = 0;
+  std::int64_t dropped_out_of_order = 0;
+  std::int64_t stale_events = 0;
+  std::int64_t max_age_ns = 0;
+};
+
+class Agent {
+ public:
+  Agent(const core::Scenario& sc, const AgentOptions& opt)
+      : sc_(sc),
+        opt_(opt),
+        n_(sc.n()),
+        i_(opt.id),
+        log_(make_logger(opt.id)),
+        chain_(sc.n(), sc.formation),
+        participant_(opt.domain, opt.config_xml),
+        state_topic_(participant_),
+        pose_topic_(participant_),
+        cmd_topic_(participant_),
+        tick_topic_(participant_),
+        own_pub_(participant_, {dds::robot_partition(i_)}),
+        own_sub_(participant_, {dds::robot_partition(i_)}),
+        nb_sub_(participant_, neighbour_partitions(opt.id, sc.n())),
+        tick_sub_(participant_),
+        state_writer_(own_pub_, state_topic_, state_qos()),
+        cmd_writer_(own_pub_, cmd_topic_, stream_qos()),
+        state_reader_(nb_sub_, state_topic_, state_qos()),
+        pose_reader_(own_sub_, pose_topic_, stream_qos()),
+        tick_reader_(tick_sub_, tick_topic_, dds::Qos::lockstep()),
+        state_cond_(state_reader_),
+        pose_cond_(pose_reader_),
+        tick_cond_(tick_reader_),
+        waitset_(participant_) {
+    waitset_.attach(state_cond_, 1);
+    waitset_.attach(pose_cond_, 2);
+    waitset_.attach(tick_cond_, 3);
+    pred_.id = i_ - 1;
+    if (i_ < n_) {
+      foll_.emplace();
+      foll_->id = i_ + 1;
+    }
+    std::filesystem::create_directories(opt.out_dir);
+    csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir /
+                                                     ("robot_" + std::to_string(i_) + ".csv"));
+    policy_ = sc.fallback;
+  }
+
+  int run() {
+    const auto t0 = Clock::now();
+    int rc = wait_ready();
+    if (rc == kExitOk) rc = opt_.mode == Mode::kLockstep ? run_lockstep() : run_realtime();
+    csv_->flush();
+    write_json(rc, std::chrono::duration<double>(Clock::now() - t0).count());
+    log_->info("exit {} after {} steps, {} rows", rc, steps_, csv_->rows());
+    return rc;
+  }
+
+ private:
+  static std::shared_ptr<spdlog::logger> make_logger(int id) {
+    const std::string name = "agent." + std::to_string(id);
+    auto l = spdlog::get(name);
+    if (!l) l = spdlog::stderr_logger_mt(name);
+    l->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+    return l;
+  }
+
+  static std::vector<std::string> neighbour_partitions(int i, int n) {
+    std::vector<std::string> p{dds::robot_partition(i - 1)};
+    if (i < n) p.push_back(dds::robot_partition(i + 1));
+    return p;
+  }
+
+  std::chrono::nanoseconds period() const {
+    return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / opt_.control_hz)));
+  }
+
+  dds::Qos state_qos() const {
+    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
+    dds::Qos q = dds::Qos::realtime(period());
+    q.liveliness(dds::Liveliness::kAutomatic, 3 * period());
+    return q;
+  }
+  dds::Qos stream_qos() const {
+    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
+    return dds::Qos().best_effort().keep_last(1);
+  }
+
+  int expected_state_writers() const { return i_ < n_ ? 2 : 1; }
+  // Agents reading robot/<i>: i-1 (if it is an agent, i.e. i >= 2) and i+1 (if any).
+  int expected_state_readers() const { return (i_ >= 2 ? 1 : 0) + (i_ < n_ ? 1 : 0); }
+
+  // Neighbour writers matched: count and the robot ids from their partitions.
+  std::vector<int> matched_neighbour_ids() const {
+    std::vector<int> ids;
+    for (const auto ih : state_reader_.matched_publications()) {
+      const auto info = state_reader_.matched_publication(ih);
+      if (!info) continue;
+      for (const auto& p : info->partitions) {
+        if (p.rfind("robot/", 0) == 0) ids.push_back(std::stoi(p.substr(6)));
+      }
+    }
+    return ids;
+  }
+
+  int wait_ready() {
+    const auto start = Clock::now();
+    RateLimit progress(std::chrono::seconds(5));
+    progress.allow();
+    while (!g_stop.load(std::memory_order_relaxed)) {
+      const int sw = static_cast<int>(state_reader_.subscription_matched().current_count);
+      const int sr = static_cast<int>(state_writer_.publication_matched().current_count);
+      const int pw = static_cast<int>(pose_reader_.subscription_matched().current_count);
+      const int cr = static_cast<int>(cmd_writer_.publication_matched().current_count);
+      const int tw = static_cast<int>(tick_reader_.subscription_matched().current_count);
+      if (sw > expected_state_writers() && progress.allow()) {
+        log_->error("state reader matched {} writers, expected {}", sw, expected_state_writers());
+      }
+      if (sw == expected_state_writers() && sr >= expected_state_readers() && pw >= 1 &&
+          cr >= 1 && tw >= 1) {
+        const auto ids = matched_neighbour_ids();
+        match_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+        if (!opt_.ready_dir.empty()) {
+          std::filesystem::create_directories(opt_.ready_dir);
+          write_file_atomic(opt_.ready_dir / ("agent_" + std::to_string(i_)), "ready\n");
+        }
+        log_->info("ready: matched neighbour writers {} (robots {}), plant, in {:.0f} ms",
+                   sw, fmt_ids(ids), match_ms_);
+        ready_ = true;
+        return kExitOk;
+      }
+      if (progress.allow()) {
+        log_->info("waiting for matches: state writers {}/{}, state readers {}/{}, pose {}, "
+                   "command {}, tick {}",
+                   sw, expected_state_writers(), sr, expected_state_readers(), pw, cr, tw);
+      }
+      waitset_.wait(std::chrono::milliseconds(5));
+    }
+    return kExitOk;  // stopped by a signal before starting
+  }
+
+  static std::string fmt_ids(const std::vector<int>& ids) {
+    std::string s;
+    for (int id : ids) {
+      if (!s.empty()) s += ',';
+      s += std::to_string(id);
+    }
+    return s;
+  }
+
+  Neighbour* neighbour(int robot_id) {
+    if (robot_id == pred_.id) return &pred_;
+    if (foll_ && robot_id == foll_->id) return &*foll_;
+    return nullptr;
+  }
+
+  // Takes every state sample; period is the realtime period index (lockstep: unused).
+  void drain_states(std::int64_t now_period) {
+    std::array<RobotStateData, dds::kMaxBatch> buf;
+    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    for (;;) {
+      const dds_return_t m = state_reader_.take(buf, infos);
+      if (m <= 0) return;
+      for (int j = 0; j < m; ++j) {
+        const auto& s = buf[static_cast<std::size_t>(j)];
+        const auto& info = infos[static_cast<std::size_t>(j)];
+        Neighbour* nb = neighbour(s.robot_id);
+        if (nb == nullptr) {
+          ++foreign_samples_;
+          continue;
+        }
+        if (!info.valid_data) {
+          if (info.instance_state != DDS_IST_ALIVE) mark_lost(*nb, "its writer is gone");
+          continue;
+        }
+        accept(*nb, s, info, now_period);
+      }
+    }
+  }
+
+  void accept(Neighbour& nb, const RobotStateData& s, const dds::SampleInfo& info,
+              std::int64_t now_period) {
+    ++nb.received;
+    if (!finite_state(s)) {
+      ++nb.dropped_nonfinite;
+      if (warn_.allow()) log_->warn("dropped a non-finite state sample of robot {}", nb.id);
+      return;
+    }
+    // A new writer (a restarted neighbour) starts its ticks again: ordering is per writer.
+    if (info.publication_handle != nb.writer) {
+      nb.writer = info.publication_handle;
+      nb.last_tick = -1;
+    }
+    if (s.tick <= nb.last_tick) {
+      ++nb.dropped_out_of_order;
+      if (warn_.allow()) {
+        log_->warn("dropped out-of-order state of robot {}: tick {} after {}", nb.id, s.tick,
+                   nb.last_tick);
+      }
+      return;
+    }
+    nb.last_tick = s.tick;
+    nb.last_stamp_ns = s.stamp_ns;
+    if (opt_.mode == Mode::kLockstep) {
+      nb.pending.emplace(s.tick, s);
+    } else {
+      nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period};
+      if (nb.lost) {
+        nb.lost = false;
+        log_->info("robot {} is back", nb.id);
+      }
+    }
+  }
+
+  void mark_lost(Neighbour& nb, const char* why) {
+    if (nb.lost) return;
+    nb.lost = true;
+    nb.held.tick = -1;  // silent at once (core::is_silent)
+    nb.writer = 0;
+    log_->warn("robot {} lost: {}", nb.id, why);
+  }
+
+  // Lockstep: takes poses and ticks into their buffers.
+  void drain_poses() {
+    std::array<dds::PoseData, dds::kMaxBatch> buf;
+    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    for (;;) {
+      const dds_return_t m = pose_reader_.take(buf, infos);
+      if (m <= 0) break;
+      for (int j = 0; j < m; ++j) {
+        const auto& p = buf[static_cast<std::size_t>(j)];
+        const auto& info = infos[static_cast<std::size_t>(j)];
+        if (!info.valid_data || p.robot_id != i_) continue;
+        if (!finite_pose(p)) {
+          ++pose_nonfinite_;
+          continue;
+        }
+        if (opt_.mode == Mode::kLockstep) {
+          poses_.emplace(p.tick, p);
+        } else if (!latest_pose_ || p.tick > latest_pose_->tick) {
+          latest_pose_ = p;
+        }
+      }
+    }
+  }
+
+  void drain_ticks() {
+    std::array<dds::TickData, dds::kMaxBatch> buf;
+    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    for (;;) {
+      const dds_return_t m = tick_reader_.take(buf, infos);
+      if (m <= 0) break;
+      for (int j = 0; j < m; ++j) {
+        if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
+        const auto& t = buf[static_cast<std::size_t>(j)];
+        if (t.stop) stop_tick_ = true;
+        last_tick_ = t;
+      }
+    }
+  }
+
+  void drain_all(std::int64_t now_period) {
+    drain_states(now_period);
+    drain_poses();
+    drain_ticks();
+  }
+
+  // Flushes the records at most every 100 ms of wall time.
+  void maybe_flush() {
+    const auto now = Clock::now();
+    if (now - last_flush_ >= std::chrono::milliseconds(100)) {
+      csv_->flush();
+      last_flush_ = now;
+    }
+  }
+
+  bool plant_gone() const {
+    return pose_reader_.subscription_matched().current_count == 0;
+  }
+
+  // Waits (waitset, 50 ms slices for signals) until pred() holds. Returns kExitOk when it
+  // holds, -1 on stop (signal or stop tick), kExitCommandTimeout on timeout, kExitError
+  // when the plant disappeared.
+  template <class Pred>
+  int wait_for(const Pred& pred, const char* what, std::int64_t k) {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.step_timeout_ms);
+    for (;;) {
+      drain_all(k);
+      if (pred()) return kExitOk;
+      if (g_stop.load(std::memory_order_relaxed) || stop_tick_) return -1;
+      if (Clock::now() > deadline) {
+        log_->error("timeout waiting for {} of tick {}", what, k);
+        return kExitCommandTimeout;
+      }
+      if (plant_gone()) {
+        log_->error("the plant disappeared while waiting for {} of tick {}", what, k);
+        return kExitError;
+      }
+      waitset_.wait(std::chrono::milliseconds(50));
+    }
+  }
+
+  int run_lockstep() {
+    const auto& off = chain_.offsets();
+    const core::Vec2 off_f = i_ < n_ ? off[static_cast<std::size_t>(i_ + 1)] : core::Vec2::Zero();
+    const core::Vec2 off_i = off[static_cast<std::size_t>(i_)];
+    core::Vec2 v_prev = core::Vec2::Zero();  // v_i(-1) = 0
+    core::LawOutput out;
+    core::RobotView view;
+    const int every = sc_.record_every;
+    for (std::int64_t k = 0;; ++k) {
+      // (1) the pose of tick k
+      int rc = wait_for([&] { return poses_.count(k) > 0; }, "the pose", k);
+      if (rc == -1) return kExitOk;
+      if (rc != kExitOk) return rc;
+      const dds::PoseData pose = poses_.at(k);
+      poses_.erase(poses_.begin(), poses_.upper_bound(k));
+      // (2) s_i(k) = (p_i(k), v_i(k-1))
+      RobotStateData s;
+      s.robot_id = i_;
+      s.tick = k;
+      s.stamp_ns = dds::monotonic_ns();
+      s.pose = pose.pose;
+      s.v = v_prev;
+      s.set_law(out);
+      if (const dds_return_t w = state_writer_.write(s); w != DDS_RETCODE_OK) {
+        log_->error("state write of tick {} failed: {}", k, dds::retcode_text(w));
+        return kExitError;
+      }
+      // (3) the neighbours' s_j(k)
+      rc = wait_for(
+          [&] { return pred_.pending.count(k) > 0 && (!foll_ || foll_->pending.count(k) > 0); },
+          "the neighbours' state", k);
+      if (rc == -1) return kExitOk;
+      if (rc != kExitOk) return rc;
+      const auto take_held = [k](Neighbour& nb) {
+        const RobotStateData& d = nb.pending.at(k);
+        const core::HeldSample h{d.pose.position(), d.v, k, k};
+        nb.pending.erase(nb.pending.begin(), nb.pending.upper_bound(k));
+        return h;
+      };
+      const core::HeldSample pred = take_held(pred_);
+      core::HeldSample foll;
+      if (foll_) foll = take_held(*foll_);
+      const auto mode = core::build_view(pose.pose.position(), off_i, off_f, pred,
+                                         foll_ ? &foll : nullptr, k, policy_, view);
+      count_mode(mode);
+      if (core::control_step(sc_.law, mode, view, out) != core::LawStatus::kOk) ++law_nonfinite_;
+      const core::Vec2 v = core::saturate(out.v, sc_.limits);
+      // (4) the command, then the record
+      dds::CommandData c;
+      c.robot_id = i_;
+      c.tick = k;
+      c.stamp_ns = dds::monotonic_ns();
+      c.v_world = v;
+      if (const dds_return_t w = cmd_writer_.write(c); w != DDS_RETCODE_OK) {
+        log_->error("command write of tick {} failed: {}", k, dds::retcode_text(w));
+        return kExitError;
+      }
+      if (every > 0 && k % every == 0) {
+        csv_->write_row(core::step_time(k, sc_.dt), i_, pose.pose, v, out);
+      }
+      v_prev = v;
+      steps_ = k + 1;
+      maybe_flush();
+    }
+  }
+
+  void count_mode(core::ViewMode mode) {
+    if (mode == core::ViewMode::kHold) ++hold_periods_;
+    if (mode == core::ViewMode::kTail) ++tail_periods_;
+    if (mode != last_mode_) {
+      if (mode == core::ViewMode::kHold) {
+        log_->warn("predecessor robot {} silent: holding position, commanding zero", pred_.id);
+        ++pred_.stale_events;
+      } else if (mode == core::ViewMode::kTail) {
+        log_->warn("follower robot {} silent: acting as the tail (eq. 13)", foll_ ? foll_->id : -1);
+        if (foll_) ++foll_->stale_events;
+      } else {
+        log_->info("neighbours back: normal mode");
+      }
+      last_mode_ = mode;
+    }
+  }
+
+  // Sample ages [ns] at period start, for the json.
+  void note_age(Neighbour& nb, std::int64_t now_ns) {
+    if (nb.held.tick < 0) return;
+    nb.max_age_ns = std::max(nb.max_age_ns, now_ns - nb.last_stamp_ns);
+  }
+
+  void check_liveliness() {
+    const auto st = state_reader_.liveliness_changed();
+    if (st.not_alive_count_change == 0 && st.alive_count_change == 0) return;
+    // Which writer changed: map its partition to the neighbour.
+    if (st.not_alive_count_change > 0 || st.not_alive_count > 0) {
+      const auto info = state_reader_.matched_publication(st.last_publication_handle);
+      if (info) {
+        for (const auto& p : info->partitions) {
+          if (p.rfind("robot/", 0) != 0) continue;
+          if (Neighbour* nb = neighbour(std::stoi(p.substr(6)))) {
+            if (st.not_alive_count > 0) mark_lost(*nb, "DDS liveliness lost");
+          }
+        }
+      }
+    }
+  }
+
+  int run_realtime() {
+    const auto& off = chain_.offsets();
+    const core::Vec2 off_f = i_ < n_ ? off[static_cast<std::size_t>(i_ + 1)] : core::Vec2::Zero();
+    const core::Vec2 off_i = off[static_cast<std::size_t>(i_)];
+    const std::int64_t period_ns = period().count();
+    core::Vec2 v_prev = core::Vec2::Zero();
+    core::LawOutput out;
+    core::RobotView view;
+    const int every = sc_.record_every;
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    const auto add_ns = [](timespec& ts, std::int64_t ns) {
+      std::int64_t total = ts.tv_nsec + ns;
+      ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
+      ts.tv_nsec = static_cast<long>(total % 1000000000LL);
+    };
+    std::int64_t p = 0;
+    while (!g_stop.load(std::memory_order_relaxed)) {
+      drain_all(p);
+      check_liveliness();
+      if (stop_tick_) break;
+      const std::int64_t now_ns = dds::monotonic_ns();
+      note_age(pred_, now_ns);
+      if (foll_) note_age(*foll_, now_ns);
+      if (latest_pose_) {
+        const dds::PoseData& pose = *latest_pose_;
+        RobotStateData s;
+        s.robot_id = i_;
+        s.tick = p;
+        s.stamp_ns = now_ns;
+        s.pose = pose.pose;
+        s.v = v_prev;
+        s.set_law(out);
+        state_writer_.write(s);
+        const auto mode = core::build_view(pose.pose.position(), off_i, off_f, pred_.held,
+                                           foll_ ? &foll_->held : nullptr, p, policy_, view);
+        count_mode(mode);
+        if (core::control_step(sc_.law, mode, view, out) != core::LawStatus::kOk) ++law_nonfinite_;
+        const core::Vec2 v = core::saturate(out.v, sc_.limits);
+        dds::CommandData c;
+        c.robot_id = i_;
+        c.tick = p;
+        c.stamp_ns = dds::monotonic_ns();
+        c.v_world = v;
+        cmd_writer_.write(c);
+        if (every > 0 && p % every == 0) {
+          // Plant time: the last tick's t plus the wall time since it was stamped.
+          const double t = last_tick_ ? last_tick_->t + 1e-9 * static_cast<double>(now_ns - last_tick_->stamp_ns)
+                                      : core::step_time(p, 1.0 / opt_.control_hz);
+          csv_->write_row(t, i_, pose.pose, v, out);
+        }
+        v_prev = v;
+        steps_ = p + 1;
+      } else {
+        ++periods_without_pose_;
+      }
+      maybe_flush();
+      // Next period on the absolute monotonic grid; a late wake-up skips whole periods.
+      add_ns(next, period_ns);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const std::int64_t late = (static_cast<std::int64_t>(now.tv_sec) - next.tv_sec) * 1000000000LL +
+                                (now.tv_nsec - next.tv_nsec);
+      if (late > 0) {
+        const std::int64_t skipped = late / period_ns + 1;
+        missed_periods_ += skipped;
+        add_ns(next, skipped * period_ns);
+        p += skipped;
+        if (warn_.allow()) log_->warn("control loop late by {} us: skipped {} periods", late / 1000, skipped);
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      ++p;
+    }
+    return kExitOk;
+  }
+
+  nlohmann::json neighbour_json(const Neighbour& nb) const {
+    return {{"robot", nb.id},
+            {"samples_received", nb.received},
+            {"dropped_nonfinite", nb.dropped_nonfinite},
+            {"dropped_out_of_order", nb.dropped_out_of_order},
+            {"stale_events", nb.stale_events},
+            {"max_age_ms", 1e-6 * static_cast<double>(nb.max_age_ns)}};
+  }
+
+  void write_json(int rc, double wall_s) {
+    nlohmann::json j;
+    j["robot"] = i_;
+    j["mode"] = opt_.mode == Mode::kLockstep ? "lockstep" : "realtime";
+    j["exit_code"] = rc;
+    j["ready"] = ready_;
+    j["steps"] = steps_;
+    j["rows"] = csv_->rows();
+    j["wall_time_s"] = wall_s;
+    j["time_to_match_ms"] = match_ms_;
+    nlohmann::json nbs = nlohmann::json::array();
+    nbs.push_back(neighbour_json(pred_));
+    if (foll_) nbs.push_back(neighbour_json(*foll_));
+    j["neighbours"] = nbs;
+    j["hold_periods"] = hold_periods_;
+    j["tail_periods"] = tail_periods_;
+    j["law_nonfinite"] = law_nonfinite_;
+    j["pose_nonfinite"] = pose_nonfinite_;
+    j["foreign_samples"] = foreign_samples_;
+    j["missed_periods"] = missed_periods_;
+    j["periods_without_pose"] = periods_without_pose_;
+    try {
+      j["deadline_misses"] = state_reader_.requested_deadline_missed().total_count;
+      const auto ids = matched_neighbour_ids();
+      j["matched_neighbour_writers"] = {{"count", ids.size()}, {"robots", ids}};
+      j["expected_neighbour_writers"] = expected_state_writers();
+    } catch (const std::exception& e) {
+      j["dds_error"] = e.what();
+    }
+    write_file_atomic(opt_.out_dir / ("agent_" + std::to_string(i_) + ".json"), j.dump(2) + "\n");
+  }
+
+  core::Scenario sc_;
+  AgentOptions opt_;
+  int n_;
+  int i_;
+  std::shared_ptr<spdlog::logger> log_;
+  core::FormationChain chain_;
+  dds::Participant participant_;
+  dds::StateTopic state_topic_;
+  dds::PoseTopic pose_topic_;
+  dds::CommandTopic cmd_topic_;
+  dds::TickTopic tick_topic_;
+  dds::Publisher own_pub_;
+  dds::Subscriber own_sub_;
+  dds::Subscriber nb_sub_;
+  dds::Subscriber tick_sub_;
+  dds::StateWriter state_writer_;
+  dds::CommandWriter cmd_writer_;
+  dds::StateReader state_reader_;
+  dds::PoseReader pose_reader_;
+  dds::TickReader tick_reader_;
+  dds::ReadCondition state_cond_;
+  dds::ReadCondition pose_cond_;
+  dds::ReadCondition tick_cond_;
+  dds::WaitSet waitset_;
+  std::unique_ptr<io::TrajectoryCsvWriter> csv_;
+  core::FallbackPolicy policy_;
+
+  Neighbour pred_;
+  std::optional<Neighbour> foll_;
+  std::map<std::int64_t, dds::PoseData> poses_;
+  std::optional<dds::PoseData> latest_pose_;
+  std::optional<dds::TickData> last_tick_;
+  bool stop_tick_ = false;
+  bool ready_ = false;
+  double match_ms_ = 0.0;
+  core::ViewMode last_mode_ = core::ViewMode::kNormal;
+  RateLimit warn_;
+  Clock::time_point last_flush_ = Clock::now();
+
+  std::int64_t steps_ = 0;
+  std::int64_t hold_periods_ = 0;
+  std::int64_t tail_periods_ = 0;
+  std::int64_t law_nonfinite_ = 0;
+  std::int64_t pose_nonfinite_ = 0;
+  std::int64_t foreign_samples_ = 0;
+  std::int64_t missed_periods_ = 0;
+  std::int64_t periods_without_pose_ = 0;
+};
+
+}  // namespace
+
+Mode mode_from_string(const std::string& name) {
+  if (name == "lockstep") return Mode::kLockstep;
+  if (name == "realtime") return Mode::kRealtime;
+  throw std::invalid_argument("--mode = \"" + name + "\" (allowed: lockstep, realtime)");
+}
+
+void AgentOptions::validate(const core::Scenario& sc) const {
+  if (id < 1 || id > sc.n()) {
+    throw std::invalid_argument("--id = " + std::to_string(id) + " (must be in [1, " +
+                                std::to_string(sc.n()) + "], the scenario's followers)");
+  }
+  if (domain < 0 || domain > dds::kMaxDomainId) {
+    throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
+                                std::to_string(dds::kMaxDomainId) + "])");
+  }
+  if (!(control_hz > 0.0) || !std::isfinite(control_hz) || control_hz > 10000.0) {
+    throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) +
+                                " (must be in (0, 10000])");
+  }
+  if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
+}
+
+int run_agent(const core::Scenario& sc, const AgentOptions& opt) {
+  opt.validate(sc);
+  AgentOptions o = opt;
+  if (o.config_xml.empty()) {
+    dds::ConfigOptions c;
+    c.domain_id = o.domain;
+    c.participants = std::min(sc.n() + 2, dds::kMaxParticipantIndex);
+    o.config_xml = dds::make_config_xml(c);
+  }
+  Agent agent(sc, o);
+  return agent.run();
+}
+
+void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
+
+}  // namespace cefc::agent

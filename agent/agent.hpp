@@ -1,0 +1,65 @@
+// cefc-agent: robot i's control loop as its own process on Cyclone DDS.
+//
+// Messages (idl/adapter.hpp): the agent reads its own PoseMeasurement from the plant
+// (partition robot/<i>), publishes its RobotState in partition robot/<i>, reads state
+// only in partitions robot/<i-1> and robot/<i+1> (so DDS matches its neighbours and
+// nobody else), and sends its VelocityCommand to the plant (partition robot/<i>).
+//
+// Lockstep (DESIGN.md "Time"; reliable, keep-last 16): on its pose of tick k the agent
+// publishes s_i(k) = (p_i(k), v_i(k-1)) with v_i(-1) = 0, waits for s_{i-1}(k) and
+// s_{i+1}(k) (samples of later ticks are buffered: a neighbour may be one step ahead),
+// builds its view with core::build_view (tick = received = k), runs core::control_step
+// and core::saturate, sends VelocityCommand(k, v_i(k)) and records the row of step k.
+// The arithmetic is the simulator's, so the rows equal `cefc sim`'s bit for bit.
+//
+// Realtime: a loop at control_hz on CLOCK_MONOTONIC (clock_nanosleep, absolute). Each
+// period p it takes the newest pose, takes every neighbour sample (received = p), and
+// applies the shared fallback of core/neighbours.hpp: a neighbour without a new sample
+// for fallback.silent_after periods, or whose writer lost its DDS liveliness, is silent
+// (lost follower -> tail, eq. 13; lost predecessor -> hold + zero). Non-finite and
+// out-of-order (tick not increasing, per writer) samples are dropped and counted.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "core/scenario.hpp"
+
+namespace cefc::agent {
+
+/// Process exit codes shared by cefc-agent and cefc-plant (the `cefc run` contract).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitStartTimeout = 3;
+inline constexpr int kExitCommandTimeout = 4;
+
+enum class Mode : std::uint8_t { kLockstep, kRealtime };
+/// "lockstep" | "realtime"; throws std::invalid_argument otherwise.
+Mode mode_from_string(const std::string& name);
+
+struct AgentOptions {
+  int id = 1;                          ///< robot index, [1, n]
+  std::filesystem::path out_dir;       ///< robot_<i>.csv and agent_<i>.json go here
+  Mode mode = Mode::kLockstep;
+  int domain = 0;                      ///< DDS domain id
+  std::string config_xml;              ///< Cyclone XML (make_config_xml); "" = generate
+  std::filesystem::path ready_dir;     ///< "" = no readiness file
+  double control_hz = 50.0;            ///< realtime control rate [Hz]
+  /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
+  /// giving up (the plant's command timeout normally fires first) [ms].
+  std::int64_t step_timeout_ms = 60000;
+  /// Throws std::invalid_argument naming the field when a value is out of range.
+  void validate(const core::Scenario& sc) const;
+};
+
+/// Runs the agent until the plant's stop tick, a signal (request_stop) or an error.
+/// Returns the process exit code. Throws std::invalid_argument on bad options and
+/// std::runtime_error when DDS entities cannot be created.
+int run_agent(const core::Scenario& sc, const AgentOptions& opt);
+
+/// Asks run_agent to stop (async-signal-safe).
+void request_stop() noexcept;
+
+}  // namespace cefc::agent

@@ -1,0 +1,76 @@
+// cefc-agent --scenario FILE --id I --out DIR [--mode lockstep|realtime] [--domain D]
+//            [--dds-config XML_FILE] [--set key=value ...] [--ready-dir DIR]
+// Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
+// 1 other errors.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "agent/agent.hpp"
+#include "io/scenario_io.hpp"
+
+namespace {
+void on_signal(int /*sig*/) { cefc::agent::request_stop(); }
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::invalid_argument("--dds-config = \"" + path + "\" (cannot read the file)");
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace cefc::agent;
+  CLI::App app{"cefc-agent: robot I's control loop over Cyclone DDS"};
+  std::string scenario_path, out_dir, mode = "lockstep", dds_config, ready_dir;
+  int id = 0;
+  int domain = -1;
+  double control_hz = 50.0;
+  std::int64_t step_timeout_ms = 60000;
+  std::vector<std::string> sets;
+  app.add_option("--scenario", scenario_path, "scenario YAML")->required();
+  app.add_option("--id", id, "robot index I in [1, n]")->required();
+  app.add_option("--out", out_dir, "directory for robot_<I>.csv and agent_<I>.json")->required();
+  app.add_option("--mode", mode, "lockstep | realtime");
+  app.add_option("--domain", domain, "DDS domain id (default 0)");
+  app.add_option("--dds-config", dds_config, "Cyclone XML made by make_config_xml");
+  app.add_option("--set", sets, "scenario override key=value (repeatable)");
+  app.add_option("--ready-dir", ready_dir, "directory for the readiness file agent_<I>");
+  app.add_option("--control-hz", control_hz, "realtime control rate [Hz] (default 50)");
+  app.add_option("--step-timeout-ms", step_timeout_ms,
+                 "lockstep: longest wait for a pose or a neighbour state [ms]");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitBadInput;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  try {
+    const auto sc = cefc::io::load_scenario(scenario_path, sets);
+    AgentOptions o;
+    o.id = id;
+    o.out_dir = out_dir;
+    o.mode = mode_from_string(mode);
+    o.domain = domain < 0 ? 0 : domain;
+    if (!dds_config.empty()) o.config_xml = read_text(dds_config);
+    o.ready_dir = ready_dir;
+    o.control_hz = control_hz;
+    o.step_timeout_ms = step_timeout_ms;
+    return run_agent(sc, o);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "cefc-agent: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "cefc-agent: error: " << e.what() << "\n";
+    return kExitError;
+  }
+}

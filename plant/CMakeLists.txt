@@ -1,0 +1,12 @@
+# cefc_plant: the robots' kinematics, poses, robot 0's reference role and the lockstep
+# clock; cefc-plant: its main.
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(cefc_plant plant.cpp)
+target_include_directories(cefc_plant PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_plant PUBLIC cefc_core PRIVATE cefc_dds cefc_io spdlog::spdlog
+                      cefc_options)
+
+add_executable(cefc-plant main.cpp)
+target_link_libraries(cefc-plant PRIVATE cefc_plant cefc_io CLI11::CLI11 cefc_options)

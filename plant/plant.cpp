@@ -1,0 +1,524 @@
+#include "plant/plant.hpp"
+
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <time.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "core/reference.hpp"
+#include "core/swerve.hpp"
+#include "idl/adapter.hpp"
+#include "idl/config.hpp"
+#include "io/trajectory_csv.hpp"
+
+namespace cefc::plant {
+namespace {
+
+std::atomic<bool> g_stop{false};
+using Clock = std::chrono::steady_clock;
+using core::Vec2;
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << text;
+    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string join(const std::vector<int>& v) {
+  std::string s;
+  for (int x : v) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(x);
+  }
+  return s;
+}
+
+void add_ns(timespec& ts, std::int64_t ns) {
+  const std::int64_t total = ts.tv_nsec + ns;
+  ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(total % 1000000000LL);
+}
+
+class Plant {
+ public:
+  Plant(const core::Scenario& sc, const PlantOptions& opt)
+      : sc_(sc),
+        opt_(opt),
+        n_(sc.n()),
+        log_(make_logger()),
+        ref_(sc.reference),
+        participant_(opt.domain, opt.config_xml),
+        state_topic_(participant_),
+        pose_topic_(participant_),
+        cmd_topic_(participant_),
+        tick_topic_(participant_),
+        cmd_sub_(participant_, follower_partitions(opt.robots)),
+        cmd_reader_(cmd_sub_, cmd_topic_, stream_qos()),
+        tick_writer_(participant_, tick_topic_, dds::Qos::lockstep()) {
+    for (int r : opt.robots) {
+      if (r == 0) {
+        serves0_ = true;
+        continue;
+      }
+      followers_.push_back(r);
+    }
+    const std::size_t m = static_cast<std::size_t>(n_) + 1;
+    p_.resize(m);
+    theta_.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      p_[i] = sc.robots[i].position();
+      theta_[i] = sc.robots[i].theta;
+    }
+    v_.assign(m, Vec2::Zero());
+    swerve_.assign(m, core::SwerveState{});
+    for (std::size_t i = 0; i < m; ++i) swerve_[i].pose = sc.robots[i];
+    command_counts_.assign(m, 0);
+    last_cmd_tick_.assign(m, -1);
+    pose_pubs_.reserve(followers_.size());
+    pose_writers_.reserve(followers_.size());
+    for (int r : followers_) {
+      pose_pubs_.emplace_back(participant_, std::vector<std::string>{dds::robot_partition(r)});
+      pose_writers_.emplace_back(pose_pubs_.back(), pose_topic_, stream_qos());
+    }
+    if (serves0_) {
+      state0_pub_.emplace(participant_, std::vector<std::string>{dds::robot_partition(0)});
+      state0_writer_.emplace(*state0_pub_, state_topic_, state_qos());
+    }
+    cmd_cond_.emplace(cmd_reader_);
+    waitset_.emplace(participant_);
+    waitset_->attach(*cmd_cond_, 1);
+    std::filesystem::create_directories(opt.out_dir);
+    if (serves0_) csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir / "robot_0.csv");
+  }
+
+  int run() {
+    const auto t0 = Clock::now();
+    int rc = wait_start();
+    const auto t_start = Clock::now();
+    if (rc == kExitOk && !g_stop.load()) {
+      rc = opt_.mode == Mode::kLockstep ? run_lockstep() : run_realtime();
+    }
+    const double run_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    // The stop tick also on errors, so agents exit rather than wait for their timeout.
+    dds::TickData stop;
+    stop.tick = steps_;
+    stop.t = core::step_time(steps_, sc_.dt);
+    stop.stamp_ns = dds::monotonic_ns();
+    stop.stop = true;
+    tick_writer_.write(stop);
+    if (csv_) csv_->flush();
+    write_json(rc, std::chrono::duration<double>(Clock::now() - t0).count(), run_s);
+    log_->info("exit {} after {} steps in {:.3f} s ({:.0f} steps/s)", rc, steps_, run_s,
+               run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0);
+    return rc;
+  }
+
+ private:
+  static std::shared_ptr<spdlog::logger> make_logger() {
+    auto l = spdlog::get("plant");
+    if (!l) l = spdlog::stderr_logger_mt("plant");
+    l->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+    return l;
+  }
+  static std::vector<std::string> follower_partitions(const std::vector<int>& robots) {
+    std::vector<std::string> p;
+    for (int r : robots) {
+      if (r > 0) p.push_back(dds::robot_partition(r));
+    }
+    // A subscriber with no partition would sit in the default one: give it a private name.
+    if (p.empty()) p.push_back("cefc/plant-without-followers");
+    return p;
+  }
+  std::chrono::nanoseconds control_period() const {
+    return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / opt_.control_hz)));
+  }
+  dds::Qos state_qos() const {
+    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
+    dds::Qos q = dds::Qos::realtime(control_period());
+    q.liveliness(dds::Liveliness::kAutomatic, 3 * control_period());
+    return q;
+  }
+  dds::Qos stream_qos() const {
+    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
+    return dds::Qos().best_effort().keep_last(1);
+  }
+
+  std::vector<int> missing_agents() const {
+    std::vector<int> missing;
+    for (int r : followers_) {
+      if (!opt_.ready_dir.empty() &&
+          !std::filesystem::exists(opt_.ready_dir / ("agent_" + std::to_string(r)))) {
+        missing.push_back(r);
+      }
+    }
+    return missing;
+  }
+
+  bool writers_matched() const {
+    const auto m = static_cast<std::uint32_t>(followers_.size());
+    if (cmd_reader_.subscription_matched().current_count < m) return false;
+    for (const auto& w : pose_writers_) {
+      if (w.publication_matched().current_count < 1) return false;
+    }
+    if (state0_writer_ && state0_writer_->publication_matched().current_count < 1) return false;
+    return tick_writer_.publication_matched().current_count >= m;
+  }
+
+  int wait_start() {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.start_timeout_ms);
+    auto next_log = Clock::now() + std::chrono::seconds(5);
+    while (!g_stop.load(std::memory_order_relaxed)) {
+      const auto missing = missing_agents();
+      const bool matched = writers_matched();
+      if (missing.empty() && matched) {
+        if (!opt_.ready_dir.empty()) {
+          std::filesystem::create_directories(opt_.ready_dir);
+          write_file_atomic(opt_.ready_dir / "plant", "ready\n");
+        }
+        log_->info("ready: robots {} ({} agents matched), starting", join(opt_.robots),
+                   followers_.size());
+        return kExitOk;
+      }
+      const auto now = Clock::now();
+      if (now > deadline || now > next_log) {
+        const auto lvl = now > deadline ? spdlog::level::err : spdlog::level::info;
+        log_->log(lvl, "{}: agents not ready: [{}]; command writers matched {}/{}",
+                  now > deadline ? "start timeout" : "waiting", join(missing),
+                  cmd_reader_.subscription_matched().current_count, followers_.size());
+        if (now > deadline) return kExitStartTimeout;
+        next_log = now + std::chrono::seconds(5);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return kExitOk;
+  }
+
+  // Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
+  void drain_commands() {
+    std::array<dds::CommandData, dds::kMaxBatch> buf;
+    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    for (;;) {
+      const dds_return_t m = cmd_reader_.take(buf, infos);
+      if (m <= 0) return;
+      for (int j = 0; j < m; ++j) {
+        const auto& c = buf[static_cast<std::size_t>(j)];
+        if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
+        if (c.robot_id < 1 || c.robot_id > n_ ||
+            std::find(followers_.begin(), followers_.end(), c.robot_id) == followers_.end()) {
+          ++foreign_commands_;
+          continue;
+        }
+        const auto r = static_cast<std::size_t>(c.robot_id);
+        if (!core::is_finite(c.v_world)) {
+          ++nonfinite_commands_;
+          if (warn_next_ < Clock::now()) {
+            log_->warn("dropped a non-finite command of robot {}", c.robot_id);
+            warn_next_ = Clock::now() + std::chrono::seconds(1);
+          }
+          continue;
+        }
+        if (c.tick <= last_cmd_tick_[r]) {
+          ++out_of_order_commands_;
+          continue;
+        }
+        last_cmd_tick_[r] = c.tick;
+        ++command_counts_[r];
+        if (opt_.mode == Mode::kLockstep) {
+          pending_[c.tick][c.robot_id] = c.v_world;
+        } else {
+          v_[r] = c.v_world;
+        }
+      }
+    }
+  }
+
+  void publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick) {
+    const std::int64_t now = dds::monotonic_ns();
+    for (std::size_t j = 0; j < followers_.size(); ++j) {
+      const auto r = static_cast<std::size_t>(followers_[j]);
+      dds::PoseData pd;
+      pd.robot_id = followers_[j];
+      pd.tick = k;
+      pd.stamp_ns = now;
+      pd.pose = pose_of(r);
+      pd.v = v_[r];
+      pose_writers_[j].write(pd);
+    }
+    if (serves0_ && state_tick >= 0) {
+      dds::RobotStateData s;
+      s.robot_id = 0;
+      s.tick = state_tick;
+      s.stamp_ns = now;
+      s.pose = pose_of(0);
+      s.v = v0_prev;
+      state0_writer_->write(s);
+    }
+  }
+
+  core::Pose2 pose_of(std::size_t r) const {
+    if (sc_.plant == core::PlantKind::kSwerve && r > 0) return swerve_[r].pose;
+    return core::Pose2{p_[r].x(), p_[r].y(), theta_[r]};
+  }
+
+  // sim/simulator.cpp integrate(): eq. (5) for robot 0 and the ideal plant, else swerve.
+  void integrate(double dt) {
+    p_[0] += dt * v_[0];
+    for (int r : followers_) {
+      const auto i = static_cast<std::size_t>(r);
+      if (sc_.plant == core::PlantKind::kIdeal) {
+        p_[i] += dt * v_[i];
+      } else {
+        core::swerve_step(sc_.swerve, v_[i], dt, swerve_[i]);
+        p_[i] = swerve_[i].pose.position();
+      }
+    }
+  }
+
+  void record0(double t) {
+    csv_->write_row(t, 0, pose_of(0), v_[0], core::LawOutput{});
+    if (Clock::now() - last_flush_ >= std::chrono::milliseconds(100)) {
+      csv_->flush();
+      last_flush_ = Clock::now();
+    }
+  }
+
+  int run_lockstep() {
+    const std::int64_t steps = sc_.steps();
+    const int every = sc_.record_every;
+    Vec2 v0_prev = Vec2::Zero();  // v_0(-1) = 0
+    for (std::int64_t k = 0; k < steps; ++k) {
+      if (g_stop.load(std::memory_order_relaxed)) return kExitOk;
+      const double t = core::step_time(k, sc_.dt);
+      // (1) poses, s_0(k) and Tick(k)
+      publish(k, v0_prev, k);
+      v_[0] = ref_.velocity(t);
+      dds::TickData tick;
+      tick.tick = k;
+      tick.t = t;
+      tick.stamp_ns = dds::monotonic_ns();
+      tick_writer_.write(tick);
+      // (3) every served agent's command of tick k
+      const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
+      for (;;) {
+        drain_commands();
+        const auto it = pending_.find(k);
+        if (it != pending_.end() && it->second.size() == followers_.size()) break;
+        if (g_stop.load(std::memory_order_relaxed)) return kExitOk;
+        if (Clock::now() > deadline) {
+          ++command_timeouts_;
+          std::vector<int> missing;
+          for (int r : followers_) {
+            if (it == pending_.end() || it->second.count(r) == 0) missing.push_back(r);
+          }
+          log_->error("command timeout at tick {}: no command from robots [{}] within {} ms", k,
+                      join(missing), opt_.command_timeout_ms);
+          return kExitCommandTimeout;
+        }
+        waitset_->wait(std::chrono::milliseconds(50));
+      }
+      for (const auto& [r, v] : pending_.at(k)) v_[static_cast<std::size_t>(r)] = v;
+      pending_.erase(pending_.begin(), pending_.upper_bound(k));
+      if (csv_ && every > 0 && k % every == 0) record0(t);
+      // (4) integrate, next step
+      integrate(sc_.dt);
+      v0_prev = v_[0];
+      steps_ = k + 1;
+    }
+    return kExitOk;
+  }
+
+  int run_realtime() {
+    const double dt = 1.0 / opt_.plant_hz;
+    const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt_.plant_hz));
+    const auto ratio = std::max<std::int64_t>(1, std::llround(opt_.plant_hz / opt_.control_hz));
+    const std::int64_t total = std::llround(sc_.duration * opt_.plant_hz);
+    const int every = sc_.record_every;
+    Vec2 v0_prev = Vec2::Zero();
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    for (std::int64_t j = 0; j < total; ++j) {
+      if (g_stop.load(std::memory_order_relaxed)) break;
+      const double t = core::step_time(j, dt);
+      drain_commands();
+      const bool control_tick = j % ratio == 0;
+      const std::int64_t c = j / ratio;
+      publish(j, v0_prev, control_tick ? c : -1);
+      if (control_tick) {
+        dds::TickData tick;
+        tick.tick = c;
+        tick.t = t;
+        tick.stamp_ns = dds::monotonic_ns();
+        tick_writer_.write(tick);
+      }
+      v_[0] = ref_.velocity(t);
+      if (csv_ && control_tick && every > 0 && c % every == 0) record0(t);
+      integrate(dt);
+      if (control_tick) v0_prev = v_[0];
+      steps_ = j + 1;
+      add_ns(next, period_ns);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const std::int64_t late = (static_cast<std::int64_t>(now.tv_sec) - next.tv_sec) * 1000000000LL +
+                                (now.tv_nsec - next.tv_nsec);
+      if (late > period_ns) ++late_periods_;
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    }
+    return kExitOk;
+  }
+
+  void write_json(int rc, double wall_s, double run_s) {
+    nlohmann::json j;
+    j["mode"] = opt_.mode == Mode::kLockstep ? "lockstep" : "realtime";
+    j["robots"] = opt_.robots;
+    j["exit_code"] = rc;
+    j["steps"] = steps_;
+    j["command_timeouts"] = command_timeouts_;
+    nlohmann::json counts = nlohmann::json::object();
+    for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
+    j["command_counts"] = counts;
+    j["nonfinite_commands"] = nonfinite_commands_;
+    j["out_of_order_commands"] = out_of_order_commands_;
+    j["foreign_commands"] = foreign_commands_;
+    j["late_periods"] = late_periods_;
+    j["wall_time_s"] = wall_s;
+    j["run_time_s"] = run_s;
+    j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
+    j["rows"] = csv_ ? csv_->rows() : 0;
+    write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
+  }
+
+  core::Scenario sc_;
+  PlantOptions opt_;
+  int n_;
+  std::shared_ptr<spdlog::logger> log_;
+  core::ReferenceProfile ref_;
+  dds::Participant participant_;
+  dds::StateTopic state_topic_;
+  dds::PoseTopic pose_topic_;
+  dds::CommandTopic cmd_topic_;
+  dds::TickTopic tick_topic_;
+  dds::Subscriber cmd_sub_;
+  dds::CommandReader cmd_reader_;
+  dds::TickWriter tick_writer_;
+  std::vector<dds::Publisher> pose_pubs_;
+  std::vector<dds::PoseWriter> pose_writers_;
+  std::optional<dds::Publisher> state0_pub_;
+  std::optional<dds::StateWriter> state0_writer_;
+  std::optional<dds::ReadCondition> cmd_cond_;
+  std::optional<dds::WaitSet> waitset_;
+  std::unique_ptr<io::TrajectoryCsvWriter> csv_;
+
+  bool serves0_ = false;
+  std::vector<int> followers_;
+  std::vector<Vec2> p_;
+  std::vector<double> theta_;
+  std::vector<Vec2> v_;  // robot 0: reference of the current step; others: last command
+  std::vector<core::SwerveState> swerve_;
+  std::map<std::int64_t, std::map<int, Vec2>> pending_;
+  std::vector<std::int64_t> command_counts_;
+  std::vector<std::int64_t> last_cmd_tick_;
+  Clock::time_point last_flush_ = Clock::now();
+  Clock::time_point warn_next_{};
+
+  std::int64_t steps_ = 0;
+  std::int64_t command_timeouts_ = 0;
+  std::int64_t nonfinite_commands_ = 0;
+  std::int64_t out_of_order_commands_ = 0;
+  std::int64_t foreign_commands_ = 0;
+  std::int64_t late_periods_ = 0;
+};
+
+}  // namespace
+
+Mode mode_from_string(const std::string& name) {
+  if (name == "lockstep") return Mode::kLockstep;
+  if (name == "realtime") return Mode::kRealtime;
+  throw std::invalid_argument("--mode = \"" + name + "\" (allowed: lockstep, realtime)");
+}
+
+std::vector<int> parse_robot_list(const std::string& list, int n) {
+  std::vector<int> out;
+  if (list == "all") {
+    for (int i = 0; i <= n; ++i) out.push_back(i);
+    return out;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t pos = 0;
+    int r = -1;
+    try {
+      r = std::stoi(item, &pos);
+    } catch (const std::exception&) {
+      pos = 0;
+    }
+    if (pos != item.size() || item.empty() || r < 0 || r > n) {
+      throw std::invalid_argument("--robots = \"" + list + "\": item \"" + item +
+                                  "\" (expected all or robot indexes in [0, " + std::to_string(n) +
+                                  "], comma-separated)");
+    }
+    out.push_back(r);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  if (out.empty()) throw std::invalid_argument("--robots = \"" + list + "\" (no robot given)");
+  return out;
+}
+
+void PlantOptions::validate(const core::Scenario& sc) const {
+  if (domain < 0 || domain > dds::kMaxDomainId) {
+    throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
+                                std::to_string(dds::kMaxDomainId) + "])");
+  }
+  for (int r : robots) {
+    if (r < 0 || r > sc.n()) throw std::invalid_argument("--robots: robot " + std::to_string(r) + " out of range");
+  }
+  if (command_timeout_ms <= 0) {
+    throw std::invalid_argument("--command-timeout-ms = " + std::to_string(command_timeout_ms) + " (must be > 0)");
+  }
+  if (start_timeout_ms <= 0) {
+    throw std::invalid_argument("--start-timeout-ms = " + std::to_string(start_timeout_ms) + " (must be > 0)");
+  }
+  if (!(plant_hz > 0.0) || plant_hz > 100000.0) {
+    throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) + " (must be in (0, 100000])");
+  }
+  if (!(control_hz > 0.0) || control_hz > plant_hz) {
+    throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) + " (must be in (0, plant-hz])");
+  }
+  if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
+}
+
+int run_plant(const core::Scenario& sc, const PlantOptions& opt) {
+  opt.validate(sc);
+  sc.validate();
+  PlantOptions o = opt;
+  if (o.config_xml.empty()) {
+    dds::ConfigOptions c;
+    c.domain_id = o.domain;
+    c.participants = std::min(sc.n() + 2, dds::kMaxParticipantIndex);
+    o.config_xml = dds::make_config_xml(c);
+  }
+  Plant plant(sc, o);
+  return plant.run();
+}
+
+void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
+
+}  // namespace cefc::plant

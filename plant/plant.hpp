@@ -1,0 +1,67 @@
+// cefc-plant: the robots' stand-in. Integrates the kinematics of the robots it serves
+// (ideal, eq. 5, or the swerve plant of core/swerve.hpp) under zero-order hold of the
+// last command, publishes each robot's PoseMeasurement (partition robot/<i>), and owns
+// the step counter and the Tick in lockstep.
+//
+// Robot 0, the reference, is a ROLE OF THE PLANT: the plant that serves robot 0 moves it
+// with the scenario's reference velocity, publishes its RobotState in partition robot/0
+// (s_0(k) = (p_0(k), v_0(k-1)), v_0(-1) = 0, like any agent's state) and records its rows
+// in robot_0.csv. No separate process: robot 0 has no law to run.
+//
+// Lockstep step k (DESIGN.md "Time"): publish p_i(k) for every served robot, s_0(k) and
+// Tick(k); wait for VelocityCommand(k) of every served robot i >= 1 (timeout: exit 4);
+// integrate exactly as sim/simulator.cpp's integrate() (p += dt v, or core::swerve_step);
+// k + 1. After the last step: Tick{stop}. Same arithmetic => the simulator's bits.
+//
+// Realtime: a loop at plant_hz (dt = its own period) with zero-order hold of the newest
+// command; poses every period; robot 0's state and the Tick (t = plant time) at the
+// control rate; after scenario duration seconds of wall time, Tick{stop}.
+//
+// Several plants may each serve a subset (--robots); the plant serving robot 0 should
+// also serve robot 1 in lockstep (otherwise nothing paces robot 0's states).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+
+namespace cefc::plant {
+
+/// Exit codes, the same as cefc-agent's (agent/agent.hpp; the `cefc run` contract).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitStartTimeout = 3;
+inline constexpr int kExitCommandTimeout = 4;
+
+enum class Mode : std::uint8_t { kLockstep, kRealtime };
+/// "lockstep" | "realtime"; throws std::invalid_argument otherwise.
+Mode mode_from_string(const std::string& name);
+
+struct PlantOptions {
+  std::vector<int> robots;               ///< served robots, ascending; may include 0
+  std::filesystem::path out_dir;         ///< robot_0.csv (if serving 0) and plant.json
+  Mode mode = Mode::kLockstep;
+  int domain = 0;
+  std::string config_xml;                ///< "" = make_config_xml for the domain
+  std::filesystem::path ready_dir;       ///< "" = do not wait for readiness files
+  std::int64_t command_timeout_ms = 5000;
+  std::int64_t start_timeout_ms = 30000;
+  double plant_hz = 200.0;               ///< realtime integration rate [Hz]
+  double control_hz = 50.0;              ///< realtime rate of robot 0's state [Hz]
+  void validate(const core::Scenario& sc) const;
+};
+
+/// "all" or a comma list "0,1,2"; throws std::invalid_argument naming the bad item.
+std::vector<int> parse_robot_list(const std::string& list, int n);
+
+/// Runs the plant; returns the process exit code (0, 3 start timeout, 4 command
+/// timeout, 1 error). Throws std::invalid_argument on bad options.
+int run_plant(const core::Scenario& sc, const PlantOptions& opt);
+
+void request_stop() noexcept;
+
+}  // namespace cefc::plant
