@@ -191,7 +191,7 @@ void check_map(const YAML::Node& n, const std::string& path,
 const std::vector<std::string>* map_keys(const std::string& schema_path) {
   static const std::map<std::string, std::vector<std::string>> k{
       {"", {"robots", "formation", "chain", "reference", "law", "reading", "limits", "time",
-            "metrics", "record", "plant", "seed", "network"}},
+            "metrics", "record", "plant", "seed", "network", "fallback"}},
       {"formation[]", {"L", "psi"}},
       {"chain", {"n", "spacing", "psi", "leader", "step"}},
       {"reference[]", {"until", "v"}},
@@ -203,6 +203,7 @@ const std::vector<std::string>* map_keys(const std::string& schema_path) {
       {"plant", {"model", "wheelbase", "track", "wheel_speed_max", "steer_rate_max", "k_theta"}},
       {"network", {"default", "links", "windows"}},
       {"network.windows[]", {"from", "to", "links", "spec"}},
+      {"fallback", {"silent_after"}},
   };
   const auto it = k.find(schema_path);
   return it == k.end() ? nullptr : &it->second;
@@ -378,6 +379,13 @@ Scenario convert(const YAML::Node& root_in) {
     if (const auto v = p["k_theta"]) s.swerve.k_theta = positive(v, "plant.k_theta");
   }
   if (const auto v = root["seed"]) s.seed = unsigned64(v, "seed");
+  if (const auto f = root["fallback"]) {
+    check_map(f, "fallback", *map_keys("fallback"));
+    if (const auto v = f["silent_after"]) {
+      s.fallback.silent_after = static_cast<std::int64_t>(
+          integer(v, "fallback.silent_after", 0, std::numeric_limits<std::int64_t>::max()));
+    }
+  }
 
   if (const auto net = root["network"]) {
     const int n = s.n();
@@ -651,6 +659,7 @@ std::string scenario_to_yaml(const core::Scenario& s) {
     << ", track: " << d(s.swerve.geometry.track) << ", wheel_speed_max: " << d(s.swerve.wheel_speed_max)
     << ", steer_rate_max: " << d(s.swerve.steer_rate_max) << ", k_theta: " << d(s.swerve.k_theta) << "}\n";
   y << "seed: " << s.seed << "\n";
+  y << "fallback: {silent_after: " << s.fallback.silent_after << "}\n";
   y << "network:\n  default: " << yaml_str(s.network.default_spec) << "\n";
   if (s.network.links.empty()) {
     y << "  links: {}\n";
@@ -707,6 +716,7 @@ nlohmann::ordered_json scenario_to_json(const core::Scenario& s) {
                 {"steer_rate_max", s.swerve.steer_rate_max},
                 {"k_theta", s.swerve.k_theta}};
   j["seed"] = s.seed;
+  j["fallback"] = {{"silent_after", s.fallback.silent_after}};
   json windows = json::array();
   for (const auto& w : s.network.windows) {
     windows.push_back({{"from", w.from},

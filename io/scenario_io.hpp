@@ -24,6 +24,9 @@
 //   plant:     {model: ideal|swerve, wheelbase, track, wheel_speed_max, steer_rate_max,
 //               k_theta}
 //   seed:      unsigned integer
+//   fallback:  {silent_after: N}            control periods without a new neighbour sample
+//                                          before that neighbour counts as silent (>= 0,
+//                                          core/neighbours.hpp); used with a network
 //   network:   {default: SPEC, links: {"2->1": SPEC, ...},
 //               windows: [{from, to, links: all | ["2->1", ...], spec: SPEC}, ...]}
 //              SPEC strings are kept as written (netem/ parses them); links are directed

@@ -67,6 +67,7 @@ void expect_equal(const Scenario& a, const Scenario& b) {
   EXPECT_TRUE(same_bits(a.swerve.steer_rate_max, b.swerve.steer_rate_max));
   EXPECT_TRUE(same_bits(a.swerve.k_theta, b.swerve.k_theta));
   EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.fallback.silent_after, b.fallback.silent_after);
   EXPECT_EQ(a.network.default_spec, b.network.default_spec);
   EXPECT_EQ(a.network.links, b.network.links);
   ASSERT_EQ(a.network.windows.size(), b.network.windows.size());
@@ -260,6 +261,16 @@ TEST(LoadScenario, MissingFile) {
   EXPECT_THROW((void)load_scenario("/nonexistent/x.yaml"), std::invalid_argument);
 }
 
+TEST(LoadScenario, FallbackSilentAfter) {
+  EXPECT_EQ(load_scenario_string("").fallback.silent_after, core::FallbackPolicy{}.silent_after);
+  EXPECT_EQ(load_scenario_string("fallback: {silent_after: 100}").fallback.silent_after, 100);
+  EXPECT_EQ(load_scenario_string("fallback: {silent_after: 0}").fallback.silent_after, 0);
+  EXPECT_EQ(load_scenario_string("", {"fallback.silent_after=25"}).fallback.silent_after, 25);
+  EXPECT_NE(error_of("fallback: {silent_after: -1}").find("fallback.silent_after"), std::string::npos);
+  EXPECT_NE(error_of("fallback: {silent_after: 2.5}").find("fallback.silent_after"), std::string::npos);
+  EXPECT_NE(error_of("fallback: {after: 3}").find("unknown key \"fallback.after\""), std::string::npos);
+}
+
 TEST(Overrides, SetValuesParsedAsYaml) {
   const Scenario s = load_scenario_string(
       kIssueExample, {"law.q=10", "law.name=adaptive", "reading=exact", "robots=[[0,0,0],[-4,2,0]]",
@@ -341,6 +352,7 @@ Scenario unusual_scenario() {
   s.swerve.steer_rate_max = 7.5;
   s.swerve.k_theta = 0.25;
   s.seed = 123456789012345ULL;
+  s.fallback.silent_after = 100;
   s.network.default_spec = "delay 50ms 10ms 25% distribution normal loss gemodel 1% 30%";
   s.network.links = {{"2->1", "loss 5% \"quoted\""}, {"0->1", ""}};
   s.network.windows = {{10, 20, {}, "loss 100%"}, {30.5, 31, {"1->2", "3->2"}, "delay 1s"}};

@@ -1,0 +1,78 @@
+#include "sim/netem_network.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace cefc::sim {
+
+netem::NetworkConfig network_config(const core::Scenario& scenario) {
+  netem::NetworkConfig c;
+  c.default_spec = scenario.network.default_spec;
+  c.links = scenario.network.links;
+  for (const core::NetworkWindow& w : scenario.network.windows) {
+    c.windows.push_back(netem::Window{w.from, w.to, w.links, w.spec});
+  }
+  c.seed = scenario.seed;
+  return c;
+}
+
+LinkReceiver::LinkReceiver(netem::Network& net, int from, int to, double dt, std::size_t bytes)
+    : net_(&net), from_(from), to_(to), dt_(dt), bytes_(bytes), rx_(from, to) {
+  if (!(dt > 0.0)) {
+    throw std::invalid_argument("LinkReceiver " + netem::link_key(from, to) +
+                                ": dt = " + std::to_string(dt) + " (must be > 0)");
+  }
+  (void)net.link(from, to);  // throws std::out_of_range for a non-link
+}
+
+const core::HeldSample& LinkReceiver::on_step(std::int64_t k, const core::HeldSample& published) {
+  const std::int64_t before = rx_.held_step();
+  const auto& held = rx_.step(*net_, k, dt_, published, bytes_);
+  if (rx_.held_step() > before) {  // a fresher copy arrived in this step
+    held_ = *held;
+    held_.tick = rx_.held_step();
+    held_.received = k;
+  }
+  return held_;
+}
+
+NetemSampleNetwork::NetemSampleNetwork(const core::Scenario& scenario)
+    : n_(scenario.n()), net_(network_config(scenario), scenario.n()) {
+  rx_.resize(2 * static_cast<std::size_t>(n_) + 2);
+  for (int i = 1; i <= n_; ++i) {
+    const auto at = 2 * static_cast<std::size_t>(i);
+    rx_[at] = std::make_unique<LinkReceiver>(net_, i - 1, i, scenario.dt);
+    if (i < n_) rx_[at + 1] = std::make_unique<LinkReceiver>(net_, i + 1, i, scenario.dt);
+  }
+}
+
+core::HeldSample NetemSampleNetwork::deliver(int from, int to, std::int64_t k,
+                                             const core::HeldSample& published) {
+  const auto at = 2 * static_cast<std::size_t>(to) + (from > to ? 1 : 0);
+  if (to < 1 || to > n_ || (from != to - 1 && from != to + 1) || !rx_[at]) {
+    throw std::out_of_range("NetemSampleNetwork: " + netem::link_key(from, to) +
+                            " is not a link into a follower");
+  }
+  return rx_[at]->on_step(k, published);
+}
+
+std::map<std::string, netem::LinkCounters> NetemSampleNetwork::counters() const {
+  std::map<std::string, netem::LinkCounters> out;
+  for (const auto& r : rx_) {
+    if (r) out.emplace(netem::link_key(r->from(), r->to()), r->counters());
+  }
+  return out;
+}
+
+std::unique_ptr<NetemSampleNetwork> make_sample_network(const core::Scenario& scenario) {
+  if (scenario.network.empty()) return nullptr;
+  if (scenario.reading == core::Reading::kExact) {
+    throw std::invalid_argument(
+        "reading = exact with a network section: the exact reading solves the whole chain "
+        "at once and uses no samples, so it cannot be impaired (use reading: delayed, or "
+        "remove network)");
+  }
+  return std::make_unique<NetemSampleNetwork>(scenario);
+}
+
+}  // namespace cefc::sim
