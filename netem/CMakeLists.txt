@@ -3,3 +3,4 @@
 add_library(cefc_netem spec.cpp dist_tables.cpp link_model.cpp network.cpp)
 target_include_directories(cefc_netem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_netem PUBLIC cefc_core PRIVATE cefc_options)
+add_subdirectory(router)
