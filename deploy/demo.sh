@@ -84,8 +84,11 @@ end=$(date +%s.%N)
 import json, os, sys
 out, mode, start, end, cases = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), sys.argv[5:]
 dirs = [c for c in cases if os.path.isfile(os.path.join(out, c, "summary.json"))]
-if not dirs:  # cefc reproduce may name its case directories differently
-    dirs = sorted(d for d in os.listdir(out) if os.path.isfile(os.path.join(out, d, "summary.json")))
+if not dirs:  # cefc reproduce writes OUT/cases/<case>/
+    for base in (out, os.path.join(out, "cases")):
+        if os.path.isdir(base):
+            dirs += sorted(os.path.relpath(os.path.join(base, d), out) for d in os.listdir(base)
+                           if os.path.isfile(os.path.join(base, d, "summary.json")))
 def num(v, fmt):
     return "never" if v is None else fmt % v
 lines = ["# cefc demo: the paper's cases", "",
