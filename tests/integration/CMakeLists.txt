@@ -1,0 +1,24 @@
+# Multi-process integration tests (ctest -L integration): real processes over DDS on
+# loopback, each test with its own domain id in 100-149 and a timeout.
+
+# cefc-agent / cefc-plant as real processes over DDS on loopback (domains 101-109).
+add_executable(agent_process_test agent_process_test.cpp)
+target_link_libraries(agent_process_test PRIVATE cefc_sim cefc_io cefc_options GTest::gtest_main)
+target_compile_definitions(agent_process_test PRIVATE
+  CEFC_AGENT_EXE="$<TARGET_FILE:cefc-agent>" CEFC_PLANT_EXE="$<TARGET_FILE:cefc-plant>"
+  CEFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(agent_process_test cefc-agent cefc-plant)
+# One process set at a time per case; RUN_SERIAL keeps the 2-core machine's timing sane.
+gtest_discover_tests(agent_process_test PROPERTIES LABELS integration TIMEOUT 120
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+# cefc-netem, the TUN star router, as a real process (root + /dev/net/tun, else skip);
+# ddsperf cases use domains 151-152. Serial: namespaces, timers and latency numbers.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(netem_router_test netem_router_test.cpp)
+target_link_libraries(netem_router_test PRIVATE cefc_netem_router cefc_dds
+                      nlohmann_json::nlohmann_json cefc_options GTest::gtest_main)
+target_compile_definitions(netem_router_test PRIVATE CEFC_NETEM_EXE="$<TARGET_FILE:cefc-netem>")
+add_dependencies(netem_router_test cefc-netem)
+gtest_discover_tests(netem_router_test PROPERTIES LABELS integration TIMEOUT 60
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

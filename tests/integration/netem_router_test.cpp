@@ -1,0 +1,520 @@
+// cefc-netem as a real process: namespaces, TUNs and real IP traffic through the router.
+// Sockets are opened inside a robot's namespace by a helper thread that setns()-es into
+// it (a socket stays in the namespace it was created in), so one test process can time
+// both ends on the same CLOCK_MONOTONIC and measure one-way latency directly.
+// Needs root and /dev/net/tun; otherwise every case skips with the reason.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sched.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "idl/config.hpp"
+#include "netem/router/netns.hpp"
+#include "netem/router/router.hpp"
+#include "netem/router/topology.hpp"
+
+extern char** environ;
+
+namespace {
+
+using cefc::netem::router::Layout;
+using cefc::netem::router::monotonic_ns;
+
+std::string skip_reason() {
+  if (::geteuid() != 0) return "needs root (network namespaces, TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "/dev/net/tun is missing";
+  if (cefc::netem::router::run_command({"ip", "-V"}) != 0) return "iproute2 `ip` is missing";
+  return "";
+}
+
+std::string unique_run() {
+  std::random_device rd;
+  char b[8];
+  std::snprintf(b, sizeof b, "z%05x", rd() & 0xfffffu);
+  return b;
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+/// Waits up to timeout for pid; SIGKILL after it. Returns the exit status or -1.
+int wait_for(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// One cefc-netem `up` process for a test, stopped (SIGTERM) and checked in stop().
+class RouterProcess {
+ public:
+  RouterProcess(int robots, std::vector<std::string> extra)
+      : layout_(unique_run(), robots), dir_("/tmp/cefc-netem-test-" + layout_.run) {
+    ::mkdir(dir_.c_str(), 0755);
+    std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
+                                     "--run", layout_.run, "--counters", counters_path(),
+                                     "--counters-interval", "0.2"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    pid_ = spawn(argv, dir_ + "/router.log");
+    // Ready when the state file says so.
+    const std::string state = cefc::netem::router::state_path(layout_.run);
+    for (int k = 0; k < 500 && pid_ > 0; ++k) {
+      if (slurp(state).find("\"routing\"") != std::string::npos) {
+        ready_ = true;
+        break;
+      }
+      int st = 0;
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ~RouterProcess() {
+    stop();
+    cefc::netem::router::down_run(layout_.run);  // whatever a failed test left
+  }
+  bool ready() const { return ready_; }
+  const Layout& layout() const { return layout_; }
+  std::string counters_path() const { return dir_ + "/counters.json"; }
+  std::string dir() const { return dir_; }
+  std::string log() const { return slurp(dir_ + "/router.log"); }
+
+  /// SIGTERM, wait; returns the exit status. The counters file is final afterwards.
+  int stop() {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, SIGTERM);
+    exit_status_ = wait_for(pid_, 10.0);
+    pid_ = -1;
+    return exit_status_;
+  }
+  nlohmann::json counters() const { return nlohmann::json::parse(slurp(counters_path())); }
+
+ private:
+  Layout layout_;
+  std::string dir_;
+  pid_t pid_ = -1;
+  bool ready_ = false;
+  int exit_status_ = -1;
+};
+
+/// A UDP socket made inside namespace `ns`, bound to addr:port, with a receive timeout.
+int ns_udp_socket(const std::string& ns, const std::string& addr, int port) {
+  int fd = -1;
+  std::thread t([&] {
+    const int nsfd = ::open(("/run/netns/" + ns).c_str(), O_RDONLY | O_CLOEXEC);
+    if (nsfd < 0 || ::setns(nsfd, CLONE_NEWNET) != 0) return;
+    ::close(nsfd);
+    fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    sa.sin_port = htons(static_cast<std::uint16_t>(port));
+    ::inet_pton(AF_INET, addr.c_str(), &sa.sin_addr);
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) {
+      ::close(fd);
+      fd = -1;
+      return;
+    }
+    timeval tv{0, 200000};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    int rcvbuf = 4 << 20;
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  });
+  t.join();
+  return fd;
+}
+
+sockaddr_in sock_addr(const std::string& addr, int port) {
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(static_cast<std::uint16_t>(port));
+  ::inet_pton(AF_INET, addr.c_str(), &sa.sin_addr);
+  return sa;
+}
+
+struct Packet {
+  std::uint64_t seq;
+  std::int64_t sent_ns;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1)));
+  return v[k];
+}
+
+/// Round trips [us] of `count` ping-pongs from client_fd to server at `to` (an echo
+/// thread on server_fd answers).
+std::vector<double> ping_pong(int client_fd, int server_fd, const sockaddr_in& to, int count) {
+  std::atomic<bool> stop{false};
+  std::thread echo([&] {
+    char buf[2048];
+    while (!stop) {
+      sockaddr_in from{};
+      socklen_t fl = sizeof from;
+      const ssize_t n = ::recvfrom(server_fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &fl);
+      if (n > 0) ::sendto(server_fd, buf, static_cast<std::size_t>(n), 0, reinterpret_cast<sockaddr*>(&from), fl);
+    }
+  });
+  std::vector<double> rtt_us;
+  for (int k = 0; k < count; ++k) {
+    Packet p{static_cast<std::uint64_t>(k), monotonic_ns()};
+    ::sendto(client_fd, &p, sizeof p, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    Packet r{};
+    while (::recv(client_fd, &r, sizeof r, 0) == static_cast<ssize_t>(sizeof r)) {
+      if (r.seq == p.seq) {
+        rtt_us.push_back(static_cast<double>(monotonic_ns() - p.sent_ns) * 1e-3);
+        break;
+      }
+    }
+  }
+  stop = true;
+  echo.join();
+  return rtt_us;
+}
+
+/// Sends `count` datagrams of `size` bytes (>= sizeof(Packet)) every `period_us`; the
+/// receiver records one-way latency [ms] per datagram received.
+std::vector<double> one_way(int tx_fd, int rx_fd, const sockaddr_in& to, int count,
+                            std::size_t size, int period_us) {
+  std::vector<double> lat_ms;
+  std::atomic<bool> done{false};
+  std::thread rx([&] {
+    std::vector<char> buf(size + 16);
+    int idle = 0;
+    while (idle < 3) {  // three 200 ms timeouts after the sender finished
+      const ssize_t n = ::recv(rx_fd, buf.data(), buf.size(), 0);
+      const std::int64_t now = monotonic_ns();
+      if (n >= static_cast<ssize_t>(sizeof(Packet))) {
+        Packet p{};
+        std::memcpy(&p, buf.data(), sizeof p);
+        lat_ms.push_back(static_cast<double>(now - p.sent_ns) * 1e-6);
+      } else if (done) {
+        ++idle;
+      }
+    }
+  });
+  std::vector<char> out(size, 'x');
+  const std::int64_t t0 = monotonic_ns();
+  for (int k = 0; k < count; ++k) {
+    const std::int64_t due = t0 + static_cast<std::int64_t>(k) * period_us * 1000;
+    while (monotonic_ns() < due) {
+      const std::int64_t left_us = (due - monotonic_ns()) / 1000;
+      if (left_us > 200) std::this_thread::sleep_for(std::chrono::microseconds(left_us - 100));
+    }
+    Packet p{static_cast<std::uint64_t>(k), monotonic_ns()};
+    std::memcpy(out.data(), &p, sizeof p);
+    ::sendto(tx_fd, out.data(), out.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  }
+  done = true;
+  rx.join();
+  return lat_ms;
+}
+
+// 99.9 % two-sided normal approximation of the binomial interval: z = 3.2905.
+void expect_binomial(int n, double p, int observed, const char* what) {
+  const double mean = n * p, sd = std::sqrt(n * p * (1 - p));
+  EXPECT_NEAR(observed, mean, 3.2905 * sd) << what << ": " << observed << " of " << n
+                                           << ", expected " << mean << " +- " << 3.2905 * sd;
+}
+
+#define SKIP_UNLESS_POSSIBLE()                                   \
+  do {                                                           \
+    const std::string why = skip_reason();                       \
+    if (!why.empty()) GTEST_SKIP() << why;                       \
+  } while (0)
+
+TEST(NetemRouter, UpAndDownLeaveNothingBehind) {
+  SKIP_UNLESS_POSSIBLE();
+  std::string run;
+  {
+    RouterProcess r(3, {});
+    ASSERT_TRUE(r.ready()) << r.log();
+    run = r.layout().run;
+    const auto ns = cefc::netem::router::list_cefc_netns();
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NE(std::find(ns.begin(), ns.end(), r.layout().netns(i)), ns.end());
+    EXPECT_EQ(r.stop(), 0) << r.log();
+  }
+  for (const auto& n : cefc::netem::router::list_cefc_netns())
+    EXPECT_NE(n.rfind("cefc" + run + "_r", 0), 0u) << n << " left behind";
+  struct stat st {};
+  EXPECT_NE(::stat(cefc::netem::router::state_path(run).c_str(), &st), 0);
+  // `down` of a finished run is a no-op.
+  EXPECT_EQ(cefc::netem::router::down_run(run), 0);
+}
+
+TEST(NetemRouter, CrashLeavesStateThatDownRemoves) {
+  SKIP_UNLESS_POSSIBLE();
+  const Layout layout(unique_run(), 2);
+  const pid_t pid = spawn({CEFC_NETEM_EXE, "up", "--robots", "2", "--run", layout.run},
+                          "/dev/null");
+  const std::string state = cefc::netem::router::state_path(layout.run);
+  for (int k = 0; k < 500 && slurp(state).find("\"routing\"") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGKILL);  // cannot be caught: namespaces and state file stay
+  wait_for(pid, 5.0);
+  EXPECT_EQ(cefc::netem::router::read_state(state).netns.size(), 2u);
+  EXPECT_EQ(cefc::netem::router::down_run(layout.run), 2);
+  EXPECT_EQ(cefc::netem::router::down_run(layout.run), 0);
+}
+
+TEST(NetemRouter, NoImpairmentAddsLittleLatency) {
+  SKIP_UNLESS_POSSIBLE();
+  RouterProcess r(2, {});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int server = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int client = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  ASSERT_GE(server, 0);
+  ASSERT_GE(client, 0);
+  const auto routed = ping_pong(client, server, sock_addr(L.address(1), 9000), 2000);
+  // Baseline: the same ping-pong over loopback inside robot 0's namespace.
+  const int lserver = ns_udp_socket(L.netns(0), "127.0.0.1", 9000);
+  const int lclient = ns_udp_socket(L.netns(0), "127.0.0.1", 9001);
+  const auto loop = ping_pong(lclient, lserver, sock_addr("127.0.0.1", 9000), 2000);
+  for (int fd : {server, client, lserver, lclient}) ::close(fd);
+  ASSERT_GE(routed.size(), 1990u);
+  const double r50 = percentile(routed, 0.5), r99 = percentile(routed, 0.99);
+  const double l50 = percentile(loop, 0.5), l99 = percentile(loop, 0.99);
+  std::printf("[ router ] round trip p50 %.1f us p99 %.1f us; loopback p50 %.1f us p99 %.1f us;"
+              " added one-way p50 %.1f us\n", r50, r99, l50, l99, (r50 - l50) / 2);
+  EXPECT_LT((r50 - l50) / 2, 200.0) << "added one-way latency at p50 [us]";
+  EXPECT_EQ(r.stop(), 0);
+  const auto c = r.counters();
+  EXPECT_GE(c["links"]["0->1"]["written"].get<int>(), 1990);
+  EXPECT_EQ(c["links"]["0->1"]["dropped"].get<int>(), 0);
+}
+
+TEST(NetemRouter, Delay50msOneWayWithin1msAtP50) {
+  SKIP_UNLESS_POSSIBLE();
+  RouterProcess r(2, {"--default", "delay 50ms"});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), 300, 64, 5000);
+  ::close(rx);
+  ::close(tx);
+  ASSERT_EQ(lat.size(), 300u);
+  const double p50 = percentile(lat, 0.5), p99 = percentile(lat, 0.99);
+  std::printf("[ router ] delay 50ms: one-way min %.3f p50 %.3f p99 %.3f ms\n",
+              *std::min_element(lat.begin(), lat.end()), p50, p99);
+  EXPECT_NEAR(p50, 50.0, 1.0);
+  EXPECT_GE(*std::min_element(lat.begin(), lat.end()), 50.0);  // never released early
+}
+
+TEST(NetemRouter, Loss20PercentWithinBinomialInterval) {
+  SKIP_UNLESS_POSSIBLE();
+  RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "7", "--log-packets",
+                      "/tmp/cefc-netem-loss-packets.log"});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  constexpr int kN = 5000;
+  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), kN, 64, 100);
+  ::close(rx);
+  ::close(tx);
+  EXPECT_EQ(r.stop(), 0);
+  const int received = static_cast<int>(lat.size());
+  std::printf("[ router ] loss 20%%: %d of %d lost (%.2f %%)\n", kN - received, kN,
+              100.0 * (kN - received) / kN);
+  expect_binomial(kN, 0.2, kN - received, "lost datagrams");
+  // Ground truth: the router's decisions are exactly what the receiver saw.
+  const auto c = r.counters()["links"]["0->1"];
+  EXPECT_EQ(c["sent"].get<int>(), kN);
+  EXPECT_EQ(c["written"].get<int>(), received);
+  std::ifstream log("/tmp/cefc-netem-loss-packets.log");
+  int lines = 0, zero_copies = 0;
+  for (std::string line; std::getline(log, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream is(line);
+    long long t = 0;
+    int from = 0, to = 0, bytes = 0, proto = 0, id = 0, copies = 0;
+    is >> t >> from >> to >> bytes >> proto >> id >> copies;
+    if (from == 0 && to == 1) {
+      ++lines;
+      zero_copies += copies == 0;
+    }
+  }
+  EXPECT_EQ(lines, kN);
+  EXPECT_EQ(zero_copies, kN - received);
+  std::remove("/tmp/cefc-netem-loss-packets.log");
+}
+
+TEST(NetemRouter, Mtu1500LostFragmentLosesTheDatagram) {
+  SKIP_UNLESS_POSSIBLE();
+  RouterProcess r(2, {"--mtu", "1500", "--link", "0->1=loss 20%", "--seed", "11"});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  // 4000 B of UDP payload + 8 B header = 3 fragments at MTU 1500 (1480 + 1480 + 1048).
+  constexpr int kN = 2000;
+  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), kN, 4000, 200);
+  ::close(rx);
+  ::close(tx);
+  EXPECT_EQ(r.stop(), 0);
+  const int received = static_cast<int>(lat.size());
+  std::printf("[ router ] mtu 1500, loss 20%% per packet, 3 fragments: %d of %d datagrams "
+              "delivered (expected 0.8^3 = 51.2 %%)\n", received, kN);
+  expect_binomial(kN, 0.512, received, "delivered datagrams");
+  EXPECT_EQ(r.counters()["links"]["0->1"]["sent"].get<int>(), 3 * kN);
+}
+
+// ---- real DDS: Debian's ddsperf ping/pong, one per namespace --------------------------
+
+struct DdsPerf {
+  double p50_us = NAN;
+  int reports = 0;
+  bool matched = false;
+};
+
+double to_us(double v, const std::string& unit) {
+  return unit == "ms" ? v * 1e3 : unit == "s" ? v * 1e6 : unit == "ns" ? v * 1e-3 : v;
+}
+
+DdsPerf run_ddsperf(RouterProcess& r, int domain, const std::string& tag) {
+  const auto& L = r.layout();
+  std::vector<std::string> cfg(2);
+  for (int i = 0; i < 2; ++i) {
+    cefc::dds::ConfigOptions o;
+    o.domain_id = domain;
+    o.interface_address = L.address(i);
+    o.allow_multicast = false;
+    o.peers = {L.address(1 - i)};
+    o.participants = 2;
+    cfg[static_cast<std::size_t>(i)] = r.dir() + "/cyclone" + std::to_string(i) + "-" + tag + ".xml";
+    cefc::dds::write_config_file(cfg[static_cast<std::size_t>(i)], o);
+  }
+  const std::string pong_out = r.dir() + "/pong-" + tag + ".out";
+  const std::string ping_out = r.dir() + "/ping-" + tag + ".out";
+  // ddsperf reports once a second "size S mean .. 50% X .." where X is round trip / 2.
+  const pid_t pong = spawn({"ip", "netns", "exec", L.netns(1), "env",
+                            "CYCLONEDDS_URI=file://" + cfg[1], "ddsperf", "-i",
+                            std::to_string(domain), "-D", "7", "pong"}, pong_out);
+  const pid_t ping = spawn({"ip", "netns", "exec", L.netns(0), "env",
+                            "CYCLONEDDS_URI=file://" + cfg[0], "ddsperf", "-i",
+                            std::to_string(domain), "-D", "5", "ping", "20Hz"}, ping_out);
+  wait_for(ping, 15.0);
+  wait_for(pong, 10.0);
+  DdsPerf out;
+  const std::string text = slurp(ping_out);
+  out.matched = text.find(": new\n") != std::string::npos;  // the peer, not "(self)"
+  // "1.000  vm:123 size 12 mean 199.3us min .. 50% 166.756us 90% ..."
+  const std::regex line("size \\d+ mean [0-9.]+[a-z]+ min [0-9.]+[a-z]+ 50% ([0-9.]+)([a-z]+)");
+  std::vector<double> p50s;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it)
+    p50s.push_back(to_us(std::stod((*it)[1]), (*it)[2]));
+  out.reports = static_cast<int>(p50s.size());
+  if (!p50s.empty()) out.p50_us = percentile(p50s, 0.5);
+  return out;
+}
+
+TEST(NetemRouter, DdsPerfRoundTripsAndDelay50msAdds100ms) {
+  SKIP_UNLESS_POSSIBLE();
+  if (cefc::netem::router::run_command({"sh", "-c", "command -v ddsperf"}) != 0)
+    GTEST_SKIP() << "ddsperf (cyclonedds-tools) is not installed";
+  DdsPerf plain, delayed;
+  {
+    RouterProcess r(2, {});
+    ASSERT_TRUE(r.ready()) << r.log();
+    plain = run_ddsperf(r, 151, "plain");
+  }
+  {
+    RouterProcess r(2, {"--default", "delay 50ms"});
+    ASSERT_TRUE(r.ready()) << r.log();
+    delayed = run_ddsperf(r, 152, "delay");
+    EXPECT_EQ(r.stop(), 0);
+    const auto c = r.counters()["links"];
+    EXPECT_GT(c["0->1"]["delayed"].get<int>(), 0);
+    EXPECT_GT(c["1->0"]["delayed"].get<int>(), 0);
+  }
+  std::printf("[ router ] ddsperf ping/pong through the router: RTT/2 p50 %.1f us (%d reports);"
+              " with delay 50ms both ways: %.1f us (%d reports)\n", plain.p50_us, plain.reports,
+              delayed.p50_us, delayed.reports);
+  EXPECT_TRUE(plain.matched);
+  EXPECT_TRUE(delayed.matched);
+  EXPECT_GE(plain.reports, 2);
+  EXPECT_GE(delayed.reports, 2);
+  // ddsperf prints half the round trip (a one-way estimate): +100 ms of round trip shows
+  // as +50 ms (measured: 0.21 ms -> 51.8 ms).
+  EXPECT_NEAR(delayed.p50_us - plain.p50_us, 50000.0, 2000.0);
+}
+
+// Throughput and added latency for bench/router_bench.sh (not run by ctest).
+TEST(NetemRouter, DISABLED_Bench) {
+  SKIP_UNLESS_POSSIBLE();
+  RouterProcess r(2, {});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int server = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int client = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  const auto routed = ping_pong(client, server, sock_addr(L.address(1), 9000), 20000);
+  const int lserver = ns_udp_socket(L.netns(0), "127.0.0.1", 9000);
+  const int lclient = ns_udp_socket(L.netns(0), "127.0.0.1", 9001);
+  const auto loop = ping_pong(lclient, lserver, sock_addr("127.0.0.1", 9000), 20000);
+  std::printf("BENCH rtt_router_p50_us %.1f rtt_router_p99_us %.1f rtt_loopback_p50_us %.1f "
+              "rtt_loopback_p99_us %.1f\n", percentile(routed, 0.5), percentile(routed, 0.99),
+              percentile(loop, 0.5), percentile(loop, 0.99));
+  for (std::size_t size : {64u, 1200u}) {
+    // Offered as fast as one sender thread goes; delivered rate is what the router moves.
+    constexpr int kN = 200000;
+    const std::int64_t t0 = monotonic_ns();
+    const auto lat = one_way(client, server, sock_addr(L.address(1), 9000), kN, size, 0);
+    const double secs = static_cast<double>(monotonic_ns() - t0) * 1e-9 - 0.6;  // idle tail
+    std::printf("BENCH size %zu offered %d delivered %zu in %.3f s: %.0f packets/s\n", size, kN,
+                lat.size(), secs, static_cast<double>(lat.size()) / secs);
+  }
+  for (int fd : {server, client, lserver, lclient}) ::close(fd);
+}
+
+}  // namespace
