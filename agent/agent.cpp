@@ -204,6 +204,7 @@ class Agent {
       if (sw == expected_state_writers() && sr >= expected_state_readers() && pw >= 1 &&
           cr >= 1 && tw >= 1) {
         const auto ids = matched_neighbour_ids();
+        ready_ids_ = ids;
         match_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
         if (!opt_.ready_dir.empty()) {
           std::filesystem::create_directories(opt_.ready_dir);
@@ -599,8 +600,10 @@ class Agent {
     j["periods_without_pose"] = periods_without_pose_;
     try {
       j["deadline_misses"] = state_reader_.requested_deadline_missed().total_count;
+      // At readiness (the claim the tests check) and at exit (writers may be gone).
+      j["matched_neighbour_writers"] = {{"count", ready_ids_.size()}, {"robots", ready_ids_}};
       const auto ids = matched_neighbour_ids();
-      j["matched_neighbour_writers"] = {{"count", ids.size()}, {"robots", ids}};
+      j["matched_neighbour_writers_at_exit"] = {{"count", ids.size()}, {"robots", ids}};
       j["expected_neighbour_writers"] = expected_state_writers();
     } catch (const std::exception& e) {
       j["dds_error"] = e.what();
@@ -642,6 +645,7 @@ class Agent {
   std::optional<dds::TickData> last_tick_;
   bool stop_tick_ = false;
   bool ready_ = false;
+  std::vector<int> ready_ids_;  // neighbour robots whose state writers matched at readiness
   double match_ms_ = 0.0;
   core::ViewMode last_mode_ = core::ViewMode::kNormal;
   RateLimit warn_;

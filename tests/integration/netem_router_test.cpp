@@ -410,6 +410,27 @@ TEST(NetemRouter, Mtu1500LostFragmentLosesTheDatagram) {
   EXPECT_EQ(r.counters()["links"]["0->1"]["sent"].get<int>(), 3 * kN);
 }
 
+TEST(NetemRouter, NonNeighbourPairsHaveTheirOwnLink) {
+  SKIP_UNLESS_POSSIBLE();
+  // 0 and 2 are not chain neighbours: the pair still gets a model, keyed "0->2".
+  RouterProcess r(3, {"--link", "0->2=loss 100%"});
+  ASSERT_TRUE(r.ready()) << r.log();
+  const auto& L = r.layout();
+  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  const int rx1 = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int rx2 = ns_udp_socket(L.netns(2), L.address(2), 9000);
+  const auto to1 = one_way(tx, rx1, sock_addr(L.address(1), 9000), 50, 64, 1000);
+  const auto to2 = one_way(tx, rx2, sock_addr(L.address(2), 9000), 50, 64, 1000);
+  for (int fd : {tx, rx1, rx2}) ::close(fd);
+  EXPECT_EQ(to1.size(), 50u);
+  EXPECT_EQ(to2.size(), 0u);
+  EXPECT_EQ(r.stop(), 0);
+  const auto c = r.counters()["links"];
+  EXPECT_EQ(c["0->2"]["sent"].get<int>(), 50);
+  EXPECT_EQ(c["0->2"]["dropped"].get<int>(), 50);
+  EXPECT_EQ(c["0->2"]["spec"].get<std::string>(), "loss 100%");
+}
+
 // ---- real DDS: Debian's ddsperf ping/pong, one per namespace --------------------------
 
 struct DdsPerf {
