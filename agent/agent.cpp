@@ -475,20 +475,16 @@ class Agent {
     nb.max_age_ns = std::max(nb.max_age_ns, now_ns - nb.last_stamp_ns);
   }
 
+  // DDS liveliness: the writer whose liveliness changed last, if it went not-alive, is
+  // lost at once; several changes between two polls are left to the silent_after rule.
   void check_liveliness() {
     const auto st = state_reader_.liveliness_changed();
-    if (st.not_alive_count_change == 0 && st.alive_count_change == 0) return;
-    // Which writer changed: map its partition to the neighbour.
-    if (st.not_alive_count_change > 0 || st.not_alive_count > 0) {
-      const auto info = state_reader_.matched_publication(st.last_publication_handle);
-      if (info) {
-        for (const auto& p : info->partitions) {
-          if (p.rfind("robot/", 0) != 0) continue;
-          if (Neighbour* nb = neighbour(std::stoi(p.substr(6)))) {
-            if (st.not_alive_count > 0) mark_lost(*nb, "DDS liveliness lost");
-          }
-        }
-      }
+    if (st.not_alive_count_change <= 0) return;
+    const auto info = state_reader_.matched_publication(st.last_publication_handle);
+    if (!info) return;
+    for (const auto& p : info->partitions) {
+      if (p.rfind("robot/", 0) != 0) continue;
+      if (Neighbour* nb = neighbour(std::stoi(p.substr(6)))) mark_lost(*nb, "DDS liveliness lost");
     }
   }
 

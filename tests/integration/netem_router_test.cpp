@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -119,6 +120,8 @@ class RouterProcess {
   ~RouterProcess() {
     stop();
     cefc::netem::router::down_run(layout_.run);  // whatever a failed test left
+    // Logs, counters and configs stay only for a failed test, to look at.
+    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir_);
   }
   bool ready() const { return ready_; }
   const Layout& layout() const { return layout_; }
