@@ -30,8 +30,14 @@ struct Command {
 /// `cefc sim SCENARIO.yaml --out DIR [--set key=value ...] [--no-figures] [--quiet]`
 Command add_sim_command(CLI::App& app);
 
+/// `cefc reproduce [--out DIR] [--no-figures] [--quiet]`
+Command add_reproduce_command(CLI::App& app);
+
 /// `cefc run SCENARIO.yaml --out DIR [--mode lockstep|realtime] [--set ...] [--domain D]
 /// [--timeout S] [--no-figures]` (cmd_run.cpp)
 Command add_run_command(CLI::App& app);
+
+/// `cefc study STUDY.yaml --out DIR [--jobs N] [--no-figures] [--quiet]` (cmd_study.cpp)
+Command add_study_command(CLI::App& app);
 
 }  // namespace cefc::tools
