@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -91,7 +92,9 @@ std::string fmt(const std::optional<double>& v, int prec = 2) {
   return s.str();
 }
 std::string fmt(double v, int prec = 2) { return fmt(std::optional<double>(v), prec); }
-double ft_or_inf(const Outcome& o) { return o.converged && o.ft ? *o.ft : 1e300; }
+// Formation completion concerns the followers only (README): a run whose leader never
+// settles can still complete the formation, so speed compares formation times as such.
+double ft_or_inf(const Outcome& o) { return o.ft ? *o.ft : 1e300; }
 
 /// The four claims of PAPER.md, decided from the six runs of one setting.
 struct Verdicts {
@@ -194,25 +197,38 @@ int run_reproduce(const ReproduceOptions& opt) {
      << "|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream details;
   int settings = 0;
-  for (auto reading : {core::Reading::kDelayed, core::Reading::kExact}) {
+  struct Variant {
+    const char* name;
+    core::Reading reading;
+    bool saturated;
+  };
+  const Variant variants[] = {{"delayed", core::Reading::kDelayed, true},
+                              {"exact", core::Reading::kExact, true},
+                              {"exact, no saturation", core::Reading::kExact, false}};
+  for (const auto& var : variants) {
+    const auto reading = var.reading;
     for (double k : {0.5, 1.0, 2.0}) {
       for (double dt : {0.01, 0.005, 0.001}) {
         std::map<std::string, Outcome> o;
-        for (const auto& c : kCases) o[c.name] = run_case(paper_case(c, k, dt, reading));
+        for (const auto& c : kCases) {
+          core::Scenario s = paper_case(c, k, dt, reading);
+          if (!var.saturated) s.limits.v_max = std::numeric_limits<double>::infinity();
+          o[c.name] = run_case(s);
+        }
         const Verdicts v = judge(o);
-        md << "| " << core::to_string(reading) << " | " << k << " | " << dt << " | " << yn(v.c1) << " | "
+        md << "| " << var.name << " | " << k << " | " << dt << " | " << yn(v.c1) << " | "
            << yn(v.c2_speed) << " | " << yn(v.c2_tracking) << " | " << yn(v.c3_speed) << " | "
            << yn(v.c3_tracking) << " | " << yn(v.c4) << " |\n";
-        details << "- " << core::to_string(reading) << ", k = " << k << ", dt = " << dt << ": (1) " << v.why1
+        details << "- " << var.name << ", k = " << k << ", dt = " << dt << ": (1) " << v.why1
                 << "; (2) " << v.why2 << "; (3) " << v.why3 << "; (4) " << v.why4 << "\n";
-        json js = {{"reading", core::to_string(reading)}, {"k", k}, {"dt", dt},
+        json js = {{"reading", var.name}, {"k", k}, {"dt", dt},
                    {"claim1", v.c1}, {"claim2_speed", v.c2_speed}, {"claim2_tracking", v.c2_tracking},
                    {"claim3_speed", v.c3_speed}, {"claim3_tracking", v.c3_tracking}, {"claim4", v.c4}};
         doc["sweep"].push_back(js);
         ++settings;
       }
     }
-    if (!opt.quiet) std::fprintf(stderr, "reproduce: sweep (%s reading) done\n", core::to_string(reading));
+    if (!opt.quiet) std::fprintf(stderr, "reproduce: sweep (%s) done\n", var.name);
   }
   md << "\nThe numbers behind each verdict:\n\n" << details.str();
 
