@@ -12,8 +12,10 @@
 #include "io/results.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
+#include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 #include "tools/commands.hpp"
+#include "tools/study.hpp"
 #include "tools/stop_signal.hpp"
 
 namespace cefc::tools {
@@ -76,6 +78,7 @@ int run_sim(const SimOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
   sim::Simulator simulator(sc);
+  const auto network = sim::make_sample_network(sc);  // nullptr: no network section
   const fs::path out(o.out);
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -88,7 +91,7 @@ int run_sim(const SimOptions& o) {
   {
     CsvSink sink(out / "trajectory.csv", sc);
     try {
-      const sim::RunResult r = simulator.run(sc.record_every > 0 ? &sink : nullptr);
+      const sim::RunResult r = simulator.run(sc.record_every > 0 ? &sink : nullptr, network.get());
       metrics = r.metrics;
       info.nonfinite_steps = r.nonfinite_steps;
     } catch (const Interrupted& stop) {
@@ -99,6 +102,7 @@ int run_sim(const SimOptions& o) {
     sink.flush();
   }
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (network) info.extra["network"] = network_summary(sc, network->counters());
   io::write_summary_json(out, sc, metrics, info);
 
   std::string figures = "figures/";
