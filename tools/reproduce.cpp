@@ -201,10 +201,14 @@ int run_reproduce(const ReproduceOptions& opt) {
     const char* name;
     core::Reading reading;
     bool saturated;
+    double threshold;
   };
-  const Variant variants[] = {{"delayed", core::Reading::kDelayed, true},
-                              {"exact", core::Reading::kExact, true},
-                              {"exact, no saturation", core::Reading::kExact, false}};
+  // The 0.2 m row asks whether the verdicts depend on the completion threshold the
+  // paper does not give (large q gets within 0.2 m in seconds, then creeps).
+  const Variant variants[] = {{"delayed", core::Reading::kDelayed, true, 0.05},
+                              {"delayed, threshold 0.2 m", core::Reading::kDelayed, true, 0.2},
+                              {"exact", core::Reading::kExact, true, 0.05},
+                              {"exact, no saturation", core::Reading::kExact, false, 0.05}};
   for (const auto& var : variants) {
     const auto reading = var.reading;
     for (double k : {0.5, 1.0, 2.0}) {
@@ -213,6 +217,7 @@ int run_reproduce(const ReproduceOptions& opt) {
         for (const auto& c : kCases) {
           core::Scenario s = paper_case(c, k, dt, reading);
           if (!var.saturated) s.limits.v_max = std::numeric_limits<double>::infinity();
+          s.threshold = var.threshold;
           o[c.name] = run_case(s);
         }
         const Verdicts v = judge(o);

@@ -70,6 +70,19 @@ TEST(Claim2, LargerQCompletesFasterOnlyUpToQ5AtDt10ms) {
   EXPECT_GT(f10, f5);
 }
 
+TEST(Claim2, WithA20cmThresholdLargerQCompletesFasterAllTheWay) {
+  // The threshold is not given by the paper. Within 0.2 m, formation time falls
+  // monotonically along q = 1, 5, 10, 50 at the documented gains.
+  double prev = 1e9;
+  for (double q : {1.0, 5.0, 10.0, 50.0}) {
+    core::Scenario s = paper(core::LawKind::kCoupled, q);
+    s.threshold = 0.2;
+    const double f = ft(simulate(s));
+    EXPECT_LT(f, prev) << "q = " << q;
+    prev = f;
+  }
+}
+
 TEST(Claim4, BoundedAndConvergentForBaselineQ1Q5AndAdaptive) {
   for (const auto& s : {paper(core::LawKind::kBaseline), paper(core::LawKind::kCoupled, 1.0),
                         paper(core::LawKind::kCoupled, 5.0), paper(core::LawKind::kAdaptive, 50.0)}) {
