@@ -97,7 +97,7 @@ TEST(Claim4, BoundedAndConvergentForBaselineQ1Q5AndAdaptive) {
 TEST(Claim4, DelayedReadingWithQ10LimitCyclesAtDt10msButConvergesAtDt1ms) {
   // Documented failure: with one-step-old velocities and q = 10 the chain settles into a
   // saturated period-2 oscillation (final |e_1| about 0.09 m > threshold) at dt = 10 ms;
-  // with dt = 1 ms the same gains converge. Rule of thumb: k q (1 + q) dt < 1.
+  // with dt = 1 ms the same gains converge (README, claim 4).
   core::Scenario coarse = paper(core::LawKind::kCoupled, 10.0);
   const auto r = simulate(coarse);
   EXPECT_FALSE(r.metrics.converged);
