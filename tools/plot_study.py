@@ -57,7 +57,7 @@ def main(out):
     if not rows:
         raise SystemExit("runs.csv has no runs")
     header = list(rows[0].keys())
-    swept = header[1:header.index("law")]
+    swept = header[1:header.index("law_label")]
     varying = [c for c in swept if len({r[c] for r in rows}) > 1]
     if "netem.delay" in swept and "netem.loss" in swept:
         xa, ya = "netem.delay", "netem.loss"
@@ -70,10 +70,10 @@ def main(out):
         xa, ya = cand[0], cand[1]
     # Panels per law; figures per remaining swept column (e.g. the scenario); seeds and
     # the law's own case columns are folded.
-    law_cols = {c for c in swept if len({(r[c], r["law"]) for r in rows}) == len({r["law"] for r in rows})
-                and len({r[c] for r in rows}) == len({r["law"] for r in rows})}
+    law_cols = {c for c in swept if len({(r[c], r["law_label"]) for r in rows}) == len({r["law_label"] for r in rows})
+                and len({r[c] for r in rows}) == len({r["law_label"] for r in rows})}
     group_cols = [c for c in varying if c not in (xa, ya, "seed") and c not in law_cols]
-    laws = sorted({r["law"] for r in rows}, key=lambda s: (s.split()[0] != "baseline", s))
+    laws = sorted({r["law_label"] for r in rows}, key=lambda s: (s.split()[0] != "baseline", s))
     xs = sorted({r[xa] for r in rows}, key=sort_key)
     ys = sorted({r[ya] for r in rows}, key=sort_key)
     groups = sorted({tuple(r[c] for c in group_cols) for r in rows})
@@ -102,7 +102,7 @@ def main(out):
         for law in laws:
             for x in xs:
                 for y in ys:
-                    sel = [r for r in gsel if r["law"] == law and r[xa] == x and r[ya] == y]
+                    sel = [r for r in gsel if r["law_label"] == law and r[xa] == x and r[ya] == y]
                     table[(law, x, y)] = {m: cell(sel, m) for m, _ in METRICS}
         for metric, title in METRICS:
             fig, axs = plt.subplots(1, len(laws), figsize=(3.2 * len(laws) + 1.0, 3.2), squeeze=False)
@@ -148,6 +148,10 @@ def main(out):
 
             degraded = (lambda c: math.isnan(c["formation_time_s"]) or c["formation_time_s"] >= 2 * ft0)
             unconv = (lambda c: c["converged"] < 1.0)
+            if nom["converged"] < 1.0:
+                report.append(f"| {law} | {'never' if math.isnan(ft0) else f'{ft0:.2f}'} | "
+                              f"{nom['leader_iae']:.2f} | nominal run does not converge | - | - | - |")
+                continue
             report.append(
                 f"| {law} | {ft0:.2f} | {nom['leader_iae']:.2f} | "
                 f"{first(xs, lambda x: (law, x, y0), degraded)} | {first(xs, lambda x: (law, x, y0), unconv)} | "

@@ -207,6 +207,12 @@ StudySpec load_study_string(const std::string& text, const fs::path& dir, const 
   for (const auto& c : swept_columns(s)) {
     if (!names.insert(c).second) fail(source, "\"" + c + "\" is swept twice");
   }
+  const auto header = csv_header(StudySpec{});
+  for (const auto& c : names) {
+    if (c == "run_key" || std::find(header.begin(), header.end(), c) != header.end()) {
+      fail(source, "\"" + c + "\" names a runs.csv metric column; give the case dimension another name");
+    }
+  }
   return s;
 }
 
@@ -371,7 +377,7 @@ RunOutcome simulate_outcome(const core::Scenario& scenario) {
 std::vector<std::string> csv_header(const StudySpec& spec) {
   std::vector<std::string> h{"run_key"};
   for (const auto& c : swept_columns(spec)) h.push_back(c);
-  for (const char* c : {"law", "n", "network", "silent_after", "formation_time_s", "leader_iae",
+  for (const char* c : {"law_label", "n", "network", "silent_after", "formation_time_s", "leader_iae",
                         "leader_rms", "leader_max_error", "max_follower_error", "final_max_error",
                         "converged", "finite", "steps", "hold_steps", "tail_steps", "nonfinite_steps",
                         "samples_sent", "samples_delivered", "wall_ms"}) {
