@@ -528,7 +528,8 @@ void set_at(YAML::Node node, const YAML::Node& defaults, const Override& o, size
       node[st.name] = o.value;
       return;
     }
-    if (defaults.IsMap()) def.reset(defaults[st.name]);
+    // A missing key of a const map is an invalid node, which reset() rejects.
+    if (defaults.IsMap() && defaults[st.name]) def.reset(defaults[st.name]);
     if (!node[st.name] || node[st.name].IsNull()) {
       node[st.name] = def.IsDefined() && !def.IsNull()
                           ? YAML::Clone(def)
@@ -573,7 +574,8 @@ bool under(const std::string& key, const std::string& path) {
 std::string attribute(const std::string& key, const std::string& text, const std::string& source,
                       const std::vector<Override>& ovs) {
   for (auto it = ovs.rbegin(); it != ovs.rend(); ++it) {
-    if (under(key, it->path)) return "--set " + it->text + ": " + text;
+    // The key is what the --set wrote, lies below it, or is the section it edited.
+    if (under(key, it->path) || under(it->path, key)) return "--set " + it->text + ": " + text;
   }
   return source + ": " + text;
 }

@@ -1,7 +1,9 @@
 # Six robots after robot 0, with a different link offset (L [m], psi [rad]) for each
-# follower: a staggered V / echelon. Otherwise the paper's scenario (coupled q = 5,
-# k = 1, per-axis saturation at 1 m/s, dt = 0.01 s). Robots start on the paper's
-# 4 m spacing behind the leader.
+# follower: a staggered echelon. Otherwise the paper's scenario (per-axis saturation
+# at 1 m/s, dt = 0.01 s), robots starting on the paper's 4 m spacing behind the leader,
+# but coupled q = 1: with the paper's q = 5 this chain does not converge in 100 s
+# (delayed reading, with or without saturation; `--set law.q=5` shows it), while
+# q = 1 forms in about 25 s with either reading.
 robots:
   - [0, 0, 0]        # robot 0, the reference
   - [-4, 2, 0]       # leader (robot 1)
@@ -17,7 +19,7 @@ formation:           # links of robots 2..6, seen from their predecessor
   - {L: 2.0, psi: 3.141592653589793}     # robot 5: 2 m behind robot 4
   - {L: 1.2, psi: 2.0943951023931953}    # robot 6: 1.2 m back-left (120 deg)
 reference: [{until: 20, v: [0.3, 0.0]}, {until: 40, v: [0.0, 0.3]}, {v: [0.3, 0.0]}]
-law: {name: coupled, q: 5.0, k: 1.0}
+law: {name: coupled, q: 1.0, k: 1.0}
 reading: delayed
 limits: {v_max: 1.0, saturation: per_axis}
 time: {dt: 0.01, duration: 100.0}

@@ -302,6 +302,13 @@ TEST(Overrides, IndexedPathsEditTheDefaultsWhenTheFileLeavesThemOut) {
   EXPECT_EQ(s.robots[2].x, -8.0);
 }
 
+TEST(Overrides, ChainPathsCreateTheSection) {
+  EXPECT_EQ(load_scenario_string("law: {q: 1}", {"chain.n=5"}).n(), 5);
+  EXPECT_EQ(load_scenario_string("", {"chain.leader=[1, 2]"}).robots[1].x, 1.0);
+  EXPECT_EQ(error_of(kIssueExample, {"chain.n=5"}),
+            "--set chain.n=5: chain cannot be combined with robots or formation (chain generates both)");
+}
+
 TEST(Overrides, NetworkPaths) {
   const Scenario s = load_scenario_string(
       "", {"network.default=delay 10ms", "network.links.2->1=loss 5%",
