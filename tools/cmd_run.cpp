@@ -66,6 +66,9 @@ struct RunOptions {
 // tests' ids (integration 150-199, idl unit tests 215-229).
 constexpr int kAutoDomainFirst = 20;
 constexpr int kAutoDomainCount = 80;
+// The agents' realtime control rate (cefc-agent's --control-hz default): realtime rows
+// are recorded on this grid, not on the scenario's dt.
+constexpr double kRealtimeControlHz = 50.0;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -242,14 +245,13 @@ core::LawOutput law_of(const io::TrajectoryRow& r) {
 
 // Metrics over the recorded steps: rows grouped by step (t / (dt * every)), a robot
 // missing from a step keeps its last row (realtime rows are not aligned in time).
-std::optional<core::Metrics> metrics_of(const core::Scenario& sc, Merged& m) {
+std::optional<core::Metrics> metrics_of(const core::Scenario& sc, double dt_rec, Merged& m) {
   const int n = sc.n();
   if (sc.record_every <= 0 || m.rows.empty()) return std::nullopt;
-  const double dt_rec = sc.dt * sc.record_every;
   core::MetricsAccumulator acc(n, dt_rec, sc.threshold);
   std::vector<core::LawOutput> held(static_cast<size_t>(n) + 1);
   std::vector<bool> seen(static_cast<size_t>(n) + 1, false);
-  int seen_count = 0;
+  int seen_count = 0;  // robots with a row so far
   std::int64_t k = 0;
   size_t j = 0;
   while (j < m.rows.size()) {
@@ -396,7 +398,12 @@ int run_distributed(const RunOptions& o) {
   const double t_total = static_cast<double>(sc.steps()) * sc.dt;
   ProgressBar bar(!o.quiet && ::isatty(2) != 0, t_total);
   RowCounter plant_rows(out / "robot_0.csv");
-  const double dt_rec = sc.dt * std::max(sc.record_every, 1);
+  const bool realtime = o.mode == "realtime";
+  const double dt_rec = (realtime ? 1.0 / kRealtimeControlHz : sc.dt) * std::max(sc.record_every, 1);
+  // Simulated time: the plant's recorded rows in lockstep; the wall clock in realtime.
+  auto sim_time = [&] {
+    return realtime ? seconds_since(t_run) : static_cast<double>(plant_rows.rows()) * dt_rec;
+  };
   if (!st.failed && !st.interrupted) {
     auto last_bar = Clock::now() - milliseconds(1000);
     for (;;) {
@@ -420,14 +427,12 @@ int run_distributed(const RunOptions& o) {
         break;
       }
       if (Clock::now() - last_bar >= milliseconds(200)) {
-        if (sc.record_every > 0) bar.show(static_cast<double>(plant_rows.rows()) * dt_rec);
+        if (sc.record_every > 0 || realtime) bar.show(sim_time());
         last_bar = Clock::now();
       }
       std::this_thread::sleep_for(milliseconds(10));
     }
-    if (!st.failed && !st.interrupted && sc.record_every > 0) {
-      bar.show(static_cast<double>(plant_rows.rows()) * dt_rec);
-    }
+    if (!st.failed && !st.interrupted && (sc.record_every > 0 || realtime)) bar.show(sim_time());
   }
   bar.done();
   const double run_s = seconds_since(t_run);
@@ -452,7 +457,7 @@ int run_distributed(const RunOptions& o) {
     }
     csv.flush();
   }
-  std::optional<core::Metrics> metrics = metrics_of(sc, merged);
+  std::optional<core::Metrics> metrics = metrics_of(sc, dt_rec, merged);
 
   nlohmann::json procs = nlohmann::json::array();
   bool child_failed = false;

@@ -114,9 +114,20 @@ void ProcessSupervisor::stop(size_t i, std::chrono::milliseconds grace) {
   signal(i, SIGTERM);
   if (wait(i, grace)) return;
   signal(i, SIGKILL);
+  reap_blocking(i);
+}
+
+void ProcessSupervisor::reap_blocking(size_t i) {
+  if (!children_[i].running()) return;
   int status = 0;
-  if (children_[i].running() && waitpid(children_[i].pid, &status, 0) == children_[i].pid) {
+  pid_t r = -1;
+  do {
+    r = waitpid(children_[i].pid, &status, 0);
+  } while (r < 0 && errno == EINTR);
+  if (r == children_[i].pid) {
     reap(i, status);
+  } else {
+    children_[i].exit = ChildExit{};  // not ours any more: never signal it again
   }
 }
 
@@ -130,10 +141,7 @@ void ProcessSupervisor::stop_all(std::chrono::milliseconds grace) {
   for (size_t i = 0; i < children_.size(); ++i) {
     if (!children_[i].running()) continue;
     signal(i, SIGKILL);
-    int status = 0;
-    if (children_[i].running() && waitpid(children_[i].pid, &status, 0) == children_[i].pid) {
-      reap(i, status);
-    }
+    reap_blocking(i);
   }
 }
 

@@ -66,6 +66,7 @@ class ProcessSupervisor {
 
  private:
   void reap(size_t i, int status);
+  void reap_blocking(size_t i);
   void signal(size_t i, int sig);
 
   std::vector<Child> children_;
