@@ -554,7 +554,7 @@ StudySummary run_study(const StudyOptions& opt) {
   std::mutex mu;
   size_t finished = 0, failed = 0;
   std::vector<std::string> errors;
-  Progress bar(todo.size(), opt.progress);
+  Progress bar(todo.size(), opt.progress && !todo.empty());
   auto worker = [&] {
     for (;;) {
       if (stop_requested()) return;
