@@ -22,6 +22,9 @@
 #include "idl/adapter.hpp"
 #include "idl/config.hpp"
 #include "io/trajectory_csv.hpp"
+#include "netem/delivery_queue.hpp"
+#include "netem/network.hpp"
+#include "sim/netem_network.hpp"
 
 namespace cefc::agent {
 namespace {
@@ -73,11 +76,23 @@ class RateLimit {
   std::int64_t suppressed_ = 0;
 };
 
+// A realtime sample waiting in the sample-level network, with the writer generation it
+// came from (a restarted or lost-and-back neighbour starts a new one, and its ticks again).
+struct QueuedState {
+  RobotStateData s;
+  std::uint64_t epoch = 0;
+};
+
 // One chain neighbour as this agent sees it.
 struct Neighbour {
   int id = -1;
   std::map<std::int64_t, RobotStateData> pending;  // lockstep: samples by tick
   core::HeldSample held;                           // realtime: the newest sample
+  // Sample-level network (scenario `network` section), link id -> this robot:
+  std::unique_ptr<sim::LinkReceiver> rx;           // lockstep: the simulator's receive path
+  netem::DeliveryQueue<QueuedState> queue;         // realtime: copies until their release
+  std::uint64_t epoch = 0;                         // writer generation of new samples
+  std::uint64_t held_epoch = 0;                    // writer generation of `held`
   std::int64_t last_tick = -1;                     // newest accepted tick (ordering)
   dds::InstanceHandle writer = 0;                  // publication of the last sample
   std::int64_t last_stamp_ns = 0;                  // stamp of the newest sample
@@ -125,6 +140,7 @@ class Agent {
       foll_.emplace();
       foll_->id = i_ + 1;
     }
+    make_network();
     std::filesystem::create_directories(opt.out_dir);
     csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir /
                                                      ("robot_" + std::to_string(i_) + ".csv"));
@@ -234,6 +250,52 @@ class Agent {
     return s;
   }
 
+  // The scenario's sample-level network (sim/netem_network.hpp), the same model and
+  // seeds as `cefc sim`: this agent owns only its incoming links (i-1 -> i, i+1 -> i),
+  // and every link has its own stream seeded by (seed, from, to), so calling each link
+  // once per step k with the sample published at k -- as Simulator::step_networked does
+  // -- draws exactly the simulator's decisions for it; the order between the two links
+  // (and between robots) does not matter.
+  void make_network() {
+    if (sc_.network.empty()) return;
+    if (sc_.reading == core::Reading::kExact) {
+      throw std::invalid_argument(
+          "reading = exact with a network section (the exact reading uses no samples, so "
+          "it cannot be impaired; use reading: delayed, or remove network)");
+    }
+    net_ = std::make_unique<netem::Network>(sim::network_config(sc_), n_);
+    if (opt_.mode != Mode::kLockstep) return;
+    pred_.rx = std::make_unique<sim::LinkReceiver>(*net_, pred_.id, i_, sc_.dt);
+    if (foll_) foll_->rx = std::make_unique<sim::LinkReceiver>(*net_, foll_->id, i_, sc_.dt);
+  }
+
+  // Realtime model clock: seconds since this agent's control loop started, so windows
+  // [from, to) are in run time (the agents start together, after the common readiness).
+  double net_now_s() const { return 1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_); }
+
+  // Realtime: the sample becomes the one robot i holds (period index now_period).
+  void hold(Neighbour& nb, const RobotStateData& s, std::int64_t now_period) {
+    nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period};
+    nb.last_stamp_ns = s.stamp_ns;
+    if (nb.lost) {
+      nb.lost = false;
+      log_->info("robot {} is back", nb.id);
+    }
+  }
+
+  // Realtime with a network: every copy released by now is fed in as received. A late,
+  // reordered or duplicate copy of an older tick never replaces a newer one (the
+  // lockstep receiver's freshest rule); a copy of an older writer generation is stale.
+  void release(Neighbour& nb, std::int64_t now_period) {
+    if (nb.queue.empty()) return;
+    for (QueuedState& q : nb.queue.pop_ready(net_now_s())) {
+      const bool newer = q.epoch > nb.held_epoch || (q.epoch == nb.held_epoch && q.s.tick > nb.held.tick);
+      if (!newer) continue;
+      nb.held_epoch = q.epoch;
+      hold(nb, q.s, now_period);
+    }
+  }
+
   Neighbour* neighbour(int robot_id) {
     if (robot_id == pred_.id) return &pred_;
     if (foll_ && robot_id == foll_->id) return &*foll_;
@@ -246,7 +308,7 @@ class Agent {
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
     for (;;) {
       const dds_return_t m = state_reader_.take(buf, infos);
-      if (m <= 0) return;
+      if (m <= 0) break;
       for (int j = 0; j < m; ++j) {
         const auto& s = buf[static_cast<std::size_t>(j)];
         const auto& info = infos[static_cast<std::size_t>(j)];
@@ -262,6 +324,10 @@ class Agent {
         accept(*nb, s, info, now_period);
       }
     }
+    if (net_ && opt_.mode == Mode::kRealtime) {
+      release(pred_, now_period);
+      if (foll_) release(*foll_, now_period);
+    }
   }
 
   void accept(Neighbour& nb, const RobotStateData& s, const dds::SampleInfo& info,
@@ -276,6 +342,7 @@ class Agent {
     if (info.publication_handle != nb.writer) {
       nb.writer = info.publication_handle;
       nb.last_tick = -1;
+      ++nb.epoch;
     }
     if (s.tick <= nb.last_tick) {
       ++nb.dropped_out_of_order;
@@ -286,15 +353,15 @@ class Agent {
       return;
     }
     nb.last_tick = s.tick;
-    nb.last_stamp_ns = s.stamp_ns;
     if (opt_.mode == Mode::kLockstep) {
+      nb.last_stamp_ns = s.stamp_ns;
       nb.pending.emplace(s.tick, s);
+    } else if (net_) {
+      // Through the model at the time DDS handed the sample over; drain_states releases.
+      nb.queue.push(QueuedState{s, nb.epoch},
+                    net_->decide(nb.id, i_, net_now_s(), sim::kStateSampleBytes));
     } else {
-      nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period};
-      if (nb.lost) {
-        nb.lost = false;
-        log_->info("robot {} is back", nb.id);
-      }
+      hold(nb, s, now_period);
     }
   }
 
@@ -303,6 +370,7 @@ class Agent {
     nb.lost = true;
     nb.held.tick = -1;  // silent at once (core::is_silent)
     nb.writer = 0;
+    nb.held_epoch = ++nb.epoch;  // copies still in the network from before are stale
     log_->warn("robot {} lost: {}", nb.id, why);
   }
 
@@ -419,10 +487,14 @@ class Agent {
           "the neighbours' state", k);
       if (rc == -1) return kExitOk;
       if (rc != kExitOk) return rc;
+      // Reliable DDS delivered s_j(k); with a network, the simulator's LinkReceiver then
+      // decides what robot i may use at k (the freshest copy released by k, its tick and
+      // arrival step), exactly as Simulator::step_networked.
       const auto take_held = [k](Neighbour& nb) {
         const RobotStateData& d = nb.pending.at(k);
-        const core::HeldSample h{d.pose.position(), d.v, k, k};
+        core::HeldSample h{d.pose.position(), d.v, k, k};
         nb.pending.erase(nb.pending.begin(), nb.pending.upper_bound(k));
+        if (nb.rx) h = nb.rx->on_step(k, h);
         return h;
       };
       const core::HeldSample pred = take_held(pred_);
@@ -493,6 +565,7 @@ class Agent {
     const core::Vec2 off_f = i_ < n_ ? off[static_cast<std::size_t>(i_ + 1)] : core::Vec2::Zero();
     const core::Vec2 off_i = off[static_cast<std::size_t>(i_)];
     const std::int64_t period_ns = period().count();
+    rt_start_ns_ = dds::monotonic_ns();
     core::Vec2 v_prev = core::Vec2::Zero();
     core::LawOutput out;
     core::RobotView view;
@@ -573,6 +646,25 @@ class Agent {
             {"max_age_ms", 1e-6 * static_cast<double>(nb.max_age_ns)}};
   }
 
+  // The model's counters of the links into robot i, keyed "from->to" (the fields of
+  // summary.json's network.counters); {} without a network section.
+  nlohmann::json network_json() const {
+    nlohmann::json links = nlohmann::json::object();
+    if (!net_) return links;
+    std::vector<const Neighbour*> nbs{&pred_};
+    if (foll_) nbs.push_back(&*foll_);
+    for (const Neighbour* nb : nbs) {
+      const netem::LinkCounters& c = net_->link(nb->id, i_).counters();
+      nlohmann::json l = {{"sent", c.sent},           {"delivered", c.delivered},
+                          {"dropped", c.dropped},     {"duplicated", c.duplicated},
+                          {"reordered", c.reordered}, {"delayed", c.delayed}};
+      // Realtime: copies decided (counted as delivered) but not yet released at exit.
+      if (opt_.mode == Mode::kRealtime) l["queued_at_exit"] = nb->queue.size();
+      links[netem::link_key(nb->id, i_)] = std::move(l);
+    }
+    return links;
+  }
+
   void write_json(int rc, double wall_s) {
     nlohmann::json j;
     j["robot"] = i_;
@@ -587,6 +679,7 @@ class Agent {
     nbs.push_back(neighbour_json(pred_));
     if (foll_) nbs.push_back(neighbour_json(*foll_));
     j["neighbours"] = nbs;
+    j["network"] = network_json();
     j["hold_periods"] = hold_periods_;
     j["tail_periods"] = tail_periods_;
     j["law_nonfinite"] = law_nonfinite_;
@@ -633,6 +726,8 @@ class Agent {
   dds::WaitSet waitset_;
   std::unique_ptr<io::TrajectoryCsvWriter> csv_;
   core::FallbackPolicy policy_;
+  std::unique_ptr<netem::Network> net_;  // nullptr: no network section (perfect delivery)
+  std::int64_t rt_start_ns_ = 0;         // realtime: the model's t = 0
 
   Neighbour pred_;
   std::optional<Neighbour> foll_;

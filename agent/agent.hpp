@@ -18,6 +18,24 @@
 // for fallback.silent_after periods, or whose writer lost its DDS liveliness, is silent
 // (lost follower -> tail, eq. 13; lost predecessor -> hold + zero). Non-finite and
 // out-of-order (tick not increasing, per writer) samples are dropped and counted.
+//
+// Sample-level network (scenario keys `network` and `seed`; netem/README.md): the same
+// model as `cefc sim`, applied to the links into robot i (i-1 -> i, i+1 -> i; 0 -> 1
+// included), each an independent netem stream seeded by (seed, from, to).
+//   - Lockstep: the agent still waits for s_j(k) over reliable DDS (DDS loses nothing);
+//     then sim::LinkReceiver::on_step(k, s_j(k)) -- the simulator's own receive path,
+//     delays in steps by netem::delay_steps, windows compared with t_k = k dt -- returns
+//     the HeldSample robot i may use at k (freshest copy released by k; its tick and the
+//     step it arrived), which goes to core::build_view. Each link is called once per
+//     step, k = 0, 1, ..., as Simulator::step_networked calls it, so the decisions, the
+//     trajectory and the counters equal `cefc sim`'s bit for bit.
+//   - Realtime: each accepted sample goes through netem::Network::decide at t = seconds
+//     since the agent's control loop started and waits in a netem::DeliveryQueue until
+//     its release time; released copies are fed in at the next period start as received
+//     (freshest tick wins; copies of a lost or replaced writer are stale). The effective
+//     delay is the model's, plus DDS's own, rounded up to the next control period.
+// agent_<i>.json "network": {"<from>-><i>": {sent, delivered, dropped, duplicated,
+// reordered, delayed[, queued_at_exit (realtime)]}, ...}; {} without a network section.
 #pragma once
 
 #include <cstdint>

@@ -22,3 +22,27 @@ target_compile_definitions(netem_router_test PRIVATE CEFC_NETEM_EXE="$<TARGET_FI
 add_dependencies(netem_router_test cefc-netem)
 gtest_discover_tests(netem_router_test PROPERTIES LABELS integration TIMEOUT 60
                      RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+# The sample-level network in the agents' receive path equals `cefc sim`'s (lockstep, bit
+# for bit) and applies in wall time (realtime); domains 91-94.
+add_executable(agent_netem_test agent_netem_test.cpp)
+target_link_libraries(agent_netem_test PRIVATE cefc_sim cefc_io cefc_options GTest::gtest_main)
+target_compile_definitions(agent_netem_test PRIVATE
+  CEFC_AGENT_EXE="$<TARGET_FILE:cefc-agent>" CEFC_PLANT_EXE="$<TARGET_FILE:cefc-plant>"
+  CEFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(agent_netem_test cefc-agent cefc-plant)
+gtest_discover_tests(agent_netem_test PROPERTIES LABELS integration TIMEOUT 120
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+# `cefc run` end to end: lockstep equals `cefc sim`, chains of 3/6/10 processes,
+# realtime, a killed and restarted agent, SIGTERM/SIGINT; domains 160-169. The test
+# links tools/process.cpp: the same supervisor as `cefc run`, so it signals only its own
+# children.
+add_executable(run_distributed_test run_distributed_test.cpp ${PROJECT_SOURCE_DIR}/tools/process.cpp)
+target_link_libraries(run_distributed_test PRIVATE cefc_io cefc_dds cefc_options GTest::gtest_main)
+target_compile_definitions(run_distributed_test PRIVATE
+  CEFC_IT_CEFC="$<TARGET_FILE:cefc>" CEFC_IT_AGENT="$<TARGET_FILE:cefc-agent>"
+  CEFC_IT_PLANT="$<TARGET_FILE:cefc-plant>" CEFC_IT_SCENARIOS="${PROJECT_SOURCE_DIR}/scenarios")
+add_dependencies(run_distributed_test cefc cefc-agent cefc-plant)
+gtest_discover_tests(run_distributed_test PROPERTIES LABELS integration TIMEOUT 120
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
