@@ -8,6 +8,8 @@
 //     every link's counters and the hold / tail step counts;
 //   - another seed: still equal to the simulator with that seed, and different from the
 //     first seed's trajectory (so the comparison can fail);
+//   - in process: calling the links in another order than the simulator's (as separate
+//     agents do) changes nothing, since each link has its own stream;
 //   - realtime: the model in wall time (a dead link 0->1 makes robot 1 hold throughout;
 //     a 100 ms delay shows in the sample age).
 // Only the pids a test spawned are ever signalled.
@@ -24,7 +26,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -301,7 +305,57 @@ Rows expect_lockstep_equals_sim(const std::string& name, const fs::path& scenari
   // The 1 s blackout alone drops 100 samples per link and silences every neighbour.
   EXPECT_GE(dropped, static_cast<std::int64_t>(100 * links));
   EXPECT_GT(hold, 0);
+  std::cout << name << ": n = " << n << ", " << rows.size() << " rows bit-identical, " << links
+            << " links, " << dropped << " samples dropped, " << hold << " hold and " << tail
+            << " tail robot-steps\n";
   return rows;
+}
+
+// The agents call their links in no particular order relative to each other (each is
+// its own process); only the per-link sequence (one call per step, k increasing) is
+// what the simulator fixes. Each link's stream is seeded by (seed, from, to), so
+// calling the links in the reverse of the simulator's order gives the same samples.
+TEST(AgentNetemOrder, OrderBetweenLinksDoesNotChangeWhatEachLinkDelivers) {
+  const auto sc = cefc::io::load_scenario_string(
+      std::string("chain: {n: 4}\ntime: {dt: 0.01, duration: 4}\n") + kNetwork);
+  const int n = sc.n();
+  cefc::sim::NetemSampleNetwork in_order(sc);  // the simulator's order
+  cefc::netem::Network net(cefc::sim::network_config(sc), n);
+  std::vector<std::unique_ptr<cefc::sim::LinkReceiver>> reversed;
+  for (int i = n; i >= 1; --i) {
+    if (i < n) reversed.push_back(std::make_unique<cefc::sim::LinkReceiver>(net, i + 1, i, sc.dt));
+    reversed.push_back(std::make_unique<cefc::sim::LinkReceiver>(net, i - 1, i, sc.dt));
+  }
+  std::int64_t differing = 0, held_changes = 0;
+  for (std::int64_t k = 0; k < sc.steps(); ++k) {
+    std::map<std::pair<int, int>, cefc::core::HeldSample> a;
+    for (int i = 1; i <= n; ++i) {  // Simulator::step_networked's order
+      for (int from : {i - 1, i + 1}) {
+        if (from > n) continue;
+        const cefc::core::HeldSample pub{{0.5 * from, static_cast<double>(k)}, {1.0, -1.0}, k, k};
+        a[{from, i}] = in_order.deliver(from, i, k, pub);
+      }
+    }
+    for (auto& r : reversed) {
+      const int from = r->from();
+      const cefc::core::HeldSample pub{{0.5 * from, static_cast<double>(k)}, {1.0, -1.0}, k, k};
+      const cefc::core::HeldSample& b = r->on_step(k, pub);
+      const cefc::core::HeldSample& ref = a[{from, r->to()}];
+      if (b.tick != ref.tick || b.received != ref.received || bits(b.p.y()) != bits(ref.p.y())) {
+        ++differing;
+      }
+      if (b.tick != k) ++held_changes;
+    }
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_GT(held_changes, 100);  // the network did hold samples back
+  const auto c = in_order.counters();
+  for (const auto& r : reversed) {
+    const auto& cr = r->counters();
+    const auto& ci = c.at(cefc::netem::link_key(r->from(), r->to()));
+    EXPECT_EQ(cr.dropped, ci.dropped);
+    EXPECT_EQ(cr.delivered, ci.delivered);
+  }
 }
 
 TEST(AgentNetemLockstep, PaperScenarioEqualsSimulatorBitForBit) {
@@ -328,6 +382,7 @@ TEST(AgentNetemLockstep, AnotherSeedEqualsItsSimulatorAndDiffersFromTheFirst) {
   // Other drops and delays: the followers' rows move apart (robot 0's never do).
   const std::int64_t differing = count_differing(ref7.rows, rows, nullptr);
   EXPECT_GT(differing, 100) << "seed 8 gave the trajectory of seed 7";
+  std::cout << "seed 8 vs seed 7: " << differing << " of " << rows.size() << " rows differ\n";
   fs::remove(path);
 }
 
