@@ -1,0 +1,19 @@
+# Tests of deploy/: the multi-host launcher (dry run; a real run over network namespaces,
+# root only), the systemd units, the container files and the experiment script.
+# Scripts exit 77 to skip (no root, no systemd-analyze, no python3-yaml).
+set(_d ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME deploy_launch_dryrun COMMAND ${_d}/launch_dryrun_test.sh)
+add_test(NAME deploy_launch_netns COMMAND ${_d}/launch_netns_test.sh ${CMAKE_BINARY_DIR})
+add_test(NAME deploy_systemd_verify COMMAND ${_d}/systemd_verify_test.sh)
+add_test(NAME deploy_container_lint
+         COMMAND ${_d}/container_lint_test.sh $<TARGET_FILE:cefc-dds-config>)
+set_tests_properties(deploy_launch_dryrun deploy_launch_netns deploy_systemd_verify
+                     deploy_container_lint PROPERTIES
+                     LABELS "integration;deploy" SKIP_RETURN_CODE 77 TIMEOUT 180)
+# The namespaced run needs the processes and the reference simulator built.
+set_tests_properties(deploy_launch_netns PROPERTIES
+                     REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>")
+add_test(NAME deploy_latency_loss_smoke
+         COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"
+                     SKIP_RETURN_CODE 77 TIMEOUT 180)
