@@ -271,7 +271,9 @@ class Agent {
 
   // Realtime model clock: seconds since this agent's control loop started, so windows
   // [from, to) are in run time (the agents start together, after the common readiness).
-  double net_now_s() const { return 1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_); }
+  double net_now_s() const {
+    return 1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_);
+  }
 
   // Realtime: the sample becomes the one robot i holds (period index now_period).
   void hold(Neighbour& nb, const RobotStateData& s, std::int64_t now_period) {
@@ -289,7 +291,8 @@ class Agent {
   void release(Neighbour& nb, std::int64_t now_period) {
     if (nb.queue.empty()) return;
     for (QueuedState& q : nb.queue.pop_ready(net_now_s())) {
-      const bool newer = q.epoch > nb.held_epoch || (q.epoch == nb.held_epoch && q.s.tick > nb.held.tick);
+      const bool newer =
+          q.epoch > nb.held_epoch || (q.epoch == nb.held_epoch && q.s.tick > nb.held.tick);
       if (!newer) continue;
       nb.held_epoch = q.epoch;
       hold(nb, q.s, now_period);

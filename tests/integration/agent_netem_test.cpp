@@ -366,7 +366,8 @@ TEST(AgentNetemLockstep, PaperScenarioEqualsSimulatorBitForBit) {
 
 TEST(AgentNetemLockstep, ChainOfFiveEqualsSimulatorBitForBit) {
   const fs::path sc = write_scenario(
-      "agent_netem_chain5", std::string("chain: {n: 5}\ntime: {dt: 0.01, duration: 6}\n") + kNetwork);
+      "agent_netem_chain5",
+      std::string("chain: {n: 5}\ntime: {dt: 0.01, duration: 6}\n") + kNetwork);
   expect_lockstep_equals_sim("agent_netem_chain5", sc, 92, {});
   fs::remove(sc);
 }
