@@ -63,9 +63,9 @@ struct RunOptions {
 };
 
 // Domains cefc run picks by itself: below the ephemeral port range and away from the
-// tests' ids (integration 150-199, idl unit tests 215-229).
+// tests' ids (integration 91-199, idl unit tests 215-229).
 constexpr int kAutoDomainFirst = 20;
-constexpr int kAutoDomainCount = 80;
+constexpr int kAutoDomainCount = 70;
 // The agents' realtime control rate (cefc-agent's --control-hz default): realtime rows
 // are recorded on this grid, not on the scenario's dt.
 constexpr double kRealtimeControlHz = 50.0;
@@ -520,6 +520,8 @@ int run_distributed(const RunOptions& o) {
       {"run_s", run_s},
       {"steps_per_s", run_s > 0 ? steps_run / run_s : 0.0},
       {"rows", merged.rows.size()},
+      // The metrics are computed from the merged rows, on this grid (the recorded steps).
+      {"metrics_dt_s", dt_rec},
       {"problems", merged.problems},
       {"error", st.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.error)}};
   io::write_summary_json(out, sc, metrics, info);
@@ -575,7 +577,7 @@ Command add_run_command(CLI::App& app) {
       ->allow_extra_args(false)
       ->take_all();
   sub->add_option("--domain", o->domain,
-                  "DDS domain id (default: a free one in 20..99 derived from the pid)");
+                  "DDS domain id (default: a free one in 20..89 derived from the pid)");
   sub->add_option("--timeout", o->timeout_s, "Stop everything after S seconds of wall time (0: no limit)");
   sub->add_option("--start-timeout", o->start_timeout_s,
                   "Seconds to wait until every agent has matched its neighbours (default 30)");

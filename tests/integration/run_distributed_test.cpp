@@ -1,0 +1,296 @@
+// Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
+// against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
+// SIGTERM. Each test has its own domain id (160-169) and ends by checking that no
+// process it started (directly or through cefc run) is still alive.
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "run_test_support.hpp"
+
+namespace cefc::it {
+namespace {
+
+using std::chrono::milliseconds;
+
+// Followers start 0.5 m off their slots behind a leader 1.1 m off robot 0's, which
+// moves at 0.3 m/s along x: by `cefc sim`, baseline reaches every follower within
+// 5 cm at t = 3.8 s (n = 3), 6.0 s (n = 6) and 8.8 s (n = 10) of the 20 s run.
+std::string near_chain_yaml(int n, double duration_s) {
+  return "chain: {n: " + std::to_string(n) +
+         ", leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
+         "reference: [{v: [0.3, 0.0]}]\n"
+         "law: {name: baseline, k: 1.0}\n"
+         "limits: {v_max: 1.0}\n"
+         "time: {dt: 0.01, duration: " + std::to_string(duration_s) + "}\n"
+         "metrics: {threshold: 0.05}\n"
+         "record: {every: 1}\n";
+}
+
+std::vector<std::string> run_args(const fs::path& scenario, const fs::path& out, int domain,
+                                  const std::string& mode) {
+  return {kCefc, "run", scenario.string(), "--out", out.string(), "--mode", mode,
+          "--domain", std::to_string(domain), "--no-figures", "--quiet", "--timeout", "100"};
+}
+
+// (a) The project's strongest test: lockstep over DDS equals the in-process simulator.
+// `same_metrics`: when every step is recorded, the metrics cefc run computes from the
+// merged rows are the simulator's, bit for bit (with record.every > 1 they are computed
+// on the recorded grid only).
+void expect_lockstep_equals_sim(const fs::path& scenario, int domain, const std::string& name,
+                                bool same_metrics) {
+  TempDir dir(name);
+  tools::ProcessSupervisor sup;
+  const fs::path sim_out = dir.path() / "sim", run_out = dir.path() / "run";
+  const auto sim_exit = run_to_end(sup, "sim", {kCefc, "sim", scenario.string(), "--out", sim_out.string(),
+                                                "--no-figures", "--quiet"},
+                                   dir.path() / "sim.log", milliseconds(60000));
+  ASSERT_TRUE(sim_exit.ok()) << sim_exit.describe() << "\n" << file_text(dir.path() / "sim.log");
+  const auto run_exit = run_to_end(sup, "run", run_args(scenario, run_out, domain, "lockstep"),
+                                   dir.path() / "run.log", milliseconds(100000));
+  ASSERT_TRUE(run_exit.ok()) << run_exit.describe() << "\n" << file_text(dir.path() / "run.log");
+
+  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
+  const auto b = io::read_trajectory_csv(run_out / "trajectory.csv");
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_LE(max_abs_difference(a, b), 1e-12);
+  const auto sa = read_json(sim_out / "summary.json"), sb = read_json(run_out / "summary.json");
+  EXPECT_EQ(sa["converged"], sb["converged"]);
+  if (same_metrics) {
+    for (const char* k : {"formation_time_s", "leader_iae", "leader_max_error", "max_error", "V_final"}) {
+      EXPECT_EQ(sa[k], sb[k]) << k;
+    }
+  }
+  expect_run_children_gone(run_out);
+  expect_all_gone(sup);
+}
+
+TEST(RunLockstep, EqualsSimOnPaperScenario) {
+  expect_lockstep_equals_sim(kScenarios / "paper.yaml", 160, "paper", true);
+}
+
+TEST(RunLockstep, EqualsSimOnChain6WithVariedOffsets) {
+  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 161, "chain6", false);  // record every 5
+}
+
+// (b) + (d): n robots as n + 1 processes converge, and each agent's state reader matched
+// exactly its neighbours' writers (DDS's matched publications, from agent_<i>.json).
+void expect_chain_converges(int n, int domain) {
+  TempDir dir("chain" + std::to_string(n));
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 20.0));
+  const fs::path out = dir.path() / "run";
+  tools::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log",
+                             milliseconds(100000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["n"], n);
+  EXPECT_TRUE(s["finite"].get<bool>());
+  EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
+  ASSERT_TRUE(s["formation_time_s"].is_number());
+  EXPECT_LT(s["formation_time_s"].get<double>(), 15.0);
+  // Bounded: no follower ever further than its start (0.5 m off; the leader 1.12 m).
+  for (const auto& e : s["max_error"]) EXPECT_LE(e.get<double>(), 1.2);
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05);
+
+  for (int i = 1; i <= n; ++i) {
+    const auto a = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    std::set<int> expected{i - 1};
+    if (i < n) expected.insert(i + 1);
+    std::set<int> matched;
+    for (const auto& r : a["matched_neighbour_writers"]["robots"]) matched.insert(r.get<int>());
+    EXPECT_EQ(matched, expected) << "agent " << i;
+    EXPECT_EQ(a["matched_neighbour_writers"]["count"].get<int>(), static_cast<int>(expected.size()))
+        << "agent " << i;
+    EXPECT_EQ(a["foreign_samples"].get<int>(), 0) << "agent " << i;
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+TEST(RunLockstep, ThreeRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(3, 162); }
+TEST(RunLockstep, SixRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(6, 163); }
+TEST(RunLockstep, TenRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(10, 164); }
+
+// (c) Realtime: free-running 50 Hz agents and a 200 Hz plant still form the chain.
+TEST(RunRealtime, ShortRunConverges) {
+  TempDir dir("realtime");
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 10.0));
+  const fs::path out = dir.path() / "run";
+  tools::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run", run_args(sc, out, 165, "realtime"), dir.path() / "run.log",
+                             milliseconds(60000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_TRUE(s["finite"].get<bool>());
+  EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05);
+  EXPECT_EQ(s["extra"]["distributed"]["mode"], "realtime");
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// Rows of robot_<i>.csv recorded at plant time >= t0.
+std::vector<io::TrajectoryRow> rows_after(const fs::path& f, double t0) {
+  auto rows = io::read_trajectory_csv(f);
+  rows.erase(std::remove_if(rows.begin(), rows.end(), [t0](const auto& r) { return r.t < t0; }), rows.end());
+  return rows;
+}
+
+// (e) Realtime fault: kill -9 the middle agent of four. Its predecessor acts as the
+// tail (eq. 13), its follower holds; no NaN anywhere; restarted, it rejoins and the
+// formation completes again.
+TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
+  TempDir dir("fault");
+  const int n = 4, domain = 167;
+  const double duration = 22.0;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
+  const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
+  fs::create_directories(out);
+  fs::create_directories(ready);
+  fs::create_directories(logs);
+  const fs::path xml = write_dds_config(dir.path(), domain, n + 2);
+  const std::vector<std::string> common{"--scenario", sc.string(), "--out", out.string(), "--mode", "realtime",
+                                        "--domain", std::to_string(domain), "--dds-config", xml.string(),
+                                        "--ready-dir", ready.string()};
+  auto agent_argv = [&](int i) {
+    std::vector<std::string> a{kAgent};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), {"--id", std::to_string(i)});
+    return a;
+  };
+  tools::ProcessSupervisor sup;
+  std::vector<std::string> plant_argv{kPlant};
+  plant_argv.insert(plant_argv.end(), common.begin(), common.end());
+  const size_t plant = sup.spawn("plant", plant_argv, logs / "plant.log");
+  std::vector<size_t> agent(n + 1);
+  for (int i = 1; i <= n; ++i) agent[i] = sup.spawn("agent_" + std::to_string(i), agent_argv(i), logs / ("agent_" + std::to_string(i) + ".log"));
+  std::vector<fs::path> ready_files{ready / "plant"};
+  for (int i = 1; i <= n; ++i) ready_files.push_back(ready / ("agent_" + std::to_string(i)));
+  ASSERT_TRUE(wait_files(ready_files, milliseconds(30000))) << file_text(logs / "plant.log");
+  const auto t_ready = std::chrono::steady_clock::now();
+
+  // The formation forms (about 4 s), then robot 2's process dies without a word.
+  std::this_thread::sleep_for(milliseconds(6000));
+  ::kill(sup.child(agent[2]).pid, SIGKILL);
+  ASSERT_TRUE(sup.wait(agent[2], milliseconds(2000)));
+  EXPECT_EQ(sup.child(agent[2]).exit->signal, SIGKILL);
+  std::this_thread::sleep_for(milliseconds(3000));
+  for (int i : {1, 3, 4}) EXPECT_TRUE(sup.child(agent[i]).running()) << "agent " << i << " stopped with robot 2";
+  EXPECT_TRUE(sup.child(plant).running());
+
+  // Restart it with the same arguments: it rejoins; the rest of the run re-forms.
+  const size_t again = sup.spawn("agent_2_restarted", agent_argv(2), logs / "agent_2_restarted.log");
+  const double t_restart = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ready).count();
+  ASSERT_TRUE(sup.wait(plant, milliseconds(static_cast<long>((duration + 10.0) * 1000.0))))
+      << "plant did not finish";
+  EXPECT_TRUE(sup.child(plant).exit->ok()) << sup.child(plant).exit->describe();
+  for (int i : {1, 3, 4}) {
+    EXPECT_TRUE(sup.wait(agent[i], milliseconds(5000))) << "agent " << i << " did not end with the plant";
+  }
+  sup.stop(again, milliseconds(3000));
+  for (int i : {1, 3, 4}) {
+    ASSERT_TRUE(sup.child(agent[i]).exit.has_value());
+    EXPECT_TRUE(sup.child(agent[i]).exit->ok()) << "agent " << i << ": " << sup.child(agent[i]).exit->describe();
+  }
+  EXPECT_TRUE(sup.child(again).exit->ok()) << sup.child(again).exit->describe();
+
+  // The neighbours fell back, by their counters; no NaN in any robot's rows.
+  const auto a1 = read_json(out / "agent_1.json"), a3 = read_json(out / "agent_3.json");
+  EXPECT_GT(a1["tail_periods"].get<std::int64_t>(), 0) << "robot 1 never acted as the tail";
+  EXPECT_GT(a3["hold_periods"].get<std::int64_t>(), 0) << "robot 3 never held";
+  for (int i = 0; i <= n; ++i) {
+    const auto rows = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
+    EXPECT_FALSE(rows.empty()) << "robot " << i;
+    EXPECT_TRUE(rows_finite(rows)) << "robot " << i << " has a non-finite value";
+  }
+  // Formed again: over the last 2 s of the run, every follower within 5 cm.
+  ASSERT_LT(t_restart, duration - 6.0) << "machine too slow for the fault timeline";
+  for (int i = 1; i <= n; ++i) {
+    const auto rows = rows_after(out / ("robot_" + std::to_string(i) + ".csv"), duration - 2.0);
+    ASSERT_FALSE(rows.empty()) << "robot " << i << " recorded nothing at the end";
+    double worst = 0.0;
+    for (const auto& r : rows) worst = std::max(worst, r.e.norm());
+    EXPECT_LT(worst, 0.05) << "robot " << i << " not back in formation";
+  }
+  expect_all_gone(sup);
+}
+
+// (f) Every process exits cleanly (0) within 1 s of SIGTERM, mid-run in lockstep; and
+// `cefc run` stopped by SIGINT stops its children and still writes its results.
+TEST(RunSignals, EveryProcessExitsCleanlyOnSigterm) {
+  TempDir dir("sigterm");
+  const int n = 3, domain = 168;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 600.0));
+  const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
+  fs::create_directories(ready);
+  fs::create_directories(logs);
+  const fs::path xml = write_dds_config(dir.path(), domain, n + 2);
+  const std::vector<std::string> common{"--scenario", sc.string(), "--out", out.string(), "--mode", "lockstep",
+                                        "--domain", std::to_string(domain), "--dds-config", xml.string(),
+                                        "--ready-dir", ready.string()};
+  tools::ProcessSupervisor sup;
+  std::vector<std::string> plant_argv{kPlant};
+  plant_argv.insert(plant_argv.end(), common.begin(), common.end());
+  sup.spawn("plant", plant_argv, logs / "plant.log");
+  for (int i = 1; i <= n; ++i) {
+    std::vector<std::string> a{kAgent};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), {"--id", std::to_string(i)});
+    sup.spawn("agent_" + std::to_string(i), a, logs / ("agent_" + std::to_string(i) + ".log"));
+  }
+  std::vector<fs::path> ready_files{ready / "plant"};
+  for (int i = 1; i <= n; ++i) ready_files.push_back(ready / ("agent_" + std::to_string(i)));
+  ASSERT_TRUE(wait_files(ready_files, milliseconds(30000)));
+  std::this_thread::sleep_for(milliseconds(500));
+  // Agents first, then the plant: each on its own, each must end by itself within 1 s.
+  for (size_t c : {size_t{1}, size_t{2}, size_t{3}, size_t{0}}) {
+    const auto& ch = sup.child(c);
+    ASSERT_TRUE(ch.running()) << ch.name << " ended before SIGTERM: " << ch.exit->describe();
+    ::kill(ch.pid, SIGTERM);
+    EXPECT_TRUE(sup.wait(c, milliseconds(1000))) << ch.name << " still running 1 s after SIGTERM";
+    sup.wait(c, milliseconds(3000));
+    if (ch.exit) {
+      EXPECT_TRUE(ch.exit->ok()) << ch.name << ": " << ch.exit->describe();
+    }
+  }
+  for (int i = 1; i <= n; ++i) {
+    const auto rows = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
+    EXPECT_GT(rows.size(), 10u) << "robot " << i << ": rows not flushed on SIGTERM";
+  }
+  expect_all_gone(sup);
+}
+
+TEST(RunSignals, CefcRunStopsItsChildrenOnSigintAndWritesResults) {
+  TempDir dir("sigint");
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 600.0));
+  const fs::path out = dir.path() / "run";
+  tools::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, 169, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_files({out / "ready" / "plant"}, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  std::this_thread::sleep_for(milliseconds(1000));
+  ::kill(sup.child(run).pid, SIGINT);
+  ASSERT_TRUE(sup.wait(run, milliseconds(10000))) << "cefc run still running 10 s after SIGINT";
+  EXPECT_EQ(sup.child(run).exit->code, 130) << file_text(dir.path() / "run.log");
+  const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
+  EXPECT_GT(rows.size(), 40u);
+  EXPECT_TRUE(rows_finite(rows));
+  const auto s = read_json(out / "summary.json");
+  EXPECT_TRUE(s["interrupted"].get<bool>());
+  for (const auto& p : s["extra"]["distributed"]["processes"]) {
+    EXPECT_EQ(p["exit_code"], 0) << p["name"] << " did not exit cleanly when stopped";
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+}  // namespace
+}  // namespace cefc::it
