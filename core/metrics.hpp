@@ -22,6 +22,16 @@ inline double lyapunov_V(const LawOutput* out, int n) {
   return v;
 }
 
+/// The law's output with e replaced by the TRUE position error of eq. (7) from the
+/// actual positions. Metrics are always taken on true errors: over a delayed network
+/// a robot computes e from stale neighbour samples, which hides the lag it really has.
+inline LawOutput with_true_error(const LawOutput& law, const Vec2& p_pred, const Vec2& offset,
+                                 const Vec2& p_self) {
+  LawOutput o = law;
+  o.e = position_error(p_pred, offset, p_self);
+  return o;
+}
+
 struct Metrics {
   std::optional<double> formation_time_s;  ///< [s]
   double leader_iae = 0.0;                  ///< [m s]

@@ -62,6 +62,7 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
     if (mode == core::ViewMode::kTail) ++result_.tail_steps;
     if (core::control_step(sc_.law, mode, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
     v_[i] = core::saturate(out_[i].v, sc_.limits);
+    truth_[i] = core::with_true_error(out_[i], p_[i - 1], off[i], p_[i]);
   }
 }
 
@@ -108,6 +109,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   v_prev_.assign(m, Vec2::Zero());  // all velocities of step -1 are 0
   v_.assign(m, Vec2::Zero());
   out_.assign(m, LawOutput{});
+  truth_.assign(m, LawOutput{});
   swerve_.assign(m, core::SwerveState{});
   for (size_t i = 0; i < m; ++i) swerve_[i].pose = pose_[i];
   held_.assign(2 * m, core::HeldSample{});
@@ -132,10 +134,11 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
     } else {
       if (sc_.reading == core::Reading::kExact) {
         step_exact(k);
+        metrics.add(k, out_.data());
       } else {
         step_networked(k, *network);
+        metrics.add(k, truth_.data());  // the robots' e is from stale samples
       }
-      metrics.add(k, out_.data());
     }
     if (sink != nullptr && every > 0 && k % every == 0) {
       sync_poses();

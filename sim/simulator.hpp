@@ -73,7 +73,8 @@ class Simulator {
 
   /// Runs the whole scenario from its initial state. `sink` gets the recorded steps
   /// (none when record_every = 0); `network` (optional) delays and drops samples in
-  /// the delayed reading.
+  /// the delayed reading. The sink sees each robot's own e (from the samples it holds);
+  /// the metrics are always taken on the true errors (core::with_true_error).
   RunResult run(StepSink* sink = nullptr, SampleNetwork* network = nullptr);
 
   const core::Scenario& scenario() const { return sc_; }
@@ -98,6 +99,7 @@ class Simulator {
   std::vector<Vec2> v_prev_;      // applied velocities of step k-1
   std::vector<Vec2> v_;           // applied velocities of step k
   std::vector<LawOutput> out_;
+  std::vector<LawOutput> truth_;  // out_ with the true e, for the metrics (networked runs)
   std::vector<core::SwerveState> swerve_;
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
   core::FallbackPolicy fallback_;

@@ -304,48 +304,12 @@ core::Scenario run_scenario(const StudyRun& run,
   return io::load_scenario_string(run.chain ? drop_robots(text) : text, sets, source);
 }
 
-namespace {
-
-// The metrics of the true errors e_i = p_{i-1} + offset_i - p_i (eq. 7) from the true
-// positions of every step. The simulator's own metrics use the errors each robot
-// computes from the samples it holds, which a delayed network makes look better than
-// they are (a robot that tracks where robot 0 was 50 ms ago sees no error).
-class TrueErrorSink final : public sim::StepSink {
- public:
-  explicit TrueErrorSink(const core::Scenario& sc)
-      : chain_(sc.n(), sc.formation), acc_(sc.n(), sc.dt, sc.threshold),
-        out_(static_cast<size_t>(sc.n()) + 1) {}
-  void on_step(const sim::StepView& s) override {
-    const auto& off = chain_.offsets();
-    for (int i = 1; i <= s.n; ++i) {
-      out_[static_cast<size_t>(i)] = s.law[i];
-      out_[static_cast<size_t>(i)].e = core::position_error(s.poses[i - 1].position(), off[i], s.poses[i].position());
-    }
-    acc_.add(s.k, out_.data());
-  }
-  core::Metrics finish() const { return acc_.finish(); }
-
- private:
-  core::FormationChain chain_;
-  core::MetricsAccumulator acc_;
-  std::vector<core::LawOutput> out_;
-};
-
-}  // namespace
-
 RunOutcome simulate_outcome(const core::Scenario& scenario) {
   const auto t0 = std::chrono::steady_clock::now();
   core::Scenario sc = scenario;
-  sc.record_every = 1;  // every step to the true-error sink
+  sc.record_every = 0;  // the simulator's metrics are on the true errors
   auto net = sim::make_sample_network(sc);
-  TrueErrorSink sink(sc);
-  sim::RunResult r = sim::Simulator(sc).run(&sink, net.get());
-  const bool finite = r.metrics.finite;
-  r.metrics = sink.finish();
-  if (!finite || r.nonfinite_steps > 0) {
-    r.metrics.finite = false;
-    r.metrics.converged = false;
-  }
+  const sim::RunResult r = sim::Simulator(sc).run(nullptr, net.get());
   RunOutcome o;
   o.law = law_label(sc.law);
   o.n = sc.n();

@@ -1,5 +1,5 @@
 // cefc-plant and cefc-agent as real processes over DDS on loopback (each test its own
-// domain id in 100-149, generated loopback config, its own temp dir):
+// domain id in 95-97 (ids 102-214 collide with Linux's ephemeral ports), generated loopback config, its own temp dir):
 //   - lockstep smoke on the paper scenario (5 s): exit codes 0, one row per step per
 //     robot, and the merged rows equal the in-process Simulator's bit for bit;
 //   - each agent's state reader is matched to exactly its neighbours' writers (n = 3);
@@ -170,7 +170,7 @@ const fs::path kPaper = fs::path(CEFC_SOURCE_DIR) / "scenarios" / "paper.yaml";
 
 TEST(AgentPlantLockstep, PaperScenarioEqualsSimulatorBitForBit) {
   const std::vector<std::string> sets{"time.duration=5"};
-  ProcessRun run("agent_smoke", kPaper, 2, 101, sets);
+  ProcessRun run("agent_smoke", kPaper, 2, 95, sets);
   ASSERT_TRUE(run.wait_all(std::chrono::seconds(60))) << run.logs();
   for (const auto& c : run.children()) ASSERT_EQ(c.status, 0) << run.logs();
 
@@ -204,7 +204,7 @@ TEST(AgentPlantLockstep, PaperScenarioEqualsSimulatorBitForBit) {
 TEST(AgentPlantLockstep, EachStateReaderMatchesExactlyItsNeighbours) {
   const fs::path sc = fs::temp_directory_path() / ("cefc_agent_chain3_" + std::to_string(getpid()) + ".yaml");
   std::ofstream(sc) << "chain: {n: 3}\ntime: {dt: 0.01, duration: 0.5}\n";
-  ProcessRun run("agent_match", sc, 3, 102, {});
+  ProcessRun run("agent_match", sc, 3, 96, {});
   ASSERT_TRUE(run.wait_all(std::chrono::seconds(60))) << run.logs();
   for (const auto& c : run.children()) ASSERT_EQ(c.status, 0) << run.logs();
   const std::map<int, std::vector<int>> expected{{1, {0, 2}}, {2, {1, 3}}, {3, {2}}};
@@ -225,7 +225,7 @@ TEST(AgentPlantLockstep, EachStateReaderMatchesExactlyItsNeighbours) {
 }
 
 TEST(AgentPlantLockstep, SigtermStopsEveryProcessPromptlyWithRecords) {
-  ProcessRun run("agent_sigterm", kPaper, 2, 103, {"time.duration=100000"});
+  ProcessRun run("agent_sigterm", kPaper, 2, 97, {"time.duration=100000"});
   // Running once the plant has started and some rows are flushed.
   const auto end = Clock::now() + std::chrono::seconds(30);
   while (!run.exists("ready/plant") && Clock::now() < end) {

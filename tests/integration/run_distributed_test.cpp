@@ -1,6 +1,6 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (160-169) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 
@@ -73,11 +73,11 @@ void expect_lockstep_equals_sim(const fs::path& scenario, int domain, const std:
 }
 
 TEST(RunLockstep, EqualsSimOnPaperScenario) {
-  expect_lockstep_equals_sim(kScenarios / "paper.yaml", 160, "paper", true);
+  expect_lockstep_equals_sim(kScenarios / "paper.yaml", 0, "paper", true);
 }
 
 TEST(RunLockstep, EqualsSimOnChain6WithVariedOffsets) {
-  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 161, "chain6", false);  // record every 5
+  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 1, "chain6", false);  // record every 5
 }
 
 // (b) + (d): n robots as n + 1 processes converge, and each agent's state reader matched
@@ -116,9 +116,9 @@ void expect_chain_converges(int n, int domain) {
   expect_all_gone(sup);
 }
 
-TEST(RunLockstep, ThreeRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(3, 162); }
-TEST(RunLockstep, SixRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(6, 163); }
-TEST(RunLockstep, TenRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(10, 164); }
+TEST(RunLockstep, ThreeRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(3, 2); }
+TEST(RunLockstep, SixRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(6, 3); }
+TEST(RunLockstep, TenRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(10, 4); }
 
 // (c) Realtime: free-running 50 Hz agents and a 200 Hz plant still form the chain.
 TEST(RunRealtime, ShortRunConverges) {
@@ -126,7 +126,7 @@ TEST(RunRealtime, ShortRunConverges) {
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 10.0));
   const fs::path out = dir.path() / "run";
   tools::ProcessSupervisor sup;
-  const auto ex = run_to_end(sup, "run", run_args(sc, out, 165, "realtime"), dir.path() / "run.log",
+  const auto ex = run_to_end(sup, "run", run_args(sc, out, 5, "realtime"), dir.path() / "run.log",
                              milliseconds(60000));
   ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
   const auto s = read_json(out / "summary.json");
@@ -150,7 +150,7 @@ std::vector<io::TrajectoryRow> rows_after(const fs::path& f, double t0) {
 // formation completes again.
 TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
   TempDir dir("fault");
-  const int n = 4, domain = 167;
+  const int n = 4, domain = 7;
   const double duration = 22.0;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
   const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
@@ -228,7 +228,7 @@ TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
 // `cefc run` stopped by SIGINT stops its children and still writes its results.
 TEST(RunSignals, EveryProcessExitsCleanlyOnSigterm) {
   TempDir dir("sigterm");
-  const int n = 3, domain = 168;
+  const int n = 3, domain = 8;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 600.0));
   const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
   fs::create_directories(ready);
@@ -274,7 +274,7 @@ TEST(RunSignals, CefcRunStopsItsChildrenOnSigintAndWritesResults) {
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 600.0));
   const fs::path out = dir.path() / "run";
   tools::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, 169, "lockstep"), dir.path() / "run.log");
+  const size_t run = sup.spawn("run", run_args(sc, out, 9, "lockstep"), dir.path() / "run.log");
   ASSERT_TRUE(wait_files({out / "ready" / "plant"}, milliseconds(30000))) << file_text(dir.path() / "run.log");
   std::this_thread::sleep_for(milliseconds(1000));
   ::kill(sup.child(run).pid, SIGINT);
