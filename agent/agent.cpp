@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <time.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -603,9 +604,12 @@ class Agent {
         count_mode(mode);
         if (core::control_step(sc_.law, mode, view, out) != core::LawStatus::kOk) ++law_nonfinite_;
         const core::Vec2 v = core::saturate(out.v, sc_.limits);
+        // Age of a new pose when the loop uses it (its wait for the period + transport).
+        if (pose.tick != last_used_pose_tick_) pose_age_ns_.push_back(now_ns - pose.stamp_ns);
+        last_used_pose_tick_ = pose.tick;
         dds::CommandData c;
         c.robot_id = i_;
-        c.tick = p;
+        c.tick = pose.tick;  // the plant's pose tick it was computed from (latency probe)
         c.stamp_ns = dds::monotonic_ns();
         c.v_world = v;
         cmd_writer_.write(c);
@@ -668,6 +672,22 @@ class Agent {
     return links;
   }
 
+  // Realtime: percentiles [us] of a new pose's age when the control loop used it.
+  nlohmann::json age_percentiles() const {
+    std::vector<std::int64_t> v = pose_age_ns_;
+    nlohmann::json j = {{"samples", v.size()}};
+    if (v.empty()) return j;
+    std::sort(v.begin(), v.end());
+    const auto at = [&](double q) {
+      const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+      return 1e-3 * static_cast<double>(v[std::min(idx, v.size() - 1)]);
+    };
+    j["p50_us"] = at(0.50);
+    j["p99_us"] = at(0.99);
+    j["max_us"] = 1e-3 * static_cast<double>(v.back());
+    return j;
+  }
+
   void write_json(int rc, double wall_s) {
     nlohmann::json j;
     j["robot"] = i_;
@@ -690,6 +710,7 @@ class Agent {
     j["foreign_samples"] = foreign_samples_;
     j["missed_periods"] = missed_periods_;
     j["periods_without_pose"] = periods_without_pose_;
+    if (opt_.mode == Mode::kRealtime) j["pose_age_at_use"] = age_percentiles();
     try {
       j["deadline_misses"] = state_reader_.requested_deadline_missed().total_count;
       // At readiness (the claim the tests check) and at exit (writers may be gone).
@@ -753,6 +774,8 @@ class Agent {
   std::int64_t foreign_samples_ = 0;
   std::int64_t missed_periods_ = 0;
   std::int64_t periods_without_pose_ = 0;
+  std::int64_t last_used_pose_tick_ = -1;
+  std::vector<std::int64_t> pose_age_ns_;  // realtime latency instrumentation
 };
 
 }  // namespace

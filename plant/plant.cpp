@@ -50,6 +50,22 @@ std::string join(const std::vector<int>& v) {
   return s;
 }
 
+// Percentiles [us] of latencies [ns] (nearest rank); {} when there are none.
+nlohmann::json percentiles_us(std::vector<std::int64_t> v) {
+  nlohmann::json j = {{"samples", v.size()}};
+  if (v.empty()) return j;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) {
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+    return 1e-3 * static_cast<double>(v[std::min(idx, v.size() - 1)]);
+  };
+  j["p50_us"] = at(0.50);
+  j["p90_us"] = at(0.90);
+  j["p99_us"] = at(0.99);
+  j["max_us"] = 1e-3 * static_cast<double>(v.back());
+  return j;
+}
+
 void add_ns(timespec& ts, std::int64_t ns) {
   const std::int64_t total = ts.tv_nsec + ns;
   ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
@@ -234,10 +250,14 @@ class Plant {
           }
           continue;
         }
-        if (c.tick <= last_cmd_tick_[r]) {
+        // Realtime: tick = the pose tick the command was computed from; an agent that saw
+        // no new pose sends a newer command for the same tick.
+        const bool rt = opt_.mode == Mode::kRealtime;
+        if (rt ? c.tick < last_cmd_tick_[r] : c.tick <= last_cmd_tick_[r]) {
           ++out_of_order_commands_;
           continue;
         }
+        if (rt && c.tick > last_cmd_tick_[r]) note_latency(c);
         last_cmd_tick_[r] = c.tick;
         ++command_counts_[r];
         if (opt_.mode == Mode::kLockstep) {
@@ -249,8 +269,19 @@ class Plant {
     }
   }
 
+  // Realtime control-loop latency of the first command computed from pose tick c.tick:
+  // pose published -> command taken here (drained on arrival), and the command's own
+  // one-way trip (its stamp_ns -> taken here).
+  void note_latency(const dds::CommandData& c) {
+    const std::int64_t now = dds::monotonic_ns();
+    const auto& [tick, pub_ns] = pose_pub_ns_[static_cast<std::size_t>(c.tick) % pose_pub_ns_.size()];
+    if (tick == c.tick) loop_latency_ns_.push_back(now - pub_ns);
+    if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_ns_.push_back(now - c.stamp_ns);
+  }
+
   void publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick) {
     const std::int64_t now = dds::monotonic_ns();
+    pose_pub_ns_[static_cast<std::size_t>(k) % pose_pub_ns_.size()] = {k, now};
     for (std::size_t j = 0; j < followers_.size(); ++j) {
       const auto r = static_cast<std::size_t>(followers_[j]);
       dds::PoseData pd;
@@ -378,7 +409,15 @@ class Plant {
       const std::int64_t late = (static_cast<std::int64_t>(now.tv_sec) - next.tv_sec) * 1000000000LL +
                                 (now.tv_nsec - next.tv_nsec);
       if (late > period_ns) ++late_periods_;
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      // Sleep until the next period, taking commands as they arrive (their receive time
+      // is the end of the latency measured in note_latency).
+      for (;;) {
+        const std::int64_t left = (static_cast<std::int64_t>(next.tv_sec) * 1000000000LL + next.tv_nsec) -
+                                  dds::monotonic_ns();
+        if (left <= 0 || g_stop.load(std::memory_order_relaxed)) break;
+        waitset_->wait(std::chrono::nanoseconds(left));
+        drain_commands();
+      }
     }
     return kExitOk;
   }
@@ -401,6 +440,10 @@ class Plant {
     j["run_time_s"] = run_s;
     j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
     j["rows"] = csv_ ? csv_->rows() : 0;
+    if (opt_.mode == Mode::kRealtime) {
+      j["latency"] = {{"pose_to_command", percentiles_us(loop_latency_ns_)},
+                      {"command_one_way", percentiles_us(cmd_latency_ns_)}};
+    }
     write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
   }
 
@@ -443,6 +486,10 @@ class Plant {
   std::int64_t out_of_order_commands_ = 0;
   std::int64_t foreign_commands_ = 0;
   std::int64_t late_periods_ = 0;
+  // Realtime latency instrumentation: publication time of the recent pose ticks.
+  std::array<std::pair<std::int64_t, std::int64_t>, 1024> pose_pub_ns_{};
+  std::vector<std::int64_t> loop_latency_ns_;
+  std::vector<std::int64_t> cmd_latency_ns_;
 };
 
 }  // namespace

@@ -1,0 +1,91 @@
+#!/bin/sh
+# Realtime control-loop latency beside Cyclone's own ping-pong, on the same loopback
+# config shape (cefc-dds-config: 127.0.0.1, multicast off, unicast discovery):
+#   bench/distributed_latency.sh [BUILD] [SECONDS]     (default build-bench, 20)
+#   1. ddsperf pong + ddsperf ping, free-running (listener) and at 50 Hz (waitset, like
+#      the plant), on domain 215. ddsperf prints HALF the round trip ((tnow - sent) / 2,
+#      src/tools/ddsperf/ddsperf.c process_pong); the round trip is twice that.
+#   2. `cefc run` realtime, chain of n = 2, SECONDS s, domain 216: plant.json "latency"
+#      (pose published -> the command computed from it taken by the plant, which takes
+#      commands as they arrive; and the command's one-way trip) and agent_<i>.json
+#      "pose_age_at_use" (pose published -> the agent's next 50 Hz period uses it).
+# Prints "BENCH <key> <value>" lines for bench/run.sh.
+set -eu
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build-bench}
+case $build in /*) ;; *) build=$root/$build ;; esac
+secs=${2:-20}
+cefc=$build/tools/cefc
+ddscfg=$build/idl/cefc-dds-config
+for x in "$cefc" "$ddscfg"; do
+  [ -x "$x" ] || { echo "distributed_latency.sh: build $x first" >&2; exit 1; }
+done
+command -v ddsperf > /dev/null || { echo "distributed_latency.sh: ddsperf missing (cyclonedds-tools)" >&2; exit 1; }
+export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
+dir=$(mktemp -d)
+pong=
+cleanup() {
+  if [ -n "$pong" ]; then kill "$pong" 2> /dev/null || true; wait "$pong" 2> /dev/null || true; fi
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# ---- 1. ddsperf -------------------------------------------------------------------
+"$ddscfg" --domain 215 --participants 4 --output "$dir/dds.xml"
+# prints p50/p99 of the round trip [us] over the
+# per-second lines after the first (the first second includes matching).
+# ddsperf_run LABEL "PING-ARGS" "PONG-ARGS"
+ddsperf_run() {
+  label=$1
+  # shellcheck disable=SC2086
+  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 215 pong $3 > "$dir/pong.out" 2>&1 &
+  pong=$!
+  sleep 0.5
+  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 215 -D 6 ping $2 > "$dir/ping-$label.out" 2>&1 || true
+  kill "$pong" 2> /dev/null || true
+  wait "$pong" 2> /dev/null || true
+  pong=
+  # lines: "[pid] T  host:pid size 12 mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N";
+  # per-second percentiles after the first second (matching), median over the seconds
+  awk '/ 50% / && / cnt / { n++; if (n == 1) next
+      for (i = 1; i <= NF; i++) { if ($i == "50%") a = $(i+1); if ($i == "99%") b = $(i+1); if ($i == "cnt") c = $(i+1) }
+      sub("us", "", a); sub("us", "", b); print a, b, c }' "$dir/ping-$label.out" > "$dir/sec-$label"
+  m=$(wc -l < "$dir/sec-$label")
+  if [ "$m" -lt 1 ]; then echo "BENCH ddsperf.$label.error no-output"; return; fi
+  mid=$(( (m + 1) / 2 ))
+  p50=$(cut -d' ' -f1 "$dir/sec-$label" | sort -g | sed -n "${mid}p")
+  p99=$(cut -d' ' -f2 "$dir/sec-$label" | sort -g | sed -n "${mid}p")
+  cnt=$(awk '{ s += $3 } END { print s }' "$dir/sec-$label")
+  printf 'BENCH ddsperf.%s.rtt_p50_us %.1f\n' "$label" "$(echo "2 * $p50" | bc -l)"
+  printf 'BENCH ddsperf.%s.rtt_p99_us %.1f\n' "$label" "$(echo "2 * $p99" | bc -l)"
+  echo "BENCH ddsperf.$label.roundtrips $cnt"
+}
+ddsperf_run free "" ""
+ddsperf_run 50hz "50Hz waitset" "waitset"
+
+# ---- 2. cefc run realtime, n = 2 ------------------------------------------------------
+cat > "$dir/rt.yaml" <<YAML
+chain: {n: 2}
+reference: [{v: [0.3, 0.0]}]
+law: {name: coupled, q: 1.0, k: 1.0}
+reading: delayed
+limits: {v_max: 1.0}
+time: {dt: 0.01, duration: $secs}
+metrics: {threshold: 0.05}
+record: {every: 1}
+YAML
+"$cefc" run "$dir/rt.yaml" --out "$dir/rt" --mode realtime --domain 216 --no-figures -q
+p=$dir/rt/plant.json
+for k in p50_us p90_us p99_us max_us samples; do
+  echo "BENCH loop.pose_to_command.$k $(jq -r ".latency.pose_to_command.$k" "$p")"
+done
+for k in p50_us p99_us; do
+  echo "BENCH loop.command_one_way.$k $(jq -r ".latency.command_one_way.$k" "$p")"
+done
+for i in 1 2; do
+  a=$dir/rt/agent_$i.json
+  echo "BENCH loop.agent_$i.pose_age_at_use_p50_us $(jq -r '.pose_age_at_use.p50_us' "$a")"
+  echo "BENCH loop.agent_$i.missed_periods $(jq -r '.missed_periods' "$a")"
+done
+echo "BENCH loop.plant_late_periods $(jq -r '.late_periods' "$p")"

@@ -1,0 +1,104 @@
+#!/bin/sh
+# N agents (default 50) in realtime at 50 Hz on this host: `cefc run` of a chain
+# (chain: {n: N}, baseline law) for SECONDS s of run time on domain 220:
+#   bench/distributed_n50.sh [BUILD] [N] [SECONDS]      (default build-bench, 50, 15)
+# Reports: start -> every agent matched and the plant started (summary.json
+# distributed.start_to_ready_s, and the slowest agent's time_to_match_ms); missed control
+# periods (sum over agents of agent_<i>.json missed_periods / periods run; target
+# < 0.1 %); CPU over a window in the middle of the run (utime + stime from
+# /proc/<pid>/stat of the plant and every agent: total and per agent, in % of one core);
+# RSS per agent (VmRSS from /proc/<pid>/status in the middle of the run; target
+# <= 15 MB); threads per agent. Prints "BENCH <key> <value>" lines for bench/run.sh.
+set -eu
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build-bench}
+case $build in /*) ;; *) build=$root/$build ;; esac
+n=${2:-50}
+secs=${3:-15}
+domain=${CEFC_BENCH_DOMAIN:-220}
+cefc=$build/tools/cefc
+[ -x "$cefc" ] || { echo "distributed_n50.sh: build $cefc first" >&2; exit 1; }
+export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
+dir=$(mktemp -d)
+run=
+cleanup() {
+  # only the cefc run we started (it stops its own children on SIGTERM)
+  if [ -n "$run" ] && kill -0 "$run" 2> /dev/null; then kill "$run" 2> /dev/null || true; wait "$run" 2> /dev/null || true; fi
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+cat > "$dir/chain.yaml" <<YAML
+chain: {n: $n}
+reference: [{v: [0.3, 0.0]}]
+law: {name: baseline, k: 1.0}
+reading: delayed
+limits: {v_max: 1.0}
+time: {dt: 0.01, duration: $secs}
+metrics: {threshold: 0.05}
+record: {every: 5}
+YAML
+out=$dir/out
+hz=$(getconf CLK_TCK)
+t0=$(date +%s.%N)
+"$cefc" run "$dir/chain.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures -q \
+  --start-timeout 60 > "$dir/run.log" 2>&1 &
+run=$!
+
+# wait for the plant to start (ready/plant), then sample in the middle of the run
+i=0
+while [ ! -e "$out/ready/plant" ] && kill -0 "$run" 2> /dev/null && [ $i -lt 1200 ]; do
+  sleep 0.05
+  i=$((i + 1))
+done
+t_ready=$(date +%s.%N)
+[ -e "$out/ready/plant" ] || { echo "BENCH n$n.error plant never started"; cat "$dir/run.log"; exit 1; }
+pids=$(awk '{ print $2 }' "$out/logs/pids.txt")
+agents=$(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt")
+plant=$(awk '$1 == "plant" { print $2 }' "$out/logs/pids.txt")
+ticks() { # sum of utime + stime [clock ticks] of the given pids
+  for p in "$@"; do
+    # fields after the ")" of comm: state is 3, utime 14, stime 15
+    sed 's/.*) //' "/proc/$p/stat" 2> /dev/null | awk '{ print $12 + $13 }'
+  done | awk '{ s += $1 } END { print s + 0 }'
+}
+sleep $(echo "$secs / 4" | bc -l)
+w=$(echo "$secs / 2" | bc -l)
+a_ag=$(ticks $agents); a_pl=$(ticks $plant); ta=$(date +%s.%N)
+sys_a=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
+sleep "$w"
+b_ag=$(ticks $agents); b_pl=$(ticks $plant); tb=$(date +%s.%N)
+sys_b=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
+rss=$(for p in $agents; do awk '/^VmRSS:/ { print $2 }' "/proc/$p/status" 2> /dev/null; done | sort -n)
+threads=$(for p in $agents; do awk '/^Threads:/ { print $2 }' "/proc/$p/status" 2> /dev/null; done | sort -n | uniq -c | tr '\n' ' ')
+plant_rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$plant/status")
+wait "$run" || echo "BENCH n$n.cefc_run_exit $?"
+run=
+t_end=$(date +%s.%N)
+
+el=$(echo "$tb - $ta" | bc -l)
+busy=$(echo "$sys_a $sys_b" | awk '{ b = $3 - $1; i = $4 - $2; printf "%.1f", 100 * b / (b + i) }')
+echo "BENCH n$n.agents $(echo "$agents" | wc -w)"
+echo "BENCH n$n.wall_s $(printf '%.2f' "$(echo "$t_end - $t0" | bc -l)")"
+printf 'BENCH n%s.start_to_plant_start_s %.2f\n' "$n" "$(echo "$t_ready - $t0" | bc -l)"
+s=$out/summary.json
+echo "BENCH n$n.start_to_ready_s $(jq -r '.distributed.start_to_ready_s' "$s")"
+echo "BENCH n$n.slowest_agent_match_ms $(jq -s 'map(.time_to_match_ms) | max | floor' "$out"/agent_*.json)"
+missed=$(jq -s 'map(.missed_periods) | add' "$out"/agent_*.json)
+periods=$(jq -s 'map(.steps) | add' "$out"/agent_*.json)
+echo "BENCH n$n.missed_periods $missed"
+echo "BENCH n$n.periods $periods"
+printf 'BENCH n%s.missed_pct %.3f\n' "$n" "$(echo "100 * $missed / $periods" | bc -l)"
+echo "BENCH n$n.agents_with_missed $(jq -s 'map(select(.missed_periods > 0)) | length' "$out"/agent_*.json)"
+echo "BENCH n$n.periods_without_pose $(jq -s 'map(.periods_without_pose) | add' "$out"/agent_*.json)"
+echo "BENCH n$n.deadline_misses $(jq -s 'map(.deadline_misses // 0) | add' "$out"/agent_*.json)"
+echo "BENCH n$n.hold_tail_periods $(jq -s 'map(.hold_periods + .tail_periods) | add' "$out"/agent_*.json)"
+echo "BENCH n$n.plant_late_periods $(jq -r '.late_periods' "$out/plant.json")"
+printf 'BENCH n%s.cpu_agents_total_pct %.1f\n' "$n" "$(echo "100 * ($b_ag - $a_ag) / $hz / $el" | bc -l)"
+printf 'BENCH n%s.cpu_per_agent_pct %.2f\n' "$n" "$(echo "100 * ($b_ag - $a_ag) / $hz / $el / $n" | bc -l)"
+printf 'BENCH n%s.cpu_plant_pct %.1f\n' "$n" "$(echo "100 * ($b_pl - $a_pl) / $hz / $el" | bc -l)"
+echo "BENCH n$n.host_busy_pct $busy (of $(nproc) cores)"
+echo "BENCH n$n.rss_agent_kB min $(echo "$rss" | head -1) median $(echo "$rss" | sed -n "$(( ($(echo "$rss" | wc -l) + 1) / 2 ))p") max $(echo "$rss" | tail -1)"
+echo "BENCH n$n.rss_plant_kB $plant_rss"
+echo "BENCH n$n.threads_per_agent $threads"
