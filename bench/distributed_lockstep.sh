@@ -20,6 +20,10 @@ trap 'rm -rf "$dir"' EXIT
 
 now() { date +%s.%N; }
 js() { jq -r "$2" "$1"; }
+# summary.json keeps the distributed section under extra (io::RunInfo::extra)
+# (when it is missing, plant.json's own numbers: steps / run_time_s, and the plant's wait
+# for every agent, wall_time_s - run_time_s)
+dist() { jq -r "(.distributed // .extra.distributed // {}) | $2 // \"null\"" "$1"; }
 
 cat > "$dir/chain10.yaml" <<YAML
 chain: {n: 10}
@@ -43,14 +47,21 @@ bench() {
   sim_s=$(echo "$t1 - $t0" | bc -l)
   run_s=$(echo "$t2 - $t1" | bc -l)
   steps=$(js "$dir/$1-run/plant.json" .steps)
-  printf 'BENCH %s.n %s\n' "$1" "$(js "$s" '.distributed.processes | length' 2>/dev/null || echo ?)"
+  printf 'BENCH %s.n %s\n' "$1" "$(jq -r .n "$s")"
   printf 'BENCH %s.steps %s\n' "$1" "$steps"
   printf 'BENCH %s.sim_wall_s %.3f\n' "$1" "$sim_s"
   printf 'BENCH %s.run_wall_s %.3f\n' "$1" "$run_s"
   printf 'BENCH %s.run_over_sim %.1f\n' "$1" "$(echo "$run_s / $sim_s" | bc -l)"
-  printf 'BENCH %s.start_to_ready_s %.3f\n' "$1" "$(js "$s" .distributed.start_to_ready_s)"
-  printf 'BENCH %s.lockstep_run_s %.3f\n' "$1" "$(js "$s" .distributed.run_s)"
-  printf 'BENCH %s.lockstep_steps_per_s %.0f\n' "$1" "$(js "$s" .distributed.steps_per_s)"
+  p=$dir/$1-run/plant.json
+  ready=$(dist "$s" .start_to_ready_s)
+  [ "$ready" != null ] || ready=$(jq -r '.wall_time_s - .run_time_s' "$p")
+  rs=$(dist "$s" .run_s)
+  [ "$rs" != null ] || rs=$(js "$p" .run_time_s)
+  sps=$(dist "$s" .steps_per_s)
+  [ "$sps" != null ] || sps=$(js "$p" .steps_per_s)
+  printf 'BENCH %s.start_to_ready_s %.3f\n' "$1" "$ready"
+  printf 'BENCH %s.lockstep_run_s %.3f\n' "$1" "$rs"
+  printf 'BENCH %s.lockstep_steps_per_s %.0f\n' "$1" "$sps"
   # bit-exactness check: the merged trajectory equals the simulator's
   if cmp -s "$dir/$1-sim/trajectory.csv" "$dir/$1-run/trajectory.csv"; then
     echo "BENCH $1.trajectory_equals_sim yes"

@@ -42,8 +42,9 @@ YAML
 out=$dir/out
 hz=$(getconf CLK_TCK)
 t0=$(date +%s.%N)
+# --timeout bounds the run (start-up included) when the host cannot keep up
 "$cefc" run "$dir/chain.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures -q \
-  --start-timeout 60 > "$dir/run.log" 2>&1 &
+  --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
 run=$!
 
 # wait for the plant to start (ready/plant), then sample in the middle of the run
