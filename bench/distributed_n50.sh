@@ -58,22 +58,29 @@ t_ready=$(date +%s.%N)
 pids=$(awk '{ print $2 }' "$out/logs/pids.txt")
 agents=$(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt")
 plant=$(awk '$1 == "plant" { print $2 }' "$out/logs/pids.txt")
+# One awk per sample (forks are slow on a saturated host). comm is "cefc-agent" or
+# "cefc-plant" (no spaces), so utime and stime are fields 14 and 15.
+stat_files() { for p in "$@"; do echo "/proc/$p/stat"; done; }
 ticks() { # sum of utime + stime [clock ticks] of the given pids
-  for p in "$@"; do
-    # fields after the ")" of comm: state is 3, utime 14, stime 15
-    sed 's/.*) //' "/proc/$p/stat" 2> /dev/null | awk '{ print $12 + $13 }'
-  done | awk '{ s += $1 } END { print s + 0 }'
+  # shellcheck disable=SC2046
+  awk '{ s += $14 + $15 } END { print s + 0 }' $(stat_files "$@") 2> /dev/null || echo 0
 }
 sleep $(echo "$secs / 4" | bc -l)
 w=$(echo "$secs / 2" | bc -l)
 a_ag=$(ticks $agents); a_pl=$(ticks $plant); ta=$(date +%s.%N)
 sys_a=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
+udp() { awk '/^Udp:/ { n++; if (n == 2) print $2 }' /proc/net/snmp; }  # InDatagrams (host)
+udp_a=$(udp)
 sleep "$w"
 b_ag=$(ticks $agents); b_pl=$(ticks $plant); tb=$(date +%s.%N)
 sys_b=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
-rss=$(for p in $agents; do awk '/^VmRSS:/ { print $2 }' "/proc/$p/status" 2> /dev/null; done | sort -n)
-threads=$(for p in $agents; do awk '/^Threads:/ { print $2 }' "/proc/$p/status" 2> /dev/null; done | sort -n | uniq -c | tr '\n' ' ')
-plant_rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$plant/status")
+udp_b=$(udp)
+status_files=$(for p in $agents; do echo "/proc/$p/status"; done)
+# shellcheck disable=SC2086
+rss=$(awk '/^VmRSS:/ { print $2 }' $status_files 2> /dev/null | sort -n)
+# shellcheck disable=SC2086
+threads=$(awk '/^Threads:/ { print $2 }' $status_files 2> /dev/null | sort -n | uniq -c | tr '\n' ' ')
+plant_rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$plant/status" 2> /dev/null || echo "?")
 wait "$run" || echo "BENCH n$n.cefc_run_exit $?"
 run=
 t_end=$(date +%s.%N)
@@ -84,7 +91,11 @@ echo "BENCH n$n.agents $(echo "$agents" | wc -w)"
 echo "BENCH n$n.wall_s $(printf '%.2f' "$(echo "$t_end - $t0" | bc -l)")"
 printf 'BENCH n%s.start_to_plant_start_s %.2f\n' "$n" "$(echo "$t_ready - $t0" | bc -l)"
 s=$out/summary.json
-echo "BENCH n$n.start_to_ready_s $(jq -r '.distributed.start_to_ready_s' "$s")"
+# summary.json distributed.start_to_ready_s (under extra in some versions); else the
+# plant's own wait for every agent (plant.json wall_time_s - run_time_s)
+ready=$(jq -r '(.distributed // .extra.distributed // {}).start_to_ready_s // "null"' "$s")
+[ "$ready" != null ] || ready=$(jq -r '.wall_time_s - .run_time_s' "$out/plant.json")
+echo "BENCH n$n.start_to_ready_s $ready"
 echo "BENCH n$n.slowest_agent_match_ms $(jq -s 'map(.time_to_match_ms) | max | floor' "$out"/agent_*.json)"
 missed=$(jq -s 'map(.missed_periods) | add' "$out"/agent_*.json)
 periods=$(jq -s 'map(.steps) | add' "$out"/agent_*.json)
@@ -102,4 +113,5 @@ printf 'BENCH n%s.cpu_plant_pct %.1f\n' "$n" "$(echo "100 * ($b_pl - $a_pl) / $h
 echo "BENCH n$n.host_busy_pct $busy (of $(nproc) cores)"
 echo "BENCH n$n.rss_agent_kB min $(echo "$rss" | head -1) median $(echo "$rss" | sed -n "$(( ($(echo "$rss" | wc -l) + 1) / 2 ))p") max $(echo "$rss" | tail -1)"
 echo "BENCH n$n.rss_plant_kB $plant_rss"
+printf 'BENCH n%s.udp_datagrams_per_s %.0f (host, mid-run)\n' "$n" "$(echo "($udp_b - $udp_a) / $el" | bc -l)"
 echo "BENCH n$n.threads_per_agent $threads"
