@@ -161,6 +161,7 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
     }
   }
   j["nonfinite_steps"] = info.nonfinite_steps;
+  j["network"] = json(info.network);
   j["scenario"] = scenario_to_json(sc);
   j["extra"] = info.extra.is_null() ? json::object() : json(info.extra);
   return j;

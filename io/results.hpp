@@ -12,7 +12,10 @@
 //   leader_iae [m s], leader_rms [m], leader_max_error [m], max_error [m] (1..n),
 //   final_error [m] (1..n), string_ratio (max|e_{i+1}|/max|e_i|, i = 1..n-1),
 //   string_amplification (null for n = 1), V_initial, V_final, V_max_increase [m^2],
-//   nonfinite_steps, scenario (scenario_to_json), extra (the caller's object).
+//   nonfinite_steps, network (RunInfo::network: null without a network section, else
+//   the specs and per directed link "from->to" the counters sent, delivered, dropped,
+//   duplicated, reordered, delayed; tools/study.hpp network_summary), scenario
+//   (scenario_to_json), extra (the caller's object).
 // Metric keys are null when no metrics are given (a run stopped before its end).
 #pragma once
 
@@ -36,7 +39,9 @@ struct RunInfo {
   bool interrupted = false;           ///< stopped early (SIGINT/SIGTERM)
   std::int64_t steps_completed = -1;  ///< steps that ran; -1: all of them
   std::int64_t nonfinite_steps = 0;   ///< law calls that rejected their input
-  nlohmann::json extra = nlohmann::json::object();  ///< free-form (network counters, ...)
+  /// summary.json's top-level "network" section (null: no network, perfect delivery).
+  nlohmann::json network = nullptr;
+  nlohmann::json extra = nlohmann::json::object();  ///< free-form (distributed details, ...)
 };
 
 /// The summary.json document (keys in the order above).

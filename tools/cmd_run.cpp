@@ -14,6 +14,28 @@
 // the plant ends (progress of simulated time on stderr) -> stop the agents (SIGTERM,
 // SIGKILL after 3 s) -> merge and write. Ctrl-C at any stage stops every child and
 // still writes what was recorded.
+//
+// Metrics are on TRUE errors whenever a network is configured (a network section, or
+// --net packet): e_i recomputed from the merged rows' positions (core::with_true_error), as
+// `cefc sim` does, so lockstep `cefc run` and `cefc sim` give identical metrics.
+// summary.json "network" (io/results.hpp): with --net sample, network_summary of the
+// scenario and the union of the agents' agent_<i>.json "network" counters (the links
+// into each robot), the layout of `cefc sim`'s.
+//
+// --net packet (realtime, root): `cefc-netem up --robots n+1` (netem/README.md, "Packet
+// router") gives robot r = 0..n the namespace cefc<RUN>_r<r>, a TUN and 10.213.<b>.<r+1>;
+// the router applies the scenario's network section per directed link (--default,
+// --link, --seed; windows are rejected: the router has none). The plant serves every
+// robot and plays robot 0 (the reference), so it runs in robot 0's namespace; its poses
+// and commands cross the router on 0->i / i->0, which are left unimpaired except 0->1,
+// which is robot 0's state link and so also carries robot 1's poses (a deviation from
+// "each robot its own plant": robot 1's pose loop is impaired like 0->1). Each process
+// runs under `ip netns exec NS` with its own Cyclone XML (DIR/dds/r<r>.xml: its address,
+// no multicast, peers = every robot's address). The children read the scenario WITHOUT
+// its network section (the packets carry the impairment). Teardown in every path:
+// children, then the router (SIGTERM: counters to DIR/router.json, namespaces removed),
+// then `cefc-netem down --run RUN`. summary.json network: the specs, "level": "packet",
+// the router's per-link counters (every pair that exchanged packets) and its raw file.
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -33,6 +55,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/formation.hpp"
 #include "core/metrics.hpp"
 #include "idl/config.hpp"
 #include "io/results.hpp"
@@ -41,6 +64,7 @@
 #include "tools/commands.hpp"
 #include "tools/process.hpp"
 #include "tools/stop_signal.hpp"
+#include "tools/study.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -53,6 +77,7 @@ struct RunOptions {
   std::string scenario;
   std::string out;
   std::string mode = "lockstep";
+  std::string net = "sample";  // sample: the scenario's network in the agents; packet: cefc-netem
   std::vector<std::string> sets;
   int domain = -1;
   double timeout_s = 0.0;         // whole run, wall clock; 0 = none
@@ -245,32 +270,175 @@ core::LawOutput law_of(const io::TrajectoryRow& r) {
 
 // Metrics over the recorded steps: rows grouped by step (t / (dt * every)), a robot
 // missing from a step keeps its last row (realtime rows are not aligned in time).
-std::optional<core::Metrics> metrics_of(const core::Scenario& sc, double dt_rec, Merged& m) {
+// `true_errors`: e of every robot is recomputed from the rows' positions,
+// core::with_true_error(law, p_{i-1}, offset_i, p_i), as the simulator does in networked
+// runs (sim/simulator.cpp step_networked): the rows' e is each robot's own view, taken
+// from stale samples when a network delays them. In realtime the neighbours' rows of one
+// bucket may be up to a control period apart: that skew is part of the true error.
+// Without a network in lockstep the rows' e already is the true error (bit for bit).
+std::optional<core::Metrics> metrics_of(const core::Scenario& sc, double dt_rec, bool true_errors,
+                                        Merged& m) {
   const int n = sc.n();
   if (sc.record_every <= 0 || m.rows.empty()) return std::nullopt;
+  const core::FormationChain chain(n, sc.formation);
   core::MetricsAccumulator acc(n, dt_rec, sc.threshold);
-  std::vector<core::LawOutput> held(static_cast<size_t>(n) + 1);
+  std::vector<core::LawOutput> held(static_cast<size_t>(n) + 1), truth(static_cast<size_t>(n) + 1);
+  std::vector<core::Vec2> pos(static_cast<size_t>(n) + 1, core::Vec2::Zero());
   std::vector<bool> seen(static_cast<size_t>(n) + 1, false);
-  int seen_count = 0;  // robots with a row so far
+  const int first = true_errors ? 0 : 1;  // true errors need robot 0's positions too
+  int seen_count = 0;  // robots first..n with a row so far
   std::int64_t k = 0;
   size_t j = 0;
   while (j < m.rows.size()) {
     const auto bucket = std::llround(m.rows[j].t / dt_rec);
     for (; j < m.rows.size() && std::llround(m.rows[j].t / dt_rec) == bucket; ++j) {
       const auto& r = m.rows[j];
-      if (r.robot < 1 || r.robot > n) continue;
+      if (r.robot < first || r.robot > n) continue;
       const auto i = static_cast<size_t>(r.robot);
-      held[i] = law_of(r);
+      if (r.robot > 0) held[i] = law_of(r);
+      pos[i] = core::Vec2(r.pose.x, r.pose.y);
       if (!seen[i]) {
         seen[i] = true;
         ++seen_count;
       }
     }
-    if (seen_count == n) acc.add(k++, held.data());
+    if (seen_count != n + 1 - first) continue;
+    if (true_errors) {
+      for (int i = 1; i <= n; ++i) {
+        const auto u = static_cast<size_t>(i);
+        truth[u] = core::with_true_error(held[u], pos[u - 1], chain.offset(i), pos[u]);
+      }
+      acc.add(k++, truth.data());
+    } else {
+      acc.add(k++, held.data());
+    }
   }
   m.recorded_steps = k;
   if (k == 0) return std::nullopt;
   return acc.finish();
+}
+
+// The union of the agents' agent_<i>.json "network" objects (the links into each robot),
+// as the simulator's counters map (sim::NetemSampleNetwork::counters()).
+std::map<std::string, netem::LinkCounters> agent_link_counters(const fs::path& out, int n) {
+  std::map<std::string, netem::LinkCounters> links;
+  for (int i = 1; i <= n; ++i) {
+    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    if (!j || !j->is_object() || !j->contains("network") || !(*j)["network"].is_object()) continue;
+    for (const auto& [key, c] : (*j)["network"].items()) {
+      if (!c.is_object()) continue;
+      netem::LinkCounters l;
+      auto get = [&c](const char* f) { return c.value(f, std::uint64_t{0}); };
+      l.sent = get("sent");
+      l.delivered = get("delivered");
+      l.dropped = get("dropped");
+      l.duplicated = get("duplicated");
+      l.reordered = get("reordered");
+      l.delayed = get("delayed");
+      links[key] = l;
+    }
+  }
+  return links;
+}
+
+// --net packet: the packet router (netem/router, `cefc-netem`). Robot r = 0..n lives in
+// namespace cefc<RUN>_r<r> at 10.213.<b>.<r+1>; the plant (which also plays robot 0, the
+// reference) runs in robot 0's namespace and serves every robot. `down` runs in every
+// path once `up` was started (idempotent; removes what a crashed router left).
+struct PacketNet {
+  fs::path netem;
+  std::string run;
+  fs::path logs;
+  std::vector<std::string> netns, address;  // by robot 0..n
+  bool up = false;
+  void down() {
+    if (!up) return;
+    up = false;
+    try {
+      ProcessSupervisor s;
+      const size_t i = s.spawn("netem_down", {netem.string(), "down", "--run", run}, logs / "netem_down.log");
+      if (!s.wait(i, milliseconds(15000))) s.stop(i, milliseconds(2000));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "cefc run: cefc-netem down --run %s failed: %s (run deploy/netns/cleanup.sh %s)\n",
+                   run.c_str(), e.what(), run.c_str());
+    }
+  }
+  ~PacketNet() { down(); }
+};
+
+fs::path find_ip() {
+  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
+    if (::access(p, X_OK) == 0) return p;
+  }
+  throw std::runtime_error("--net packet: the ip tool (iproute2) was not found in /usr/sbin, /sbin, /usr/bin, /bin");
+}
+
+// 1-6 chars of [0-9a-z] (netem/router/topology.hpp): 'r' + 5 hex digits, not in use.
+std::string pick_run_id() {
+  std::uint32_t h = static_cast<std::uint32_t>(::getpid()) * 2654435761u ^
+                    static_cast<std::uint32_t>(Clock::now().time_since_epoch().count());
+  for (int attempt = 0; attempt < 64; ++attempt, h = h * 1664525u + 1013904223u) {
+    char id[8];
+    std::snprintf(id, sizeof id, "r%05x", h & 0xfffffu);
+    std::error_code ec;
+    if (!fs::exists(fs::path("/run/netns") / ("cefc" + std::string(id) + "_r0"), ec) &&
+        !fs::exists(fs::path("/run/cefc-netem") / (std::string(id) + ".json"), ec)) {
+      return id;
+    }
+  }
+  throw std::runtime_error("--net packet: no free run id (see ip netns list; deploy/netns/cleanup.sh)");
+}
+
+// Names and addresses from `cefc-netem layout` (the router's own Layout, one line per
+// robot: "i netns tun address").
+void read_layout(PacketNet& net, int robots) {
+  const fs::path log = net.logs / "netem_layout.log";
+  ProcessSupervisor s;
+  const size_t i = s.spawn("netem_layout", {net.netem.string(), "layout", "--robots", std::to_string(robots),
+                                            "--run", net.run}, log);
+  if (!s.wait(i, milliseconds(10000)) || !s.child(i).exit->ok()) {
+    s.stop(i, milliseconds(1000));
+    throw std::runtime_error("cefc-netem layout failed; its output:\n" + tail(log, 8));
+  }
+  net.netns.assign(static_cast<size_t>(robots), "");
+  net.address.assign(static_cast<size_t>(robots), "");
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    int r = -1;
+    std::string ns, tun, addr;
+    if (ls >> r >> ns >> tun >> addr && r >= 0 && r < robots) {
+      net.netns[static_cast<size_t>(r)] = ns;
+      net.address[static_cast<size_t>(r)] = addr.substr(0, addr.find('/'));
+    }
+  }
+  for (int r = 0; r < robots; ++r) {
+    if (net.address[static_cast<size_t>(r)].empty()) {
+      throw std::runtime_error("cefc-netem layout gave no address for robot " + std::to_string(r) + ":\n" +
+                               tail(log, 8));
+    }
+  }
+}
+
+// The router's per-link counters file (Router::dump_counters): {"links": {"i->j": {...}}}.
+std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::json& j) {
+  std::map<std::string, netem::LinkCounters> links;
+  if (!j.is_object() || !j.contains("links") || !j["links"].is_object()) return links;
+  for (const auto& [key, c] : j["links"].items()) {
+    if (!c.is_object()) continue;
+    netem::LinkCounters l;
+    auto get = [&c](const char* f) { return c.value(f, std::uint64_t{0}); };
+    l.sent = get("sent");
+    l.delivered = get("delivered");
+    l.dropped = get("dropped");
+    l.limit_drops = get("limit_drops");
+    l.duplicated = get("duplicated");
+    l.reordered = get("reordered");
+    l.delayed = get("delayed");
+    l.corrupted = get("corrupted");
+    links[key] = l;
+  }
+  return links;
 }
 
 struct Stage {
@@ -290,6 +458,28 @@ int run_distributed(const RunOptions& o) {
   const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
   sc.validate();
   const int n = sc.n();
+  const bool packet = o.net == "packet";
+  if (o.net != "sample" && !packet) {
+    throw std::invalid_argument("--net = \"" + o.net + "\" (allowed: sample, packet)");
+  }
+  if (packet) {
+    if (o.mode != "realtime") {
+      throw std::invalid_argument("--net packet needs --mode realtime (the router delays and drops real "
+                                  "packets in wall time; lockstep has the sample-level model)");
+    }
+    if (!sc.network.windows.empty()) {
+      throw std::invalid_argument("--net packet: network.windows are not supported by the packet router "
+                                  "(cefc-netem up has no window option); remove them or use --net sample");
+    }
+    if (::geteuid() != 0) {
+      throw std::runtime_error("--net packet needs root: cefc-netem creates network namespaces and TUN "
+                               "devices (run it with sudo)");
+    }
+    if (::access("/dev/net/tun", R_OK | W_OK) != 0) {
+      throw std::runtime_error("--net packet needs /dev/net/tun (load the tun module; in a container, "
+                               "pass the device through)");
+    }
+  }
   const fs::path out = fs::absolute(o.out);
   const fs::path logs = out / "logs", ready = out / "ready";
   std::error_code ec;
@@ -299,16 +489,20 @@ int run_distributed(const RunOptions& o) {
   fs::create_directories(ready, ec);
   for (int i = 0; i <= n; ++i) fs::remove(out / ("robot_" + std::to_string(i) + ".csv"), ec);
   fs::remove(out / "trajectory.csv", ec);
+  fs::remove(out / "router.json", ec);
 
   const fs::path agent_exe = find_executable("cefc-agent", "agent", "CEFC_AGENT");
   const fs::path plant_exe = find_executable("cefc-plant", "plant", "CEFC_PLANT");
 
   // One scenario file for every child: the loaded one, overrides applied (exact
-  // round trip, io/scenario_io.hpp).
+  // round trip, io/scenario_io.hpp). In packet mode without its network section: the
+  // packets carry the impairment, so the agents' sample-level model is off.
+  core::Scenario child_sc = sc;
+  if (packet) child_sc.network = core::NetworkSection{};
   const fs::path scenario_file = out / "scenario.yaml";
   {
     std::ofstream f(scenario_file);
-    f << io::scenario_to_yaml(sc);
+    f << io::scenario_to_yaml(child_sc);
     if (!f) throw std::runtime_error("cannot write " + scenario_file.string());
   }
   const int domain = pick_domain(o.domain);
@@ -319,26 +513,90 @@ int run_distributed(const RunOptions& o) {
   dds::write_config_file(dds_xml.string(), cfg);
 
   install_stop_handlers();
+  // Destroyed in reverse order: the children first (sup), then the router (net_sup),
+  // then `cefc-netem down` (pnet), whatever way this function is left.
+  PacketNet pnet;
+  ProcessSupervisor net_sup;
+  std::vector<fs::path> child_xml(static_cast<size_t>(n) + 1, dds_xml);  // by robot 0..n
+  std::vector<std::string> prefix_of_robot;                             // "ip netns exec NS"
+  if (packet) {
+    pnet.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
+    pnet.run = pick_run_id();
+    pnet.logs = logs;
+    const int robots = n + 1;
+    read_layout(pnet, robots);
+    std::vector<std::string> argv{pnet.netem.string(), "up", "--robots", std::to_string(robots), "--run",
+                                  pnet.run, "--seed", std::to_string(sc.seed), "--counters",
+                                  (out / "router.json").string()};
+    if (!sc.network.default_spec.empty()) argv.insert(argv.end(), {"--default", sc.network.default_spec});
+    // The scenario's links are the state links between chain neighbours (0 -> 1 included).
+    // The plant's own traffic (poses to robot i, commands back) must not be impaired
+    // where the sample model has no link: 0 -> i for i >= 2 and i -> 0 for every i.
+    std::map<std::string, std::string> links = sc.network.links;
+    for (int i = 1; i <= n; ++i) {
+      if (i >= 2) links.emplace("0->" + std::to_string(i), "");
+      links.emplace(std::to_string(i) + "->0", "");
+    }
+    for (const auto& [key, spec] : links) argv.insert(argv.end(), {"--link", key + "=" + spec});
+    pnet.up = true;  // from here on `down` runs in every path
+    net_sup.spawn("router", argv, logs / "router.log");
+    const fs::path state = fs::path("/run/cefc-netem") / (pnet.run + ".json");
+    const auto t_up = Clock::now();
+    for (;;) {
+      if (stop_requested()) throw std::runtime_error("interrupted while cefc-netem was setting up");
+      net_sup.poll();
+      if (!net_sup.child(0).running()) {
+        throw std::runtime_error("cefc-netem up exited (" + net_sup.child(0).exit->describe() +
+                                 "); its log ends with:\n" + tail(logs / "router.log", 8));
+      }
+      std::ifstream f(state);
+      const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      if (text.find("\"routing\"") != std::string::npos) break;
+      if (seconds_since(t_up) > 20.0) {
+        throw std::runtime_error("cefc-netem not routing after 20 s (see " + (logs / "router.log").string() + ")");
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+    // Each process its own Cyclone config: its namespace's address, unicast peers = every
+    // robot's address (the plant's is robot 0's).
+    const fs::path dds_dir = out / "dds";
+    fs::create_directories(dds_dir, ec);
+    for (int r = 0; r <= n; ++r) {
+      dds::ConfigOptions c = cfg;
+      c.interface_address = pnet.address[static_cast<size_t>(r)];
+      c.allow_multicast = false;
+      c.peers = pnet.address;
+      c.participants = 2;  // one process per namespace, plus a probe
+      child_xml[static_cast<size_t>(r)] = dds_dir / ("r" + std::to_string(r) + ".xml");
+      dds::write_config_file(child_xml[static_cast<size_t>(r)].string(), c);
+    }
+  }
+  const fs::path ip_exe = packet ? find_ip() : fs::path{};
+  auto child_argv = [&](int robot, const fs::path& exe) {
+    std::vector<std::string> argv;
+    if (packet) argv = {ip_exe.string(), "netns", "exec", pnet.netns[static_cast<size_t>(robot)]};
+    argv.insert(argv.end(), {exe.string(), "--scenario", scenario_file.string(), "--out", out.string(), "--mode",
+                             o.mode, "--domain", std::to_string(domain), "--dds-config",
+                             child_xml[static_cast<size_t>(robot)].string(), "--ready-dir", ready.string()});
+    return argv;
+  };
+
   ProcessSupervisor sup;
-  std::vector<std::string> common{"--scenario", scenario_file.string(), "--out", out.string(),
-                                  "--mode", o.mode, "--domain", std::to_string(domain),
-                                  "--dds-config", dds_xml.string(), "--ready-dir", ready.string()};
   {
-    std::vector<std::string> argv{plant_exe.string()};
-    argv.insert(argv.end(), common.begin(), common.end());
+    std::vector<std::string> argv = child_argv(0, plant_exe);
     argv.insert(argv.end(), {"--robots", "all", "--start-timeout-ms",
                              std::to_string(static_cast<long>(o.start_timeout_s * 1000.0) + 5000)});
     sup.spawn("plant", argv, logs / "plant.log");
   }
   for (int i = 1; i <= n; ++i) {
-    std::vector<std::string> argv{agent_exe.string()};
-    argv.insert(argv.end(), common.begin(), common.end());
+    std::vector<std::string> argv = child_argv(i, agent_exe);
     argv.insert(argv.end(), {"--id", std::to_string(i)});
     sup.spawn("agent_" + std::to_string(i), argv, logs / ("agent_" + std::to_string(i) + ".log"));
   }
   {
     std::ofstream pids(logs / "pids.txt");
     for (const auto& c : sup.children()) pids << c.name << ' ' << c.pid << '\n';
+    for (const auto& c : net_sup.children()) pids << c.name << ' ' << c.pid << '\n';
   }
   const size_t plant = 0;
 
@@ -354,6 +612,14 @@ int run_distributed(const RunOptions& o) {
         st.failed = true;
         st.error = ch.name + " ended early (" + ch.exit->describe() + "); its log " +
                    ch.log.string() + " ends with:\n" + tail(ch.log, 8);
+      }
+    }
+    if (packet) {
+      net_sup.poll();
+      if (!net_sup.child(0).running() && !st.failed) {
+        st.failed = true;
+        st.error = "cefc-netem (the packet router) ended early (" + net_sup.child(0).exit->describe() +
+                   "); its log ends with:\n" + tail(logs / "router.log", 8);
       }
     }
   };
@@ -442,6 +708,19 @@ int run_distributed(const RunOptions& o) {
   const auto grace = milliseconds(static_cast<long>(o.stop_grace_s * 1000.0));
   if (sup.child(plant).running()) sup.stop(plant, grace);
   sup.stop_all(grace);
+  // Then the router (SIGTERM: it writes its counters and removes the namespaces), then
+  // `cefc-netem down` for whatever a crashed router left.
+  std::optional<nlohmann::json> router_counters;
+  if (packet) {
+    if (net_sup.child(0).running()) net_sup.stop(0, milliseconds(10000));
+    pnet.down();
+    router_counters = read_json(out / "router.json");
+    const ChildExit rx = net_sup.child(0).exit.value_or(ChildExit{});
+    if (!rx.ok() && !st.failed && !st.interrupted) {
+      st.failed = true;
+      st.error = "cefc-netem did not exit cleanly (" + rx.describe() + "; see " + (logs / "router.log").string() + ")";
+    }
+  }
   if (stop_requested()) st.interrupted = true;
 
   // Stage 4: merge and write, whatever happened.
@@ -457,7 +736,10 @@ int run_distributed(const RunOptions& o) {
     }
     csv.flush();
   }
-  std::optional<core::Metrics> metrics = metrics_of(sc, dt_rec, merged);
+  // Realtime without a network keeps the robots' own e: rows of neighbours are up to one
+  // control period apart in time there, and that skew (v * 20 ms) would count as error.
+  const bool true_errors = !sc.network.empty() || packet;
+  std::optional<core::Metrics> metrics = metrics_of(sc, dt_rec, true_errors, merged);
 
   nlohmann::json procs = nlohmann::json::array();
   bool child_failed = false;
@@ -487,6 +769,11 @@ int run_distributed(const RunOptions& o) {
     }
     procs.push_back(std::move(p));
   }
+  for (const auto& ch : net_sup.children()) {
+    const ChildExit ex = ch.exit.value_or(ChildExit{});
+    procs.push_back({{"name", ch.name}, {"pid", ch.pid}, {"exit", ex.describe()}, {"exit_code", ex.code},
+                     {"signal", ex.signal}, {"stopped_by_run", ch.signalled_by_us}, {"log", ch.log.string()}});
+  }
   if (child_failed && !st.failed && !st.interrupted) {
     st.failed = true;
     for (const auto& c : sup.children()) {
@@ -511,8 +798,27 @@ int run_distributed(const RunOptions& o) {
   }
   if (metrics && !metrics->finite) info.nonfinite_steps = 1;
   const double steps_run = static_cast<double>(plant_steps >= 0 ? plant_steps : steps_recorded);
+  // The sample-level model ran in the agents' receive paths: the union of their links
+  // (i-1 -> i, i+1 -> i) is exactly the simulator's set, same layout as `cefc sim`'s.
+  if (packet) {
+    // Packet level: the router's counters per directed link (packets in = sent; every
+    // pair that exchanged packets, DDS discovery between non-neighbours included), the
+    // scenario's specs as given to the router, and the router's whole counters file.
+    nlohmann::json net = network_summary(sc, router_counters ? router_link_counters(*router_counters)
+                                                             : std::map<std::string, netem::LinkCounters>{});
+    net["level"] = "packet";
+    net["run"] = pnet.run;
+    net["netns"] = pnet.netns;
+    net["addresses"] = pnet.address;
+    net["plant_links_unimpaired"] = "0->i (i >= 2) and i->0: the plant's poses and commands";
+    net["router"] = router_counters ? *router_counters : nlohmann::json(nullptr);
+    info.network = std::move(net);
+  } else if (!sc.network.empty()) {
+    info.network = network_summary(sc, agent_link_counters(out, n));
+  }
   info.extra["distributed"] = {
       {"mode", o.mode},
+      {"net", o.net},
       {"domain", domain},
       {"dds_config", dds_xml.string()},
       {"processes", procs},
@@ -522,6 +828,8 @@ int run_distributed(const RunOptions& o) {
       {"rows", merged.rows.size()},
       // The metrics are computed from the merged rows, on this grid (the recorded steps).
       {"metrics_dt_s", dt_rec},
+      // e recomputed from the rows' positions (true errors), not the robots' own view.
+      {"metrics_true_errors", true_errors},
       {"problems", merged.problems},
       {"error", st.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.error)}};
   io::write_summary_json(out, sc, metrics, info);
@@ -572,6 +880,11 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--out,-o", o->out, "Results directory (created; files in it are replaced)")->required();
   sub->add_option("--mode", o->mode, "lockstep (deterministic, equals cefc sim) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
+  sub->add_option("--net", o->net,
+                  "sample: the scenario's network section in each agent's receive path (default); packet "
+                  "(realtime, root): every robot in its own network namespace behind cefc-netem, which "
+                  "applies the network section to the real DDS packets")
+      ->check(CLI::IsMember({"sample", "packet"}));
   sub->add_option("--set", o->sets,
                   "Override one scenario value, key.path=value with a YAML value; repeatable")
       ->allow_extra_args(false)

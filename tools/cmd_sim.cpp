@@ -102,7 +102,7 @@ int run_sim(const SimOptions& o) {
     sink.flush();
   }
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (network) info.extra["network"] = network_summary(sc, network->counters());
+  if (network) info.network = network_summary(sc, network->counters());
   io::write_summary_json(out, sc, metrics, info);
 
   std::string figures = "figures/";

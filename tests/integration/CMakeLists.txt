@@ -46,3 +46,16 @@ target_compile_definitions(run_distributed_test PRIVATE
 add_dependencies(run_distributed_test cefc cefc-agent cefc-plant)
 gtest_discover_tests(run_distributed_test PROPERTIES LABELS integration TIMEOUT 120
                      RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+# `cefc run` with a network: lockstep with the sample-level model equals `cefc sim`
+# (trajectory, true-error metrics, summary.json network counters); realtime over the
+# packet router (root + /dev/net/tun, else skipped). Domains 10-19.
+add_executable(run_net_test run_net_test.cpp ${PROJECT_SOURCE_DIR}/tools/process.cpp)
+target_link_libraries(run_net_test PRIVATE cefc_io cefc_dds cefc_options GTest::gtest_main)
+target_compile_definitions(run_net_test PRIVATE
+  CEFC_IT_CEFC="$<TARGET_FILE:cefc>" CEFC_IT_AGENT="$<TARGET_FILE:cefc-agent>"
+  CEFC_IT_PLANT="$<TARGET_FILE:cefc-plant>" CEFC_IT_SCENARIOS="${PROJECT_SOURCE_DIR}/scenarios"
+  CEFC_IT_NETEM="$<TARGET_FILE:cefc-netem>")
+add_dependencies(run_net_test cefc cefc-agent cefc-plant cefc-netem)
+gtest_discover_tests(run_net_test PROPERTIES LABELS integration TIMEOUT 180
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

@@ -44,11 +44,13 @@ core::Metrics some_metrics() {
 TEST(Summary, HasTheKeysTheIssueAsksFor) {
   RunInfo info;
   info.wall_time_s = 0.01;
-  info.extra = {{"network", {{"dropped", 3}}}};
+  info.network = {{"counters", {{"0->1", {{"dropped", 3}}}}}};
+  info.extra = {{"distributed", {{"mode", "lockstep"}}}};
   const auto j = summary_json(core::Scenario{}, some_metrics(), info);
   for (const char* k : {"formation_time_s", "leader_iae", "leader_rms", "max_error", "final_error",
                         "string_amplification", "converged", "steps", "V_initial", "V_final",
-                        "V_max_increase", "scenario", "git_commit", "version", "wall_time_s", "extra"}) {
+                        "V_max_increase", "scenario", "git_commit", "version", "wall_time_s", "network",
+                        "extra"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["formation_time_s"].get<double>(), 11.41);
@@ -57,7 +59,8 @@ TEST(Summary, HasTheKeysTheIssueAsksFor) {
   EXPECT_EQ(j["leader_max_error"].get<double>(), 5.5);
   EXPECT_EQ(j["string_ratio"].size(), 1u);
   EXPECT_EQ(j["steps"].get<long>(), 8000);
-  EXPECT_EQ(j["extra"]["network"]["dropped"].get<int>(), 3);
+  EXPECT_EQ(j["network"]["counters"]["0->1"]["dropped"].get<int>(), 3);
+  EXPECT_EQ(j["extra"]["distributed"]["mode"], "lockstep");
   EXPECT_EQ(j["git_commit"].get<std::string>(), git_commit());
 }
 
@@ -70,6 +73,8 @@ TEST(Summary, NeverFormedIsNull) {
   EXPECT_TRUE(j["string_amplification"].is_null());
   const auto none = summary_json(core::Scenario{}, std::nullopt, RunInfo{});
   EXPECT_TRUE(none["leader_iae"].is_null());
+  EXPECT_TRUE(none.contains("network"));  // every run has the section: null = no network
+  EXPECT_TRUE(none["network"].is_null());
 }
 
 TEST(Summary, FileParsesAndItsScenarioReloads) {
