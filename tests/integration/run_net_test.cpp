@@ -3,6 +3,8 @@
 // counters (summary.json's top-level "network" section). Domain ids 10-19 only (0-9 and
 // 20-99 are other tests' and cefc run's automatic ones; 102-214 fall in Linux's ephemeral
 // port range).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <string>
@@ -73,6 +75,108 @@ TEST(RunNetLockstep, EqualsSimWithDelayAndLossOnPaperScenario) {
     EXPECT_EQ(l["sent"].get<long>(), l["delivered"].get<long>() + l["dropped"].get<long>()) << key;
   }
   expect_run_children_gone(run_out);
+  expect_all_gone(sup);
+}
+
+
+// --net packet: every robot in its own namespace behind cefc-netem; the impairment on
+// the real DDS packets, the agents' sample-level model off. Root and /dev/net/tun.
+TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root (network namespaces and TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) GTEST_SKIP() << "no usable /dev/net/tun";
+  TempDir dir("net_packet");
+  const fs::path sc = write_file(dir.path() / "chain.yaml",
+                                 "chain: {n: 2, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
+                                 "reference: [{v: [0.3, 0.0]}]\n"
+                                 "law: {name: baseline, k: 1.0}\n"
+                                 "limits: {v_max: 1.0}\n"
+                                 "time: {dt: 0.01, duration: 9}\n"
+                                 "metrics: {threshold: 0.05}\n"
+                                 "record: {every: 1}\n"
+                                 "seed: 5\n"
+                                 "network: {default: \"delay 20ms loss 5%\"}\n");
+  const fs::path out = dir.path() / "run";
+  tools::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run",
+                             {kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime", "--net",
+                              "packet", "--domain", "12", "--no-figures", "--quiet", "--timeout", "60"},
+                             dir.path() / "run.log", milliseconds(90000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+
+  const auto s = read_json(out / "summary.json");
+  EXPECT_TRUE(s["finite"].get<bool>()) << s.dump(1);
+  const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
+  EXPECT_GT(rows.size(), 500u);
+  EXPECT_TRUE(rows_finite(rows));
+  // Bounded: nobody further than its start (leader 1.12 m, follower 0.5 m off); the
+  // formation comes together (final errors well below the start).
+  for (const auto& e : s["max_error"]) EXPECT_LE(e.get<double>(), 1.3);
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.35);
+  std::printf("packet run: converged %s, formation time %s, final errors %s\n",
+              s["converged"].dump().c_str(), s["formation_time_s"].dump().c_str(),
+              s["final_error"].dump().c_str());
+
+  // The agents ran without the sample-level model (the packets carried it).
+  for (int i = 1; i <= 2; ++i) {
+    const auto a = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    EXPECT_TRUE(a["network"].empty()) << "agent " << i << ": " << a["network"].dump();
+  }
+  const auto& net = s["network"];
+  ASSERT_TRUE(net.is_object()) << s.dump(1);
+  EXPECT_EQ(net["level"], "packet");
+  EXPECT_EQ(net["default"], "delay 20ms loss 5%");
+  EXPECT_EQ(net["seed"], 5);
+  const auto& c = net["counters"];
+  for (const char* key : {"0->1", "1->2", "2->1"}) {  // the state links: impaired
+    ASSERT_TRUE(c.contains(key)) << key << " in " << c.dump();
+    const auto& l = c[key];
+    EXPECT_GT(l["sent"].get<long>(), 100) << key;
+    EXPECT_GT(l["dropped"].get<long>(), 0) << key;
+    EXPECT_EQ(l["duplicated"].get<long>(), 0) << key;
+    EXPECT_EQ(l["sent"].get<long>(), l["delivered"].get<long>() + l["dropped"].get<long>()) << key;
+    EXPECT_EQ(l["delayed"].get<long>(), l["delivered"].get<long>()) << key;
+    // Loss 5 %: far inside [1 %, 12 %] for a few hundred packets.
+    const double f = static_cast<double>(l["dropped"].get<long>()) / l["sent"].get<double>();
+    EXPECT_GT(f, 0.01) << key;
+    EXPECT_LT(f, 0.12) << key;
+  }
+  for (const char* key : {"0->2", "1->0", "2->0"}) {  // the plant's poses and commands: not
+    ASSERT_TRUE(c.contains(key)) << key << " in " << c.dump();
+    EXPECT_GT(c[key]["sent"].get<long>(), 100) << key;
+    EXPECT_EQ(c[key]["dropped"].get<long>(), 0) << key;
+    EXPECT_EQ(c[key]["delayed"].get<long>(), 0) << key;
+  }
+  // Nothing left: no namespace of the run, no state file, no process.
+  const std::string run = net["run"].get<std::string>();
+  ASSERT_FALSE(run.empty());
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/run/netns", ec)) {
+    EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
+  }
+  EXPECT_FALSE(fs::exists("/run/cefc-netem/" + run + ".json"));
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// Packet mode refuses what the router cannot do, before creating anything.
+TEST(RunNetPacket, RejectsWindowsAndLockstep) {
+  TempDir dir("net_packet_reject");
+  const fs::path scenario = kScenarios / "paper.yaml";
+  tools::ProcessSupervisor sup;
+  const auto lock = run_to_end(sup, "lockstep", {kCefc, "run", scenario.string(), "--out",
+                                                 (dir.path() / "a").string(), "--net", "packet", "--quiet"},
+                               dir.path() / "a.log", milliseconds(20000));
+  EXPECT_FALSE(lock.ok());
+  EXPECT_NE(file_text(dir.path() / "a.log").find("--mode realtime"), std::string::npos)
+      << file_text(dir.path() / "a.log");
+  const auto win = run_to_end(sup, "windows",
+                              {kCefc, "run", scenario.string(), "--out", (dir.path() / "b").string(), "--mode",
+                               "realtime", "--net", "packet", "--quiet", "--set",
+                               "network.windows=[{from: 1, to: 2, links: all, spec: \"loss 100%\"}]"},
+                              dir.path() / "b.log", milliseconds(20000));
+  EXPECT_FALSE(win.ok());
+  EXPECT_NE(file_text(dir.path() / "b.log").find("windows are not supported"), std::string::npos)
+      << file_text(dir.path() / "b.log");
   expect_all_gone(sup);
 }
 
