@@ -20,45 +20,42 @@ trap 'rm -f "$log"' EXIT
 status=0
 
 section() { printf '\n== %s ==\n' "$1"; }
-# step NAME CMD...: runs CMD, tees its output into the log, records failure
+# step NAME CMD...: runs CMD, tees its output into the log, records failure (the
+# pipeline's status is tee's: CMD's goes through a file)
 step() {
   name=$1
   shift
   section "$name"
   t0=$(date +%s)
-  if ! "$@" 2>&1 | tee -a "$log"; then status=1; echo "FAILED: $name" | tee -a "$log"; fi
-  echo "($name: $(( $(date +%s) - t0 )) s)"
-}
-# a pipeline's status is the last command's: check the first's through a file
-run_checked() {
   rcf=$(mktemp)
-  { "$@"; echo $? > "$rcf"; } 2>&1
+  { "$@"; echo $? > "$rcf"; } 2>&1 | tee -a "$log"
   rc=$(cat "$rcf")
   rm -f "$rcf"
-  return "$rc"
+  if [ "$rc" -ne 0 ]; then status=1; echo "FAILED: $name (exit $rc)" | tee -a "$log"; fi
+  echo "($name: $(( $(date +%s) - t0 )) s)"
 }
 
 t_all=$(date +%s)
 echo "bench/run.sh: build $build, $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
 
 if [ -x "$build/bench/cefc_bench_sim" ]; then
-  step "cefc_bench_sim" run_checked "$build/bench/cefc_bench_sim" --benchmark_min_time=0.05s
+  step "cefc_bench_sim" "$build/bench/cefc_bench_sim" --benchmark_min_time=0.05
 else
   section "cefc_bench_sim"; echo "skipped: $build/bench/cefc_bench_sim not built"
 fi
-step "study_bench.sh" run_checked sh "$root/bench/study_bench.sh" "$build/tools/cefc"
-step "distributed_lockstep.sh" run_checked sh "$root/bench/distributed_lockstep.sh" "$build"
-step "distributed_latency.sh" run_checked sh "$root/bench/distributed_latency.sh" "$build" 20
-step "distributed_n50.sh" run_checked sh "$root/bench/distributed_n50.sh" "$build" 50 15
+step "study_bench.sh" sh "$root/bench/study_bench.sh" "$build/tools/cefc"
+step "distributed_lockstep.sh" sh "$root/bench/distributed_lockstep.sh" "$build"
+step "distributed_latency.sh" sh "$root/bench/distributed_latency.sh" "$build" 20
+step "distributed_n50.sh" sh "$root/bench/distributed_n50.sh" "$build" 50 15
 if [ "$(id -u)" -eq 0 ] && [ -x "$build/tests/integration/netem_router_test" ]; then
-  step "router_bench.sh" run_checked env BUILD="$build" sh "$root/bench/router_bench.sh"
+  step "router_bench.sh" env BUILD="$build" sh "$root/bench/router_bench.sh"
 else
   section "router_bench.sh"; echo "skipped: needs root and $build/tests/integration/netem_router_test"
 fi
 
 section "summary"
 v() { awk -v k="$1" '$1 == "BENCH" && $2 == k { $1 = ""; $2 = ""; sub(/^  /, ""); print; exit }' "$log"; }
-grep -E '^BM_SimDelayed/1000 |^BM_SimExact/1000 ' "$log" | awk '{ print "sim    " $1 ": " $2 " " $3 " per run" }'
+grep -E '^BM_SimDelayed/1000 |^BM_SimExact/1000 ' "$log" | awk '{ print "sim    " $1 ": " $2 " " $3 " per iteration" }'
 grep -E '^wall .* s, user' "$log" | sed 's/^/study  1000 runs: /'
 echo "lockstep paper (n = 2, 8000 steps): $(v paper.lockstep_steps_per_s) steps/s; cefc run $(v paper.run_wall_s) s vs cefc sim $(v paper.sim_wall_s) s ($(v paper.run_over_sim)x); equals sim: $(v paper.trajectory_equals_sim)"
 echo "lockstep chain n = 10 (2000 steps): $(v chain10.lockstep_steps_per_s) steps/s; cefc run $(v chain10.run_wall_s) s vs cefc sim $(v chain10.sim_wall_s) s ($(v chain10.run_over_sim)x); equals sim: $(v chain10.trajectory_equals_sim)"
