@@ -1,13 +1,28 @@
-// `cefc study STUDY.yaml --out DIR [--jobs N]`: a grid of scenarios run in this process
-// (tools/study.hpp), DIR/runs.csv (resumable), heatmaps and DIR/report.md
-// (tools/plot_study.py).
+// `cefc study STUDY.yaml --out DIR [--jobs N] [--distributed lockstep|realtime|packet]`:
+// a grid of scenarios (tools/study.hpp), DIR/runs.csv (resumable), heatmaps and
+// DIR/report.md (tools/plot_study.py). In process by default; with --distributed each
+// run is a `cefc run` child (DIR/runs/<hash of the run key>/, its full results and
+// logs), one at a time (DDS domains, namespaces and wall-clock timing are not shared),
+// metrics read from the child's summary.json into the same runs.csv columns
+// (hold_steps/tail_steps: the agents' hold_periods/tail_periods; samples_sent/delivered:
+// the summary's network counters summed over links -- packets for `packet`).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
 #include "io/build_info.hpp"
+#include "io/scenario_io.hpp"
+#include "tools/process.hpp"
 #include "io/results.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
@@ -24,15 +39,92 @@ struct CliOptions {
   bool quiet = false;
 };
 
-int run(const CliOptions& o) {
-  if (!o.distributed.empty()) {
-    throw std::invalid_argument("--distributed " + o.distributed +
-                                ": not available yet (studies run in process; use cefc run "
-                                "on single scenarios to compare)");
+std::string tail_of(const fs::path& file, size_t max_lines) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) {
+    lines.push_back(l);
+    if (lines.size() > max_lines) lines.erase(lines.begin());
   }
+  std::string s;
+  for (const auto& l : lines) s += "    " + l + "\n";
+  return s;
+}
+
+// One run as `cefc run` (this executable) in DIR/runs/<hash>/.
+RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, const core::Scenario& scenario,
+                               const StudyRun& run) {
+  const auto t0 = std::chrono::steady_clock::now();
+  char h[24];
+  std::snprintf(h, sizeof h, "%016zx", std::hash<std::string>{}(run.key));
+  const fs::path dir = fs::absolute(out) / "runs" / h;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  core::Scenario sc = scenario;
+  sc.record_every = 1;  // cefc run computes its metrics from the merged rows
+  const fs::path file = dir / "input.yaml";
+  {
+    std::ofstream f(file);
+    f << "# " << run.key << "\n" << io::scenario_to_yaml(sc);
+  }
+  const fs::path self = self_exe_dir() / "cefc";
+  std::vector<std::string> argv{self.string(), "run", file.string(), "--out", dir.string(), "--no-figures", "--quiet",
+                                "--mode", mode == "lockstep" ? "lockstep" : "realtime"};
+  if (mode == "packet") argv.insert(argv.end(), {"--net", "packet"});
+  // Wall-clock bound: lockstep is fast; realtime takes the scenario's duration.
+  argv.insert(argv.end(), {"--timeout", std::to_string(static_cast<long>(60 + 3 * sc.duration))});
+  ProcessSupervisor sup;
+  const size_t i = sup.spawn("run", argv, dir / "run.log");
+  sup.wait(i, std::chrono::milliseconds(static_cast<long>(1000 * (90 + 3 * sc.duration))));
+  if (sup.child(i).running()) sup.stop(i, std::chrono::milliseconds(15000));
+  const ChildExit ex = sup.child(i).exit.value_or(ChildExit{});
+  if (!ex.ok()) {
+    throw std::runtime_error("cefc run " + ex.describe() + " (" + (dir / "run.log").string() + "):\n" +
+                             tail_of(dir / "run.log", 6));
+  }
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  RunOutcome o;
+  if (s["formation_time_s"].is_number()) o.formation_time_s = s["formation_time_s"].get<double>();
+  o.leader_iae = s.value("leader_iae", 0.0);
+  o.leader_rms = s.value("leader_rms", 0.0);
+  o.leader_max_error = s["leader_max_error"].is_number() ? s["leader_max_error"].get<double>() : 0.0;
+  const auto& mx = s["max_error"];
+  for (size_t r = 1; r < mx.size(); ++r) o.max_follower_error = std::max(o.max_follower_error, mx[r].get<double>());
+  for (const auto& e : s["final_error"]) o.final_max_error = std::max(o.final_max_error, e.get<double>());
+  o.converged = s.value("converged", false);
+  o.finite = s.value("finite", false);
+  o.steps = s.value("steps", std::int64_t{0});
+  o.nonfinite_steps = s.value("nonfinite_steps", std::int64_t{0});
+  for (const auto& p : s["extra"]["distributed"]["processes"]) {
+    const auto& c = p["counters"];
+    if (!c.is_object()) continue;
+    o.hold_steps += c.value("hold_periods", std::int64_t{0});
+    o.tail_steps += c.value("tail_periods", std::int64_t{0});
+  }
+  if (s["network"].is_object()) {
+    for (const auto& [k, c] : s["network"]["counters"].items()) {
+      o.sent += c.value("sent", std::uint64_t{0});
+      o.delivered += c.value("delivered", std::uint64_t{0});
+    }
+  }
+  o.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+int run(const CliOptions& o) {
   StudyOptions so = o.study;
   so.progress = !o.quiet;
-  const StudySummary s = run_study(so);
+  StudyRunner runner;
+  if (!o.distributed.empty()) {
+    so.jobs = 1;  // serial: one process set at a time
+    const fs::path out = so.out;
+    const std::string mode = o.distributed;
+    runner = [out, mode](const core::Scenario& sc, const StudyRun& run) {
+      return distributed_outcome(out, mode, sc, run);
+    };
+  }
+  const StudySummary s = run_study(so, runner);
   std::string figures = "heatmaps in figures/, report.md";
   if (!o.no_figures && !s.interrupted) {
     const fs::path script = fs::path(io::plot_script()).parent_path() / "plot_study.py";
@@ -64,7 +156,8 @@ Command add_study_command(CLI::App& app) {
       ->required();
   sub->add_option("--jobs,-j", o->study.jobs, "Parallel runs (default: the number of cores)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: real processes (not available yet)")
+  sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: each run as a `cefc run` child (serial); packet: realtime "
+                  "over the packet router (root)")
       ->check(CLI::IsMember({"lockstep", "realtime", "packet"}));
   sub->add_flag("--no-figures", o->no_figures, "Do not run tools/plot_study.py");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");

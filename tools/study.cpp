@@ -448,7 +448,9 @@ class Progress {
 
 }  // namespace
 
-StudySummary run_study(const StudyOptions& opt) {
+StudySummary run_study(const StudyOptions& opt) { return run_study(opt, StudyRunner{}); }
+
+StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   const auto t0 = std::chrono::steady_clock::now();
   const StudySpec spec = load_study(opt.study);
   const std::vector<StudyRun> runs = expand(spec);
@@ -527,7 +529,18 @@ StudySummary run_study(const StudyOptions& opt) {
       const StudyRun& run = *todo[j];
       std::string row, err;
       try {
-        row = csv_row(run, simulate_outcome(run_scenario(run, read)));
+        const core::Scenario sc = run_scenario(run, read);
+        RunOutcome o;
+        if (runner) {
+          o = runner(sc, run);  // the metrics; the run's identity as in process
+          o.law = law_label(sc.law);
+          o.n = sc.n();
+          o.network = sc.network.default_spec;
+          o.silent_after = sc.fallback.silent_after;
+        } else {
+          o = simulate_outcome(sc);
+        }
+        row = csv_row(run, o);
       } catch (const std::exception& e) {
         err = run.key + ": " + e.what();
       }

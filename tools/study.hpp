@@ -124,6 +124,9 @@ struct StudyOptions {
   bool plots = true;         ///< tools/plot_study.py
 };
 
+/// Runs one scenario and measures it (`cefc study --distributed`: a `cefc run` child).
+using StudyRunner = std::function<RunOutcome(const core::Scenario&, const StudyRun&)>;
+
 struct StudySummary {
   std::size_t total = 0, skipped = 0, ran = 0, failed = 0;
   bool interrupted = false;
@@ -133,5 +136,8 @@ struct StudySummary {
 /// Runs the study: DIR/runs.csv (appended, resumable), then DIR/report.md and the
 /// heatmaps. Stops between runs when a stop was requested (tools/stop_signal.hpp).
 StudySummary run_study(const StudyOptions& options);
+/// The same with each run measured by `runner` instead of simulate_outcome (in process);
+/// law_label, n, network and silent_after are filled in from the scenario.
+StudySummary run_study(const StudyOptions& options, const StudyRunner& runner);
 
 }  // namespace cefc::tools
