@@ -13,160 +13,29 @@
 //   - realtime: the model in wall time (a dead link 0->1 makes robot 1 hold throughout;
 //     a 100 ms delay shows in the sample age).
 // Only the pids a test spawned are ever signalled.
-#include <gtest/gtest.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <bit>
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
+#include "process_run.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
-extern char** environ;
-
+namespace cefc::it {
 namespace {
 
-namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 using nlohmann::json;
-
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
-// A plant and n agents on `scenario`; SIGKILLs whatever it started that is still alive
-// when it goes out of scope (only its own pids), so no process outlives a failing test.
-class ProcessRun {
- public:
-  ProcessRun(const std::string& name, const fs::path& scenario, int n, int domain,
-             const std::vector<std::string>& sets, const std::string& mode = "lockstep")
-      : dir_(fs::temp_directory_path() / ("cefc_" + name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "logs");
-    std::vector<std::string> common{"--scenario", scenario.string(), "--out", dir_.string(),
-                                    "--domain", std::to_string(domain), "--ready-dir",
-                                    (dir_ / "ready").string(), "--mode", mode};
-    for (const auto& s : sets) {
-      common.push_back("--set");
-      common.push_back(s);
-    }
-    std::vector<std::string> plant{CEFC_PLANT_EXE};
-    plant.insert(plant.end(), common.begin(), common.end());
-    plant.insert(plant.end(), {"--start-timeout-ms", "20000"});
-    pids_.push_back(spawn(plant, dir_ / "logs" / "plant.log"));
-    for (int i = 1; i <= n; ++i) {
-      std::vector<std::string> agent{CEFC_AGENT_EXE, "--id", std::to_string(i)};
-      agent.insert(agent.end(), common.begin(), common.end());
-      pids_.push_back(spawn(agent, dir_ / "logs" / ("agent_" + std::to_string(i) + ".log")));
-    }
-    status_.assign(pids_.size(), -1);
-  }
-  ProcessRun(const ProcessRun&) = delete;
-  ProcessRun& operator=(const ProcessRun&) = delete;
-  ~ProcessRun() {
-    for (std::size_t c = 0; c < pids_.size(); ++c) {
-      if (pids_[c] > 0 && status_[c] == -1) {
-        kill(pids_[c], SIGKILL);
-        waitpid(pids_[c], nullptr, 0);
-      }
-    }
-    if (!::testing::Test::HasFailure()) fs::remove_all(dir_);
-  }
-  /// Reaps every child within timeout; true if all exited with 0.
-  bool wait_all_ok(std::chrono::milliseconds timeout) {
-    const auto end = Clock::now() + timeout;
-    for (;;) {
-      bool all = true;
-      for (std::size_t c = 0; c < pids_.size(); ++c) {
-        if (pids_[c] <= 0 || status_[c] != -1) continue;
-        int st = 0;
-        if (waitpid(pids_[c], &st, WNOHANG) == pids_[c]) {
-          status_[c] = WIFEXITED(st) ? WEXITSTATUS(st) : -2;
-        } else {
-          all = false;
-        }
-      }
-      if (all) break;
-      if (Clock::now() > end) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    for (std::size_t c = 0; c < pids_.size(); ++c) {
-      if (pids_[c] <= 0 || status_[c] != 0) return false;
-    }
-    return true;
-  }
-  const fs::path& dir() const { return dir_; }
-  json agent_json(int i) const {
-    return json::parse(std::ifstream(dir_ / ("agent_" + std::to_string(i) + ".json")));
-  }
-  std::string logs() const {
-    std::string s;
-    for (const auto& e : fs::directory_iterator(dir_ / "logs")) {
-      std::ifstream f(e.path());
-      s += "--- " + e.path().filename().string() + "\n" +
-           std::string(std::istreambuf_iterator<char>(f), {});
-    }
-    return s;
-  }
-
- private:
-  fs::path dir_;
-  std::vector<pid_t> pids_;
-  std::vector<int> status_;  // exit code once reaped; -1 running, -2 killed by a signal
-};
-
-using RowKey = std::pair<std::int64_t, int>;  // (step, robot)
-using Rows = std::map<RowKey, cefc::io::TrajectoryRow>;
-
-class RowSink : public cefc::sim::StepSink {
- public:
-  explicit RowSink(double dt) : dt_(dt) {}
-  void on_step(const cefc::sim::StepView& s) override {
-    for (int i = 0; i <= s.n; ++i) {
-      cefc::io::TrajectoryRow r;
-      r.t = s.t;
-      r.robot = i;
-      r.pose = s.poses[i];
-      r.v = s.v_applied[i];
-      r.e = s.law[i].e;
-      r.E = s.law[i].E;
-      r.q = s.law[i].q;
-      rows[{std::llround(s.t / dt_), i}] = r;
-    }
-  }
-  Rows rows;
-
- private:
-  double dt_;
-};
 
 // The in-process reference: Simulator with the scenario's NetemSampleNetwork.
 struct SimRun {
@@ -177,59 +46,13 @@ struct SimRun {
 
 SimRun simulate(const cefc::core::Scenario& sc) {
   SimRun out;
-  RowSink sink(sc.dt);
+  RowSink sink;
   auto net = cefc::sim::make_sample_network(sc);
   EXPECT_NE(net, nullptr);
   out.result = cefc::sim::Simulator(sc).run(&sink, net.get());
-  out.rows = std::move(sink.rows);
+  out.rows = by_step(sink.rows, sc.dt);
   if (net) out.counters = net->counters();
   return out;
-}
-
-// robot_0.csv .. robot_n.csv merged by (step, robot), as `cefc run` does.
-Rows read_rows(const fs::path& dir, int n, double dt) {
-  Rows rows;
-  for (int i = 0; i <= n; ++i) {
-    for (const auto& r :
-         cefc::io::read_trajectory_csv(dir / ("robot_" + std::to_string(i) + ".csv"))) {
-      rows[{std::llround(r.t / dt), r.robot}] = r;
-    }
-  }
-  return rows;
-}
-
-std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
-
-std::vector<double> columns(const cefc::io::TrajectoryRow& r) {
-  return {r.t, r.pose.x, r.pose.y, r.pose.theta, r.v.x(), r.v.y(),
-          r.e.x(), r.e.y(), r.E.x(), r.E.y(), r.q};
-}
-
-// Rows (step, robot) whose 11 columns differ in any bit; the first one described.
-std::int64_t count_differing(const Rows& a, const Rows& b, std::string* first) {
-  std::int64_t n = 0;
-  for (const auto& [key, ra] : a) {
-    const auto it = b.find(key);
-    if (it == b.end()) {
-      if (n++ == 0 && first) *first = "row missing";
-      continue;
-    }
-    const auto ca = columns(ra), cb = columns(it->second);
-    for (std::size_t c = 0; c < ca.size(); ++c) {
-      if (bits(ca[c]) != bits(cb[c])) {
-        if (n == 0 && first) {
-          std::ostringstream os;
-          os.precision(17);
-          os << "step " << key.first << " robot " << key.second << " column " << c << ": "
-             << ca[c] << " vs " << cb[c];
-          *first = os.str();
-        }
-        ++n;
-        break;
-      }
-    }
-  }
-  return n;
 }
 
 constexpr const char* kNetwork =
@@ -239,18 +62,10 @@ constexpr const char* kNetwork =
     "  links: {\"2->1\": \"loss gemodel 5% 30%\"}\n"
     "  windows: [{from: 2, to: 3, links: all, spec: \"loss 100%\"}]\n";
 
-const fs::path kPaper = fs::path(CEFC_SOURCE_DIR) / "scenarios" / "paper.yaml";
-
-fs::path write_scenario(const std::string& name, const std::string& text) {
-  const fs::path p =
-      fs::temp_directory_path() / ("cefc_" + name + "_" + std::to_string(getpid()) + ".yaml");
-  std::ofstream(p) << text;
-  return p;
-}
+const fs::path kPaper = kScenarios / "paper.yaml";
 
 std::string paper_with_network() {
-  std::ifstream f(kPaper);
-  return std::string(std::istreambuf_iterator<char>(f), {}) + "\n" + kNetwork;
+  return file_text(kPaper) + "\n" + kNetwork;
 }
 
 // Runs the scenario as processes in lockstep and checks rows, counters and fallback
@@ -359,13 +174,13 @@ TEST(AgentNetemOrder, OrderBetweenLinksDoesNotChangeWhatEachLinkDelivers) {
 }
 
 TEST(AgentNetemLockstep, PaperScenarioEqualsSimulatorBitForBit) {
-  const fs::path sc = write_scenario("agent_netem_paper", paper_with_network());
+  const fs::path sc = write_temp_scenario("agent_netem_paper", paper_with_network());
   expect_lockstep_equals_sim("agent_netem_paper", sc, 91, {"time.duration=6"});
   fs::remove(sc);
 }
 
 TEST(AgentNetemLockstep, ChainOfFiveEqualsSimulatorBitForBit) {
-  const fs::path sc = write_scenario(
+  const fs::path sc = write_temp_scenario(
       "agent_netem_chain5",
       std::string("chain: {n: 5}\ntime: {dt: 0.01, duration: 6}\n") + kNetwork);
   expect_lockstep_equals_sim("agent_netem_chain5", sc, 92, {});
@@ -373,7 +188,7 @@ TEST(AgentNetemLockstep, ChainOfFiveEqualsSimulatorBitForBit) {
 }
 
 TEST(AgentNetemLockstep, AnotherSeedEqualsItsSimulatorAndDiffersFromTheFirst) {
-  const fs::path path = write_scenario("agent_netem_seed", paper_with_network());
+  const fs::path path = write_temp_scenario("agent_netem_seed", paper_with_network());
   const std::vector<std::string> sets{"time.duration=6", "seed=8"};
   const Rows rows = expect_lockstep_equals_sim("agent_netem_seed", path, 93, sets);
   ASSERT_FALSE(rows.empty());
@@ -390,7 +205,7 @@ TEST(AgentNetemLockstep, AnotherSeedEqualsItsSimulatorAndDiffersFromTheFirst) {
 TEST(AgentNetemRealtime, ModelAppliesInWallTime) {
   // Link 0 -> 1 dead: robot 1 never hears its predecessor and holds every period;
   // every other link only delays by 100 ms, which robot 2 sees as the age of 1's samples.
-  const fs::path path = write_scenario(
+  const fs::path path = write_temp_scenario(
       "agent_netem_rt",
       "time: {dt: 0.01, duration: 2}\nrecord: {every: 1}\nseed: 3\n"
       "network: {default: \"delay 100ms\", links: {\"0->1\": \"loss 100%\"}}\n");
@@ -419,3 +234,4 @@ TEST(AgentNetemRealtime, ModelAppliesInWallTime) {
 }
 
 }  // namespace
+}  // namespace cefc::it

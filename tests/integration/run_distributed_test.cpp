@@ -145,6 +145,49 @@ std::vector<io::TrajectoryRow> rows_after(const fs::path& f, double t0) {
   return rows;
 }
 
+std::vector<std::string> agent_argv(const std::vector<std::string>& common, int i) {
+  std::vector<std::string> a{kAgent};
+  a.insert(a.end(), common.begin(), common.end());
+  a.insert(a.end(), {"--id", std::to_string(i)});
+  return a;
+}
+
+// The plant, then agents 1..n, started directly (not through cefc run) under a
+// supervisor: results in DIR/run, logs in DIR/logs, ready files in DIR/ready, their own
+// DDS config DIR/dds.xml.
+struct DirectRun {
+  fs::path out, ready, logs;
+  std::vector<std::string> common;    // the arguments plant and agents share
+  size_t plant = 0;
+  std::vector<size_t> agent;          // agent[i] for robot i (agent[0] unused)
+  std::vector<fs::path> ready_files;  // the plant's, then every agent's
+};
+
+DirectRun spawn_plant_and_agents(tools::ProcessSupervisor& sup, const fs::path& dir, const fs::path& sc,
+                                 const std::string& mode, int domain, int n) {
+  DirectRun r;
+  r.out = dir / "run";
+  r.ready = dir / "ready";
+  r.logs = dir / "logs";
+  fs::create_directories(r.ready);
+  fs::create_directories(r.logs);
+  const fs::path xml = write_dds_config(dir, domain, n + 2);
+  r.common = {"--scenario", sc.string(), "--out", r.out.string(), "--mode", mode,
+              "--domain", std::to_string(domain), "--dds-config", xml.string(),
+              "--ready-dir", r.ready.string()};
+  std::vector<std::string> plant_argv{kPlant};
+  plant_argv.insert(plant_argv.end(), r.common.begin(), r.common.end());
+  r.plant = sup.spawn("plant", plant_argv, r.logs / "plant.log");
+  r.agent.resize(n + 1);
+  for (int i = 1; i <= n; ++i) {
+    r.agent[i] = sup.spawn("agent_" + std::to_string(i), agent_argv(r.common, i),
+                           r.logs / ("agent_" + std::to_string(i) + ".log"));
+  }
+  r.ready_files.push_back(r.ready / "plant");
+  for (int i = 1; i <= n; ++i) r.ready_files.push_back(r.ready / ("agent_" + std::to_string(i)));
+  return r;
+}
+
 // (e) Realtime fault: kill -9 the middle agent of four. Its predecessor acts as the
 // tail (eq. 13), its follower holds; no NaN anywhere; restarted, it rejoins and the
 // formation completes again.
@@ -153,29 +196,14 @@ TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
   const int n = 4, domain = 7;
   const double duration = 22.0;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
-  const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
-  fs::create_directories(out);
-  fs::create_directories(ready);
-  fs::create_directories(logs);
-  const fs::path xml = write_dds_config(dir.path(), domain, n + 2);
-  const std::vector<std::string> common{"--scenario", sc.string(), "--out", out.string(), "--mode", "realtime",
-                                        "--domain", std::to_string(domain), "--dds-config", xml.string(),
-                                        "--ready-dir", ready.string()};
-  auto agent_argv = [&](int i) {
-    std::vector<std::string> a{kAgent};
-    a.insert(a.end(), common.begin(), common.end());
-    a.insert(a.end(), {"--id", std::to_string(i)});
-    return a;
-  };
+  fs::create_directories(dir.path() / "run");
   tools::ProcessSupervisor sup;
-  std::vector<std::string> plant_argv{kPlant};
-  plant_argv.insert(plant_argv.end(), common.begin(), common.end());
-  const size_t plant = sup.spawn("plant", plant_argv, logs / "plant.log");
-  std::vector<size_t> agent(n + 1);
-  for (int i = 1; i <= n; ++i) agent[i] = sup.spawn("agent_" + std::to_string(i), agent_argv(i), logs / ("agent_" + std::to_string(i) + ".log"));
-  std::vector<fs::path> ready_files{ready / "plant"};
-  for (int i = 1; i <= n; ++i) ready_files.push_back(ready / ("agent_" + std::to_string(i)));
-  ASSERT_TRUE(wait_files(ready_files, milliseconds(30000))) << file_text(logs / "plant.log");
+  const DirectRun procs = spawn_plant_and_agents(sup, dir.path(), sc, "realtime", domain, n);
+  const fs::path& out = procs.out;
+  const fs::path& logs = procs.logs;
+  const size_t plant = procs.plant;
+  const std::vector<size_t>& agent = procs.agent;
+  ASSERT_TRUE(wait_files(procs.ready_files, milliseconds(30000))) << file_text(logs / "plant.log");
   const auto t_ready = std::chrono::steady_clock::now();
 
   // The formation forms (about 4 s), then robot 2's process dies without a word.
@@ -188,7 +216,7 @@ TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
   EXPECT_TRUE(sup.child(plant).running());
 
   // Restart it with the same arguments: it rejoins; the rest of the run re-forms.
-  const size_t again = sup.spawn("agent_2_restarted", agent_argv(2), logs / "agent_2_restarted.log");
+  const size_t again = sup.spawn("agent_2_restarted", agent_argv(procs.common, 2), logs / "agent_2_restarted.log");
   const double t_restart = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ready).count();
   ASSERT_TRUE(sup.wait(plant, milliseconds(static_cast<long>((duration + 10.0) * 1000.0))))
       << "plant did not finish";
@@ -230,29 +258,13 @@ TEST(RunSignals, EveryProcessExitsCleanlyOnSigterm) {
   TempDir dir("sigterm");
   const int n = 3, domain = 8;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 600.0));
-  const fs::path out = dir.path() / "run", ready = dir.path() / "ready", logs = dir.path() / "logs";
-  fs::create_directories(ready);
-  fs::create_directories(logs);
-  const fs::path xml = write_dds_config(dir.path(), domain, n + 2);
-  const std::vector<std::string> common{"--scenario", sc.string(), "--out", out.string(), "--mode", "lockstep",
-                                        "--domain", std::to_string(domain), "--dds-config", xml.string(),
-                                        "--ready-dir", ready.string()};
   tools::ProcessSupervisor sup;
-  std::vector<std::string> plant_argv{kPlant};
-  plant_argv.insert(plant_argv.end(), common.begin(), common.end());
-  sup.spawn("plant", plant_argv, logs / "plant.log");
-  for (int i = 1; i <= n; ++i) {
-    std::vector<std::string> a{kAgent};
-    a.insert(a.end(), common.begin(), common.end());
-    a.insert(a.end(), {"--id", std::to_string(i)});
-    sup.spawn("agent_" + std::to_string(i), a, logs / ("agent_" + std::to_string(i) + ".log"));
-  }
-  std::vector<fs::path> ready_files{ready / "plant"};
-  for (int i = 1; i <= n; ++i) ready_files.push_back(ready / ("agent_" + std::to_string(i)));
-  ASSERT_TRUE(wait_files(ready_files, milliseconds(30000)));
+  const DirectRun procs = spawn_plant_and_agents(sup, dir.path(), sc, "lockstep", domain, n);
+  const fs::path& out = procs.out;
+  ASSERT_TRUE(wait_files(procs.ready_files, milliseconds(30000)));
   std::this_thread::sleep_for(milliseconds(500));
   // Agents first, then the plant: each on its own, each must end by itself within 1 s.
-  for (size_t c : {size_t{1}, size_t{2}, size_t{3}, size_t{0}}) {
+  for (size_t c : {procs.agent[1], procs.agent[2], procs.agent[3], procs.plant}) {
     const auto& ch = sup.child(c);
     ASSERT_TRUE(ch.running()) << ch.name << " ended before SIGTERM: " << ch.exit->describe();
     ::kill(ch.pid, SIGTERM);

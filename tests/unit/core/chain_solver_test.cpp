@@ -145,17 +145,9 @@ TEST(ChainSolver, MatchesDenseSolveAndEveryRobotsOwnLaw) {
         // neighbour velocities, gives back its solved velocity.
         for (int i = 1; i <= n; ++i) {
           const auto u = static_cast<size_t>(i);
-          RobotView in;
-          in.p_pred = c.p[u - 1];
-          in.p_self = c.p[u];
-          in.offset = c.offsets[u];
+          RobotView in = test::view_of(c, i);
           in.v_pred = i == 1 ? c.v0 : out[u - 1].v;
-          in.has_follower = i < n;
-          if (in.has_follower) {
-            in.p_follower = c.p[u + 1];
-            in.offset_follower = c.offsets[u + 1];
-            in.v_follower = out[u + 1].v;
-          }
+          if (in.has_follower) in.v_follower = out[u + 1].v;
           LawOutput own;
           ASSERT_EQ(compute_law(law, in, own), LawStatus::kOk);
           EXPECT_LE((own.v - out[u].v).norm(), kTol * std::max(1.0, scale)) << "robot " << i;

@@ -211,16 +211,7 @@ TEST(Theorem1, CoupledErrorIsQTimesErrorForEveryRobot) {
       std::vector<LawOutput> out(static_cast<size_t>(n) + 1);
       for (int i = 1; i <= n; ++i) {
         const auto u = static_cast<size_t>(i);
-        RobotView in;
-        in.p_pred = c.p[u - 1];
-        in.p_self = c.p[u];
-        in.offset = c.offsets[u];
-        in.has_follower = i < n;
-        if (in.has_follower) {
-          in.p_follower = c.p[u + 1];
-          in.offset_follower = c.offsets[u + 1];
-        }
-        ASSERT_EQ(compute_law(law, in, out[u]), LawStatus::kOk);
+        ASSERT_EQ(compute_law(law, test::view_of(c, i), out[u]), LawStatus::kOk);
       }
 
       // e from eq. (7) and Q from the q each robot used (constant: all equal to law.q).

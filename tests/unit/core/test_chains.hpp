@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/formation.hpp"
+#include "core/laws.hpp"
 #include "core/types.hpp"
 
 namespace cefc::core::test {
@@ -38,6 +39,22 @@ inline RandomChain random_chain(std::mt19937_64& rng, int n) {
   for (int i = 0; i <= n; ++i) c.p.push_back(uniform_vec(rng, -5.0, 5.0));
   c.v0 = uniform_vec(rng, -1.0, 1.0);
   return c;
+}
+
+/// Robot i's view of chain C (1 <= i <= n, n = c.p.size() - 1): positions and offsets of itself, its
+/// predecessor and (if i < n) its follower; the neighbours' velocities left zero.
+inline RobotView view_of(const RandomChain& c, int i) {
+  const auto u = static_cast<size_t>(i);
+  RobotView in;
+  in.p_pred = c.p[u - 1];
+  in.p_self = c.p[u];
+  in.offset = c.offsets[u];
+  in.has_follower = u + 1 < c.p.size();
+  if (in.has_follower) {
+    in.p_follower = c.p[u + 1];
+    in.offset_follower = c.offsets[u + 1];
+  }
+  return in;
 }
 
 }  // namespace cefc::core::test
