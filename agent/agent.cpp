@@ -132,10 +132,15 @@ class Agent {
         state_cond_(state_reader_),
         pose_cond_(pose_reader_),
         tick_cond_(tick_reader_),
-        waitset_(participant_) {
+        waitset_(participant_),
+        rt_pose_cond_(pose_reader_),
+        rt_tick_cond_(tick_reader_),
+        rt_waitset_(participant_) {
     waitset_.attach(state_cond_, 1);
     waitset_.attach(pose_cond_, 2);
     waitset_.attach(tick_cond_, 3);
+    rt_waitset_.attach(rt_pose_cond_, 2);
+    rt_waitset_.attach(rt_tick_cond_, 3);
     pred_.id = i_ - 1;
     if (i_ < n_) {
       foll_.emplace();
@@ -564,6 +569,36 @@ class Agent {
     }
   }
 
+  // Realtime pose trigger (agent.hpp): after the period tick, waits on rt_waitset_ (the
+  // pose reader's read condition and the tick reader's, which carries the plant's stop
+  // tick) for the first pose whose tick is newer than the newest one held at the tick,
+  // at most 1.5 plant periods and never past period_end_ns - guard. Returns false on
+  // stop (signal or stop tick); a timeout keeps the newest pose held and is counted.
+  bool wait_fresh_pose(std::int64_t period_end_ns) {
+    const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
+    const std::int64_t tick_ns = dds::monotonic_ns();
+    const auto plant_period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt_.plant_hz));
+    const std::int64_t period_ns = period().count();
+    const std::int64_t guard_ns = std::min<std::int64_t>(2000000, period_ns / 4);
+    const std::int64_t deadline =
+        std::min(tick_ns + plant_period_ns * 3 / 2, period_end_ns - guard_ns);
+    for (;;) {
+      if (latest_pose_ && latest_pose_->tick > held_tick) {
+        ++pose_triggered_;
+        return true;
+      }
+      if (g_stop.load(std::memory_order_relaxed) || stop_tick_) return false;
+      const std::int64_t left = deadline - dds::monotonic_ns();
+      if (left <= 0) {
+        ++pose_wait_timeouts_;
+        return true;
+      }
+      rt_waitset_.wait(std::chrono::nanoseconds(left));
+      drain_poses();
+      drain_ticks();
+    }
+  }
+
   int run_realtime() {
     const auto& off = chain_.offsets();
     const core::Vec2 off_f = i_ < n_ ? off[static_cast<std::size_t>(i_ + 1)] : core::Vec2::Zero();
@@ -581,11 +616,17 @@ class Agent {
       ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
       ts.tv_nsec = static_cast<long>(total % 1000000000LL);
     };
+    const std::int64_t next_ns0 = static_cast<std::int64_t>(next.tv_sec) * 1000000000LL + next.tv_nsec;
+    std::int64_t period_end_ns = next_ns0 + period_ns;  // end of period p on the grid
     std::int64_t p = 0;
     while (!g_stop.load(std::memory_order_relaxed)) {
       drain_all(p);
       check_liveliness();
       if (stop_tick_) break;
+      // Pose trigger: wait for a pose newer than the newest one held at the period tick.
+      if (!wait_fresh_pose(period_end_ns)) break;
+      drain_states(p);
+      check_liveliness();
       const std::int64_t now_ns = dds::monotonic_ns();
       note_age(pred_, now_ns);
       if (foll_) note_age(*foll_, now_ns);
@@ -635,10 +676,12 @@ class Agent {
         const std::int64_t skipped = late / period_ns + 1;
         missed_periods_ += skipped;
         add_ns(next, skipped * period_ns);
+        period_end_ns += skipped * period_ns;
         p += skipped;
         if (warn_.allow()) log_->warn("control loop late by {} us: skipped {} periods", late / 1000, skipped);
       }
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      period_end_ns += period_ns;
       ++p;
     }
     return kExitOk;
@@ -710,7 +753,11 @@ class Agent {
     j["foreign_samples"] = foreign_samples_;
     j["missed_periods"] = missed_periods_;
     j["periods_without_pose"] = periods_without_pose_;
-    if (opt_.mode == Mode::kRealtime) j["pose_age_at_use"] = age_percentiles();
+    if (opt_.mode == Mode::kRealtime) {
+      j["pose_age_at_use"] = age_percentiles();
+      j["pose_triggered_periods"] = pose_triggered_;
+      j["pose_wait_timeouts"] = pose_wait_timeouts_;
+    }
     try {
       j["deadline_misses"] = state_reader_.requested_deadline_missed().total_count;
       // At readiness (the claim the tests check) and at exit (writers may be gone).
@@ -748,6 +795,10 @@ class Agent {
   dds::ReadCondition pose_cond_;
   dds::ReadCondition tick_cond_;
   dds::WaitSet waitset_;
+  // Realtime pose trigger: new poses and ticks (the stop tick) only, not states.
+  dds::ReadCondition rt_pose_cond_;
+  dds::ReadCondition rt_tick_cond_;
+  dds::WaitSet rt_waitset_;
   std::unique_ptr<io::TrajectoryCsvWriter> csv_;
   core::FallbackPolicy policy_;
   std::unique_ptr<netem::Network> net_;  // nullptr: no network section (perfect delivery)
@@ -774,6 +825,8 @@ class Agent {
   std::int64_t foreign_samples_ = 0;
   std::int64_t missed_periods_ = 0;
   std::int64_t periods_without_pose_ = 0;
+  std::int64_t pose_triggered_ = 0;      // realtime: periods stepped on a fresh pose
+  std::int64_t pose_wait_timeouts_ = 0;  // realtime: no fresh pose in time (held one used)
   std::int64_t last_used_pose_tick_ = -1;
   std::vector<std::int64_t> pose_age_ns_;  // realtime latency instrumentation
 };
@@ -798,6 +851,10 @@ void AgentOptions::validate(const core::Scenario& sc) const {
   if (!(control_hz > 0.0) || !std::isfinite(control_hz) || control_hz > 10000.0) {
     throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) +
                                 " (must be in (0, 10000])");
+  }
+  if (!(plant_hz > 0.0) || !std::isfinite(plant_hz) || plant_hz > 100000.0) {
+    throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) +
+                                " (must be in (0, 100000])");
   }
   if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
 }

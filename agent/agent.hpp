@@ -12,12 +12,26 @@
 // and core::saturate, sends VelocityCommand(k, v_i(k)) and records the row of step k.
 // The arithmetic is the simulator's, so the rows equal `cefc sim`'s bit for bit.
 //
-// Realtime: a loop at control_hz on CLOCK_MONOTONIC (clock_nanosleep, absolute). Each
-// period p it takes the newest pose, takes every neighbour sample (received = p), and
-// applies the shared fallback of core/neighbours.hpp: a neighbour without a new sample
-// for fallback.silent_after periods, or whose writer lost its DDS liveliness, is silent
-// (lost follower -> tail, eq. 13; lost predecessor -> hold + zero). Non-finite and
-// out-of-order (tick not increasing, per writer) samples are dropped and counted.
+// Realtime: a loop at control_hz on CLOCK_MONOTONIC (clock_nanosleep, absolute); the
+// period grid, and the missed-period accounting (a late wake-up skips whole periods and
+// counts them), do not depend on the poses. Each period p is POSE-TRIGGERED: at the
+// period tick the agent takes the poses and neighbour samples waiting in its readers,
+// then waits (a WaitSet on the pose reader's read condition and the tick reader's,
+// which carries the plant's stop tick) for the first pose whose tick is newer than the
+// newest one held at the tick, bounded by 1.5 plant periods (plant_hz) and by the end
+// of the period minus min(2 ms, period / 4); it then takes the neighbour samples again
+// and at once computes and sends the command, so a pose waits only for its transport
+// and the step, not for the next period (plant at 200 Hz: <= 5 ms after the tick). No
+// fresh pose in time: the newest pose held is used, as before, and the period is
+// counted (agent_<i>.json "pose_wait_timeouts"; "pose_triggered_periods" counts the
+// others). A signal sets a flag only (async-signal-safe): it is seen when the bounded
+// wait returns (<= 1.5 plant periods) or the period sleep is interrupted. The
+// neighbour samples of period p are received = p whether taken before or after the
+// wait, and the step applies the shared fallback of core/neighbours.hpp: a neighbour
+// without a new sample for fallback.silent_after periods, or whose writer lost its DDS
+// liveliness, is silent (lost follower -> tail, eq. 13; lost predecessor -> hold +
+// zero). Non-finite and out-of-order (tick not increasing, per writer) samples are
+// dropped and counted.
 //
 // Sample-level network (scenario keys `network` and `seed`; netem/README.md): the same
 // model as `cefc sim`, applied to the links into robot i (i-1 -> i, i+1 -> i; 0 -> 1
@@ -65,6 +79,8 @@ struct AgentOptions {
   std::string config_xml;              ///< Cyclone XML (make_config_xml); "" = generate
   std::filesystem::path ready_dir;     ///< "" = no readiness file
   double control_hz = 50.0;            ///< realtime control rate [Hz]
+  /// The plant's realtime pose rate [Hz]: bounds the pose-triggered wait (1.5 periods).
+  double plant_hz = 200.0;
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].
   std::int64_t step_timeout_ms = 60000;

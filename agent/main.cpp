@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   int id = 0;
   int domain = -1;
   double control_hz = 50.0;
+  double plant_hz = 200.0;
   std::int64_t step_timeout_ms = 60000;
   std::vector<std::string> sets;
   app.add_option("--scenario", scenario_path, "scenario YAML")->required();
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "scenario override key=value (repeatable)");
   app.add_option("--ready-dir", ready_dir, "directory for the readiness file agent_<I>");
   app.add_option("--control-hz", control_hz, "realtime control rate [Hz] (default 50)");
+  app.add_option("--plant-hz", plant_hz,
+                 "the plant's realtime pose rate [Hz] (default 200): bounds the pose wait");
   app.add_option("--step-timeout-ms", step_timeout_ms,
                  "lockstep: longest wait for a pose or a neighbour state [ms]");
   try {
@@ -64,6 +67,7 @@ int main(int argc, char** argv) {
     if (!dds_config.empty()) o.config_xml = read_text(dds_config);
     o.ready_dir = ready_dir;
     o.control_hz = control_hz;
+    o.plant_hz = plant_hz;
     o.step_timeout_ms = step_timeout_ms;
     return run_agent(sc, o);
   } catch (const std::invalid_argument& e) {

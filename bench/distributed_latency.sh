@@ -8,7 +8,8 @@
 #   2. `cefc run` realtime, chain of n = 2, SECONDS s, domain 216: plant.json "latency"
 #      (pose published -> the command computed from it taken by the plant, which takes
 #      commands as they arrive; and the command's one-way trip) and agent_<i>.json
-#      "pose_age_at_use" (pose published -> the agent's next 50 Hz period uses it).
+#      "pose_age_at_use" (pose published -> the agent's pose-triggered step uses it),
+#      "pose_triggered_periods" / "pose_wait_timeouts" (agent.hpp, realtime).
 # Prints "BENCH <key> <value>" lines for bench/run.sh.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -87,5 +88,7 @@ for i in 1 2; do
   a=$dir/rt/agent_$i.json
   echo "BENCH loop.agent_$i.pose_age_at_use_p50_us $(jq -r '.pose_age_at_use.p50_us' "$a")"
   echo "BENCH loop.agent_$i.missed_periods $(jq -r '.missed_periods' "$a")"
+  echo "BENCH loop.agent_$i.pose_triggered_periods $(jq -r '.pose_triggered_periods' "$a")"
+  echo "BENCH loop.agent_$i.pose_wait_timeouts $(jq -r '.pose_wait_timeouts' "$a")"
 done
 echo "BENCH loop.plant_late_periods $(jq -r '.late_periods' "$p")"
