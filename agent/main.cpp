@@ -1,5 +1,6 @@
 // cefc-agent --scenario FILE --id I --out DIR [--mode lockstep|realtime] [--domain D]
 //            [--dds-config XML_FILE] [--set key=value ...] [--ready-dir DIR]
+//            [--control-hz HZ] [--plant-hz HZ]   (defaults: the scenario's `realtime`)
 // Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
 // 1 other errors.
 #include <CLI/CLI.hpp>
@@ -41,9 +42,11 @@ int main(int argc, char** argv) {
   app.add_option("--dds-config", dds_config, "Cyclone XML made by make_config_xml");
   app.add_option("--set", sets, "scenario override key=value (repeatable)");
   app.add_option("--ready-dir", ready_dir, "directory for the readiness file agent_<I>");
-  app.add_option("--control-hz", control_hz, "realtime control rate [Hz] (default 50)");
-  app.add_option("--plant-hz", plant_hz,
-                 "the plant's realtime pose rate [Hz] (default 200): bounds the pose wait");
+  auto* control_hz_opt = app.add_option(
+      "--control-hz", control_hz, "realtime control rate [Hz] (default: scenario realtime.control_hz)");
+  auto* plant_hz_opt = app.add_option(
+      "--plant-hz", plant_hz,
+      "the plant's realtime pose rate [Hz], bounds the pose wait (default: realtime.plant_hz)");
   app.add_option("--step-timeout-ms", step_timeout_ms,
                  "lockstep: longest wait for a pose or a neighbour state [ms]");
   try {
@@ -66,8 +69,8 @@ int main(int argc, char** argv) {
     o.domain = domain < 0 ? 0 : domain;
     if (!dds_config.empty()) o.config_xml = read_text(dds_config);
     o.ready_dir = ready_dir;
-    o.control_hz = control_hz;
-    o.plant_hz = plant_hz;
+    o.control_hz = control_hz_opt->count() > 0 ? control_hz : sc.realtime.control_hz;
+    o.plant_hz = plant_hz_opt->count() > 0 ? plant_hz : sc.realtime.plant_hz;
     o.step_timeout_ms = step_timeout_ms;
     return run_agent(sc, o);
   } catch (const std::invalid_argument& e) {

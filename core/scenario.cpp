@@ -61,6 +61,8 @@ void Scenario::validate() const {
   if (fallback.silent_after < 0) {
     reject("fallback.silent_after", static_cast<double>(fallback.silent_after), "must be >= 0 periods");
   }
+  positive("realtime.control_hz", realtime.control_hz);
+  positive("realtime.plant_hz", realtime.plant_hz);
   if (plant == PlantKind::kSwerve) {
     positive("plant.wheelbase", swerve.geometry.wheelbase);
     positive("plant.track", swerve.geometry.track);

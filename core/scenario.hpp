@@ -48,6 +48,14 @@ std::vector<Pose2> paper_robots();
 std::vector<Link> paper_formation();
 std::vector<ReferenceSegment> paper_reference();
 
+/// Realtime rates of the distributed run (scenario key `realtime`): the defaults of
+/// cefc-agent's --control-hz and cefc-plant's --plant-hz / --control-hz, so one
+/// `--set realtime.plant_hz=50` reaches every process. Unused by lockstep and `cefc sim`.
+struct RealtimeRates {
+  double control_hz = 50.0;  ///< agents' control loop and robot 0's state rate [Hz]
+  double plant_hz = 200.0;   ///< plant integration and pose rate [Hz]
+};
+
 struct Scenario {
   /// Initial poses; robots[0] is robot 0, the reference. Size n + 1.
   std::vector<Pose2> robots = paper_robots();
@@ -66,6 +74,7 @@ struct Scenario {
   std::uint64_t seed = 1;   ///< one seed for the whole run
   NetworkSection network;
   FallbackPolicy fallback;  ///< silent-neighbour rule (neighbours.hpp)
+  RealtimeRates realtime;   ///< realtime rates of agents and plant
 
   int n() const { return static_cast<int>(robots.size()) - 1; }
   /// Number of control steps: round(duration / dt).

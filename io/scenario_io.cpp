@@ -191,7 +191,7 @@ void check_map(const YAML::Node& n, const std::string& path,
 const std::vector<std::string>* map_keys(const std::string& schema_path) {
   static const std::map<std::string, std::vector<std::string>> k{
       {"", {"robots", "formation", "chain", "reference", "law", "reading", "limits", "time",
-            "metrics", "record", "plant", "seed", "network", "fallback"}},
+            "metrics", "record", "plant", "seed", "network", "fallback", "realtime"}},
       {"formation[]", {"L", "psi"}},
       {"chain", {"n", "spacing", "psi", "leader", "step"}},
       {"reference[]", {"until", "v"}},
@@ -204,6 +204,7 @@ const std::vector<std::string>* map_keys(const std::string& schema_path) {
       {"network", {"default", "links", "windows"}},
       {"network.windows[]", {"from", "to", "links", "spec"}},
       {"fallback", {"silent_after"}},
+      {"realtime", {"control_hz", "plant_hz"}},
   };
   const auto it = k.find(schema_path);
   return it == k.end() ? nullptr : &it->second;
@@ -385,6 +386,11 @@ Scenario convert(const YAML::Node& root_in) {
       s.fallback.silent_after = static_cast<std::int64_t>(
           integer(v, "fallback.silent_after", 0, std::numeric_limits<std::int64_t>::max()));
     }
+  }
+  if (const auto r = root["realtime"]) {
+    check_map(r, "realtime", *map_keys("realtime"));
+    if (const auto v = r["control_hz"]) s.realtime.control_hz = positive(v, "realtime.control_hz");
+    if (const auto v = r["plant_hz"]) s.realtime.plant_hz = positive(v, "realtime.plant_hz");
   }
 
   if (const auto net = root["network"]) {
@@ -662,6 +668,8 @@ std::string scenario_to_yaml(const core::Scenario& s) {
     << ", steer_rate_max: " << d(s.swerve.steer_rate_max) << ", k_theta: " << d(s.swerve.k_theta) << "}\n";
   y << "seed: " << s.seed << "\n";
   y << "fallback: {silent_after: " << s.fallback.silent_after << "}\n";
+  y << "realtime: {control_hz: " << d(s.realtime.control_hz) << ", plant_hz: " << d(s.realtime.plant_hz)
+    << "}\n";
   y << "network:\n  default: " << yaml_str(s.network.default_spec) << "\n";
   if (s.network.links.empty()) {
     y << "  links: {}\n";
@@ -719,6 +727,7 @@ nlohmann::ordered_json scenario_to_json(const core::Scenario& s) {
                 {"k_theta", s.swerve.k_theta}};
   j["seed"] = s.seed;
   j["fallback"] = {{"silent_after", s.fallback.silent_after}};
+  j["realtime"] = {{"control_hz", s.realtime.control_hz}, {"plant_hz", s.realtime.plant_hz}};
   json windows = json::array();
   for (const auto& w : s.network.windows) {
     windows.push_back({{"from", w.from},

@@ -27,6 +27,9 @@
 //   fallback:  {silent_after: N}            control periods without a new neighbour sample
 //                                          before that neighbour counts as silent (>= 0,
 //                                          core/neighbours.hpp); used with a network
+//   realtime:  {control_hz, plant_hz}       [Hz] > 0, default {50, 200}: the realtime
+//                                          rates of cefc-agent and cefc-plant (their
+//                                          --control-hz / --plant-hz override them)
 //   network:   {default: SPEC, links: {"2->1": SPEC, ...},
 //               windows: [{from, to, links: all | ["2->1", ...], spec: SPEC}, ...]}
 //              SPEC strings are kept as written (netem/ parses them); links are directed

@@ -1,6 +1,7 @@
 // cefc-plant --scenario FILE --out DIR [--robots LIST|all] [--mode lockstep|realtime]
 //            [--domain D] [--dds-config XML_FILE] [--set key=value ...] [--ready-dir DIR]
 //            [--command-timeout-ms 5000] [--start-timeout-ms 30000]
+//            [--plant-hz HZ] [--control-hz HZ]   (defaults: the scenario's `realtime`)
 // Exit codes: 0 done (or SIGTERM/SIGINT), 2 bad input, 3 start timeout, 4 command
 // timeout in lockstep, 1 other errors.
 #include <CLI/CLI.hpp>
@@ -42,8 +43,10 @@ int main(int argc, char** argv) {
   app.add_option("--ready-dir", ready_dir, "wait for agent_<i> files here, then create plant");
   app.add_option("--command-timeout-ms", command_timeout_ms, "lockstep command timeout [ms]");
   app.add_option("--start-timeout-ms", start_timeout_ms, "longest wait for the agents [ms]");
-  app.add_option("--plant-hz", plant_hz, "realtime integration rate [Hz] (default 200)");
-  app.add_option("--control-hz", control_hz, "realtime control rate [Hz] (default 50)");
+  auto* plant_hz_opt = app.add_option(
+      "--plant-hz", plant_hz, "realtime integration rate [Hz] (default: scenario realtime.plant_hz)");
+  auto* control_hz_opt = app.add_option(
+      "--control-hz", control_hz, "realtime control rate [Hz] (default: realtime.control_hz)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,8 +69,8 @@ int main(int argc, char** argv) {
     o.ready_dir = ready_dir;
     o.command_timeout_ms = command_timeout_ms;
     o.start_timeout_ms = start_timeout_ms;
-    o.plant_hz = plant_hz;
-    o.control_hz = control_hz;
+    o.plant_hz = plant_hz_opt->count() > 0 ? plant_hz : sc.realtime.plant_hz;
+    o.control_hz = control_hz_opt->count() > 0 ? control_hz : sc.realtime.control_hz;
     return run_plant(sc, o);
   } catch (const std::invalid_argument& e) {
     std::cerr << "cefc-plant: " << e.what() << "\n";

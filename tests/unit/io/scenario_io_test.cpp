@@ -68,6 +68,8 @@ void expect_equal(const Scenario& a, const Scenario& b) {
   EXPECT_TRUE(same_bits(a.swerve.k_theta, b.swerve.k_theta));
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_EQ(a.fallback.silent_after, b.fallback.silent_after);
+  EXPECT_TRUE(same_bits(a.realtime.control_hz, b.realtime.control_hz));
+  EXPECT_TRUE(same_bits(a.realtime.plant_hz, b.realtime.plant_hz));
   EXPECT_EQ(a.network.default_spec, b.network.default_spec);
   EXPECT_EQ(a.network.links, b.network.links);
   ASSERT_EQ(a.network.windows.size(), b.network.windows.size());
@@ -271,6 +273,24 @@ TEST(LoadScenario, FallbackSilentAfter) {
   EXPECT_NE(error_of("fallback: {after: 3}").find("unknown key \"fallback.after\""), std::string::npos);
 }
 
+TEST(LoadScenario, RealtimeRates) {
+  const Scenario d = load_scenario_string("");
+  EXPECT_EQ(d.realtime.control_hz, 50.0);
+  EXPECT_EQ(d.realtime.plant_hz, 200.0);
+  const Scenario s = load_scenario_string("realtime: {control_hz: 25, plant_hz: 100}");
+  EXPECT_EQ(s.realtime.control_hz, 25.0);
+  EXPECT_EQ(s.realtime.plant_hz, 100.0);
+  const Scenario o = load_scenario_string("realtime: {control_hz: 25}", {"realtime.plant_hz=50"});
+  EXPECT_EQ(o.realtime.control_hz, 25.0);
+  EXPECT_EQ(o.realtime.plant_hz, 50.0);
+  EXPECT_EQ(load_scenario_string("", {"realtime.plant_hz=50"}).realtime.control_hz, 50.0);
+  EXPECT_NE(error_of("realtime: {plant_hz: 0}").find("realtime.plant_hz"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {control_hz: -5}").find("realtime.control_hz"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {control_hz: fast}").find("realtime.control_hz"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {hz: 3}").find("unknown key \"realtime.hz\""), std::string::npos);
+  EXPECT_NE(error_of("", {"realtime.plant_hz=0"}).find("--set realtime.plant_hz=0"), std::string::npos);
+}
+
 TEST(Overrides, SetValuesParsedAsYaml) {
   const Scenario s = load_scenario_string(
       kIssueExample, {"law.q=10", "law.name=adaptive", "reading=exact", "robots=[[0,0,0],[-4,2,0]]",
@@ -360,6 +380,7 @@ Scenario unusual_scenario() {
   s.swerve.k_theta = 0.25;
   s.seed = 123456789012345ULL;
   s.fallback.silent_after = 100;
+  s.realtime = {33.3, 1.0 / 7.0};
   s.network.default_spec = "delay 50ms 10ms 25% distribution normal loss gemodel 1% 30%";
   s.network.links = {{"2->1", "loss 5% \"quoted\""}, {"0->1", ""}};
   s.network.windows = {{10, 20, {}, "loss 100%"}, {30.5, 31, {"1->2", "3->2"}, "delay 1s"}};
