@@ -572,14 +572,15 @@ class Agent {
   // Realtime pose trigger (agent.hpp): after the period tick, waits on rt_waitset_ (the
   // pose reader's read condition and the tick reader's, which carries the plant's stop
   // tick) for the first pose whose tick is newer than the newest one held at the tick,
-  // at most 1.5 plant periods and never past period_end_ns - guard. Returns false on
+  // at most 1.5 plant periods and never past mid-period. Returns false on
   // stop (signal or stop tick); a timeout keeps the newest pose held and is counted.
   bool wait_fresh_pose(std::int64_t period_end_ns) {
     const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
     const std::int64_t tick_ns = dds::monotonic_ns();
     const auto plant_period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt_.plant_hz));
     const std::int64_t period_ns = period().count();
-    const std::int64_t guard_ns = std::min<std::int64_t>(2000000, period_ns / 4);
+    // Never past mid-period: the rest is left for the step and a loaded host's wake-ups.
+    const std::int64_t guard_ns = period_ns / 2;
     const std::int64_t deadline =
         std::min(tick_ns + plant_period_ns * 3 / 2, period_end_ns - guard_ns);
     for (;;) {

@@ -18,8 +18,9 @@
 // period tick the agent takes the poses and neighbour samples waiting in its readers,
 // then waits (a WaitSet on the pose reader's read condition and the tick reader's,
 // which carries the plant's stop tick) for the first pose whose tick is newer than the
-// newest one held at the tick, bounded by 1.5 plant periods (plant_hz) and by the end
-// of the period minus min(2 ms, period / 4); it then takes the neighbour samples again
+// newest one held at the tick, bounded by 1.5 plant periods (plant_hz) and by the
+// middle of the period (at plant_hz = control_hz a wait to the period's end made a
+// saturated host miss periods); it then takes the neighbour samples again
 // and at once computes and sends the command, so a pose waits only for its transport
 // and the step, not for the next period (plant at 200 Hz: <= 5 ms after the tick). No
 // fresh pose in time: the newest pose held is used, as before, and the period is

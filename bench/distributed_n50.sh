@@ -1,7 +1,13 @@
 #!/bin/sh
 # N agents (default 50) in realtime at 50 Hz on this host: `cefc run` of a chain
 # (chain: {n: N}, baseline law) for SECONDS s of run time on domain 220:
-#   bench/distributed_n50.sh [BUILD] [N] [SECONDS]      (default build-bench, 50, 15)
+#   bench/distributed_n50.sh [BUILD] [N] [SECONDS] [PLANT_HZ]
+#                                    (default build-bench, 50, 15, 50)
+# The plant rate goes to every process as `cefc run --set realtime.plant_hz=PLANT_HZ`
+# (scenario key realtime; agents stay at realtime.control_hz = 50). CEFC_BENCH_AGENT_NICE
+# = K (default 0): renice every agent by +K once they are started, so the plant (one
+# process doing N agents' worth of writes per period) wins the CPU when the host is full
+# (an unprivileged user can lower priorities, not raise the plant's).
 # Reports: start -> every agent matched and the plant started (summary.json
 # distributed.start_to_ready_s, and the slowest agent's time_to_match_ms); missed control
 # periods (sum over agents of agent_<i>.json missed_periods / periods run; target
@@ -15,6 +21,8 @@ build=${1:-$root/build-bench}
 case $build in /*) ;; *) build=$root/$build ;; esac
 n=${2:-50}
 secs=${3:-15}
+plant_hz=${4:-50}
+agent_nice=${CEFC_BENCH_AGENT_NICE:-0}
 domain=${CEFC_BENCH_DOMAIN:-220}
 cefc=$build/tools/cefc
 [ -x "$cefc" ] || { echo "distributed_n50.sh: build $cefc first" >&2; exit 1; }
@@ -44,9 +52,19 @@ hz=$(getconf CLK_TCK)
 t0=$(date +%s.%N)
 # --timeout bounds the run (start-up included) when the host cannot keep up
 "$cefc" run "$dir/chain.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures -q \
-  --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
+  --set "realtime.plant_hz=$plant_hz" --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
 run=$!
 
+# renice the agents as soon as they are listed (logs/pids.txt is written after spawning)
+if [ "$agent_nice" -gt 0 ]; then
+  i=0
+  while [ ! -s "$out/logs/pids.txt" ] && kill -0 "$run" 2> /dev/null && [ $i -lt 600 ]; do
+    sleep 0.05
+    i=$((i + 1))
+  done
+  # shellcheck disable=SC2046
+  renice -n "$agent_nice" -p $(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt") > /dev/null 2>&1 || true
+fi
 # wait for the plant to start (ready/plant), then sample in the middle of the run
 i=0
 while [ ! -e "$out/ready/plant" ] && kill -0 "$run" 2> /dev/null && [ $i -lt 1200 ]; do
@@ -106,7 +124,12 @@ echo "BENCH n$n.agents_with_missed $(jq -s 'map(select(.missed_periods > 0)) | l
 echo "BENCH n$n.periods_without_pose $(jq -s 'map(.periods_without_pose) | add' "$out"/agent_*.json)"
 echo "BENCH n$n.deadline_misses $(jq -s 'map(.deadline_misses // 0) | add' "$out"/agent_*.json)"
 echo "BENCH n$n.hold_tail_periods $(jq -s 'map(.hold_periods + .tail_periods) | add' "$out"/agent_*.json)"
+echo "BENCH n$n.plant_hz $plant_hz"
+echo "BENCH n$n.agent_nice $agent_nice"
 echo "BENCH n$n.plant_late_periods $(jq -r '.late_periods' "$out/plant.json")"
+echo "BENCH n$n.plant_steps $(jq -r '.steps' "$out/plant.json") (expected $secs s x $plant_hz Hz)"
+echo "BENCH n$n.plant_run_time_s $(jq -r '.run_time_s' "$out/plant.json")"
+echo "BENCH n$n.pose_wait_timeouts $(jq -s 'map(.pose_wait_timeouts // 0) | add' "$out"/agent_*.json)"
 printf 'BENCH n%s.cpu_agents_total_pct %.1f\n' "$n" "$(echo "100 * ($b_ag - $a_ag) / $hz / $el" | bc -l)"
 printf 'BENCH n%s.cpu_per_agent_pct %.2f\n' "$n" "$(echo "100 * ($b_ag - $a_ag) / $hz / $el / $n" | bc -l)"
 printf 'BENCH n%s.cpu_plant_pct %.1f\n' "$n" "$(echo "100 * ($b_pl - $a_pl) / $hz / $el" | bc -l)"
