@@ -158,17 +158,6 @@ fs::path find_executable(const std::string& name, const std::string& subdir, con
                            " or build the target " + name + ")");
 }
 
-std::string tail(const fs::path& file, size_t max_lines) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) {
-    lines.push_back(l);
-    if (lines.size() > max_lines) lines.erase(lines.begin());
-  }
-  std::string s;
-  for (const auto& l : lines) s += "    " + l + "\n";
-  return s;
-}
 
 std::optional<nlohmann::json> read_json(const fs::path& file) {
   std::ifstream in(file);
@@ -318,6 +307,22 @@ std::optional<core::Metrics> metrics_of(const core::Scenario& sc, double dt_rec,
   return acc.finish();
 }
 
+// One link's counters from its JSON object (agent_<i>.json "network" or the router's
+// counters file); missing fields are 0.
+netem::LinkCounters counters_from_json(const nlohmann::json& c) {
+  auto get = [&c](const char* f) { return c.value(f, std::uint64_t{0}); };
+  netem::LinkCounters l;
+  l.sent = get("sent");
+  l.delivered = get("delivered");
+  l.dropped = get("dropped");
+  l.limit_drops = get("limit_drops");
+  l.duplicated = get("duplicated");
+  l.reordered = get("reordered");
+  l.delayed = get("delayed");
+  l.corrupted = get("corrupted");
+  return l;
+}
+
 // The union of the agents' agent_<i>.json "network" objects (the links into each robot),
 // as the simulator's counters map (sim::NetemSampleNetwork::counters()).
 std::map<std::string, netem::LinkCounters> agent_link_counters(const fs::path& out, int n) {
@@ -327,14 +332,7 @@ std::map<std::string, netem::LinkCounters> agent_link_counters(const fs::path& o
     if (!j || !j->is_object() || !j->contains("network") || !(*j)["network"].is_object()) continue;
     for (const auto& [key, c] : (*j)["network"].items()) {
       if (!c.is_object()) continue;
-      netem::LinkCounters l;
-      auto get = [&c](const char* f) { return c.value(f, std::uint64_t{0}); };
-      l.sent = get("sent");
-      l.delivered = get("delivered");
-      l.dropped = get("dropped");
-      l.duplicated = get("duplicated");
-      l.reordered = get("reordered");
-      l.delayed = get("delayed");
+      const netem::LinkCounters l = counters_from_json(c);
       links[key] = l;
     }
   }
@@ -398,7 +396,7 @@ void read_layout(PacketNet& net, int robots) {
                                             "--run", net.run}, log);
   if (!s.wait(i, milliseconds(10000)) || !s.child(i).exit->ok()) {
     s.stop(i, milliseconds(1000));
-    throw std::runtime_error("cefc-netem layout failed; its output:\n" + tail(log, 8));
+    throw std::runtime_error("cefc-netem layout failed; its output:\n" + log_tail(log, 8));
   }
   net.netns.assign(static_cast<size_t>(robots), "");
   net.address.assign(static_cast<size_t>(robots), "");
@@ -415,7 +413,7 @@ void read_layout(PacketNet& net, int robots) {
   for (int r = 0; r < robots; ++r) {
     if (net.address[static_cast<size_t>(r)].empty()) {
       throw std::runtime_error("cefc-netem layout gave no address for robot " + std::to_string(r) + ":\n" +
-                               tail(log, 8));
+                               log_tail(log, 8));
     }
   }
 }
@@ -426,16 +424,7 @@ std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::
   if (!j.is_object() || !j.contains("links") || !j["links"].is_object()) return links;
   for (const auto& [key, c] : j["links"].items()) {
     if (!c.is_object()) continue;
-    netem::LinkCounters l;
-    auto get = [&c](const char* f) { return c.value(f, std::uint64_t{0}); };
-    l.sent = get("sent");
-    l.delivered = get("delivered");
-    l.dropped = get("dropped");
-    l.limit_drops = get("limit_drops");
-    l.duplicated = get("duplicated");
-    l.reordered = get("reordered");
-    l.delayed = get("delayed");
-    l.corrupted = get("corrupted");
+    const netem::LinkCounters l = counters_from_json(c);
     links[key] = l;
   }
   return links;
@@ -547,7 +536,7 @@ int run_distributed(const RunOptions& o) {
       net_sup.poll();
       if (!net_sup.child(0).running()) {
         throw std::runtime_error("cefc-netem up exited (" + net_sup.child(0).exit->describe() +
-                                 "); its log ends with:\n" + tail(logs / "router.log", 8));
+                                 "); its log ends with:\n" + log_tail(logs / "router.log", 8));
       }
       std::ifstream f(state);
       const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -611,7 +600,7 @@ int run_distributed(const RunOptions& o) {
       if (!st.failed) {
         st.failed = true;
         st.error = ch.name + " ended early (" + ch.exit->describe() + "); its log " +
-                   ch.log.string() + " ends with:\n" + tail(ch.log, 8);
+                   ch.log.string() + " ends with:\n" + log_tail(ch.log, 8);
       }
     }
     if (packet) {
@@ -619,7 +608,7 @@ int run_distributed(const RunOptions& o) {
       if (!net_sup.child(0).running() && !st.failed) {
         st.failed = true;
         st.error = "cefc-netem (the packet router) ended early (" + net_sup.child(0).exit->describe() +
-                   "); its log ends with:\n" + tail(logs / "router.log", 8);
+                   "); its log ends with:\n" + log_tail(logs / "router.log", 8);
       }
     }
   };
@@ -683,7 +672,7 @@ int run_distributed(const RunOptions& o) {
         if (!sup.child(plant).exit->ok()) {
           st.failed = true;
           st.error = "plant failed (" + sup.child(plant).exit->describe() + "); its log ends with:\n" +
-                     tail(sup.child(plant).log, 8);
+                     log_tail(sup.child(plant).log, 8);
         }
         break;
       }

@@ -39,17 +39,6 @@ struct CliOptions {
   bool quiet = false;
 };
 
-std::string tail_of(const fs::path& file, size_t max_lines) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) {
-    lines.push_back(l);
-    if (lines.size() > max_lines) lines.erase(lines.begin());
-  }
-  std::string s;
-  for (const auto& l : lines) s += "    " + l + "\n";
-  return s;
-}
 
 // One run as `cefc run` (this executable) in DIR/runs/<hash>/.
 RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, const core::Scenario& scenario,
@@ -80,7 +69,7 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   const ChildExit ex = sup.child(i).exit.value_or(ChildExit{});
   if (!ex.ok()) {
     throw std::runtime_error("cefc run " + ex.describe() + " (" + (dir / "run.log").string() + "):\n" +
-                             tail_of(dir / "run.log", 6));
+                             log_tail(dir / "run.log", 6));
   }
   std::ifstream in(dir / "summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);

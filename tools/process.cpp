@@ -8,8 +8,11 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 extern char** environ;
 
@@ -157,6 +160,18 @@ fs::path self_exe_dir() {
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return {};
   return exe.parent_path();
+}
+
+std::string log_tail(const fs::path& file, size_t max_lines) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) {
+    lines.push_back(l);
+    if (lines.size() > max_lines) lines.erase(lines.begin());
+  }
+  std::string s;
+  for (const auto& l : lines) s += "    " + l + "\n";
+  return s;
 }
 
 }  // namespace cefc::tools

@@ -75,4 +75,8 @@ class ProcessSupervisor {
 /// Directory of the running executable (/proc/self/exe), empty if unknown.
 std::filesystem::path self_exe_dir();
 
+/// The last `max_lines` lines of a child's log, each indented by four spaces (for error
+/// messages that quote why a child failed).
+std::string log_tail(const std::filesystem::path& file, size_t max_lines);
+
 }  // namespace cefc::tools
