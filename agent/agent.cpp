@@ -1,6 +1,5 @@
 #include "agent/agent.hpp"
 
-#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
 
@@ -22,6 +21,7 @@
 #include "core/saturation.hpp"
 #include "idl/adapter.hpp"
 #include "idl/config.hpp"
+#include "idl/process_log.hpp"
 #include "io/trajectory_csv.hpp"
 #include "netem/delivery_queue.hpp"
 #include "netem/network.hpp"
@@ -44,17 +44,7 @@ bool finite_pose(const dds::PoseData& p) {
   return std::isfinite(p.pose.x) && std::isfinite(p.pose.y) && std::isfinite(p.pose.theta);
 }
 
-// Writes `text` to `path` atomically (tmp + rename), so a watcher never sees half a file.
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
+using process::write_file_atomic;
 
 // At most one message per interval; counts what it swallowed.
 class RateLimit {
@@ -113,7 +103,7 @@ class Agent {
         opt_(opt),
         n_(sc.n()),
         i_(opt.id),
-        log_(make_logger(opt.id)),
+        log_(process::named_logger("agent." + std::to_string(opt.id))),
         chain_(sc.n(), sc.formation),
         participant_(opt.domain, opt.config_xml),
         state_topic_(participant_),
@@ -164,34 +154,15 @@ class Agent {
   }
 
  private:
-  static std::shared_ptr<spdlog::logger> make_logger(int id) {
-    const std::string name = "agent." + std::to_string(id);
-    auto l = spdlog::get(name);
-    if (!l) l = spdlog::stderr_logger_mt(name);
-    l->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
-    return l;
-  }
-
   static std::vector<std::string> neighbour_partitions(int i, int n) {
     std::vector<std::string> p{dds::robot_partition(i - 1)};
     if (i < n) p.push_back(dds::robot_partition(i + 1));
     return p;
   }
 
-  std::chrono::nanoseconds period() const {
-    return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / opt_.control_hz)));
-  }
-
-  dds::Qos state_qos() const {
-    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
-    dds::Qos q = dds::Qos::realtime(period());
-    q.liveliness(dds::Liveliness::kAutomatic, 3 * period());
-    return q;
-  }
-  dds::Qos stream_qos() const {
-    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
-    return dds::Qos().best_effort().keep_last(1);
-  }
+  std::chrono::nanoseconds period() const { return process::period_from_hz(opt_.control_hz); }
+  dds::Qos state_qos() const { return process::state_qos(opt_.mode, period()); }
+  dds::Qos stream_qos() const { return process::stream_qos(opt_.mode); }
 
   int expected_state_writers() const { return i_ < n_ ? 2 : 1; }
   // Agents reading robot/<i>: i-1 (if it is an agent, i.e. i >= 2) and i+1 (if any).
@@ -577,7 +548,7 @@ class Agent {
   bool wait_fresh_pose(std::int64_t period_end_ns) {
     const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
     const std::int64_t tick_ns = dds::monotonic_ns();
-    const auto plant_period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt_.plant_hz));
+    const std::int64_t plant_period_ns = process::period_from_hz(opt_.plant_hz).count();
     const std::int64_t period_ns = period().count();
     // Never past mid-period: the rest is left for the step and a loaded host's wake-ups.
     const std::int64_t guard_ns = period_ns / 2;
@@ -735,7 +706,7 @@ class Agent {
   void write_json(int rc, double wall_s) {
     nlohmann::json j;
     j["robot"] = i_;
-    j["mode"] = opt_.mode == Mode::kLockstep ? "lockstep" : "realtime";
+    j["mode"] = process::to_string(opt_.mode);
     j["exit_code"] = rc;
     j["ready"] = ready_;
     j["steps"] = steps_;
@@ -834,12 +805,6 @@ class Agent {
 
 }  // namespace
 
-Mode mode_from_string(const std::string& name) {
-  if (name == "lockstep") return Mode::kLockstep;
-  if (name == "realtime") return Mode::kRealtime;
-  throw std::invalid_argument("--mode = \"" + name + "\" (allowed: lockstep, realtime)");
-}
-
 void AgentOptions::validate(const core::Scenario& sc) const {
   if (id < 1 || id > sc.n()) {
     throw std::invalid_argument("--id = " + std::to_string(id) + " (must be in [1, " +
@@ -863,12 +828,7 @@ void AgentOptions::validate(const core::Scenario& sc) const {
 int run_agent(const core::Scenario& sc, const AgentOptions& opt) {
   opt.validate(sc);
   AgentOptions o = opt;
-  if (o.config_xml.empty()) {
-    dds::ConfigOptions c;
-    c.domain_id = o.domain;
-    c.participants = std::min(sc.n() + 2, dds::kMaxParticipantIndex);
-    o.config_xml = dds::make_config_xml(c);
-  }
+  if (o.config_xml.empty()) o.config_xml = process::default_config_xml(o.domain, sc.n());
   Agent agent(sc, o);
   return agent.run();
 }

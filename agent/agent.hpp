@@ -58,19 +58,18 @@
 #include <string>
 
 #include "core/scenario.hpp"
+#include "idl/process.hpp"
 
 namespace cefc::agent {
 
-/// Process exit codes shared by cefc-agent and cefc-plant (the `cefc run` contract).
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitError = 1;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitStartTimeout = 3;
-inline constexpr int kExitCommandTimeout = 4;
-
-enum class Mode : std::uint8_t { kLockstep, kRealtime };
-/// "lockstep" | "realtime"; throws std::invalid_argument otherwise.
-Mode mode_from_string(const std::string& name);
+// Exit codes (the `cefc run` contract) and the time mode, shared with cefc-plant.
+using process::kExitBadInput;
+using process::kExitCommandTimeout;
+using process::kExitError;
+using process::kExitOk;
+using process::kExitStartTimeout;
+using process::Mode;
+using process::mode_from_string;
 
 struct AgentOptions {
   int id = 1;                          ///< robot index, [1, n]

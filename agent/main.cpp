@@ -4,24 +4,13 @@
 // Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
 // 1 other errors.
 #include <CLI/CLI.hpp>
-#include <csignal>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "agent/agent.hpp"
 #include "io/scenario_io.hpp"
 
 namespace {
 void on_signal(int /*sig*/) { cefc::agent::request_stop(); }
-
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::invalid_argument("--dds-config = \"" + path + "\" (cannot read the file)");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,11 +44,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+  cefc::process::on_stop_signals(on_signal);
   try {
     const auto sc = cefc::io::load_scenario(scenario_path, sets);
     AgentOptions o;
@@ -67,7 +52,7 @@ int main(int argc, char** argv) {
     o.out_dir = out_dir;
     o.mode = mode_from_string(mode);
     o.domain = domain < 0 ? 0 : domain;
-    if (!dds_config.empty()) o.config_xml = read_text(dds_config);
+    if (!dds_config.empty()) o.config_xml = cefc::process::read_text_file(dds_config, "--dds-config");
     o.ready_dir = ready_dir;
     o.control_hz = control_hz_opt->count() > 0 ? control_hz : sc.realtime.control_hz;
     o.plant_hz = plant_hz_opt->count() > 0 ? plant_hz : sc.realtime.plant_hz;

@@ -13,11 +13,19 @@ target_link_libraries(cefc_idl PRIVATE cefc_idl_generated PUBLIC CycloneDDS::dds
 target_include_directories(cefc_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(cefc_idl PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)
 
-add_library(cefc_dds dds.cpp config.cpp adapter.cpp)
+# process.cpp: what cefc-agent and cefc-plant share (idl/process.hpp).
+add_library(cefc_dds dds.cpp config.cpp adapter.cpp process.cpp)
 target_include_directories(cefc_dds PUBLIC ${PROJECT_SOURCE_DIR})
 # cefc_idl is PRIVATE: generated headers stay inside idl/ (tests that need the wire
 # types link cefc_idl themselves).
 target_link_libraries(cefc_dds PUBLIC cefc_core CycloneDDS::ddsc PRIVATE cefc_idl cefc_options)
+
+# cefc_process_log: the agent's and the plant's named logger, apart so that cefc_dds
+# does not depend on spdlog.
+find_package(spdlog REQUIRED)
+add_library(cefc_process_log process_log.cpp)
+target_include_directories(cefc_process_log PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_process_log PUBLIC spdlog::spdlog PRIVATE cefc_options)
 
 add_executable(cefc-dds-config config_main.cpp)
 target_link_libraries(cefc-dds-config PRIVATE cefc_dds cefc_options)

@@ -5,8 +5,9 @@ find_package(CLI11 REQUIRED)
 
 add_library(cefc_plant plant.cpp)
 target_include_directories(cefc_plant PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_plant PUBLIC cefc_core PRIVATE cefc_dds cefc_io spdlog::spdlog
-                      cefc_options)
+# cefc_dds PUBLIC: plant.hpp includes idl/process.hpp (Mode, exit codes).
+target_link_libraries(cefc_plant PUBLIC cefc_core cefc_dds PRIVATE cefc_io cefc_process_log
+                      spdlog::spdlog cefc_options)
 
 add_executable(cefc-plant main.cpp)
 target_link_libraries(cefc-plant PRIVATE cefc_plant cefc_io CLI11::CLI11 cefc_options)

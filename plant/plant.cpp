@@ -1,6 +1,5 @@
 #include "plant/plant.hpp"
 
-#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
 
@@ -21,6 +20,7 @@
 #include "core/swerve.hpp"
 #include "idl/adapter.hpp"
 #include "idl/config.hpp"
+#include "idl/process_log.hpp"
 #include "io/trajectory_csv.hpp"
 
 namespace cefc::plant {
@@ -30,16 +30,7 @@ std::atomic<bool> g_stop{false};
 using Clock = std::chrono::steady_clock;
 using core::Vec2;
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
+using process::write_file_atomic;
 
 std::string join(const std::vector<int>& v) {
   std::string s;
@@ -78,7 +69,7 @@ class Plant {
       : sc_(sc),
         opt_(opt),
         n_(sc.n()),
-        log_(make_logger()),
+        log_(process::named_logger("plant")),
         ref_(sc.reference),
         participant_(opt.domain, opt.config_xml),
         state_topic_(participant_),
@@ -147,12 +138,6 @@ class Plant {
   }
 
  private:
-  static std::shared_ptr<spdlog::logger> make_logger() {
-    auto l = spdlog::get("plant");
-    if (!l) l = spdlog::stderr_logger_mt("plant");
-    l->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
-    return l;
-  }
   static std::vector<std::string> follower_partitions(const std::vector<int>& robots) {
     std::vector<std::string> p;
     for (int r : robots) {
@@ -162,19 +147,10 @@ class Plant {
     if (p.empty()) p.push_back("cefc/plant-without-followers");
     return p;
   }
-  std::chrono::nanoseconds control_period() const {
-    return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / opt_.control_hz)));
-  }
   dds::Qos state_qos() const {
-    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
-    dds::Qos q = dds::Qos::realtime(control_period());
-    q.liveliness(dds::Liveliness::kAutomatic, 3 * control_period());
-    return q;
+    return process::state_qos(opt_.mode, process::period_from_hz(opt_.control_hz));
   }
-  dds::Qos stream_qos() const {
-    if (opt_.mode == Mode::kLockstep) return dds::Qos::lockstep();
-    return dds::Qos().best_effort().keep_last(1);
-  }
+  dds::Qos stream_qos() const { return process::stream_qos(opt_.mode); }
 
   std::vector<int> missing_agents() const {
     std::vector<int> missing;
@@ -377,7 +353,7 @@ class Plant {
 
   int run_realtime() {
     const double dt = 1.0 / opt_.plant_hz;
-    const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt_.plant_hz));
+    const std::int64_t period_ns = process::period_from_hz(opt_.plant_hz).count();
     const auto ratio = std::max<std::int64_t>(1, std::llround(opt_.plant_hz / opt_.control_hz));
     const std::int64_t total = std::llround(sc_.duration * opt_.plant_hz);
     const int every = sc_.record_every;
@@ -424,7 +400,7 @@ class Plant {
 
   void write_json(int rc, double wall_s, double run_s) {
     nlohmann::json j;
-    j["mode"] = opt_.mode == Mode::kLockstep ? "lockstep" : "realtime";
+    j["mode"] = process::to_string(opt_.mode);
     j["robots"] = opt_.robots;
     j["exit_code"] = rc;
     j["steps"] = steps_;
@@ -494,12 +470,6 @@ class Plant {
 
 }  // namespace
 
-Mode mode_from_string(const std::string& name) {
-  if (name == "lockstep") return Mode::kLockstep;
-  if (name == "realtime") return Mode::kRealtime;
-  throw std::invalid_argument("--mode = \"" + name + "\" (allowed: lockstep, realtime)");
-}
-
 std::vector<int> parse_robot_list(const std::string& list, int n) {
   std::vector<int> out;
   if (list == "all") {
@@ -556,12 +526,7 @@ int run_plant(const core::Scenario& sc, const PlantOptions& opt) {
   opt.validate(sc);
   sc.validate();
   PlantOptions o = opt;
-  if (o.config_xml.empty()) {
-    dds::ConfigOptions c;
-    c.domain_id = o.domain;
-    c.participants = std::min(sc.n() + 2, dds::kMaxParticipantIndex);
-    o.config_xml = dds::make_config_xml(c);
-  }
+  if (o.config_xml.empty()) o.config_xml = process::default_config_xml(o.domain, sc.n());
   Plant plant(sc, o);
   return plant.run();
 }

@@ -27,19 +27,18 @@
 #include <vector>
 
 #include "core/scenario.hpp"
+#include "idl/process.hpp"
 
 namespace cefc::plant {
 
-/// Exit codes, the same as cefc-agent's (agent/agent.hpp; the `cefc run` contract).
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitError = 1;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitStartTimeout = 3;
-inline constexpr int kExitCommandTimeout = 4;
-
-enum class Mode : std::uint8_t { kLockstep, kRealtime };
-/// "lockstep" | "realtime"; throws std::invalid_argument otherwise.
-Mode mode_from_string(const std::string& name);
+// Exit codes (the `cefc run` contract) and the time mode, shared with cefc-agent.
+using process::kExitBadInput;
+using process::kExitCommandTimeout;
+using process::kExitError;
+using process::kExitOk;
+using process::kExitStartTimeout;
+using process::Mode;
+using process::mode_from_string;
 
 struct PlantOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0

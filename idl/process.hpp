@@ -1,0 +1,55 @@
+// The process-side pieces cefc-agent and cefc-plant share (both may depend on idl/, not
+// on each other): the `cefc run` exit-code contract, the time mode, the realtime period,
+// the QoS profiles of states and streams, and small file/signal helpers. No Cyclone
+// header here: the QoS functions return dds::Qos, declared in idl/dds.hpp.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace cefc::dds {
+class Qos;
+}
+
+namespace cefc::process {
+
+/// Process exit codes of cefc-agent and cefc-plant (the `cefc run` contract).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitStartTimeout = 3;
+inline constexpr int kExitCommandTimeout = 4;
+
+enum class Mode : std::uint8_t { kLockstep, kRealtime };
+/// "lockstep" | "realtime"; throws std::invalid_argument otherwise.
+Mode mode_from_string(const std::string& name);
+/// "lockstep" | "realtime".
+const char* to_string(Mode mode);
+
+/// round(1e9 / hz) ns; hz > 0 (validated by the caller).
+std::chrono::nanoseconds period_from_hz(double hz);
+
+/// RobotState: lockstep reliable keep-last 16 (dds::Qos::lockstep()); realtime
+/// best-effort keep-last 1 with a deadline of one control period and automatic
+/// liveliness with a lease of 3 periods.
+dds::Qos state_qos(Mode mode, std::chrono::nanoseconds control_period);
+/// Poses and commands: lockstep as states; realtime best-effort keep-last 1.
+dds::Qos stream_qos(Mode mode);
+
+/// The Cyclone XML for a process of a run of n robots on `domain` (make_config_xml,
+/// participant indexes for n + 2 participants).
+std::string default_config_xml(int domain, int n);
+
+/// A whole text file; throws std::invalid_argument "<option> = "<path>" (cannot read
+/// the file)" when it cannot be read.
+std::string read_text_file(const std::string& path, const std::string& option);
+
+/// Writes `text` to `path` atomically (tmp + rename), so a watcher never sees half a file.
+void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// Installs `handler` for SIGTERM and SIGINT (sigaction, no SA_RESTART).
+void on_stop_signals(void (*handler)(int));
+
+}  // namespace cefc::process

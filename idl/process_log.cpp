@@ -1,0 +1,15 @@
+#include "idl/process_log.hpp"
+
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+namespace cefc::process {
+
+std::shared_ptr<spdlog::logger> named_logger(const std::string& name) {
+  auto l = spdlog::get(name);
+  if (!l) l = spdlog::stderr_logger_mt(name);
+  l->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+  return l;
+}
+
+}  // namespace cefc::process
