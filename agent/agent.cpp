@@ -689,17 +689,12 @@ class Agent {
 
   // Realtime: percentiles [us] of a new pose's age when the control loop used it.
   nlohmann::json age_percentiles() const {
-    std::vector<std::int64_t> v = pose_age_ns_;
-    nlohmann::json j = {{"samples", v.size()}};
-    if (v.empty()) return j;
-    std::sort(v.begin(), v.end());
-    const auto at = [&](double q) {
-      const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-      return 1e-3 * static_cast<double>(v[std::min(idx, v.size() - 1)]);
-    };
-    j["p50_us"] = at(0.50);
-    j["p99_us"] = at(0.99);
-    j["max_us"] = 1e-3 * static_cast<double>(v.back());
+    const process::LatencyPercentiles p = process::percentiles_us(pose_age_ns_);
+    nlohmann::json j = {{"samples", p.samples}};
+    if (p.samples == 0) return j;
+    j["p50_us"] = p.p50_us;
+    j["p99_us"] = p.p99_us;
+    j["max_us"] = p.max_us;
     return j;
   }
 

@@ -4,7 +4,6 @@
 // Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
 // 1 other errors.
 #include <CLI/CLI.hpp>
-#include <iostream>
 
 #include "agent/agent.hpp"
 #include "io/scenario_io.hpp"
@@ -45,7 +44,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitBadInput;
   }
   cefc::process::on_stop_signals(on_signal);
-  try {
+  return cefc::process::run_guarded("cefc-agent", [&] {
     const auto sc = cefc::io::load_scenario(scenario_path, sets);
     AgentOptions o;
     o.id = id;
@@ -58,11 +57,5 @@ int main(int argc, char** argv) {
     o.plant_hz = plant_hz_opt->count() > 0 ? plant_hz : sc.realtime.plant_hz;
     o.step_timeout_ms = step_timeout_ms;
     return run_agent(sc, o);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "cefc-agent: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "cefc-agent: error: " << e.what() << "\n";
-    return kExitError;
-  }
+  });
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -68,6 +69,34 @@ void on_stop_signals(void (*handler)(int)) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
+}
+
+int run_guarded(const char* program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return kExitError;
+  }
+}
+
+LatencyPercentiles percentiles_us(std::vector<std::int64_t> ns) {
+  LatencyPercentiles r;
+  r.samples = ns.size();
+  if (ns.empty()) return r;
+  std::sort(ns.begin(), ns.end());
+  const auto at = [&](double q) {
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(ns.size()))) - 1;
+    return 1e-3 * static_cast<double>(ns[std::min(idx, ns.size() - 1)]);
+  };
+  r.p50_us = at(0.50);
+  r.p90_us = at(0.90);
+  r.p99_us = at(0.99);
+  r.max_us = 1e-3 * static_cast<double>(ns.back());
+  return r;
 }
 
 }  // namespace cefc::process

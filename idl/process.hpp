@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace cefc::dds {
 class Qos;
@@ -51,5 +53,17 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 
 /// Installs `handler` for SIGTERM and SIGINT (sigaction, no SA_RESTART).
 void on_stop_signals(void (*handler)(int));
+
+/// Runs body() and maps its exceptions to the exit-code contract: std::invalid_argument
+/// -> "<program>: <what>" on stderr, kExitBadInput; any other std::exception ->
+/// "<program>: error: <what>", kExitError. Otherwise body()'s own return value.
+int run_guarded(const char* program, const std::function<int()>& body);
+
+/// Nearest-rank percentiles of latencies [ns], in [us] (all 0 when there are none).
+struct LatencyPercentiles {
+  std::size_t samples = 0;
+  double p50_us = 0.0, p90_us = 0.0, p99_us = 0.0, max_us = 0.0;
+};
+LatencyPercentiles percentiles_us(std::vector<std::int64_t> ns);
 
 }  // namespace cefc::process

@@ -5,7 +5,6 @@
 // Exit codes: 0 done (or SIGTERM/SIGINT), 2 bad input, 3 start timeout, 4 command
 // timeout in lockstep, 1 other errors.
 #include <CLI/CLI.hpp>
-#include <iostream>
 
 #include "io/scenario_io.hpp"
 #include "plant/plant.hpp"
@@ -43,7 +42,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitBadInput;
   }
   cefc::process::on_stop_signals(on_signal);
-  try {
+  return cefc::process::run_guarded("cefc-plant", [&] {
     const auto sc = cefc::io::load_scenario(scenario_path, sets);
     PlantOptions o;
     o.robots = parse_robot_list(robots, sc.n());
@@ -57,11 +56,5 @@ int main(int argc, char** argv) {
     o.plant_hz = plant_hz_opt->count() > 0 ? plant_hz : sc.realtime.plant_hz;
     o.control_hz = control_hz_opt->count() > 0 ? control_hz : sc.realtime.control_hz;
     return run_plant(sc, o);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "cefc-plant: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "cefc-plant: error: " << e.what() << "\n";
-    return kExitError;
-  }
+  });
 }

@@ -43,17 +43,13 @@ std::string join(const std::vector<int>& v) {
 
 // Percentiles [us] of latencies [ns] (nearest rank); {} when there are none.
 nlohmann::json percentiles_us(std::vector<std::int64_t> v) {
-  nlohmann::json j = {{"samples", v.size()}};
-  if (v.empty()) return j;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) {
-    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-    return 1e-3 * static_cast<double>(v[std::min(idx, v.size() - 1)]);
-  };
-  j["p50_us"] = at(0.50);
-  j["p90_us"] = at(0.90);
-  j["p99_us"] = at(0.99);
-  j["max_us"] = 1e-3 * static_cast<double>(v.back());
+  const process::LatencyPercentiles p = process::percentiles_us(std::move(v));
+  nlohmann::json j = {{"samples", p.samples}};
+  if (p.samples == 0) return j;
+  j["p50_us"] = p.p50_us;
+  j["p90_us"] = p.p90_us;
+  j["p99_us"] = p.p99_us;
+  j["max_us"] = p.max_us;
   return j;
 }
 
