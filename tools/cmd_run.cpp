@@ -91,9 +91,6 @@ struct RunOptions {
 // tests' ids (integration 91-199, idl unit tests 215-229).
 constexpr int kAutoDomainFirst = 20;
 constexpr int kAutoDomainCount = 70;
-// The agents' realtime control rate (cefc-agent's --control-hz default): realtime rows
-// are recorded on this grid, not on the scenario's dt.
-constexpr double kRealtimeControlHz = 50.0;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -654,7 +651,8 @@ int run_distributed(const RunOptions& o) {
   ProgressBar bar(!o.quiet && ::isatty(2) != 0, t_total);
   RowCounter plant_rows(out / "robot_0.csv");
   const bool realtime = o.mode == "realtime";
-  const double dt_rec = (realtime ? 1.0 / kRealtimeControlHz : sc.dt) * std::max(sc.record_every, 1);
+  // Realtime rows are recorded on the agents' control grid, lockstep rows on dt.
+  const double dt_rec = (realtime ? 1.0 / sc.realtime.control_hz : sc.dt) * std::max(sc.record_every, 1);
   // Simulated time: the plant's recorded rows in lockstep; the wall clock in realtime.
   auto sim_time = [&] {
     return realtime ? seconds_since(t_run) : static_cast<double>(plant_rows.rows()) * dt_rec;
