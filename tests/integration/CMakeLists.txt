@@ -57,3 +57,18 @@ cefc_process_test(run_distributed_test 120
 cefc_process_test(run_net_test 180
                   SOURCES run_net_test.cpp ${PROJECT_SOURCE_DIR}/tools/process.cpp
                   LIBS cefc_io cefc_dds RUNS cefc cefc-agent cefc-plant cefc-netem)
+
+# DDS sample level through the packet router (root + /dev/net/tun, else skipped):
+# dds_sample_probe pub/sub (RobotState, best-effort) in two namespaces measure one-way
+# sample latency under `delay 50ms` and sample loss under `loss 20%`. Domain 98.
+add_executable(dds_sample_probe dds_sample_probe.cpp)
+target_link_libraries(dds_sample_probe PRIVATE cefc_dds cefc_options)
+add_executable(netem_dds_sample_test netem_dds_sample_test.cpp)
+target_link_libraries(netem_dds_sample_test PRIVATE cefc_netem_router cefc_dds cefc_options
+                      GTest::gtest_main)
+target_compile_definitions(netem_dds_sample_test PRIVATE
+                           CEFC_NETEM_EXE="$<TARGET_FILE:cefc-netem>"
+                           DDS_SAMPLE_PROBE="$<TARGET_FILE:dds_sample_probe>")
+add_dependencies(netem_dds_sample_test cefc-netem dds_sample_probe)
+gtest_discover_tests(netem_dds_sample_test PROPERTIES LABELS integration TIMEOUT 120
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

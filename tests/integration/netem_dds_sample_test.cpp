@@ -1,0 +1,281 @@
+// DDS sample level through cefc-netem: a RobotState publisher (dds_sample_probe pub) in
+// robot 0's namespace and a subscriber (dds_sample_probe sub) in robot 1's, each with
+// its own make_config_xml (own TUN address, multicast off, peers = both addresses),
+// domain 98. Both namespaces share CLOCK_MONOTONIC, so the subscriber measures one-way
+// sample latency directly from stamp_ns.
+//
+// Loss counting: discovery (SPDP/SEDP) crosses the same lossy link, and best-effort data
+// has no repair, so samples written before the reader has matched the writer are missing
+// for reasons other than the link model. The pub waits for a matched reader, and the test
+// counts only ticks after a warm-up of kWarmup ticks and after the first tick received:
+// each of those is one UDP datagram (well below the MTU) lost independently with p.
+// Needs root and /dev/net/tun; otherwise every case skips with the reason.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "idl/config.hpp"
+#include "netem/router/netns.hpp"
+#include "netem/router/topology.hpp"
+
+extern char** environ;
+
+namespace {
+
+using cefc::netem::router::Layout;
+
+constexpr int kDomain = 98;
+constexpr int kCount = 400;  // samples at kHz
+constexpr int kHz = 50;
+constexpr int kWarmup = 25;  // first ticks not counted for loss (0.5 s)
+
+std::string skip_reason() {
+  if (::geteuid() != 0) return "needs root (network namespaces, TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "/dev/net/tun is missing";
+  if (cefc::netem::router::run_command({"ip", "-V"}) != 0) return "iproute2 `ip` is missing";
+  return "";
+}
+
+std::string unique_run() {
+  std::random_device rd;
+  char b[8];
+  std::snprintf(b, sizeof b, "d%05x", rd() & 0xfffffu);
+  return b;
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+/// Waits up to timeout for pid (one this test spawned); SIGKILL after it. Returns the
+/// exit status or -1.
+int wait_for(pid_t pid, double timeout_s) {
+  if (pid <= 0) return -1;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// A probe child (`ip netns exec` execs it, so the pid is the probe's); SIGKILLed if
+/// still running when it goes out of scope.
+struct Child {
+  pid_t pid = -1;
+  ~Child() {
+    if (pid > 0) wait_for(pid, 0.0);
+  }
+  int wait(double timeout_s) {
+    const int rc = wait_for(pid, timeout_s);
+    pid = -1;
+    return rc;
+  }
+};
+
+/// One cefc-netem `up` for a test: SIGTERM + `down --run` in every path.
+class Router {
+ public:
+  Router(int robots, std::vector<std::string> extra)
+      : layout_(unique_run(), robots), dir_("/tmp/cefc-netem-dds-" + layout_.run) {
+    ::mkdir(dir_.c_str(), 0755);
+    std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
+                                     "--run", layout_.run, "--counters", dir_ + "/counters.json"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    pid_ = spawn(argv, dir_ + "/router.log");
+    const std::string state = cefc::netem::router::state_path(layout_.run);
+    for (int k = 0; k < 500 && pid_ > 0; ++k) {
+      if (slurp(state).find("\"routing\"") != std::string::npos) {
+        ready_ = true;
+        break;
+      }
+      int st = 0;
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ~Router() {
+    stop();
+    cefc::netem::router::down_run(layout_.run);  // whatever a failure left
+    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir_);
+  }
+  int stop() {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, SIGTERM);
+    exit_status_ = wait_for(pid_, 10.0);
+    pid_ = -1;
+    return exit_status_;
+  }
+  bool ready() const { return ready_; }
+  const Layout& layout() const { return layout_; }
+  const std::string& dir() const { return dir_; }
+  std::string log() const { return slurp(dir_ + "/router.log"); }
+
+ private:
+  Layout layout_;
+  std::string dir_;
+  pid_t pid_ = -1;
+  bool ready_ = false;
+  int exit_status_ = -1;
+};
+
+struct Sample {
+  long tick;
+  double latency_ms;
+};
+
+struct Result {
+  int pub_rc = -1, sub_rc = -1;
+  std::vector<Sample> samples;
+  std::string pub_log, sub_log;
+};
+
+/// pub in r_0, sub in r_1, kCount samples at kHz.
+Result run_probes(Router& r) {
+  const auto& L = r.layout();
+  std::vector<std::string> cfg(2);
+  for (int i = 0; i < 2; ++i) {
+    cefc::dds::ConfigOptions o;
+    o.domain_id = kDomain;
+    o.interface_address = L.address(i);
+    o.allow_multicast = false;
+    o.peers = {L.address(0), L.address(1)};
+    o.participants = 2;
+    cfg[static_cast<std::size_t>(i)] = r.dir() + "/cyclone" + std::to_string(i) + ".xml";
+    cefc::dds::write_config_file(cfg[static_cast<std::size_t>(i)], o);
+  }
+  const std::string out = r.dir() + "/samples.txt";
+  Result res;
+  Child sub{spawn({"ip", "netns", "exec", L.netns(1), DDS_SAMPLE_PROBE, "sub", "--domain",
+                   std::to_string(kDomain), "--config", cfg[1], "--count", std::to_string(kCount),
+                   "--timeout", "40", "--out", out}, r.dir() + "/sub.log")};
+  Child pub{spawn({"ip", "netns", "exec", L.netns(0), DDS_SAMPLE_PROBE, "pub", "--domain",
+                   std::to_string(kDomain), "--config", cfg[0], "--count", std::to_string(kCount),
+                   "--hz", std::to_string(kHz)}, r.dir() + "/pub.log")};
+  res.pub_rc = pub.wait(45.0);
+  res.sub_rc = sub.wait(10.0);
+  res.pub_log = slurp(r.dir() + "/pub.log");
+  res.sub_log = slurp(r.dir() + "/sub.log");
+  std::ifstream f(out);
+  for (Sample s{}; f >> s.tick >> s.latency_ms;) {
+    s.latency_ms *= 1e-6;  // the file holds ns
+    res.samples.push_back(s);
+  }
+  return res;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(p * static_cast<double>(v.size() - 1)))];
+}
+
+void expect_no_namespaces_of(const std::string& run) {
+  for (const auto& n : cefc::netem::router::list_cefc_netns())
+    EXPECT_NE(n.rfind("cefc" + run + "_r", 0), 0u) << n << " left behind";
+}
+
+#define SKIP_UNLESS_POSSIBLE()             \
+  do {                                     \
+    const std::string why = skip_reason(); \
+    if (!why.empty()) GTEST_SKIP() << why; \
+  } while (0)
+
+TEST(NetemDdsSample, Delay50msOneWaySampleLatencyWithin1msAtP50) {
+  SKIP_UNLESS_POSSIBLE();
+  std::string run;
+  {
+    Router r(2, {"--link", "0->1=delay 50ms"});
+    run = r.layout().run;
+    ASSERT_TRUE(r.ready()) << r.log();
+    const Result res = run_probes(r);
+    EXPECT_EQ(res.pub_rc, 0) << res.pub_log;
+    EXPECT_EQ(res.sub_rc, 0) << res.sub_log;
+    std::vector<double> lat;
+    for (const auto& s : res.samples) lat.push_back(s.latency_ms);
+    ASSERT_GE(lat.size(), static_cast<std::size_t>(kCount * 9 / 10)) << res.sub_log;
+    const double p50 = percentile(lat, 0.5);
+    std::printf("[ dds ] delay 50ms on 0->1: %zu of %d samples, one-way min %.3f p50 %.3f "
+                "p99 %.3f ms\n", lat.size(), kCount, *std::min_element(lat.begin(), lat.end()),
+                p50, percentile(lat, 0.99));
+    EXPECT_GE(p50, 50.0);
+    EXPECT_LE(p50, 51.0);
+    EXPECT_GE(*std::min_element(lat.begin(), lat.end()), 50.0);
+    EXPECT_EQ(r.stop(), 0) << r.log();
+  }
+  expect_no_namespaces_of(run);
+}
+
+TEST(NetemDdsSample, Loss20PercentSampleLossWithinBinomialInterval) {
+  SKIP_UNLESS_POSSIBLE();
+  std::string run;
+  {
+    Router r(2, {"--link", "0->1=loss 20%", "--seed", "5"});
+    run = r.layout().run;
+    ASSERT_TRUE(r.ready()) << r.log();
+    const Result res = run_probes(r);
+    EXPECT_EQ(res.pub_rc, 0) << res.pub_log;
+    EXPECT_EQ(res.sub_rc, 0) << res.sub_log;
+    ASSERT_FALSE(res.samples.empty()) << res.sub_log;
+    std::set<long> ticks;
+    for (const auto& s : res.samples) ticks.insert(s.tick);
+    EXPECT_EQ(ticks.size(), res.samples.size()) << "duplicate ticks";
+    // Counted: ticks after the warm-up and after the first one received (matching done).
+    const long first = std::max<long>(kWarmup, *ticks.begin() + 1);
+    ASSERT_LT(first, kCount - 100) << "matching took too long: first tick " << *ticks.begin();
+    const int n = static_cast<int>(kCount - first);
+    int lost = 0;
+    for (long t = first; t < kCount; ++t) lost += ticks.count(t) == 0 ? 1 : 0;
+    // 99.9 % two-sided normal approximation of the binomial interval: z = 3.2905.
+    const double p = 0.2, half = 3.2905 * std::sqrt(p * (1 - p) / n);
+    const double frac = static_cast<double>(lost) / n;
+    std::printf("[ dds ] loss 20%% on 0->1: first tick received %ld; %d of %d counted ticks "
+                "missing (%.2f %%), interval %.2f-%.2f %%\n", *ticks.begin(), lost, n,
+                100 * frac, 100 * (p - half), 100 * (p + half));
+    EXPECT_NEAR(frac, p, half);
+    EXPECT_EQ(r.stop(), 0) << r.log();
+  }
+  expect_no_namespaces_of(run);
+}
+
+}  // namespace
