@@ -1,5 +1,7 @@
 #include "io/results.hpp"
 
+#include <cstdio>
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -257,6 +259,23 @@ FigureResult make_figures(const fs::path& dir, const std::string& python, const 
 }
 
 FigureResult make_figures(const fs::path& dir) { return make_figures(dir, python_path(), plot_script()); }
+
+std::string write_results(const fs::path& dir, const core::Scenario& scenario,
+                          const std::optional<core::Metrics>& metrics, const RunInfo& info,
+                          bool figures) {
+  write_summary_json(dir, scenario, metrics, info);
+  std::string note = "no figures";
+  if (figures) {
+    const FigureResult fr = make_figures(dir);
+    if (fr.ok) {
+      note = "figures/";
+    } else {
+      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
+    }
+  }
+  write_report_md(dir, scenario, metrics, info);
+  return note;
+}
 
 FigureResult make_compare_figures(const fs::path& out,
                                   const std::vector<std::pair<std::string, fs::path>>& runs) {

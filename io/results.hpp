@@ -75,6 +75,13 @@ FigureResult make_figures(const std::filesystem::path& dir);
 FigureResult make_figures(const std::filesystem::path& dir, const std::string& python,
                           const std::string& script);
 
+/// The whole results directory of a run after its trajectory: summary.json, then the
+/// figures (when `figures` is true; a failure is a warning on stderr, the run stays
+/// valid), then report.md linking what exists. Returns "figures/" or "no figures".
+std::string write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
+                          const std::optional<core::Metrics>& metrics, const RunInfo& info,
+                          bool figures);
+
 /// Overlays several runs: `python tools/plot_compare.py OUT LABEL=RUN_DIR ...`, the
 /// same figure kinds with one line per run (for the paper's Figs. 5-8). `runs` are
 /// (label, run directory) pairs; the log goes to OUT/plot.log.

@@ -819,19 +819,7 @@ int run_distributed(const RunOptions& o) {
       {"metrics_true_errors", true_errors},
       {"problems", merged.problems},
       {"error", st.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.error)}};
-  io::write_summary_json(out, sc, metrics, info);
-
-  std::string figures = "figures/";
-  if (o.no_figures || merged.rows.empty()) {
-    figures = "no figures";
-  } else {
-    const io::FigureResult fr = io::make_figures(out);
-    if (!fr.ok) {
-      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
-      figures = "no figures";
-    }
-  }
-  io::write_report_md(out, sc, metrics, info);
+  const std::string figures = io::write_results(out, sc, metrics, info, !o.no_figures && !merged.rows.empty());
 
   if (st.failed) std::fprintf(stderr, "cefc run: %s\n", st.error.c_str());
   if (!o.quiet) {

@@ -103,19 +103,7 @@ int run_sim(const SimOptions& o) {
   }
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (network) info.network = network_summary(sc, network->counters());
-  io::write_summary_json(out, sc, metrics, info);
-
-  std::string figures = "figures/";
-  if (o.no_figures) {
-    figures = "no figures";
-  } else {
-    const io::FigureResult fr = io::make_figures(out);
-    if (!fr.ok) {
-      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
-      figures = "no figures";
-    }
-  }
-  io::write_report_md(out, sc, metrics, info);
+  const std::string figures = io::write_results(out, sc, metrics, info, !o.no_figures);
 
   if (!o.quiet) {
     std::string p = "cefc sim: " + law_text(sc.law) + ", n = " + std::to_string(sc.n()) + ", " +

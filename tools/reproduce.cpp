@@ -174,8 +174,7 @@ int run_reproduce(const ReproduceOptions& opt) {
     info.command = "reproduce";
     info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     info.nonfinite_steps = r.nonfinite_steps;
-    io::write_summary_json(dir, s, r.metrics, info);
-    io::write_report_md(dir, s, r.metrics, info);
+    io::write_results(dir, s, r.metrics, info, /*figures=*/false);  // overlays below
     dirs.emplace_back(c.name, dir);
     const auto& m = r.metrics;
     md << "| " << c.name << " | " << fmt(m.formation_time_s) << " | " << fmt(m.leader_iae, 1) << " | "

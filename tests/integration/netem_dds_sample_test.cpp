@@ -33,6 +33,7 @@
 
 #include "idl/config.hpp"
 #include "netem/router/netns.hpp"
+#include "tests/integration/netns_support.hpp"
 #include "netem/router/topology.hpp"
 
 extern char** environ;
@@ -46,55 +47,8 @@ constexpr int kCount = 400;  // samples at kHz
 constexpr int kHz = 50;
 constexpr int kWarmup = 25;  // first ticks not counted for loss (0.5 s)
 
-std::string skip_reason() {
-  if (::geteuid() != 0) return "needs root (network namespaces, TUN devices)";
-  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "/dev/net/tun is missing";
-  if (cefc::netem::router::run_command({"ip", "-V"}) != 0) return "iproute2 `ip` is missing";
-  return "";
-}
-
-std::string unique_run() {
-  std::random_device rd;
-  char b[8];
-  std::snprintf(b, sizeof b, "d%05x", rd() & 0xfffffu);
-  return b;
-}
-
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
-/// Waits up to timeout for pid (one this test spawned); SIGKILL after it. Returns the
-/// exit status or -1.
-int wait_for(pid_t pid, double timeout_s) {
-  if (pid <= 0) return -1;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using cefc::it::slurp;
+using cefc::it::wait_for;
 
 /// A probe child (`ip netns exec` execs it, so the pid is the probe's); SIGKILLed if
 /// still running when it goes out of scope.
@@ -114,12 +68,12 @@ struct Child {
 class Router {
  public:
   Router(int robots, std::vector<std::string> extra)
-      : layout_(unique_run(), robots), dir_("/tmp/cefc-netem-dds-" + layout_.run) {
+      : layout_(cefc::it::unique_run('d'), robots), dir_("/tmp/cefc-netem-dds-" + layout_.run) {
     ::mkdir(dir_.c_str(), 0755);
     std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
                                      "--run", layout_.run, "--counters", dir_ + "/counters.json"};
     argv.insert(argv.end(), extra.begin(), extra.end());
-    pid_ = spawn(argv, dir_ + "/router.log");
+    pid_ = cefc::it::spawn_logged(argv, dir_ + "/router.log");
     const std::string state = cefc::netem::router::state_path(layout_.run);
     for (int k = 0; k < 500 && pid_ > 0; ++k) {
       if (slurp(state).find("\"routing\"") != std::string::npos) {
@@ -186,10 +140,10 @@ Result run_probes(Router& r) {
   }
   const std::string out = r.dir() + "/samples.txt";
   Result res;
-  Child sub{spawn({"ip", "netns", "exec", L.netns(1), DDS_SAMPLE_PROBE, "sub", "--domain",
+  Child sub{cefc::it::spawn_logged({"ip", "netns", "exec", L.netns(1), DDS_SAMPLE_PROBE, "sub", "--domain",
                    std::to_string(kDomain), "--config", cfg[1], "--count", std::to_string(kCount),
                    "--timeout", "40", "--out", out}, r.dir() + "/sub.log")};
-  Child pub{spawn({"ip", "netns", "exec", L.netns(0), DDS_SAMPLE_PROBE, "pub", "--domain",
+  Child pub{cefc::it::spawn_logged({"ip", "netns", "exec", L.netns(0), DDS_SAMPLE_PROBE, "pub", "--domain",
                    std::to_string(kDomain), "--config", cfg[0], "--count", std::to_string(kCount),
                    "--hz", std::to_string(kHz)}, r.dir() + "/pub.log")};
   res.pub_rc = pub.wait(45.0);
@@ -217,7 +171,7 @@ void expect_no_namespaces_of(const std::string& run) {
 
 #define SKIP_UNLESS_POSSIBLE()             \
   do {                                     \
-    const std::string why = skip_reason(); \
+    const std::string why = cefc::it::netns_skip_reason(); \
     if (!why.empty()) GTEST_SKIP() << why; \
   } while (0)
 

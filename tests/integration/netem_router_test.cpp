@@ -33,6 +33,7 @@
 
 #include "idl/config.hpp"
 #include "netem/router/netns.hpp"
+#include "tests/integration/netns_support.hpp"
 #include "netem/router/router.hpp"
 #include "netem/router/topology.hpp"
 
@@ -43,65 +44,20 @@ namespace {
 using cefc::netem::router::Layout;
 using cefc::netem::router::monotonic_ns;
 
-std::string skip_reason() {
-  if (::geteuid() != 0) return "needs root (network namespaces, TUN devices)";
-  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "/dev/net/tun is missing";
-  if (cefc::netem::router::run_command({"ip", "-V"}) != 0) return "iproute2 `ip` is missing";
-  return "";
-}
-
-std::string unique_run() {
-  std::random_device rd;
-  char b[8];
-  std::snprintf(b, sizeof b, "z%05x", rd() & 0xfffffu);
-  return b;
-}
-
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
-/// Waits up to timeout for pid; SIGKILL after it. Returns the exit status or -1.
-int wait_for(pid_t pid, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using cefc::it::slurp;
+using cefc::it::wait_for;
 
 /// One cefc-netem `up` process for a test, stopped (SIGTERM) and checked in stop().
 class RouterProcess {
  public:
   RouterProcess(int robots, std::vector<std::string> extra)
-      : layout_(unique_run(), robots), dir_("/tmp/cefc-netem-test-" + layout_.run) {
+      : layout_(cefc::it::unique_run('z'), robots), dir_("/tmp/cefc-netem-test-" + layout_.run) {
     ::mkdir(dir_.c_str(), 0755);
     std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
                                      "--run", layout_.run, "--counters", counters_path(),
                                      "--counters-interval", "0.2"};
     argv.insert(argv.end(), extra.begin(), extra.end());
-    pid_ = spawn(argv, dir_ + "/router.log");
+    pid_ = cefc::it::spawn_logged(argv, dir_ + "/router.log");
     // Ready when the state file says so.
     const std::string state = cefc::netem::router::state_path(layout_.run);
     for (int k = 0; k < 500 && pid_ > 0; ++k) {
@@ -270,7 +226,7 @@ void expect_binomial(int n, double p, int observed, const char* what) {
 
 #define SKIP_UNLESS_POSSIBLE()                                   \
   do {                                                           \
-    const std::string why = skip_reason();                       \
+    const std::string why = cefc::it::netns_skip_reason();                       \
     if (!why.empty()) GTEST_SKIP() << why;                       \
   } while (0)
 
@@ -296,8 +252,8 @@ TEST(NetemRouter, UpAndDownLeaveNothingBehind) {
 
 TEST(NetemRouter, CrashLeavesStateThatDownRemoves) {
   SKIP_UNLESS_POSSIBLE();
-  const Layout layout(unique_run(), 2);
-  const pid_t pid = spawn({CEFC_NETEM_EXE, "up", "--robots", "2", "--run", layout.run},
+  const Layout layout(cefc::it::unique_run('z'), 2);
+  const pid_t pid = cefc::it::spawn_logged({CEFC_NETEM_EXE, "up", "--robots", "2", "--run", layout.run},
                           "/dev/null");
   const std::string state = cefc::netem::router::state_path(layout.run);
   for (int k = 0; k < 500 && slurp(state).find("\"routing\"") == std::string::npos; ++k)
@@ -462,10 +418,10 @@ DdsPerf run_ddsperf(RouterProcess& r, int domain, const std::string& tag) {
   const std::string pong_out = r.dir() + "/pong-" + tag + ".out";
   const std::string ping_out = r.dir() + "/ping-" + tag + ".out";
   // ddsperf reports once a second "size S mean .. 50% X .." where X is round trip / 2.
-  const pid_t pong = spawn({"ip", "netns", "exec", L.netns(1), "env",
+  const pid_t pong = cefc::it::spawn_logged({"ip", "netns", "exec", L.netns(1), "env",
                             "CYCLONEDDS_URI=file://" + cfg[1], "ddsperf", "-i",
                             std::to_string(domain), "-D", "7", "pong"}, pong_out);
-  const pid_t ping = spawn({"ip", "netns", "exec", L.netns(0), "env",
+  const pid_t ping = cefc::it::spawn_logged({"ip", "netns", "exec", L.netns(0), "env",
                             "CYCLONEDDS_URI=file://" + cfg[0], "ddsperf", "-i",
                             std::to_string(domain), "-D", "5", "ping", "20Hz"}, ping_out);
   wait_for(ping, 15.0);

@@ -1,0 +1,80 @@
+// Helpers of the tests that run processes in network namespaces through cefc-netem
+// (netem_router_test, netem_dds_sample_test): the skip rule, unique run ids, spawning
+// with the output to a file, and bounded waits that SIGKILL only the test's own pid.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "netem/router/netns.hpp"
+
+extern char** environ;
+
+namespace cefc::it {
+
+/// Why a namespace test cannot run here, or "" when it can.
+inline std::string netns_skip_reason() {
+  if (::geteuid() != 0) return "needs root (network namespaces, TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "/dev/net/tun is missing";
+  if (cefc::netem::router::run_command({"ip", "-V"}) != 0) return "iproute2 `ip` is missing";
+  return "";
+}
+
+/// A run id for cefc-netem: `prefix` and 5 random hex digits (names stay unique per run).
+inline std::string unique_run(char prefix) {
+  std::random_device rd;
+  char b[8];
+  std::snprintf(b, sizeof b, "%c%05x", prefix, rd() & 0xfffffu);
+  return b;
+}
+
+/// Starts argv (PATH lookup) with stdout and stderr to out_path; -1 on failure.
+inline pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& out_path) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+/// Waits up to timeout for pid (one the test spawned); SIGKILL after it. Returns the
+/// exit status or -1.
+inline int wait_for(pid_t pid, double timeout_s) {
+  if (pid <= 0) return -1;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return -1;
+}
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace cefc::it
