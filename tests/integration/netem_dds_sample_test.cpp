@@ -64,54 +64,7 @@ struct Child {
   }
 };
 
-/// One cefc-netem `up` for a test: SIGTERM + `down --run` in every path.
-class Router {
- public:
-  Router(int robots, std::vector<std::string> extra)
-      : layout_(cefc::it::unique_run('d'), robots), dir_("/tmp/cefc-netem-dds-" + layout_.run) {
-    ::mkdir(dir_.c_str(), 0755);
-    std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
-                                     "--run", layout_.run, "--counters", dir_ + "/counters.json"};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    pid_ = cefc::it::spawn_logged(argv, dir_ + "/router.log");
-    const std::string state = cefc::netem::router::state_path(layout_.run);
-    for (int k = 0; k < 500 && pid_ > 0; ++k) {
-      if (slurp(state).find("\"routing\"") != std::string::npos) {
-        ready_ = true;
-        break;
-      }
-      int st = 0;
-      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
-        pid_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-  ~Router() {
-    stop();
-    cefc::netem::router::down_run(layout_.run);  // whatever a failure left
-    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir_);
-  }
-  int stop() {
-    if (pid_ <= 0) return exit_status_;
-    ::kill(pid_, SIGTERM);
-    exit_status_ = wait_for(pid_, 10.0);
-    pid_ = -1;
-    return exit_status_;
-  }
-  bool ready() const { return ready_; }
-  const Layout& layout() const { return layout_; }
-  const std::string& dir() const { return dir_; }
-  std::string log() const { return slurp(dir_ + "/router.log"); }
-
- private:
-  Layout layout_;
-  std::string dir_;
-  pid_t pid_ = -1;
-  bool ready_ = false;
-  int exit_status_ = -1;
-};
+using cefc::it::RouterProcess;
 
 struct Sample {
   long tick;
@@ -125,7 +78,7 @@ struct Result {
 };
 
 /// pub in r_0, sub in r_1, kCount samples at kHz.
-Result run_probes(Router& r) {
+Result run_probes(RouterProcess& r) {
   const auto& L = r.layout();
   std::vector<std::string> cfg(2);
   for (int i = 0; i < 2; ++i) {
@@ -179,7 +132,7 @@ TEST(NetemDdsSample, Delay50msOneWaySampleLatencyWithin1msAtP50) {
   SKIP_UNLESS_POSSIBLE();
   std::string run;
   {
-    Router r(2, {"--link", "0->1=delay 50ms"});
+    RouterProcess r(2, {"--link", "0->1=delay 50ms"}, 'd');
     run = r.layout().run;
     ASSERT_TRUE(r.ready()) << r.log();
     const Result res = run_probes(r);
@@ -204,7 +157,7 @@ TEST(NetemDdsSample, Loss20PercentSampleLossWithinBinomialInterval) {
   SKIP_UNLESS_POSSIBLE();
   std::string run;
   {
-    Router r(2, {"--link", "0->1=loss 20%", "--seed", "5"});
+    RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "5"}, 'd');
     run = r.layout().run;
     ASSERT_TRUE(r.ready()) << r.log();
     const Result res = run_probes(r);

@@ -47,61 +47,7 @@ using cefc::netem::router::monotonic_ns;
 using cefc::it::slurp;
 using cefc::it::wait_for;
 
-/// One cefc-netem `up` process for a test, stopped (SIGTERM) and checked in stop().
-class RouterProcess {
- public:
-  RouterProcess(int robots, std::vector<std::string> extra)
-      : layout_(cefc::it::unique_run('z'), robots), dir_("/tmp/cefc-netem-test-" + layout_.run) {
-    ::mkdir(dir_.c_str(), 0755);
-    std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
-                                     "--run", layout_.run, "--counters", counters_path(),
-                                     "--counters-interval", "0.2"};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    pid_ = cefc::it::spawn_logged(argv, dir_ + "/router.log");
-    // Ready when the state file says so.
-    const std::string state = cefc::netem::router::state_path(layout_.run);
-    for (int k = 0; k < 500 && pid_ > 0; ++k) {
-      if (slurp(state).find("\"routing\"") != std::string::npos) {
-        ready_ = true;
-        break;
-      }
-      int st = 0;
-      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
-        pid_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-  ~RouterProcess() {
-    stop();
-    cefc::netem::router::down_run(layout_.run);  // whatever a failed test left
-    // Logs, counters and configs stay only for a failed test, to look at.
-    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir_);
-  }
-  bool ready() const { return ready_; }
-  const Layout& layout() const { return layout_; }
-  std::string counters_path() const { return dir_ + "/counters.json"; }
-  std::string dir() const { return dir_; }
-  std::string log() const { return slurp(dir_ + "/router.log"); }
-
-  /// SIGTERM, wait; returns the exit status. The counters file is final afterwards.
-  int stop() {
-    if (pid_ <= 0) return exit_status_;
-    ::kill(pid_, SIGTERM);
-    exit_status_ = wait_for(pid_, 10.0);
-    pid_ = -1;
-    return exit_status_;
-  }
-  nlohmann::json counters() const { return nlohmann::json::parse(slurp(counters_path())); }
-
- private:
-  Layout layout_;
-  std::string dir_;
-  pid_t pid_ = -1;
-  bool ready_ = false;
-  int exit_status_ = -1;
-};
+using cefc::it::RouterProcess;
 
 /// A UDP socket made inside namespace `ns`, bound to addr:port, with a receive timeout.
 int ns_udp_socket(const std::string& ns, const std::string& addr, int port) {
