@@ -74,6 +74,19 @@ class MetricsAccumulator {
   }
   void end_step(std::int64_t k);
 
+  /// The same for a structure-of-arrays caller (the simulator's vectorised kernel):
+  /// begin_step, then for i = 1..n the caller does to max2_data()[i] and final2_data()[i]
+  /// exactly what add_robot does (max and last |e_i|^2), and passes the step's V (summed
+  /// over i = 1..n in that order) and violation flag (some i >= 2 with !(|e_i|^2 <
+  /// threshold^2)) to set_step_sums; then end_step.
+  double* max2_data() { return max2_.data(); }
+  double* final2_data() { return final2_.data(); }
+  double threshold2() const { return thr2_; }
+  void set_step_sums(double V, bool violation) {
+    step_V_ = V;
+    step_violation_ = violation;
+  }
+
   Metrics finish() const;
 
  private:

@@ -1,4 +1,11 @@
 # cefc_sim: the whole chain in one process, with the lockstep semantics; netem_network
 # is the sample-level network the simulator and the agents' receive paths share.
-add_library(cefc_sim simulator.cpp netem_network.cpp)
+add_library(cefc_sim simulator.cpp delayed_kernel.cpp netem_network.cpp)
 target_link_libraries(cefc_sim PUBLIC cefc_core cefc_netem PRIVATE cefc_options)
+# The vectorised fast path (delayed_kernel.hpp), bit-identical to core::compute_law:
+# -ffp-contract=off (from cefc_options) is required; -fno-math-errno lets sqrt vectorise
+# (no errno branch, the same correctly rounded root); -fno-trapping-math lets GCC compute
+# both sides of a select (if-conversion), which changes no value, only which IEEE flags
+# get raised (nothing reads them; it is Clang's default).
+set_source_files_properties(delayed_kernel.cpp PROPERTIES
+                            COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

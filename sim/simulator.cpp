@@ -3,6 +3,7 @@
 #include <atomic>
 
 #include "core/saturation.hpp"
+#include "sim/delayed_kernel.hpp"
 
 namespace cefc::sim {
 namespace {
@@ -100,6 +101,91 @@ void Simulator::sync_poses() {
   }
 }
 
+bool Simulator::fast_path_applies(const SampleNetwork* network) const {
+  return fast_path_ && network == nullptr && sc_.reading == core::Reading::kDelayed &&
+         sc_.plant == core::PlantKind::kIdeal;
+}
+
+void Simulator::record_fast(std::int64_t k, double t, StepSink& sink) {
+  // The sink's rows from the SoA state: p(k), the applied v(k) and the law outputs the
+  // storing kernel wrote (out_[0] stays zero; theta stays as given with the ideal plant).
+  const SoaState& s = soa_;
+  for (int i = 0; i <= n_; ++i) {
+    pose_[i].x = s.px[i];
+    pose_[i].y = s.py[i];
+    v_[i] = Vec2(s.vx[i], s.vy[i]);
+  }
+  for (int i = 1; i <= n_; ++i) {
+    LawOutput& o = out_[i];
+    o.v = Vec2(s.vux[i], s.vuy[i]);
+    o.e = Vec2(s.ex[i], s.ey[i]);
+    o.E = Vec2(s.Ex[i], s.Ey[i]);
+    o.q = s.q[i];
+    o.V = s.V[i];
+  }
+  sink.on_step(StepView{k, t, n_, pose_.data(), v_.data(), out_.data()});
+}
+
+void Simulator::run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std::int64_t& k) {
+  const size_t m = static_cast<size_t>(n_) + 1;
+  SoaState& s = soa_;
+  for (auto* a : {&s.px, &s.py, &s.pxn, &s.pyn, &s.vxp, &s.vyp, &s.vx, &s.vy, &s.ox, &s.oy,
+                  &s.V, &s.ex, &s.ey, &s.Ex, &s.Ey, &s.q, &s.vux, &s.vuy}) {
+    a->assign(m, 0.0);  // all velocities of step -1 are 0
+  }
+  const auto& off = chain_.offsets();
+  for (size_t i = 0; i < m; ++i) {
+    s.px[i] = p_[i].x();
+    s.py[i] = p_[i].y();
+    s.ox[i] = off[i].x();
+    s.oy[i] = off[i].y();
+  }
+  detail::DelayedParams par;
+  par.law = sc_.law;
+  par.limits = sc_.limits;
+  par.dt = sc_.dt;
+  par.thr2 = metrics.threshold2();
+  const auto kernel = detail::delayed_kernel(sc_.law.kind, sc_.limits.saturation, false);
+  const auto kernel_store = detail::delayed_kernel(sc_.law.kind, sc_.limits.saturation, true);
+  const double dt = sc_.dt;
+  const std::int64_t steps = sc_.steps();
+  const int every = sc_.record_every;
+  const bool recording = sink != nullptr && every > 0;
+  for (; k < steps; ++k) {
+    if (g_stop.load(std::memory_order_relaxed)) {
+      result_.interrupted = true;
+      break;
+    }
+    const double t = core::step_time(k, dt);
+    const Vec2 v0 = ref_.velocity(t);
+    s.vx[0] = v0.x();
+    s.vy[0] = v0.y();
+    const bool record = recording && k % every == 0;
+    const detail::DelayedArrays a{s.px.data(),  s.py.data(),  s.vxp.data(),  s.vyp.data(),
+                                  s.ox.data(),  s.oy.data(),  s.pxn.data(),  s.pyn.data(),
+                                  s.vx.data(),  s.vy.data(),  metrics.max2_data(),
+                                  metrics.final2_data(),      s.V.data(),   s.ex.data(),
+                                  s.ey.data(),  s.Ex.data(),  s.Ey.data(),  s.q.data(),
+                                  s.vux.data(), s.vuy.data()};
+    metrics.begin_step();
+    const detail::DelayedTotals tot = (record ? kernel_store : kernel)(a, par, n_);
+    result_.nonfinite_steps += tot.nonfinite;
+    metrics.set_step_sums(tot.V, tot.violation);
+    metrics.end_step(k);
+    if (record) record_fast(k, t, *sink);
+    s.pxn[0] = s.px[0] + dt * s.vx[0];  // robot 0, as integrate()
+    s.pyn[0] = s.py[0] + dt * s.vy[0];
+    std::swap(s.px, s.pxn);
+    std::swap(s.py, s.pyn);
+    std::swap(s.vxp, s.vx);
+    std::swap(s.vyp, s.vy);
+  }
+  for (size_t i = 0; i < m; ++i) {  // the AoS state as the per-robot path leaves it
+    p_[i] = Vec2(s.px[i], s.py[i]);
+    v_prev_[i] = Vec2(s.vxp[i], s.vyp[i]);
+  }
+}
+
 RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   g_stop.store(false, std::memory_order_relaxed);
   const size_t m = static_cast<size_t>(n_) + 1;
@@ -120,7 +206,8 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   const std::int64_t steps = sc_.steps();
   const int every = sc_.record_every;
   std::int64_t k = 0;
-  for (; k < steps; ++k) {
+  if (fast_path_applies(network)) run_fast(sink, metrics, k);
+  for (; k < steps && !result_.interrupted; ++k) {
     if (g_stop.load(std::memory_order_relaxed)) {
       result_.interrupted = true;
       break;
@@ -129,7 +216,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
     v_[0] = ref_.velocity(t);
     if (sc_.reading == core::Reading::kDelayed && network == nullptr) {
       metrics.begin_step();
-      step_delayed(k, metrics);  // the hot path: metrics fused into the law loop
+      step_delayed(k, metrics);  // the per-robot reference of run_fast's kernel
       metrics.end_step(k);
     } else {
       if (sc_.reading == core::Reading::kExact) {

@@ -82,12 +82,21 @@ class Simulator {
   /// Asks a running run() to stop after the current step (async-signal-safe flag).
   static void request_stop();
 
+  /// The delayed reading with the ideal plant and no network runs on a vectorised
+  /// structure-of-arrays kernel (delayed_kernel.hpp) that is bit-identical to the
+  /// per-robot core::compute_law path. false forces the per-robot path (tests compare
+  /// the two; benchmarks measure both).
+  void set_fast_path(bool enabled) { fast_path_ = enabled; }
+
  private:
   void step_delayed(std::int64_t k, core::MetricsAccumulator& metrics);
   void sync_poses();
   void step_networked(std::int64_t k, SampleNetwork& net);
   void step_exact(std::int64_t k);
   void integrate(std::int64_t k);
+  bool fast_path_applies(const SampleNetwork* network) const;
+  void run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std::int64_t& k);
+  void record_fast(std::int64_t k, double t, StepSink& sink);
 
   core::Scenario sc_;
   core::FormationChain chain_;
@@ -104,6 +113,13 @@ class Simulator {
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
   core::FallbackPolicy fallback_;
   RunResult result_;
+  bool fast_path_ = true;
+  // The fast path's state: p(k) and p(k+1), applied v(k-1) and v(k), offsets, V_i, and
+  // the law diagnostics of recorded steps; each indexed 0..n.
+  struct SoaState {
+    std::vector<double> px, py, pxn, pyn, vxp, vyp, vx, vy, ox, oy, V;
+    std::vector<double> ex, ey, Ex, Ey, q, vux, vuy;
+  } soa_;
 };
 
 /// Convenience: Simulator(scenario).run(sink).
