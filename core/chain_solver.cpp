@@ -1,52 +1,104 @@
 #include "core/chain_solver.hpp"
 
 namespace cefc::core {
+namespace {
 
-void ChainSolver::resize(int n_robots) {
-  n_ = n_robots;
-  w_.assign(static_cast<size_t>(n_robots) + 1, Vec2::Zero());
+// Every operation below is the one of the first implementation (a pass for e, a
+// backward pass for w, a forward sum, a finite check; tests/unit/core/chain_solver_test
+// keeps it and compares bit for bit), with the passes fused and the law's constants
+// hoisted; w is kept in out[i].v until the forward sum replaces it by v.
+
+template <LawKind K>
+LawStatus solve_coupled(const LawParams& law, const Vec2* p, const Vec2* offsets, const Vec2& v0,
+                        LawOutput* out, int n) {
+  const double k = law.k, q_const = law.q, kd = law.kd;
+  // The tail, eqs. (11), (13): q = 0, E = e, V = 0.5 (1 / (1 + 0)) |E|^2, w = k e.
+  Vec2 e_next = position_error(p[n - 1], offsets[n], p[n]);
+  Vec2 w_next = k * e_next;
+  {
+    LawOutput& o = out[n];
+    o.e = e_next;
+    o.q = 0.0;
+    o.E = e_next;
+    o.V = 0.5 * (1.0 / (1.0 + 0.0)) * e_next.squaredNorm();
+    o.v = w_next;
+  }
+  const double inv_const = 1.0 / (1.0 + q_const);
+  const double half_inv_const = 0.5 * inv_const;
+  const double qk_const = (1.0 + q_const) * k;
+  for (int i = n - 1; i >= 1; --i) {
+    const Vec2 e = position_error(p[i - 1], offsets[i], p[i]);
+    double q, half_inv, qk;
+    if constexpr (K == LawKind::kCoupled) {
+      q = q_const;
+      half_inv = half_inv_const;
+      qk = qk_const;
+    } else {  // coupling_ratio, eq. (20)
+      q = kd * e_next.norm();
+      half_inv = 0.5 * (1.0 / (1.0 + q));
+      qk = (1.0 + q) * k;
+    }
+    LawOutput& o = out[i];
+    o.e = e;
+    o.q = q;
+    o.E = e - q * e_next;                      // eq. (9)
+    o.V = half_inv * o.E.squaredNorm();        // eq. (14)
+    const Vec2 w = qk * o.E + q * w_next;      // w_i - q w_{i+1} = (1 + q) k E_i
+    o.v = w;
+    e_next = e;
+    w_next = w;
+  }
+  Vec2 v_prev = v0;
+  bool finite = true;
+  for (int i = 1; i <= n; ++i) {
+    const Vec2 v = v_prev + out[i].v;  // out[i].v holds w_i
+    out[i].v = v;
+    finite &= is_finite(v);
+    v_prev = v;
+  }
+  return finite ? LawStatus::kOk : LawStatus::kNonFiniteInput;
 }
+
+LawStatus solve_baseline(const LawParams& law, const Vec2* p, const Vec2* offsets, const Vec2& v0,
+                         LawOutput* out, int n) {
+  const double k = law.k;
+  Vec2 v_prev = v0;
+  bool finite = true;
+  for (int i = 1; i <= n; ++i) {  // eq. (19) in chain order
+    LawOutput& o = out[i];
+    o.e = position_error(p[i - 1], offsets[i], p[i]);
+    o.E = o.e;
+    o.q = 0.0;
+    o.V = 0.5 * o.E.squaredNorm();
+    o.v = v_prev + k * o.e;
+    finite &= is_finite(o.v);
+    v_prev = o.v;
+  }
+  return finite ? LawStatus::kOk : LawStatus::kNonFiniteInput;
+}
+
+}  // namespace
+
+void ChainSolver::resize(int n_robots) { n_ = n_robots; }
 
 LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* offsets,
                              const Vec2& v0, LawOutput* out) {
   const int n = n_;
-  for (int i = 1; i <= n; ++i) out[i].e = position_error(p[i - 1], offsets[i], p[i]);
-
-  if (law.kind == LawKind::kBaseline) {
-    Vec2 v_prev = v0;
-    for (int i = 1; i <= n; ++i) {  // eq. (19) in chain order
-      out[i].E = out[i].e;
-      out[i].q = 0.0;
-      out[i].V = 0.5 * out[i].E.squaredNorm();
-      out[i].v = v_prev + law.k * out[i].e;
-      v_prev = out[i].v;
-    }
-  } else {
-    // With w_i = v_i - v_{i-1}, row i < n reads w_i - q_i w_{i+1} = (1 + q_i) k E_i and
-    // row n reads w_n = k e_n: one backward pass for w, one forward sum for v. A Thomas
-    // sweep on the rows as written loses about q^n * eps of relative accuracy (its pivots
-    // 1 - |c'_i| shrink like q^-i) and divides by zero for long chains with q > 1.
-    for (int i = n; i >= 1; --i) {
-      const bool tail = (i == n);
-      const double q = tail ? 0.0 : coupling_ratio(law, true, out[i + 1].e);
-      out[i].q = q;
-      out[i].E = tail ? out[i].e : Vec2(out[i].e - q * out[i + 1].e);  // eqs. (9), (11)
-      out[i].V = 0.5 * (1.0 / (1.0 + q)) * out[i].E.squaredNorm();       // eq. (14)
-      w_[i] = tail ? Vec2(law.k * out[i].e) : Vec2((1.0 + q) * law.k * out[i].E + q * w_[i + 1]);
-    }
-    Vec2 v_prev = v0;
-    for (int i = 1; i <= n; ++i) {
-      out[i].v = v_prev + w_[i];
-      v_prev = out[i].v;
-    }
+  if (n < 1) return LawStatus::kOk;
+  // With w_i = v_i - v_{i-1}, row i < n reads w_i - q_i w_{i+1} = (1 + q_i) k E_i and
+  // row n reads w_n = k e_n: one backward pass for w, one forward sum for v. A Thomas
+  // sweep on the rows as written loses about q^n * eps of relative accuracy (its pivots
+  // 1 - |c'_i| shrink like q^-i) and divides by zero for long chains with q > 1.
+  LawStatus s = LawStatus::kOk;
+  switch (law.kind) {
+    case LawKind::kBaseline: s = solve_baseline(law, p, offsets, v0, out, n); break;
+    case LawKind::kCoupled: s = solve_coupled<LawKind::kCoupled>(law, p, offsets, v0, out, n); break;
+    case LawKind::kAdaptive: s = solve_coupled<LawKind::kAdaptive>(law, p, offsets, v0, out, n); break;
   }
-  for (int i = 1; i <= n; ++i) {
-    if (!is_finite(out[i].v)) {
-      for (int j = 1; j <= n; ++j) out[j] = LawOutput{};
-      return LawStatus::kNonFiniteInput;
-    }
+  if (s != LawStatus::kOk) {
+    for (int j = 1; j <= n; ++j) out[j] = LawOutput{};
   }
-  return LawStatus::kOk;
+  return s;
 }
 
 }  // namespace cefc::core

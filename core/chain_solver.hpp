@@ -11,8 +11,6 @@
 // The baseline's exact reading is eq. (19) in chain order.
 #pragma once
 
-#include <vector>
-
 #include "core/laws.hpp"
 
 namespace cefc::core {
@@ -29,7 +27,6 @@ class ChainSolver {
                   LawOutput* out);
 
  private:
-  std::vector<Vec2> w_;  // w_i = v_i - v_{i-1}
   int n_ = 0;
 };
 

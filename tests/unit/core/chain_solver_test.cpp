@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -231,6 +233,82 @@ TEST(ChainSolver, NonFiniteInputZeroesRobots1ToN) {
       EXPECT_EQ(out[i].q, 0.0);
     }
   }
+}
+
+// The solver as first written (one pass for e, a backward pass for w, a forward sum,
+// a finite check), kept verbatim: the solver's loops were fused and specialised per law
+// for speed, and its results must stay the same bit for bit.
+LawStatus reference_solve(const LawParams& law, const Vec2* p, const Vec2* offsets,
+                          const Vec2& v0, LawOutput* out, int n) {
+  std::vector<Vec2> w_(static_cast<size_t>(n) + 1, Vec2::Zero());
+  for (int i = 1; i <= n; ++i) out[i].e = position_error(p[i - 1], offsets[i], p[i]);
+  if (law.kind == LawKind::kBaseline) {
+    Vec2 v_prev = v0;
+    for (int i = 1; i <= n; ++i) {
+      out[i].E = out[i].e;
+      out[i].q = 0.0;
+      out[i].V = 0.5 * out[i].E.squaredNorm();
+      out[i].v = v_prev + law.k * out[i].e;
+      v_prev = out[i].v;
+    }
+  } else {
+    for (int i = n; i >= 1; --i) {
+      const bool tail = (i == n);
+      const double q = tail ? 0.0 : coupling_ratio(law, true, out[i + 1].e);
+      out[i].q = q;
+      out[i].E = tail ? out[i].e : Vec2(out[i].e - q * out[i + 1].e);
+      out[i].V = 0.5 * (1.0 / (1.0 + q)) * out[i].E.squaredNorm();
+      w_[i] = tail ? Vec2(law.k * out[i].e) : Vec2((1.0 + q) * law.k * out[i].E + q * w_[i + 1]);
+    }
+    Vec2 v_prev = v0;
+    for (int i = 1; i <= n; ++i) {
+      out[i].v = v_prev + w_[i];
+      v_prev = out[i].v;
+    }
+  }
+  for (int i = 1; i <= n; ++i) {
+    if (!is_finite(out[i].v)) {
+      for (int j = 1; j <= n; ++j) out[j] = LawOutput{};
+      return LawStatus::kNonFiniteInput;
+    }
+  }
+  return LawStatus::kOk;
+}
+
+bool same_bits(const LawOutput& a, const LawOutput& b) {
+  const double x[] = {a.v.x(), a.v.y(), a.e.x(), a.e.y(), a.E.x(), a.E.y(), a.q, a.V};
+  const double y[] = {b.v.x(), b.v.y(), b.e.x(), b.e.y(), b.E.x(), b.E.y(), b.q, b.V};
+  return std::memcmp(x, y, sizeof x) == 0;
+}
+
+TEST(ChainSolver, BitIdenticalToTheFirstImplementation) {
+  std::mt19937_64 rng(13);
+  int nonfinite = 0;
+  for (const LawKind kind : {LawKind::kBaseline, LawKind::kCoupled, LawKind::kAdaptive}) {
+    for (const int n : {1, 2, 3, 4, 7, 17, 50, 1000}) {
+      for (int rep = 0; rep < 6; ++rep) {
+        auto c = test::random_chain(rng, n);
+        LawParams law = make_law(kind, std::uniform_real_distribution<double>(0.3, 2.0)(rng),
+                                 draw_q(rng, std::min(n, 8)), 0.5);
+        if (rep == 4) law.kd = 1e307, law.q = 1e307;  // q overflows the chain: non-finite
+        if (rep == 5) c.p[static_cast<size_t>(n / 2)].x() = std::numeric_limits<double>::infinity();
+        SCOPED_TRACE(std::string(to_string(kind)) + " n " + std::to_string(n) + " rep " +
+                     std::to_string(rep));
+        const auto m = static_cast<size_t>(n) + 1;
+        std::vector<LawOutput> a(m), b(m);
+        ChainSolver solver(n);
+        const LawStatus sa = solver.solve(law, c.p.data(), c.offsets.data(), c.v0, a.data());
+        const LawStatus sb = reference_solve(law, c.p.data(), c.offsets.data(), c.v0, b.data(), n);
+        ASSERT_EQ(sa, sb);
+        nonfinite += sa != LawStatus::kOk;
+        for (size_t i = 1; i < m; ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "robot " << i;
+        // A second solve with the same solver (its scratch reused) gives the same.
+        ASSERT_EQ(solver.solve(law, c.p.data(), c.offsets.data(), c.v0, a.data()), sb);
+        for (size_t i = 1; i < m; ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "robot " << i;
+      }
+    }
+  }
+  EXPECT_GT(nonfinite, 10);  // the non-finite cases are exercised
 }
 
 TEST(ChainSolver, ResizeReusesTheSolver) {
