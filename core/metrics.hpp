@@ -52,10 +52,17 @@ class MetricsAccumulator {
   /// n robots (1..n), control period dt [s], completion threshold [m] (> 0).
   MetricsAccumulator(int n, double dt, double threshold);
 
-  /// Adds step k (k = 0, 1, ... in order) from the law outputs out[1..n].
+  /// Adds step k (k = 0, 1, ... in order) from the law outputs out[1..n]. (What
+  /// begin_step, add_robot for i = 1..n and end_step do, with the step's sums in
+  /// registers.)
   void add(std::int64_t k, const LawOutput* out) {
-    begin_step();
-    for (int i = 1; i <= n_; ++i) add_robot(i, out[i]);
+    double V = 0.0;
+    bool violation = false;
+    double* max2 = max2_.data();
+    double* final2 = final2_.data();
+    for (int i = 1; i <= n_; ++i) robot(i, out[i], thr2_, max2, final2, V, violation);
+    step_V_ = V;
+    step_violation_ = violation;
     end_step(k);
   }
 
@@ -65,12 +72,7 @@ class MetricsAccumulator {
     step_violation_ = false;
   }
   void add_robot(int i, const LawOutput& o) {
-    const double e2 = o.e.squaredNorm();
-    double& mx = max2_[static_cast<size_t>(i)];
-    mx = e2 > mx ? e2 : mx;
-    final2_[static_cast<size_t>(i)] = e2;
-    step_violation_ |= (i >= 2) & !(e2 < thr2_);  // NaN counts as a violation
-    step_V_ += o.V;
+    robot(i, o, thr2_, max2_.data(), final2_.data(), step_V_, step_violation_);
   }
   void end_step(std::int64_t k);
 
@@ -90,6 +92,17 @@ class MetricsAccumulator {
   Metrics finish() const;
 
  private:
+  // Robot i's share of a step: max and last |e_i|^2, the violation flag, V += V_i.
+  static void robot(int i, const LawOutput& o, double thr2, double* max2, double* final2,
+                    double& V, bool& violation) {
+    const double e2 = o.e.squaredNorm();
+    double& mx = max2[i];
+    mx = e2 > mx ? e2 : mx;
+    final2[i] = e2;
+    violation |= (i >= 2) & !(e2 < thr2);  // NaN counts as a violation
+    V += o.V;
+  }
+
   int n_;
   double dt_, thr2_;
   std::int64_t steps_ = 0;

@@ -67,12 +67,14 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
   }
 }
 
-void Simulator::step_exact(std::int64_t /*k*/) {
+void Simulator::step_exact(std::int64_t k, core::MetricsAccumulator& metrics) {
   if (solver_.solve(sc_.law, p_.data(), chain_.offsets().data(), v_[0], out_.data()) !=
       core::LawStatus::kOk) {
     ++result_.nonfinite_steps;
   }
-  for (int i = 1; i <= n_; ++i) v_[i] = core::saturate(out_[i].v, sc_.limits);
+  const core::Limits lim = sc_.limits;
+  for (int i = 1; i <= n_; ++i) v_[i] = core::saturate(out_[i].v, lim);
+  metrics.add(k, out_.data());
 }
 
 void Simulator::integrate(std::int64_t /*k*/) {
@@ -220,8 +222,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
       metrics.end_step(k);
     } else {
       if (sc_.reading == core::Reading::kExact) {
-        step_exact(k);
-        metrics.add(k, out_.data());
+        step_exact(k, metrics);
       } else {
         step_networked(k, *network);
         metrics.add(k, truth_.data());  // the robots' e is from stale samples

@@ -92,7 +92,7 @@ class Simulator {
   void step_delayed(std::int64_t k, core::MetricsAccumulator& metrics);
   void sync_poses();
   void step_networked(std::int64_t k, SampleNetwork& net);
-  void step_exact(std::int64_t k);
+  void step_exact(std::int64_t k, core::MetricsAccumulator& metrics);
   void integrate(std::int64_t k);
   bool fast_path_applies(const SampleNetwork* network) const;
   void run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std::int64_t& k);
