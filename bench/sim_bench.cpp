@@ -1,6 +1,9 @@
 // Simulator throughput in robot-steps per second (items_per_second), no trajectory
 // recording, every diagnostic the law returns (e, E, q, V) and the streaming metrics.
-//   BM_SimDelayed/n, BM_SimExact/n: the coupled law (q = 5), n = 3, 100, 1000;
+//   BM_SimDelayed/n, BM_SimExact/n: the coupled law, n = 3, 100, 1000; q = 5 (the
+//       paper's) for the delayed reading, q = 0.5 for the exact one: its solution grows
+//       like q^n, so with q = 5 and n = 1000 every step overflows and is zeroed (counter
+//       nonfinite_steps); the work per robot-step does not depend on q;
 //   BM_SimDelayed{Baseline,Adaptive}/1000: the other two laws;
 //   BM_SimDelayedPerRobot/1000: the delayed reading on the per-robot core::compute_law
 //       path (Simulator::set_fast_path(false)), which the fast path replaces.
@@ -19,13 +22,13 @@
 namespace {
 using namespace cefc;
 
-core::Scenario chain(int n, core::Reading reading, core::LawKind kind = core::LawKind::kCoupled) {
+core::Scenario chain(int n, core::Reading reading, core::LawKind kind) {
   core::Scenario s;
   s.robots.assign(static_cast<size_t>(n) + 1, core::Pose2{});
   s.formation.assign(static_cast<size_t>(n), core::Link{1.0, 1.5707963267948966});
   for (int i = 1; i <= n; ++i) s.robots[i] = core::Pose2{-4.0 * i, 2.0, 0.0};
   s.law.kind = kind;
-  s.law.q = 5.0;
+  s.law.q = reading == core::Reading::kExact ? 0.5 : 5.0;
   s.reading = reading;
   s.record_every = 0;
   s.duration = 1.0e6 / n * s.dt;  // about 10^6 robot-steps per run
@@ -36,13 +39,15 @@ void BM_Sim(benchmark::State& state, core::Reading reading, core::LawKind kind, 
   const int n = static_cast<int>(state.range(0));
   sim::Simulator sim(chain(n, reading, kind));
   sim.set_fast_path(fast);
-  std::int64_t robot_steps = 0;
+  std::int64_t robot_steps = 0, nonfinite = 0;
   for (auto _ : state) {
     auto r = sim.run();
     benchmark::DoNotOptimize(r.metrics.leader_iae);
     robot_steps += r.steps * n;
+    nonfinite = r.nonfinite_steps;
   }
   state.SetItemsProcessed(robot_steps);
+  state.counters["nonfinite_steps"] = static_cast<double>(nonfinite);  // of the last run
 }
 void BM_SimDelayed(benchmark::State& s) { BM_Sim(s, core::Reading::kDelayed, core::LawKind::kCoupled); }
 void BM_SimExact(benchmark::State& s) { BM_Sim(s, core::Reading::kExact, core::LawKind::kCoupled); }
