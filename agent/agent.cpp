@@ -105,6 +105,7 @@ class Agent {
         i_(opt.id),
         log_(process::named_logger("agent." + std::to_string(opt.id))),
         chain_(sc.n(), sc.formation),
+        sched_(opt.mode == Mode::kRealtime ? sc.realtime.priority : 0),
         participant_(opt.domain, opt.config_xml),
         state_topic_(participant_),
         pose_topic_(participant_),
@@ -137,6 +138,7 @@ class Agent {
       foll_->id = i_ + 1;
     }
     make_network();
+    if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
     std::filesystem::create_directories(opt.out_dir);
     csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir /
                                                      ("robot_" + std::to_string(i_) + ".csv"));
@@ -388,7 +390,6 @@ class Agent {
         if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
         const auto& t = buf[static_cast<std::size_t>(j)];
         if (t.stop) stop_tick_ = true;
-        last_tick_ = t;
       }
     }
   }
@@ -576,6 +577,11 @@ class Agent {
     const core::Vec2 off_f = i_ < n_ ? off[static_cast<std::size_t>(i_ + 1)] : core::Vec2::Zero();
     const core::Vec2 off_i = off[static_cast<std::size_t>(i_)];
     const std::int64_t period_ns = period().count();
+    // The control loop starts with the plant: the first pose (the plant starts once every
+    // agent is ready, seconds later for a large chain). Periods before it are not control
+    // periods, so they are neither run nor counted as missed.
+    const int first = wait_for([&] { return latest_pose_.has_value(); }, "the plant's first pose", 0);
+    if (first != kExitOk) return first < 0 ? kExitOk : first;
     rt_start_ns_ = dds::monotonic_ns();
     core::Vec2 v_prev = core::Vec2::Zero();
     core::LawOutput out;
@@ -610,8 +616,7 @@ class Agent {
         s.stamp_ns = now_ns;
         s.pose = pose.pose;
         s.v = v_prev;
-        s.set_law(out);
-        state_writer_.write(s);
+        s.set_law(out);  // this period's state: the pose and the previous step's law output
         const auto mode = core::build_view(pose.pose.position(), off_i, off_f, pred_.held,
                                            foll_ ? &foll_->held : nullptr, p, policy_, view);
         count_mode(mode);
@@ -626,10 +631,13 @@ class Agent {
         c.stamp_ns = dds::monotonic_ns();
         c.v_world = v;
         cmd_writer_.write(c);
+        // The state after the command: its two datagrams (one per neighbour) are not on
+        // the pose -> command path the plant waits for; neighbours read it next period.
+        state_writer_.write(s);
         if (every > 0 && p % every == 0) {
-          // Plant time: the last tick's t plus the wall time since it was stamped.
-          const double t = last_tick_ ? last_tick_->t + 1e-9 * static_cast<double>(now_ns - last_tick_->stamp_ns)
-                                      : core::step_time(p, 1.0 / opt_.control_hz);
+          // Plant time: the pose's plant step time plus the wall time since it was stamped.
+          const double t = core::step_time(pose.tick, 1.0 / opt_.plant_hz) +
+                           1e-9 * static_cast<double>(now_ns - pose.stamp_ns);
           csv_->write_row(t, i_, pose.pose, v, out);
         }
         v_prev = v;
@@ -647,6 +655,10 @@ class Agent {
       if (late > 0) {
         const std::int64_t skipped = late / period_ns + 1;
         missed_periods_ += skipped;
+        if (late_events_.size() < kMaxLateEvents) {
+          late_events_.push_back({1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_),
+                                  late / 1000, skipped});
+        }
         add_ns(next, skipped * period_ns);
         period_end_ns += skipped * period_ns;
         p += skipped;
@@ -724,6 +736,10 @@ class Agent {
       j["pose_age_at_use"] = age_percentiles();
       j["pose_triggered_periods"] = pose_triggered_;
       j["pose_wait_timeouts"] = pose_wait_timeouts_;
+      j["scheduling"] = {{"fifo_priority", sched_.requested}, {"applied", sched_.applied}, {"error", sched_.error}};
+      nlohmann::json late = nlohmann::json::array();  // when and by how much the loop ran late
+      for (const auto& e : late_events_) late.push_back({{"t_s", e.t_s}, {"late_us", e.late_us}, {"skipped", e.skipped}});
+      j["late_events"] = late;
     }
     try {
       j["deadline_misses"] = state_reader_.requested_deadline_missed().total_count;
@@ -744,6 +760,7 @@ class Agent {
   int i_;
   std::shared_ptr<spdlog::logger> log_;
   core::FormationChain chain_;
+  process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
   dds::StateTopic state_topic_;
   dds::PoseTopic pose_topic_;
@@ -775,7 +792,6 @@ class Agent {
   std::optional<Neighbour> foll_;
   std::map<std::int64_t, dds::PoseData> poses_;
   std::optional<dds::PoseData> latest_pose_;
-  std::optional<dds::TickData> last_tick_;
   bool stop_tick_ = false;
   bool ready_ = false;
   std::vector<int> ready_ids_;  // neighbour robots whose state writers matched at readiness
@@ -796,6 +812,13 @@ class Agent {
   std::int64_t pose_wait_timeouts_ = 0;  // realtime: no fresh pose in time (held one used)
   std::int64_t last_used_pose_tick_ = -1;
   std::vector<std::int64_t> pose_age_ns_;  // realtime latency instrumentation
+  struct LateEvent {
+    double t_s;             // since the loop started [s]
+    std::int64_t late_us;   // how late the period tick was taken [us]
+    std::int64_t skipped;   // periods skipped
+  };
+  static constexpr std::size_t kMaxLateEvents = 10000;
+  std::vector<LateEvent> late_events_;     // realtime: the first kMaxLateEvents misses
 };
 
 }  // namespace

@@ -12,9 +12,14 @@
 // and core::saturate, sends VelocityCommand(k, v_i(k)) and records the row of step k.
 // The arithmetic is the simulator's, so the rows equal `cefc sim`'s bit for bit.
 //
-// Realtime: a loop at control_hz on CLOCK_MONOTONIC (clock_nanosleep, absolute); the
+// Realtime: a loop at control_hz on CLOCK_MONOTONIC (clock_nanosleep, absolute),
+// started by the plant's first pose (the plant starts when every agent is ready); the
 // period grid, and the missed-period accounting (a late wake-up skips whole periods and
-// counts them), do not depend on the poses. Each period p is POSE-TRIGGERED: at the
+// counts them, agent_<i>.json "missed_periods" and "late_events" [{t_s, late_us,
+// skipped}]), do not depend on the poses. The command is sent before the agent's own
+// state (the state's datagrams are not on the pose -> command path). With
+// realtime.priority > 0 the process (and Cyclone's threads) run SCHED_FIFO at that
+// priority (agent_<i>.json "scheduling"). Each period p is POSE-TRIGGERED: at the
 // period tick the agent takes the poses and neighbour samples waiting in its readers,
 // then waits (a WaitSet on the pose reader's read condition and the tick reader's,
 // which carries the plant's stop tick) for the first pose whose tick is newer than the

@@ -10,12 +10,18 @@
 #      commands as they arrive; and the command's one-way trip) and agent_<i>.json
 #      "pose_age_at_use" (pose published -> the agent's pose-triggered step uses it),
 #      "pose_triggered_periods" / "pose_wait_timeouts" (agent.hpp, realtime).
+# CEFC_BENCH_RT_PRIORITY = P (default 0): run both sides under SCHED_FIFO, ddsperf with
+# `chrt -f P`, cefc run with --set realtime.priority=P (agents P, plant P + 1), so the
+# two are measured alike on a host that has other load. Needs root / CAP_SYS_NICE.
 # Prints "BENCH <key> <value>" lines for bench/run.sh.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build-bench}
 case $build in /*) ;; *) build=$root/$build ;; esac
 secs=${2:-20}
+prio=${CEFC_BENCH_RT_PRIORITY:-0}
+rt=
+[ "$prio" -gt 0 ] && rt="chrt -f $prio"
 cefc=$build/tools/cefc
 ddscfg=$build/idl/cefc-dds-config
 for x in "$cefc" "$ddscfg"; do
@@ -40,10 +46,10 @@ trap 'exit 130' INT TERM
 ddsperf_run() {
   label=$1
   # shellcheck disable=SC2086
-  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 215 pong $3 > "$dir/pong.out" 2>&1 &
+  CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 pong $3 > "$dir/pong.out" 2>&1 &
   pong=$!
   sleep 0.5
-  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 215 -D 6 ping $2 > "$dir/ping-$label.out" 2>&1 || true
+  CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 -D 6 ping $2 > "$dir/ping-$label.out" 2>&1 || true
   kill "$pong" 2> /dev/null || true
   wait "$pong" 2> /dev/null || true
   pong=
@@ -76,7 +82,9 @@ time: {dt: 0.01, duration: $secs}
 metrics: {threshold: 0.05}
 record: {every: 1}
 YAML
-"$cefc" run "$dir/rt.yaml" --out "$dir/rt" --mode realtime --domain 216 --no-figures -q
+"$cefc" run "$dir/rt.yaml" --out "$dir/rt" --mode realtime --domain 216 --no-figures -q \
+  --set "realtime.priority=$prio"
+echo "BENCH loop.rt_priority $prio"
 p=$dir/rt/plant.json
 for k in p50_us p90_us p99_us max_us samples; do
   echo "BENCH loop.pose_to_command.$k $(jq -r ".latency.pose_to_command.$k" "$p")"

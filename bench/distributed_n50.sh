@@ -23,6 +23,7 @@ n=${2:-50}
 secs=${3:-15}
 plant_hz=${4:-50}
 agent_nice=${CEFC_BENCH_AGENT_NICE:-0}
+rt_priority=${CEFC_BENCH_RT_PRIORITY:-0}
 domain=${CEFC_BENCH_DOMAIN:-220}
 cefc=$build/tools/cefc
 [ -x "$cefc" ] || { echo "distributed_n50.sh: build $cefc first" >&2; exit 1; }
@@ -32,6 +33,9 @@ run=
 cleanup() {
   # only the cefc run we started (it stops its own children on SIGTERM)
   if [ -n "$run" ] && kill -0 "$run" 2> /dev/null; then kill "$run" 2> /dev/null || true; wait "$run" 2> /dev/null || true; fi
+  if [ -n "${CEFC_BENCH_KEEP:-}" ] && [ -d "$dir/out" ]; then
+    rm -rf "$CEFC_BENCH_KEEP" && cp -r "$dir/out" "$CEFC_BENCH_KEEP"
+  fi
   rm -rf "$dir"
 }
 trap cleanup EXIT
@@ -52,7 +56,7 @@ hz=$(getconf CLK_TCK)
 t0=$(date +%s.%N)
 # --timeout bounds the run (start-up included) when the host cannot keep up
 "$cefc" run "$dir/chain.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures -q \
-  --set "realtime.plant_hz=$plant_hz" --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
+  --set "realtime.plant_hz=$plant_hz" --set "realtime.priority=$rt_priority" --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
 run=$!
 
 # renice the agents as soon as they are listed (logs/pids.txt is written after spawning)
@@ -93,6 +97,12 @@ sleep "$w"
 b_ag=$(ticks $agents); b_pl=$(ticks $plant); tb=$(date +%s.%N)
 sys_b=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
 udp_b=$(udp)
+# per-thread CPU [clock ticks] over the whole life so far of one middle agent and the plant
+mid=$(awk -v m=$((n / 2)) '$1 == "agent_" m || $1 == "agent" m { print $2 }' "$out/logs/pids.txt" | head -1)
+thread_cpu() { for t in /proc/"$1"/task/*; do printf '%s=%s ' "$(cat "$t/comm" 2> /dev/null | tr -d ' ')" \
+  "$(awk '{ print $14 + $15 }' "$t/stat" 2> /dev/null)"; done; }
+[ -n "$mid" ] && agent_threads=$(thread_cpu "$mid") || agent_threads=?
+plant_threads=$(thread_cpu "$plant")
 status_files=$(for p in $agents; do echo "/proc/$p/status"; done)
 # shellcheck disable=SC2086
 rss=$(awk '/^VmRSS:/ { print $2 }' $status_files 2> /dev/null | sort -n)
@@ -126,6 +136,7 @@ echo "BENCH n$n.deadline_misses $(jq -s 'map(.deadline_misses // 0) | add' "$out
 echo "BENCH n$n.hold_tail_periods $(jq -s 'map(.hold_periods + .tail_periods) | add' "$out"/agent_*.json)"
 echo "BENCH n$n.plant_hz $plant_hz"
 echo "BENCH n$n.agent_nice $agent_nice"
+echo "BENCH n$n.rt_priority $rt_priority (applied in $(jq -s 'map(select(.scheduling.applied)) | length' "$out"/agent_*.json) agents)"
 echo "BENCH n$n.plant_late_periods $(jq -r '.late_periods' "$out/plant.json")"
 echo "BENCH n$n.plant_steps $(jq -r '.steps' "$out/plant.json") (expected $secs s x $plant_hz Hz)"
 echo "BENCH n$n.plant_run_time_s $(jq -r '.run_time_s' "$out/plant.json")"
@@ -138,3 +149,5 @@ echo "BENCH n$n.rss_agent_kB min $(echo "$rss" | head -1) median $(echo "$rss" |
 echo "BENCH n$n.rss_plant_kB $plant_rss"
 printf 'BENCH n%s.udp_datagrams_per_s %.0f (host, mid-run)\n' "$n" "$(echo "($udp_b - $udp_a) / $el" | bc -l)"
 echo "BENCH n$n.threads_per_agent $threads"
+echo "BENCH n$n.thread_cpu_ticks_mid_agent $agent_threads"
+echo "BENCH n$n.thread_cpu_ticks_plant $plant_threads"

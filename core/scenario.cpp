@@ -63,6 +63,9 @@ void Scenario::validate() const {
   }
   positive("realtime.control_hz", realtime.control_hz);
   positive("realtime.plant_hz", realtime.plant_hz);
+  if (realtime.priority < 0 || realtime.priority > 98) {
+    reject("realtime.priority", realtime.priority, "must be in [0, 98] (0 = time-shared)");
+  }
   if (plant == PlantKind::kSwerve) {
     positive("plant.wheelbase", swerve.geometry.wheelbase);
     positive("plant.track", swerve.geometry.track);

@@ -54,6 +54,11 @@ std::vector<ReferenceSegment> paper_reference();
 struct RealtimeRates {
   double control_hz = 50.0;  ///< agents' control loop and robot 0's state rate [Hz]
   double plant_hz = 200.0;   ///< plant integration and pose rate [Hz]
+  /// SCHED_FIFO priority of every agent (the plant gets priority + 1): 0 = the normal
+  /// time-sharing scheduler (default); 1..98 needs root or CAP_SYS_NICE (a process that
+  /// is refused warns and runs time-shared). Keeps a large chain's periods on time on a
+  /// loaded host. [0, 98]
+  int priority = 0;
 };
 
 struct Scenario {

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sched.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -28,7 +32,7 @@ std::chrono::nanoseconds period_from_hz(double hz) {
 dds::Qos state_qos(Mode mode, std::chrono::nanoseconds control_period) {
   if (mode == Mode::kLockstep) return dds::Qos::lockstep();
   dds::Qos q = dds::Qos::realtime(control_period);
-  q.liveliness(dds::Liveliness::kAutomatic, 3 * control_period);
+  q.liveliness(dds::Liveliness::kManualByTopic, 3 * control_period);
   return q;
 }
 
@@ -80,6 +84,17 @@ int run_guarded(const char* program, const std::function<int()>& body) {
   } catch (const std::exception& e) {
     std::cerr << program << ": error: " << e.what() << "\n";
     return kExitError;
+  }
+}
+
+FifoScheduling::FifoScheduling(int priority) : requested(priority) {
+  if (priority <= 0) return;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+    applied = true;
+  } else {
+    error = "sched_setscheduler(SCHED_FIFO, " + std::to_string(priority) + "): " + std::strerror(errno);
   }
 }
 

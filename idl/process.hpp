@@ -34,8 +34,10 @@ const char* to_string(Mode mode);
 std::chrono::nanoseconds period_from_hz(double hz);
 
 /// RobotState: lockstep reliable keep-last 16 (dds::Qos::lockstep()); realtime
-/// best-effort keep-last 1 with a deadline of one control period and automatic
-/// liveliness with a lease of 3 periods.
+/// best-effort keep-last 1 with a deadline of one control period and MANUAL_BY_TOPIC
+/// liveliness with a lease of 3 periods, asserted by every write (AUTOMATIC with so
+/// short a lease makes Cyclone send a reliable ParticipantMessageData to every other
+/// participant every 80 % of it: N^2 datagrams, 2/3 of a 50-agent run's traffic).
 dds::Qos state_qos(Mode mode, std::chrono::nanoseconds control_period);
 /// Poses and commands: lockstep as states; realtime best-effort keep-last 1.
 dds::Qos stream_qos(Mode mode);
@@ -58,6 +60,19 @@ void on_stop_signals(void (*handler)(int));
 /// -> "<program>: <what>" on stderr, kExitBadInput; any other std::exception ->
 /// "<program>: error: <what>", kExitError. Otherwise body()'s own return value.
 int run_guarded(const char* program, const std::function<int()>& body);
+
+/// The scheduling policy of the calling thread, applied at construction: SCHED_FIFO at
+/// `priority` (1..99) or nothing (0). Make it before the DDS participant: Cyclone's
+/// threads are created with the creator's policy (PTHREAD_INHERIT_SCHED), so the
+/// receive and event threads run at the same priority as the control loop. A refusal
+/// (no root / CAP_SYS_NICE, a container without it) is recorded, not thrown: the
+/// process then runs time-shared and says so in its log and JSON.
+struct FifoScheduling {
+  explicit FifoScheduling(int priority);
+  int requested = 0;    ///< the priority asked for; 0 = time-shared
+  bool applied = false; ///< SCHED_FIFO is in effect
+  std::string error;    ///< why it was refused ("" when applied or not asked for)
+};
 
 /// Nearest-rank percentiles of latencies [ns], in [us] (all 0 when there are none).
 struct LatencyPercentiles {

@@ -204,7 +204,7 @@ const std::vector<std::string>* map_keys(const std::string& schema_path) {
       {"network", {"default", "links", "windows"}},
       {"network.windows[]", {"from", "to", "links", "spec"}},
       {"fallback", {"silent_after"}},
-      {"realtime", {"control_hz", "plant_hz"}},
+      {"realtime", {"control_hz", "plant_hz", "priority"}},
   };
   const auto it = k.find(schema_path);
   return it == k.end() ? nullptr : &it->second;
@@ -391,6 +391,7 @@ Scenario convert(const YAML::Node& root_in) {
     check_map(r, "realtime", *map_keys("realtime"));
     if (const auto v = r["control_hz"]) s.realtime.control_hz = positive(v, "realtime.control_hz");
     if (const auto v = r["plant_hz"]) s.realtime.plant_hz = positive(v, "realtime.plant_hz");
+    if (const auto v = r["priority"]) s.realtime.priority = static_cast<int>(integer(v, "realtime.priority", 0, 98));
   }
 
   if (const auto net = root["network"]) {
@@ -669,7 +670,7 @@ std::string scenario_to_yaml(const core::Scenario& s) {
   y << "seed: " << s.seed << "\n";
   y << "fallback: {silent_after: " << s.fallback.silent_after << "}\n";
   y << "realtime: {control_hz: " << d(s.realtime.control_hz) << ", plant_hz: " << d(s.realtime.plant_hz)
-    << "}\n";
+    << ", priority: " << s.realtime.priority << "}\n";
   y << "network:\n  default: " << yaml_str(s.network.default_spec) << "\n";
   if (s.network.links.empty()) {
     y << "  links: {}\n";
@@ -727,7 +728,8 @@ nlohmann::ordered_json scenario_to_json(const core::Scenario& s) {
                 {"k_theta", s.swerve.k_theta}};
   j["seed"] = s.seed;
   j["fallback"] = {{"silent_after", s.fallback.silent_after}};
-  j["realtime"] = {{"control_hz", s.realtime.control_hz}, {"plant_hz", s.realtime.plant_hz}};
+  j["realtime"] = {{"control_hz", s.realtime.control_hz}, {"plant_hz", s.realtime.plant_hz},
+                   {"priority", s.realtime.priority}};
   json windows = json::array();
   for (const auto& w : s.network.windows) {
     windows.push_back({{"from", w.from},

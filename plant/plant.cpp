@@ -67,6 +67,8 @@ class Plant {
         n_(sc.n()),
         log_(process::named_logger("plant")),
         ref_(sc.reference),
+        // One above the agents: the plant does n agents' worth of writes per period.
+        sched_(opt.mode == Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
         participant_(opt.domain, opt.config_xml),
         state_topic_(participant_),
         pose_topic_(participant_),
@@ -75,6 +77,7 @@ class Plant {
         cmd_sub_(participant_, follower_partitions(opt.robots)),
         cmd_reader_(cmd_sub_, cmd_topic_, stream_qos()),
         tick_writer_(participant_, tick_topic_, dds::Qos::lockstep()) {
+    if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
     for (int r : opt.robots) {
       if (r == 0) {
         serves0_ = true;
@@ -362,14 +365,9 @@ class Plant {
       drain_commands();
       const bool control_tick = j % ratio == 0;
       const std::int64_t c = j / ratio;
+      // No periodic tick in realtime (the poses carry the plant step; a reliable tick to
+      // every agent each period cost a datagram and an ACKNACK per agent): only the stop tick.
       publish(j, v0_prev, control_tick ? c : -1);
-      if (control_tick) {
-        dds::TickData tick;
-        tick.tick = c;
-        tick.t = t;
-        tick.stamp_ns = dds::monotonic_ns();
-        tick_writer_.write(tick);
-      }
       v_[0] = ref_.velocity(t);
       if (csv_ && control_tick && every > 0 && c % every == 0) record0(t);
       integrate(dt);
@@ -401,6 +399,7 @@ class Plant {
     j["exit_code"] = rc;
     j["steps"] = steps_;
     j["command_timeouts"] = command_timeouts_;
+    j["scheduling"] = {{"fifo_priority", sched_.requested}, {"applied", sched_.applied}, {"error", sched_.error}};
     nlohmann::json counts = nlohmann::json::object();
     for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
     j["command_counts"] = counts;
@@ -424,6 +423,7 @@ class Plant {
   int n_;
   std::shared_ptr<spdlog::logger> log_;
   core::ReferenceProfile ref_;
+  process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
   dds::StateTopic state_topic_;
   dds::PoseTopic pose_topic_;

@@ -3,6 +3,7 @@
 // SIGTERM. Each test has its own domain id (0-9; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -121,22 +122,44 @@ TEST(RunLockstep, SixRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_conver
 TEST(RunLockstep, TenRobotsConvergeAndMatchOnlyNeighbours) { expect_chain_converges(10, 4); }
 
 // (c) Realtime: free-running 50 Hz agents and a 200 Hz plant still form the chain.
-TEST(RunRealtime, ShortRunConverges) {
-  TempDir dir("realtime");
+// Every agent's control loop starts with the plant's first pose, so no period runs
+// without a pose (periods_without_pose can only count periods before the first one).
+// `priority` > 0: realtime.priority (SCHED_FIFO, agents at P, the plant at P + 1),
+// applied when this test runs as root, refused with a reason otherwise.
+void expect_realtime_run_converges(int domain, int priority) {
+  TempDir dir("realtime" + std::to_string(priority));
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 10.0));
   const fs::path out = dir.path() / "run";
   tools::ProcessSupervisor sup;
-  const auto ex = run_to_end(sup, "run", run_args(sc, out, 5, "realtime"), dir.path() / "run.log",
-                             milliseconds(60000));
+  auto args = run_args(sc, out, domain, "realtime");
+  args.insert(args.end(), {"--set", "realtime.priority=" + std::to_string(priority)});
+  const auto ex = run_to_end(sup, "run", args, dir.path() / "run.log", milliseconds(60000));
   ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
   const auto s = read_json(out / "summary.json");
   EXPECT_TRUE(s["finite"].get<bool>());
   EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
   for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05);
   EXPECT_EQ(s["extra"]["distributed"]["mode"], "realtime");
+  const bool can = geteuid() == 0;
+  for (int i = 1; i <= 3; ++i) {
+    const auto a = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    EXPECT_EQ(a["periods_without_pose"].get<std::int64_t>(), 0) << "agent " << i;
+    EXPECT_GT(a["steps"].get<std::int64_t>(), 0) << "agent " << i;
+    std::int64_t skipped = 0;  // every miss is listed (fewer than 10^4 in a short run)
+    for (const auto& e : a["late_events"]) skipped += e["skipped"].get<std::int64_t>();
+    EXPECT_EQ(skipped, a["missed_periods"].get<std::int64_t>()) << "agent " << i;
+    EXPECT_EQ(a["scheduling"]["fifo_priority"].get<int>(), priority) << "agent " << i;
+    EXPECT_EQ(a["scheduling"]["applied"].get<bool>(), priority > 0 && can) << a["scheduling"].dump();
+    EXPECT_EQ(a["scheduling"]["error"].get<std::string>().empty(), priority == 0 || can);
+  }
+  const auto p = read_json(out / "plant.json");
+  EXPECT_EQ(p["scheduling"]["fifo_priority"].get<int>(), priority > 0 ? priority + 1 : 0);
+  EXPECT_EQ(p["scheduling"]["applied"].get<bool>(), priority > 0 && can) << p["scheduling"].dump();
   expect_run_children_gone(out);
   expect_all_gone(sup);
 }
+TEST(RunRealtime, ShortRunConverges) { expect_realtime_run_converges(5, 0); }
+TEST(RunRealtime, ShortRunUnderFifoSchedulingConverges) { expect_realtime_run_converges(6, 5); }
 
 // Rows of robot_<i>.csv recorded at plant time >= t0.
 std::vector<io::TrajectoryRow> rows_after(const fs::path& f, double t0) {

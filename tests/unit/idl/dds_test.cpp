@@ -1,7 +1,9 @@
 // The DDS layer over loopback. Each test case has its own domain (215-229) and every
 // participant runs on the generated loopback config (test_support.hpp).
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
+#include <unistd.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -18,6 +20,7 @@
 
 #include "idl/adapter.hpp"
 #include "idl/dds.hpp"
+#include "idl/process.hpp"
 #include "idl/wire.hpp"
 #include "test_support.hpp"
 
@@ -595,6 +598,69 @@ TEST(DdsStatus, MatchedDeadlineAndLiveliness) {
   w.reset();  // the writer goes: matched and alive counts drop
   EXPECT_TRUE(eventually([&] { return r.subscription_matched().current_count == 0; }, 2s));
   EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 0; }, 2s));
+}
+
+// The agents' realtime state QoS: liveliness MANUAL_BY_TOPIC with a lease of 3 control
+// periods, asserted by every write. (AUTOMATIC with that lease made every participant
+// send a reliable ParticipantMessageData to every other participant every 48 ms: N^2
+// datagrams, 2/3 of a 50-agent run's traffic.) Alive while written, not alive within
+// a few leases of silence though the writer still exists, alive again on the next write.
+TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
+  constexpr int kDomain = 229;
+  Participant p(kDomain, loopback_config(kDomain));
+  StateTopic topic(p);
+  const Qos q = process::state_qos(process::Mode::kRealtime, 20ms);  // lease 60 ms
+  StateReader r(p, topic, q);
+  StateWriter w(p, topic, q);
+  ASSERT_EQ(r.wait_for_writers(1, 3s), 1);
+  RobotStateData s;
+  s.robot_id = 4;
+  const auto write_for = [&](std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      ASSERT_EQ(w.write(s), DDS_RETCODE_OK);
+      std::this_thread::sleep_for(10ms);
+    }
+  };
+  write_for(100ms);
+  EXPECT_EQ(r.liveliness_changed().alive_count, 1u);
+  write_for(300ms);  // 30 writes spanning 5 leases: never lost meanwhile
+  EXPECT_EQ(r.liveliness_changed().alive_count, 1u);
+  EXPECT_EQ(r.liveliness_changed().not_alive_count, 0u);
+  // Silence with the writer still there: lost (automatic liveliness would stay alive).
+  EXPECT_TRUE(eventually([&] { return r.liveliness_changed().not_alive_count == 1; }, 2s));
+  EXPECT_EQ(r.liveliness_changed().alive_count, 0u);
+  write_for(50ms);
+  EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 1; }, 2s));
+}
+
+// realtime.priority: SCHED_FIFO for the creating thread, inherited by the threads it
+// starts afterwards (as Cyclone's are); refused with a reason without the privilege.
+TEST(FifoScheduling, AppliedToTheThreadAndInheritedOrRefusedWithAReason) {
+  std::thread t([] {
+    const process::FifoScheduling none(0);
+    EXPECT_FALSE(none.applied);
+    EXPECT_TRUE(none.error.empty());
+    EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+    const process::FifoScheduling s(3);
+    EXPECT_EQ(s.requested, 3);
+    if (geteuid() == 0) {
+      ASSERT_TRUE(s.applied) << s.error;
+      EXPECT_TRUE(s.error.empty());
+      EXPECT_EQ(sched_getscheduler(0), SCHED_FIFO);
+      sched_param sp{};
+      ASSERT_EQ(sched_getparam(0, &sp), 0);
+      EXPECT_EQ(sp.sched_priority, 3);
+      int child_policy = -1;
+      std::thread([&] { child_policy = sched_getscheduler(0); }).join();
+      EXPECT_EQ(child_policy, SCHED_FIFO);
+    } else {
+      EXPECT_FALSE(s.applied);
+      EXPECT_NE(s.error.find("SCHED_FIFO, 3"), std::string::npos) << s.error;
+    }
+  });
+  t.join();
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);  // only that thread was changed
 }
 
 }  // namespace

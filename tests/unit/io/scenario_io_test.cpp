@@ -70,6 +70,7 @@ void expect_equal(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.fallback.silent_after, b.fallback.silent_after);
   EXPECT_TRUE(same_bits(a.realtime.control_hz, b.realtime.control_hz));
   EXPECT_TRUE(same_bits(a.realtime.plant_hz, b.realtime.plant_hz));
+  EXPECT_EQ(a.realtime.priority, b.realtime.priority);
   EXPECT_EQ(a.network.default_spec, b.network.default_spec);
   EXPECT_EQ(a.network.links, b.network.links);
   ASSERT_EQ(a.network.windows.size(), b.network.windows.size());
@@ -289,6 +290,13 @@ TEST(LoadScenario, RealtimeRates) {
   EXPECT_NE(error_of("realtime: {control_hz: fast}").find("realtime.control_hz"), std::string::npos);
   EXPECT_NE(error_of("realtime: {hz: 3}").find("unknown key \"realtime.hz\""), std::string::npos);
   EXPECT_NE(error_of("", {"realtime.plant_hz=0"}).find("--set realtime.plant_hz=0"), std::string::npos);
+  EXPECT_EQ(d.realtime.priority, 0);
+  EXPECT_EQ(load_scenario_string("realtime: {priority: 20}").realtime.priority, 20);
+  EXPECT_EQ(load_scenario_string("", {"realtime.priority=98"}).realtime.priority, 98);
+  EXPECT_NE(error_of("realtime: {priority: 99}").find("realtime.priority"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {priority: -1}").find("realtime.priority"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {priority: 2.5}").find("realtime.priority"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {priority: high}").find("realtime.priority"), std::string::npos);
 }
 
 TEST(Overrides, SetValuesParsedAsYaml) {
