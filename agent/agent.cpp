@@ -544,7 +544,9 @@ class Agent {
   // Realtime pose trigger (agent.hpp): after the period tick, waits on rt_waitset_ (the
   // pose reader's read condition and the tick reader's, which carries the plant's stop
   // tick) for the first pose whose tick is newer than the newest one held at the tick,
-  // at most 1.5 plant periods and never past mid-period. Returns false on
+  // at most 2 plant periods and never past mid-period (a pose one plant period late,
+  // a busy host's wake-up of the plant, is still waited for: with 1.5 periods about 1 %
+  // of the periods fell back to a held pose 7.5-12 ms old). Returns false on
   // stop (signal or stop tick); a timeout keeps the newest pose held and is counted.
   bool wait_fresh_pose(std::int64_t period_end_ns) {
     const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
@@ -554,7 +556,7 @@ class Agent {
     // Never past mid-period: the rest is left for the step and a loaded host's wake-ups.
     const std::int64_t guard_ns = period_ns / 2;
     const std::int64_t deadline =
-        std::min(tick_ns + plant_period_ns * 3 / 2, period_end_ns - guard_ns);
+        std::min(tick_ns + plant_period_ns * 2, period_end_ns - guard_ns);
     for (;;) {
       if (latest_pose_ && latest_pose_->tick > held_tick) {
         ++pose_triggered_;

@@ -23,7 +23,7 @@
 // period tick the agent takes the poses and neighbour samples waiting in its readers,
 // then waits (a WaitSet on the pose reader's read condition and the tick reader's,
 // which carries the plant's stop tick) for the first pose whose tick is newer than the
-// newest one held at the tick, bounded by 1.5 plant periods (plant_hz) and by the
+// newest one held at the tick, bounded by 2 plant periods (plant_hz) and by the
 // middle of the period (at plant_hz = control_hz a wait to the period's end made a
 // saturated host miss periods); it then takes the neighbour samples again
 // and at once computes and sends the command, so a pose waits only for its transport
@@ -31,7 +31,7 @@
 // fresh pose in time: the newest pose held is used, as before, and the period is
 // counted (agent_<i>.json "pose_wait_timeouts"; "pose_triggered_periods" counts the
 // others). A signal sets a flag only (async-signal-safe): it is seen when the bounded
-// wait returns (<= 1.5 plant periods) or the period sleep is interrupted. The
+// wait returns (<= 2 plant periods) or the period sleep is interrupted. The
 // neighbour samples of period p are received = p whether taken before or after the
 // wait, and the step applies the shared fallback of core/neighbours.hpp: a neighbour
 // without a new sample for fallback.silent_after periods, or whose writer lost its DDS
@@ -84,7 +84,7 @@ struct AgentOptions {
   std::string config_xml;              ///< Cyclone XML (make_config_xml); "" = generate
   std::filesystem::path ready_dir;     ///< "" = no readiness file
   double control_hz = 50.0;            ///< realtime control rate [Hz]
-  /// The plant's realtime pose rate [Hz]: bounds the pose-triggered wait (1.5 periods).
+  /// The plant's realtime pose rate [Hz]: bounds the pose-triggered wait (2 periods).
   double plant_hz = 200.0;
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].

@@ -49,7 +49,7 @@ ddsperf_run() {
   CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 pong $3 > "$dir/pong.out" 2>&1 &
   pong=$!
   sleep 0.5
-  CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 -D 6 ping $2 > "$dir/ping-$label.out" 2>&1 || true
+  CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 -D "$4" ping $2 > "$dir/ping-$label.out" 2>&1 || true
   kill "$pong" 2> /dev/null || true
   wait "$pong" 2> /dev/null || true
   pong=
@@ -66,10 +66,13 @@ ddsperf_run() {
   cnt=$(awk '{ s += $3 } END { print s }' "$dir/sec-$label")
   printf 'BENCH ddsperf.%s.rtt_p50_us %.1f\n' "$label" "$(echo "2 * $p50" | bc -l)"
   printf 'BENCH ddsperf.%s.rtt_p99_us %.1f\n' "$label" "$(echo "2 * $p99" | bc -l)"
+  echo "$(echo "2 * $p50" | bc -l) $(echo "2 * $p99" | bc -l)" > "$dir/rtt-$label"
   echo "BENCH ddsperf.$label.roundtrips $cnt"
 }
-ddsperf_run free "" ""
-ddsperf_run 50hz "50Hz waitset" "waitset"
+# ddsperf_run LABEL "PING-ARGS" "PONG-ARGS" SECONDS; the 50 Hz run as long as the loop's
+# (SECONDS + the dropped first second), so both tails span the same stretch of time.
+ddsperf_run free "" "" 6
+ddsperf_run 50hz "50Hz waitset" "waitset" $((secs + 1))
 
 # ---- 2. cefc run realtime, n = 2 ------------------------------------------------------
 cat > "$dir/rt.yaml" <<YAML
@@ -86,9 +89,22 @@ YAML
   --set "realtime.priority=$prio"
 echo "BENCH loop.rt_priority $prio"
 p=$dir/rt/plant.json
-for k in p50_us p90_us p99_us max_us samples; do
+for k in p50_us p90_us p99_us max_us samples per_second_p99_median_us per_second_p99_seconds; do
   echo "BENCH loop.pose_to_command.$k $(jq -r ".latency.pose_to_command.$k" "$p")"
 done
+# The ratios of the issue's targets: p50 / ddsperf's p50; the tail measured as ddsperf
+# states it (median over the seconds of each second's p99) / ddsperf's; and the loop's
+# p99 over all its samples / ddsperf's, which ranks a 20 s loop against 50-sample seconds.
+if [ -s "$dir/rtt-50hz" ]; then
+  read -r d50 d99 < "$dir/rtt-50hz"
+  ratio() { echo "$1 $2" | awk '{ if ($2 > 0) printf "%.2f", $1 / $2; else print "?" }'; }
+  l50=$(jq -r '.latency.pose_to_command.p50_us' "$p")
+  l99=$(jq -r '.latency.pose_to_command.p99_us' "$p")
+  l99s=$(jq -r '.latency.pose_to_command.per_second_p99_median_us' "$p")
+  echo "BENCH ratio.p50 $(ratio "$l50" "$d50") (target <= 1.5)"
+  echo "BENCH ratio.p99_per_second $(ratio "$l99s" "$d99") (target <= 2; both as ddsperf states a tail)"
+  echo "BENCH ratio.p99_all_samples $(ratio "$l99" "$d99")"
+fi
 for k in p50_us p99_us; do
   echo "BENCH loop.command_one_way.$k $(jq -r ".latency.command_one_way.$k" "$p")"
 done

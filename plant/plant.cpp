@@ -250,7 +250,10 @@ class Plant {
   void note_latency(const dds::CommandData& c) {
     const std::int64_t now = dds::monotonic_ns();
     const auto& [tick, pub_ns] = pose_pub_ns_[static_cast<std::size_t>(c.tick) % pose_pub_ns_.size()];
-    if (tick == c.tick) loop_latency_ns_.push_back(now - pub_ns);
+    if (tick == c.tick) {
+      loop_latency_ns_.push_back(now - pub_ns);
+      loop_latency_at_ns_.push_back(now);
+    }
     if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_ns_.push_back(now - c.stamp_ns);
   }
 
@@ -412,8 +415,11 @@ class Plant {
     j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
     j["rows"] = csv_ ? csv_->rows() : 0;
     if (opt_.mode == Mode::kRealtime) {
-      j["latency"] = {{"pose_to_command", percentiles_us(loop_latency_ns_)},
-                      {"command_one_way", percentiles_us(cmd_latency_ns_)}};
+      nlohmann::json loop = percentiles_us(loop_latency_ns_);
+      const auto tail = process::per_second_p99_median_us(loop_latency_at_ns_, loop_latency_ns_);
+      loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
+      loop["per_second_p99_seconds"] = tail.seconds;
+      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", percentiles_us(cmd_latency_ns_)}};
     }
     write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
   }
@@ -461,6 +467,7 @@ class Plant {
   // Realtime latency instrumentation: publication time of the recent pose ticks.
   std::array<std::pair<std::int64_t, std::int64_t>, 1024> pose_pub_ns_{};
   std::vector<std::int64_t> loop_latency_ns_;
+  std::vector<std::int64_t> loop_latency_at_ns_;  // when each loop_latency_ns_ sample was taken
   std::vector<std::int64_t> cmd_latency_ns_;
 };
 

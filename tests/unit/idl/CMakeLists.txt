@@ -4,6 +4,7 @@
 # ephemeral range 32768-60999, and away from other folders' tests).
 cefc_add_test(NAME idl_config_test SOURCES config_test.cpp LIBS cefc_dds LABELS unit)
 cefc_add_test(NAME idl_adapter_test SOURCES adapter_test.cpp LIBS cefc_dds cefc_idl LABELS unit)
+cefc_add_test(NAME idl_process_test SOURCES process_test.cpp LIBS cefc_dds Threads::Threads LABELS unit)
 
 # A second process for the loopback tests (real discovery over the generated config).
 add_executable(idl_dds_peer dds_peer.cpp)

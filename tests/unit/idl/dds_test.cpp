@@ -1,9 +1,7 @@
 // The DDS layer over loopback. Each test case has its own domain (215-229) and every
 // participant runs on the generated loopback config (test_support.hpp).
 #include <gtest/gtest.h>
-#include <sched.h>
 #include <signal.h>
-#include <unistd.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -632,35 +630,6 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   EXPECT_EQ(r.liveliness_changed().alive_count, 0u);
   write_for(50ms);
   EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 1; }, 2s));
-}
-
-// realtime.priority: SCHED_FIFO for the creating thread, inherited by the threads it
-// starts afterwards (as Cyclone's are); refused with a reason without the privilege.
-TEST(FifoScheduling, AppliedToTheThreadAndInheritedOrRefusedWithAReason) {
-  std::thread t([] {
-    const process::FifoScheduling none(0);
-    EXPECT_FALSE(none.applied);
-    EXPECT_TRUE(none.error.empty());
-    EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
-    const process::FifoScheduling s(3);
-    EXPECT_EQ(s.requested, 3);
-    if (geteuid() == 0) {
-      ASSERT_TRUE(s.applied) << s.error;
-      EXPECT_TRUE(s.error.empty());
-      EXPECT_EQ(sched_getscheduler(0), SCHED_FIFO);
-      sched_param sp{};
-      ASSERT_EQ(sched_getparam(0, &sp), 0);
-      EXPECT_EQ(sp.sched_priority, 3);
-      int child_policy = -1;
-      std::thread([&] { child_policy = sched_getscheduler(0); }).join();
-      EXPECT_EQ(child_policy, SCHED_FIFO);
-    } else {
-      EXPECT_FALSE(s.applied);
-      EXPECT_NE(s.error.find("SCHED_FIFO, 3"), std::string::npos) << s.error;
-    }
-  });
-  t.join();
-  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);  // only that thread was changed
 }
 
 }  // namespace
