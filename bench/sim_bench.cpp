@@ -5,8 +5,9 @@
 //       like q^n, so with q = 5 and n = 1000 every step overflows and is zeroed (counter
 //       nonfinite_steps); the work per robot-step does not depend on q;
 //   BM_SimDelayed{Baseline,Adaptive}/1000: the other two laws;
-//   BM_SimDelayedPerRobot/1000: the delayed reading on the per-robot core::compute_law
-//       path (Simulator::set_fast_path(false)), which the fast path replaces.
+//   BM_SimDelayedPerRobot/n: the delayed reading on the per-robot core::compute_law path
+//       (Simulator::FastPath::kNever), which the fast path replaces from n = 6 on;
+//   BM_SimDelayedFast/3: the fast path forced at n = 3 (FastPath::kAlways).
 // BM_BareLoop is the baseline of the same invocation: the delayed coupled law with
 // per-axis saturation and integration as a bare structure-of-arrays loop (first robot
 // and tail peeled, so the loop vectorises, with the same target_clones as the
@@ -35,7 +36,8 @@ core::Scenario chain(int n, core::Reading reading, core::LawKind kind) {
   return s;
 }
 
-void BM_Sim(benchmark::State& state, core::Reading reading, core::LawKind kind, bool fast = true) {
+void BM_Sim(benchmark::State& state, core::Reading reading, core::LawKind kind,
+            sim::Simulator::FastPath fast = sim::Simulator::FastPath::kAuto) {
   const int n = static_cast<int>(state.range(0));
   sim::Simulator sim(chain(n, reading, kind));
   sim.set_fast_path(fast);
@@ -58,7 +60,10 @@ void BM_SimDelayedAdaptive(benchmark::State& s) {
   BM_Sim(s, core::Reading::kDelayed, core::LawKind::kAdaptive);
 }
 void BM_SimDelayedPerRobot(benchmark::State& s) {
-  BM_Sim(s, core::Reading::kDelayed, core::LawKind::kCoupled, false);
+  BM_Sim(s, core::Reading::kDelayed, core::LawKind::kCoupled, sim::Simulator::FastPath::kNever);
+}
+void BM_SimDelayedFast(benchmark::State& s) {
+  BM_Sim(s, core::Reading::kDelayed, core::LawKind::kCoupled, sim::Simulator::FastPath::kAlways);
 }
 
 // One step of the bare loop: robots 1..n of the delayed coupled law, v = (v_{i-1} +
@@ -122,6 +127,7 @@ BENCHMARK(BM_BareLoop)->Arg(3)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecon
 BENCHMARK(BM_SimDelayed)->Arg(3)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimDelayedBaseline)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimDelayedAdaptive)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SimDelayedPerRobot)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimDelayedPerRobot)->Arg(3)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimDelayedFast)->Arg(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimExact)->Arg(3)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

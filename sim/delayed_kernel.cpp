@@ -24,25 +24,6 @@ namespace {
 using core::LawKind;
 using core::SaturationKind;
 
-struct Consts {
-  double k, q, kd, inv, half_inv, vmax, neg_vmax, vmax2, dt, thr2;
-};
-
-Consts consts_of(const DelayedParams& p) {
-  Consts c{};
-  c.k = p.law.k;
-  c.q = p.law.q;
-  c.kd = p.law.kd;
-  c.inv = 1.0 / (1.0 + p.law.q);  // compute_law's inv for the constant q
-  c.half_inv = 0.5 * c.inv;       // its 0.5 * inv, the first product of V_i
-  c.vmax = p.limits.v_max;
-  c.neg_vmax = -p.limits.v_max;
-  c.vmax2 = p.limits.v_max * p.limits.v_max;
-  c.dt = p.dt;
-  c.thr2 = p.thr2;
-  return c;
-}
-
 inline bool finite(double x) { return std::fabs(x) <= DBL_MAX; }  // false for NaN, inf
 
 /// Robot i's step. kFollower: robot i has a follower (i < n); otherwise it is the tail.
@@ -50,7 +31,7 @@ inline bool finite(double x) { return std::fabs(x) <= DBL_MAX; }  // false for N
 /// violation flag and non-finite flag to `violation` and `bad`.
 template <LawKind K, SaturationKind S, bool kFollower, bool kFollowerMetric, bool kStore>
 [[gnu::always_inline]] inline void robot(
-    int i, int& violation, int& bad, const Consts& c, const double* __restrict px, const double* __restrict py,
+    int i, int& violation, int& bad, const DelayedParams& c, const double* __restrict px, const double* __restrict py,
     const double* __restrict vxp, const double* __restrict vyp, const double* __restrict ox,
     const double* __restrict oy, double* __restrict pxn, double* __restrict pyn,
     double* __restrict vxo, double* __restrict vyo, double* __restrict max2,
@@ -139,7 +120,7 @@ template <LawKind K, SaturationKind S, bool kFollower, bool kFollowerMetric, boo
 template <LawKind K, SaturationKind S, bool kStore>
 [[gnu::always_inline]] inline DelayedTotals step(const DelayedArrays& a, const DelayedParams& p,
                                                  int n) {
-  const Consts c = consts_of(p);
+  const DelayedParams c = p;  // a local copy: no store below can alias it
   const double* __restrict px = a.px;
   const double* __restrict py = a.py;
   const double* __restrict vxp = a.vxp;
@@ -207,6 +188,22 @@ CEFC_KERNEL(adaptive_norm_store, kAdaptive, kNorm, true)
 #undef CEFC_KERNEL
 
 }  // namespace
+
+DelayedParams delayed_params(const core::LawParams& law, const core::Limits& limits, double dt,
+                             double thr2) {
+  DelayedParams c{};
+  c.k = law.k;
+  c.q = law.q;
+  c.kd = law.kd;
+  c.inv = 1.0 / (1.0 + law.q);
+  c.half_inv = 0.5 * c.inv;
+  c.vmax = limits.v_max;
+  c.neg_vmax = -limits.v_max;
+  c.vmax2 = limits.v_max * limits.v_max;
+  c.dt = dt;
+  c.thr2 = thr2;
+  return c;
+}
 
 DelayedKernel delayed_kernel(core::LawKind kind, core::SaturationKind sat, bool store) {
   const bool axis = sat == SaturationKind::kPerAxis;

@@ -43,12 +43,17 @@ struct DelayedArrays {
   double* vuy;
 };
 
+/// The law's and the run's constants, prepared once per run by delayed_params().
 struct DelayedParams {
-  core::LawParams law;
-  core::Limits limits;
-  double dt = 0.0;
-  double thr2 = 0.0;  ///< completion threshold squared (MetricsAccumulator::threshold2)
+  double k, q, kd;
+  double inv;       ///< compute_law's 1 / (1 + q) for the constant q
+  double half_inv;  ///< its 0.5 * inv, the first product of V_i
+  double vmax, neg_vmax, vmax2;
+  double dt;
+  double thr2;      ///< completion threshold squared (MetricsAccumulator::threshold2)
 };
+DelayedParams delayed_params(const core::LawParams& law, const core::Limits& limits, double dt,
+                             double thr2);
 
 struct DelayedTotals {
   double V = 0.0;              ///< sum of V_i over i = 1..n, in that order

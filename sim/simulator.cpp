@@ -104,8 +104,11 @@ void Simulator::sync_poses() {
 }
 
 bool Simulator::fast_path_applies(const SampleNetwork* network) const {
-  return fast_path_ && network == nullptr && sc_.reading == core::Reading::kDelayed &&
-         sc_.plant == core::PlantKind::kIdeal;
+  if (fast_path_ == FastPath::kNever || network != nullptr ||
+      sc_.reading != core::Reading::kDelayed || sc_.plant != core::PlantKind::kIdeal) {
+    return false;
+  }
+  return fast_path_ == FastPath::kAlways || n_ >= kFastPathMinRobots;
 }
 
 void Simulator::record_fast(std::int64_t k, double t, StepSink& sink) {
@@ -142,11 +145,8 @@ void Simulator::run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std:
     s.ox[i] = off[i].x();
     s.oy[i] = off[i].y();
   }
-  detail::DelayedParams par;
-  par.law = sc_.law;
-  par.limits = sc_.limits;
-  par.dt = sc_.dt;
-  par.thr2 = metrics.threshold2();
+  const detail::DelayedParams par =
+      detail::delayed_params(sc_.law, sc_.limits, sc_.dt, metrics.threshold2());
   const auto kernel = detail::delayed_kernel(sc_.law.kind, sc_.limits.saturation, false);
   const auto kernel_store = detail::delayed_kernel(sc_.law.kind, sc_.limits.saturation, true);
   const double dt = sc_.dt;

@@ -84,9 +84,12 @@ class Simulator {
 
   /// The delayed reading with the ideal plant and no network runs on a vectorised
   /// structure-of-arrays kernel (delayed_kernel.hpp) that is bit-identical to the
-  /// per-robot core::compute_law path. false forces the per-robot path (tests compare
-  /// the two; benchmarks measure both).
-  void set_fast_path(bool enabled) { fast_path_ = enabled; }
+  /// per-robot core::compute_law path. kAuto uses it from kFastPathMinRobots robots on
+  /// (below, its per-step overhead makes it slower than the per-robot loop); kAlways and
+  /// kNever force one path (tests compare the two; benchmarks measure both).
+  enum class FastPath : std::uint8_t { kAuto, kAlways, kNever };
+  static constexpr int kFastPathMinRobots = 6;
+  void set_fast_path(FastPath mode) { fast_path_ = mode; }
 
  private:
   void step_delayed(std::int64_t k, core::MetricsAccumulator& metrics);
@@ -113,7 +116,7 @@ class Simulator {
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
   core::FallbackPolicy fallback_;
   RunResult result_;
-  bool fast_path_ = true;
+  FastPath fast_path_ = FastPath::kAuto;
   // The fast path's state: p(k) and p(k+1), applied v(k-1) and v(k), offsets, V_i, and
   // the law diagnostics of recorded steps; each indexed 0..n.
   struct SoaState {

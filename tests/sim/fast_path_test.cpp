@@ -1,5 +1,5 @@
 // The simulator's vectorised delayed-reading kernel (sim/delayed_kernel.hpp) against the
-// per-robot core::compute_law path (Simulator::set_fast_path(false)): every recorded
+// per-robot core::compute_law path (Simulator::set_fast_path kAlways vs kNever): every recorded
 // value and every metric must be equal bit for bit (memcmp of the doubles), for each
 // law kind, both saturations, saturation active and inactive, chain lengths around the
 // vector widths, and runs with non-finite law outputs.
@@ -117,7 +117,8 @@ Runs run_both(core::Scenario s, int record_every) {
   Runs r;
   Simulator fast(s);
   Simulator slow(s);
-  slow.set_fast_path(false);
+  fast.set_fast_path(Simulator::FastPath::kAlways);
+  slow.set_fast_path(Simulator::FastPath::kNever);
   r.fast = fast.run(&r.fast_rec);
   r.slow = slow.run(&r.slow_rec);
   return r;
@@ -241,13 +242,17 @@ TEST(FastPath, NonFiniteLawOutputsAreZeroedAndCountedTheSameWay) {
   core::Scenario a = random_scenario(11, 17, core::LawKind::kAdaptive, core::SaturationKind::kPerAxis, 0.4, 60);
   a.law.kd = 1e308;
   for (int i = 1; i <= 17; i += 2) a.robots[i].x *= 1e-9;
-  const auto r = Simulator(a).run();
+  Simulator sa(a);
+  sa.set_fast_path(Simulator::FastPath::kAlways);
+  const auto r = sa.run();
   EXPECT_GT(r.nonfinite_steps, 0);
   EXPECT_LT(r.nonfinite_steps, r.steps * 17);  // some lanes only
   core::Scenario v = random_scenario(14, 17, core::LawKind::kCoupled, core::SaturationKind::kPerAxis, 1.0, 60);
   v.law.q = 1e-300;
   v.robots[1].x = 1e200;
-  const auto rv = Simulator(v).run();
+  Simulator sv(v);
+  sv.set_fast_path(Simulator::FastPath::kAlways);
+  const auto rv = sv.run();
   EXPECT_FALSE(rv.metrics.finite);
 }
 
@@ -263,7 +268,8 @@ TEST(FastPath, InterruptedRunStopsAtTheSameStep) {
   s.record_every = 1;
   Stopper a, b;
   Simulator fast(s), slow(s);
-  slow.set_fast_path(false);
+  fast.set_fast_path(Simulator::FastPath::kAlways);
+  slow.set_fast_path(Simulator::FastPath::kNever);
   const auto ra = fast.run(&a);
   const auto rb = slow.run(&b);
   EXPECT_TRUE(ra.interrupted);
