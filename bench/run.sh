@@ -7,6 +7,7 @@
 #   3. distributed_lockstep.sh  (domains 217, 218)             `cefc run` lockstep vs `cefc sim`
 #   4. distributed_latency.sh   (domains 215, 216)             realtime loop latency vs ddsperf
 #   5. distributed_n50.sh       (domain 220)                   50 agents realtime at 50 Hz
+#                                  (time-shared, then realtime.priority = 10 when root)
 #   6. router_bench.sh          (root only; needs netem_router_test in BUILD)
 # Everything runs on 127.0.0.1 with multicast off (configs from cefc-dds-config or
 # `cefc run`), on domain ids outside the tests' 0..99 and Linux's ephemeral-port range.
@@ -47,6 +48,10 @@ step "study_bench.sh" sh "$root/bench/study_bench.sh" "$build/tools/cefc"
 step "distributed_lockstep.sh" sh "$root/bench/distributed_lockstep.sh" "$build"
 step "distributed_latency.sh" sh "$root/bench/distributed_latency.sh" "$build" 20
 step "distributed_n50.sh" sh "$root/bench/distributed_n50.sh" "$build" 50 15
+if [ "$(id -u)" -eq 0 ]; then  # the same under SCHED_FIFO (realtime.priority = 10)
+  step "distributed_n50.sh (realtime.priority 10)" env CEFC_BENCH_RT_PRIORITY=10 \
+    sh "$root/bench/distributed_n50.sh" "$build" 50 15
+fi
 if [ "$(id -u)" -eq 0 ] && [ -x "$build/tests/integration/netem_router_test" ]; then
   step "router_bench.sh" env BUILD="$build" sh "$root/bench/router_bench.sh"
 else
@@ -61,11 +66,7 @@ echo "lockstep paper (n = 2, 8000 steps): $(v paper.lockstep_steps_per_s) steps/
 echo "lockstep chain n = 10 (2000 steps): $(v chain10.lockstep_steps_per_s) steps/s; cefc run $(v chain10.run_wall_s) s vs cefc sim $(v chain10.sim_wall_s) s ($(v chain10.run_over_sim)x); equals sim: $(v chain10.trajectory_equals_sim)"
 echo "ddsperf round trip, free-running: p50 $(v ddsperf.free.rtt_p50_us) us, p99 $(v ddsperf.free.rtt_p99_us) us; at 50 Hz: p50 $(v ddsperf.50hz.rtt_p50_us) us, p99 $(v ddsperf.50hz.rtt_p99_us) us"
 echo "realtime loop pose -> command (n = 2): p50 $(v loop.pose_to_command.p50_us) us, p99 $(v loop.pose_to_command.p99_us) us; command one-way p50 $(v loop.command_one_way.p50_us) us, p99 $(v loop.command_one_way.p99_us) us; pose age at use p50 $(v loop.agent_1.pose_age_at_use_p50_us) us"
-p50=$(v loop.pose_to_command.p50_us); d50=$(v ddsperf.50hz.rtt_p50_us)
-p99=$(v loop.pose_to_command.p99_us); d99=$(v ddsperf.50hz.rtt_p99_us)
-if [ -n "$p50" ] && [ -n "$d50" ] && [ -n "$p99" ] && [ -n "$d99" ]; then
-  echo "  ratio to ddsperf 50 Hz round trip: p50 $(echo "$p50 / $d50" | bc -l | cut -c1-5)x (target <= 1.5), p99 $(echo "$p99 / $d99" | bc -l | cut -c1-5)x (target <= 2)"
-fi
-echo "N = 50 realtime 50 Hz: missed periods $(v n50.missed_pct) % (target < 0.1), CPU agents $(v n50.cpu_agents_total_pct) % ($(v n50.cpu_per_agent_pct) % each), plant $(v n50.cpu_plant_pct) %, RSS/agent kB $(v n50.rss_agent_kB) (target <= 15360), start -> ready $(v n50.start_to_ready_s) s, plant late periods $(v n50.plant_late_periods)"
+echo "  ratio to ddsperf's 50 Hz round trip: p50 $(v ratio.p50); p99 as ddsperf states it (median of per-second p99) $(v ratio.p99_per_second); p99 of all loop samples / ddsperf's $(v ratio.p99_all_samples)"
+echo "N = 50 realtime 50 Hz (time-shared; the FIFO run's lines follow it in the log): missed periods $(v n50.missed_pct) % (target < 0.1), CPU agents $(v n50.cpu_agents_total_pct) % ($(v n50.cpu_per_agent_pct) % each), plant $(v n50.cpu_plant_pct) %, RSS/agent kB $(v n50.rss_agent_kB) (target <= 15360), start -> ready $(v n50.start_to_ready_s) s, plant late periods $(v n50.plant_late_periods)"
 echo "total $(( $(date +%s) - t_all )) s; $( [ $status -eq 0 ] && echo 'all benchmarks ran' || echo 'SOME BENCHMARKS FAILED')"
 exit $status

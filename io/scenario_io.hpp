@@ -29,7 +29,9 @@
 //                                          core/neighbours.hpp); used with a network
 //   realtime:  {control_hz, plant_hz}       [Hz] > 0, default {50, 200}: the realtime
 //                                          rates of cefc-agent and cefc-plant (their
-//                                          --control-hz / --plant-hz override them)
+//                                          --control-hz / --plant-hz override them);
+//              priority: 0..98, default 0: SCHED_FIFO priority of every agent in
+//                                          realtime (the plant P + 1); 0 = time-shared
 //   network:   {default: SPEC, links: {"2->1": SPEC, ...},
 //               windows: [{from, to, links: all | ["2->1", ...], spec: SPEC}, ...]}
 //              SPEC strings are kept as written (netem/ parses them); links are directed
