@@ -21,6 +21,7 @@
 #include "core/saturation.hpp"
 #include "idl/adapter.hpp"
 #include "idl/config.hpp"
+#include "idl/process_io.hpp"
 #include "idl/process_log.hpp"
 #include "io/trajectory_csv.hpp"
 #include "netem/delivery_queue.hpp"
@@ -107,19 +108,16 @@ class Agent {
         chain_(sc.n(), sc.formation),
         sched_(opt.mode == Mode::kRealtime ? sc.realtime.priority : 0),
         participant_(opt.domain, opt.config_xml),
-        state_topic_(participant_),
-        pose_topic_(participant_),
-        cmd_topic_(participant_),
-        tick_topic_(participant_),
+        topics_(participant_),
         own_pub_(participant_, {dds::robot_partition(i_)}),
         own_sub_(participant_, {dds::robot_partition(i_)}),
         nb_sub_(participant_, neighbour_partitions(opt.id, sc.n())),
         tick_sub_(participant_),
-        state_writer_(own_pub_, state_topic_, state_qos()),
-        cmd_writer_(own_pub_, cmd_topic_, stream_qos()),
-        state_reader_(nb_sub_, state_topic_, state_qos()),
-        pose_reader_(own_sub_, pose_topic_, stream_qos()),
-        tick_reader_(tick_sub_, tick_topic_, dds::Qos::lockstep()),
+        state_writer_(own_pub_, topics_.state, state_qos()),
+        cmd_writer_(own_pub_, topics_.cmd, stream_qos()),
+        state_reader_(nb_sub_, topics_.state, state_qos()),
+        pose_reader_(own_sub_, topics_.pose, stream_qos()),
+        tick_reader_(tick_sub_, topics_.tick, dds::Qos::lockstep()),
         state_cond_(state_reader_),
         pose_cond_(pose_reader_),
         tick_cond_(tick_reader_),
@@ -589,22 +587,15 @@ class Agent {
     core::LawOutput out;
     core::RobotView view;
     const int every = sc_.record_every;
-    timespec next{};
+    timespec next{};  // the start of period p on the grid
     clock_gettime(CLOCK_MONOTONIC, &next);
-    const auto add_ns = [](timespec& ts, std::int64_t ns) {
-      std::int64_t total = ts.tv_nsec + ns;
-      ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
-      ts.tv_nsec = static_cast<long>(total % 1000000000LL);
-    };
-    const std::int64_t next_ns0 = static_cast<std::int64_t>(next.tv_sec) * 1000000000LL + next.tv_nsec;
-    std::int64_t period_end_ns = next_ns0 + period_ns;  // end of period p on the grid
     std::int64_t p = 0;
     while (!g_stop.load(std::memory_order_relaxed)) {
       drain_all(p);
       check_liveliness();
       if (stop_tick_) break;
       // Pose trigger: wait for a pose newer than the newest one held at the period tick.
-      if (!wait_fresh_pose(period_end_ns)) break;
+      if (!wait_fresh_pose(process::to_ns(next) + period_ns)) break;
       drain_states(p);
       check_liveliness();
       const std::int64_t now_ns = dds::monotonic_ns();
@@ -649,11 +640,8 @@ class Agent {
       }
       maybe_flush();
       // Next period on the absolute monotonic grid; a late wake-up skips whole periods.
-      add_ns(next, period_ns);
-      timespec now{};
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      const std::int64_t late = (static_cast<std::int64_t>(now.tv_sec) - next.tv_sec) * 1000000000LL +
-                                (now.tv_nsec - next.tv_nsec);
+      process::add_ns(next, period_ns);
+      const std::int64_t late = process::late_ns(next);
       if (late > 0) {
         const std::int64_t skipped = late / period_ns + 1;
         missed_periods_ += skipped;
@@ -661,13 +649,11 @@ class Agent {
           late_events_.push_back({1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_),
                                   late / 1000, skipped});
         }
-        add_ns(next, skipped * period_ns);
-        period_end_ns += skipped * period_ns;
+        process::add_ns(next, skipped * period_ns);
         p += skipped;
         if (warn_.allow()) log_->warn("control loop late by {} us: skipped {} periods", late / 1000, skipped);
       }
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-      period_end_ns += period_ns;
       ++p;
     }
     return kExitOk;
@@ -701,17 +687,6 @@ class Agent {
     return links;
   }
 
-  // Realtime: percentiles [us] of a new pose's age when the control loop used it.
-  nlohmann::json age_percentiles() const {
-    const process::LatencyPercentiles p = process::percentiles_us(pose_age_ns_);
-    nlohmann::json j = {{"samples", p.samples}};
-    if (p.samples == 0) return j;
-    j["p50_us"] = p.p50_us;
-    j["p99_us"] = p.p99_us;
-    j["max_us"] = p.max_us;
-    return j;
-  }
-
   void write_json(int rc, double wall_s) {
     nlohmann::json j;
     j["robot"] = i_;
@@ -735,10 +710,10 @@ class Agent {
     j["missed_periods"] = missed_periods_;
     j["periods_without_pose"] = periods_without_pose_;
     if (opt_.mode == Mode::kRealtime) {
-      j["pose_age_at_use"] = age_percentiles();
+      j["pose_age_at_use"] = process::percentiles_json(pose_age_ns_);  // a new pose's age when used
       j["pose_triggered_periods"] = pose_triggered_;
       j["pose_wait_timeouts"] = pose_wait_timeouts_;
-      j["scheduling"] = {{"fifo_priority", sched_.requested}, {"applied", sched_.applied}, {"error", sched_.error}};
+      j["scheduling"] = process::scheduling_json(sched_);
       nlohmann::json late = nlohmann::json::array();  // when and by how much the loop ran late
       for (const auto& e : late_events_) late.push_back({{"t_s", e.t_s}, {"late_us", e.late_us}, {"skipped", e.skipped}});
       j["late_events"] = late;
@@ -764,10 +739,7 @@ class Agent {
   core::FormationChain chain_;
   process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
-  dds::StateTopic state_topic_;
-  dds::PoseTopic pose_topic_;
-  dds::CommandTopic cmd_topic_;
-  dds::TickTopic tick_topic_;
+  dds::Topics topics_;
   dds::Publisher own_pub_;
   dds::Subscriber own_sub_;
   dds::Subscriber nb_sub_;
@@ -830,25 +802,13 @@ void AgentOptions::validate(const core::Scenario& sc) const {
     throw std::invalid_argument("--id = " + std::to_string(id) + " (must be in [1, " +
                                 std::to_string(sc.n()) + "], the scenario's followers)");
   }
-  if (domain < 0 || domain > dds::kMaxDomainId) {
-    throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
-                                std::to_string(dds::kMaxDomainId) + "])");
-  }
-  if (!(control_hz > 0.0) || !std::isfinite(control_hz) || control_hz > 10000.0) {
-    throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) +
-                                " (must be in (0, 10000])");
-  }
-  if (!(plant_hz > 0.0) || !std::isfinite(plant_hz) || plant_hz > 100000.0) {
-    throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) +
-                                " (must be in (0, 100000])");
-  }
-  if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
+  validate_common();
 }
 
 int run_agent(const core::Scenario& sc, const AgentOptions& opt) {
   opt.validate(sc);
   AgentOptions o = opt;
-  if (o.config_xml.empty()) o.config_xml = process::default_config_xml(o.domain, sc.n());
+  o.config_xml = o.config_or_default(sc.n());
   Agent agent(sc, o);
   return agent.run();
 }

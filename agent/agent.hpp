@@ -76,16 +76,10 @@ using process::kExitStartTimeout;
 using process::Mode;
 using process::mode_from_string;
 
-struct AgentOptions {
+/// out_dir: robot_<i>.csv and agent_<i>.json; ready_dir: the readiness file agent_<i>;
+/// plant_hz bounds the pose-triggered wait (2 plant periods).
+struct AgentOptions : process::CommonOptions {
   int id = 1;                          ///< robot index, [1, n]
-  std::filesystem::path out_dir;       ///< robot_<i>.csv and agent_<i>.json go here
-  Mode mode = Mode::kLockstep;
-  int domain = 0;                      ///< DDS domain id
-  std::string config_xml;              ///< Cyclone XML (make_config_xml); "" = generate
-  std::filesystem::path ready_dir;     ///< "" = no readiness file
-  double control_hz = 50.0;            ///< realtime control rate [Hz]
-  /// The plant's realtime pose rate [Hz]: bounds the pose-triggered wait (2 periods).
-  double plant_hz = 200.0;
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].
   std::int64_t step_timeout_ms = 60000;

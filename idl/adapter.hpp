@@ -156,6 +156,15 @@ using StateTopic = Topic<RobotStateData>;
 using PoseTopic = Topic<PoseData>;
 using CommandTopic = Topic<CommandData>;
 using TickTopic = Topic<TickData>;
+
+/// The run's four topics on one participant (what cefc-agent and cefc-plant both make).
+struct Topics {
+  explicit Topics(const Participant& p) : state(p), pose(p), cmd(p), tick(p) {}
+  StateTopic state;
+  PoseTopic pose;
+  CommandTopic cmd;
+  TickTopic tick;
+};
 using StateWriter = TypedWriter<RobotStateData>;
 using StateReader = TypedReader<RobotStateData>;
 using PoseWriter = TypedWriter<PoseData>;

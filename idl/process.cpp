@@ -29,6 +29,40 @@ std::chrono::nanoseconds period_from_hz(double hz) {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / hz)));
 }
 
+void CommonOptions::validate_common() const {
+  if (domain < 0 || domain > dds::kMaxDomainId) {
+    throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
+                                std::to_string(dds::kMaxDomainId) + "])");
+  }
+  if (!(plant_hz > 0.0) || !std::isfinite(plant_hz) || plant_hz > 100000.0) {
+    throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) + " (must be in (0, 100000])");
+  }
+  if (!(control_hz > 0.0) || control_hz > plant_hz) {
+    throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) + " (must be in (0, plant-hz])");
+  }
+  if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
+}
+
+std::string CommonOptions::config_or_default(int n) const {
+  return config_xml.empty() ? default_config_xml(domain, n) : config_xml;
+}
+
+void add_ns(timespec& t, std::int64_t ns) {
+  const std::int64_t total = t.tv_nsec + ns;
+  t.tv_sec += static_cast<time_t>(total / 1000000000LL);
+  t.tv_nsec = static_cast<long>(total % 1000000000LL);
+}
+
+std::int64_t to_ns(const timespec& t) {
+  return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+
+std::int64_t late_ns(const timespec& t) {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return to_ns(now) - to_ns(t);
+}
+
 dds::Qos state_qos(Mode mode, std::chrono::nanoseconds control_period) {
   if (mode == Mode::kLockstep) return dds::Qos::lockstep();
   dds::Qos q = dds::Qos::realtime(control_period);

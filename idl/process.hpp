@@ -4,6 +4,8 @@
 // header here: the QoS functions return dds::Qos, declared in idl/dds.hpp.
 #pragma once
 
+#include <time.h>
+
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -32,6 +34,28 @@ const char* to_string(Mode mode);
 
 /// round(1e9 / hz) ns; hz > 0 (validated by the caller).
 std::chrono::nanoseconds period_from_hz(double hz);
+
+/// What cefc-agent's and cefc-plant's options share (AgentOptions, PlantOptions).
+struct CommonOptions {
+  std::filesystem::path out_dir;    ///< CSV and JSON outputs go here
+  Mode mode = Mode::kLockstep;
+  int domain = 0;                   ///< DDS domain id
+  std::string config_xml;           ///< Cyclone XML (make_config_xml); "" = generate
+  std::filesystem::path ready_dir;  ///< readiness files; "" = none
+  double control_hz = 50.0;         ///< realtime control rate [Hz]
+  double plant_hz = 200.0;          ///< the plant's realtime integration and pose rate [Hz]
+  /// Throws std::invalid_argument naming the option: --domain in [0, kMaxDomainId],
+  /// --plant-hz in (0, 100000], --control-hz in (0, plant-hz], --out non-empty.
+  void validate_common() const;
+  /// config_xml, or default_config_xml(domain, n) when it is empty.
+  std::string config_or_default(int n) const;
+};
+
+/// The absolute CLOCK_MONOTONIC grid of the realtime loops: t + ns, t in ns, and how
+/// late [ns] the clock is now past t (negative: early).
+void add_ns(timespec& t, std::int64_t ns);
+std::int64_t to_ns(const timespec& t);
+std::int64_t late_ns(const timespec& t);
 
 /// RobotState: lockstep reliable keep-last 16 (dds::Qos::lockstep()); realtime
 /// best-effort keep-last 1 with a deadline of one control period and MANUAL_BY_TOPIC

@@ -20,6 +20,7 @@
 #include "core/swerve.hpp"
 #include "idl/adapter.hpp"
 #include "idl/config.hpp"
+#include "idl/process_io.hpp"
 #include "idl/process_log.hpp"
 #include "io/trajectory_csv.hpp"
 
@@ -41,23 +42,6 @@ std::string join(const std::vector<int>& v) {
   return s;
 }
 
-// Percentiles [us] of latencies [ns] (nearest rank); {} when there are none.
-nlohmann::json percentiles_us(std::vector<std::int64_t> v) {
-  const process::LatencyPercentiles p = process::percentiles_us(std::move(v));
-  nlohmann::json j = {{"samples", p.samples}};
-  if (p.samples == 0) return j;
-  j["p50_us"] = p.p50_us;
-  j["p90_us"] = p.p90_us;
-  j["p99_us"] = p.p99_us;
-  j["max_us"] = p.max_us;
-  return j;
-}
-
-void add_ns(timespec& ts, std::int64_t ns) {
-  const std::int64_t total = ts.tv_nsec + ns;
-  ts.tv_sec += static_cast<time_t>(total / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(total % 1000000000LL);
-}
 
 class Plant {
  public:
@@ -70,13 +54,10 @@ class Plant {
         // One above the agents: the plant does n agents' worth of writes per period.
         sched_(opt.mode == Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
         participant_(opt.domain, opt.config_xml),
-        state_topic_(participant_),
-        pose_topic_(participant_),
-        cmd_topic_(participant_),
-        tick_topic_(participant_),
+        topics_(participant_),
         cmd_sub_(participant_, follower_partitions(opt.robots)),
-        cmd_reader_(cmd_sub_, cmd_topic_, stream_qos()),
-        tick_writer_(participant_, tick_topic_, dds::Qos::lockstep()) {
+        cmd_reader_(cmd_sub_, topics_.cmd, stream_qos()),
+        tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()) {
     if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
     for (int r : opt.robots) {
       if (r == 0) {
@@ -101,11 +82,11 @@ class Plant {
     pose_writers_.reserve(followers_.size());
     for (int r : followers_) {
       pose_pubs_.emplace_back(participant_, std::vector<std::string>{dds::robot_partition(r)});
-      pose_writers_.emplace_back(pose_pubs_.back(), pose_topic_, stream_qos());
+      pose_writers_.emplace_back(pose_pubs_.back(), topics_.pose, stream_qos());
     }
     if (serves0_) {
       state0_pub_.emplace(participant_, std::vector<std::string>{dds::robot_partition(0)});
-      state0_writer_.emplace(*state0_pub_, state_topic_, state_qos());
+      state0_writer_.emplace(*state0_pub_, topics_.state, state_qos());
     }
     cmd_cond_.emplace(cmd_reader_);
     waitset_.emplace(participant_);
@@ -376,17 +357,12 @@ class Plant {
       integrate(dt);
       if (control_tick) v0_prev = v_[0];
       steps_ = j + 1;
-      add_ns(next, period_ns);
-      timespec now{};
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      const std::int64_t late = (static_cast<std::int64_t>(now.tv_sec) - next.tv_sec) * 1000000000LL +
-                                (now.tv_nsec - next.tv_nsec);
-      if (late > period_ns) ++late_periods_;
+      process::add_ns(next, period_ns);
+      if (process::late_ns(next) > period_ns) ++late_periods_;
       // Sleep until the next period, taking commands as they arrive (their receive time
       // is the end of the latency measured in note_latency).
       for (;;) {
-        const std::int64_t left = (static_cast<std::int64_t>(next.tv_sec) * 1000000000LL + next.tv_nsec) -
-                                  dds::monotonic_ns();
+        const std::int64_t left = -process::late_ns(next);
         if (left <= 0 || g_stop.load(std::memory_order_relaxed)) break;
         waitset_->wait(std::chrono::nanoseconds(left));
         drain_commands();
@@ -402,7 +378,7 @@ class Plant {
     j["exit_code"] = rc;
     j["steps"] = steps_;
     j["command_timeouts"] = command_timeouts_;
-    j["scheduling"] = {{"fifo_priority", sched_.requested}, {"applied", sched_.applied}, {"error", sched_.error}};
+    j["scheduling"] = process::scheduling_json(sched_);
     nlohmann::json counts = nlohmann::json::object();
     for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
     j["command_counts"] = counts;
@@ -415,11 +391,11 @@ class Plant {
     j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
     j["rows"] = csv_ ? csv_->rows() : 0;
     if (opt_.mode == Mode::kRealtime) {
-      nlohmann::json loop = percentiles_us(loop_latency_ns_);
+      nlohmann::json loop = process::percentiles_json(loop_latency_ns_);
       const auto tail = process::per_second_p99_median_us(loop_latency_at_ns_, loop_latency_ns_);
       loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
       loop["per_second_p99_seconds"] = tail.seconds;
-      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", percentiles_us(cmd_latency_ns_)}};
+      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", process::percentiles_json(cmd_latency_ns_)}};
     }
     write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
   }
@@ -431,10 +407,7 @@ class Plant {
   core::ReferenceProfile ref_;
   process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
-  dds::StateTopic state_topic_;
-  dds::PoseTopic pose_topic_;
-  dds::CommandTopic cmd_topic_;
-  dds::TickTopic tick_topic_;
+  dds::Topics topics_;
   dds::Subscriber cmd_sub_;
   dds::CommandReader cmd_reader_;
   dds::TickWriter tick_writer_;
@@ -503,10 +476,7 @@ std::vector<int> parse_robot_list(const std::string& list, int n) {
 }
 
 void PlantOptions::validate(const core::Scenario& sc) const {
-  if (domain < 0 || domain > dds::kMaxDomainId) {
-    throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
-                                std::to_string(dds::kMaxDomainId) + "])");
-  }
+  validate_common();
   for (int r : robots) {
     if (r < 0 || r > sc.n()) throw std::invalid_argument("--robots: robot " + std::to_string(r) + " out of range");
   }
@@ -516,20 +486,13 @@ void PlantOptions::validate(const core::Scenario& sc) const {
   if (start_timeout_ms <= 0) {
     throw std::invalid_argument("--start-timeout-ms = " + std::to_string(start_timeout_ms) + " (must be > 0)");
   }
-  if (!(plant_hz > 0.0) || plant_hz > 100000.0) {
-    throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) + " (must be in (0, 100000])");
-  }
-  if (!(control_hz > 0.0) || control_hz > plant_hz) {
-    throw std::invalid_argument("--control-hz = " + std::to_string(control_hz) + " (must be in (0, plant-hz])");
-  }
-  if (out_dir.empty()) throw std::invalid_argument("--out = \"\" (a directory is required)");
 }
 
 int run_plant(const core::Scenario& sc, const PlantOptions& opt) {
   opt.validate(sc);
   sc.validate();
   PlantOptions o = opt;
-  if (o.config_xml.empty()) o.config_xml = process::default_config_xml(o.domain, sc.n());
+  o.config_xml = o.config_or_default(sc.n());
   Plant plant(sc, o);
   return plant.run();
 }

@@ -40,17 +40,12 @@ using process::kExitStartTimeout;
 using process::Mode;
 using process::mode_from_string;
 
-struct PlantOptions {
+/// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: "" = do not wait for
+/// readiness files; control_hz: the rate of robot 0's state.
+struct PlantOptions : process::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
-  std::filesystem::path out_dir;         ///< robot_0.csv (if serving 0) and plant.json
-  Mode mode = Mode::kLockstep;
-  int domain = 0;
-  std::string config_xml;                ///< "" = make_config_xml for the domain
-  std::filesystem::path ready_dir;       ///< "" = do not wait for readiness files
   std::int64_t command_timeout_ms = 5000;
   std::int64_t start_timeout_ms = 30000;
-  double plant_hz = 200.0;               ///< realtime integration rate [Hz]
-  double control_hz = 50.0;              ///< realtime rate of robot 0's state [Hz]
   void validate(const core::Scenario& sc) const;
 };
 

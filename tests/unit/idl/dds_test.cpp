@@ -375,10 +375,16 @@ std::string what_of(const auto& f) {
 
 TEST(DdsErrors, BadConfigThrowsWithWhatAndRetcodeText) {
   constexpr int kDomain = 219;
-  const std::string msg = what_of([] {
-    Participant p(kDomain, "<CycloneDDS><Domain Id=\"219\"><General><NoSuchOption>1</NoSuchOption>"
-                           "</General></Domain></CycloneDDS>");
-  });
+  // The rejected config is the loopback one plus an unknown element, so that even a
+  // Cyclone that accepted it would stay on 127.0.0.1 without multicast.
+  const std::string bad = [] {
+    std::string x = loopback_config(kDomain);
+    const auto at = x.find("<General>");
+    return x.insert(at + 9, "<NoSuchOption>1</NoSuchOption>");
+  }();
+  ASSERT_NE(bad.find("<General><NoSuchOption>1</NoSuchOption>"), std::string::npos) << bad;
+  ASSERT_NE(bad.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << bad;
+  const std::string msg = what_of([&bad] { Participant p(kDomain, bad); });
   EXPECT_NE(msg.find("cannot create domain 219"), std::string::npos) << msg;
   EXPECT_NE(msg.find(retcode_text(DDS_RETCODE_ERROR)), std::string::npos) << msg;
   EXPECT_THROW(Participant(kDomain, "<CycloneDDS><Domain"), std::runtime_error);

@@ -1,0 +1,85 @@
+// The command-line and JSON pieces cefc-agent and cefc-plant share (header-only: CLI11
+// and nlohmann-json are the two programs' dependencies, not cefc_dds's).
+//   CommonArgs / add_common_options / parse_args / fill_common: the options both take
+//     (--scenario --out --mode --domain --dds-config --set --ready-dir --control-hz
+//     --plant-hz; the rates default to the scenario's `realtime`), and the exit-code
+//     contract on a parse error (2; 0 for --help).
+//   percentiles_json, scheduling_json: the blocks both write into their JSON.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+#include "idl/process.hpp"
+
+namespace cefc::process {
+
+struct CommonArgs {
+  std::string scenario, out, mode = "lockstep", dds_config, ready_dir;
+  int domain = -1;  ///< -1: not given (domain 0)
+  double control_hz = 50.0, plant_hz = 200.0;
+  std::vector<std::string> sets;
+  CLI::Option* control_hz_opt = nullptr;
+  CLI::Option* plant_hz_opt = nullptr;
+};
+
+/// Adds the common options to app; the help texts that differ are the caller's.
+inline void add_common_options(CLI::App& app, CommonArgs& a, const std::string& out_help,
+                               const std::string& ready_help, const std::string& control_help,
+                               const std::string& plant_help) {
+  app.add_option("--scenario", a.scenario, "scenario YAML")->required();
+  app.add_option("--out", a.out, out_help)->required();
+  app.add_option("--mode", a.mode, "lockstep | realtime");
+  app.add_option("--domain", a.domain, "DDS domain id (default 0)");
+  app.add_option("--dds-config", a.dds_config, "Cyclone XML made by make_config_xml");
+  app.add_option("--set", a.sets, "scenario override key=value (repeatable)");
+  app.add_option("--ready-dir", a.ready_dir, ready_help);
+  a.control_hz_opt = app.add_option("--control-hz", a.control_hz, control_help);
+  a.plant_hz_opt = app.add_option("--plant-hz", a.plant_hz, plant_help);
+}
+
+/// Parses argv; returns the process exit code when the program should end now
+/// (kExitOk after --help, kExitBadInput on a parse error, CLI11's message printed).
+inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
+  return std::nullopt;
+}
+
+/// The common fields of o from the arguments and the loaded scenario. Throws
+/// std::invalid_argument for a bad --mode or an unreadable --dds-config.
+inline void fill_common(const CommonArgs& a, const core::Scenario& sc, CommonOptions& o) {
+  o.out_dir = a.out;
+  o.mode = mode_from_string(a.mode);
+  o.domain = a.domain < 0 ? 0 : a.domain;
+  if (!a.dds_config.empty()) o.config_xml = read_text_file(a.dds_config, "--dds-config");
+  o.ready_dir = a.ready_dir;
+  o.control_hz = a.control_hz_opt->count() > 0 ? a.control_hz : sc.realtime.control_hz;
+  o.plant_hz = a.plant_hz_opt->count() > 0 ? a.plant_hz : sc.realtime.plant_hz;
+}
+
+/// Nearest-rank percentiles [us] of latencies [ns]: {samples} alone when there are none.
+inline nlohmann::json percentiles_json(std::vector<std::int64_t> ns) {
+  const LatencyPercentiles p = percentiles_us(std::move(ns));
+  nlohmann::json j = {{"samples", p.samples}};
+  if (p.samples == 0) return j;
+  j["p50_us"] = p.p50_us;
+  j["p90_us"] = p.p90_us;
+  j["p99_us"] = p.p99_us;
+  j["max_us"] = p.max_us;
+  return j;
+}
+
+inline nlohmann::json scheduling_json(const FifoScheduling& s) {
+  return {{"fifo_priority", s.requested}, {"applied", s.applied}, {"error", s.error}};
+}
+
+}  // namespace cefc::process
