@@ -5,9 +5,9 @@ find_package(CLI11 REQUIRED)
 add_library(cefc_agent agent.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
 # cefc_sim for sim/netem_network.hpp: the sample-level network the simulator uses.
-# cefc_dds PUBLIC: agent.hpp includes idl/process.hpp (Mode, exit codes).
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_dds PRIVATE cefc_sim cefc_netem cefc_io
-                      cefc_process_log spdlog::spdlog cefc_options)
+# cefc_idl PUBLIC: agent.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_idl PRIVATE cefc_sim cefc_netem cefc_io
+                      spdlog::spdlog cefc_options)
 
 add_executable(cefc-agent main.cpp)
 target_link_libraries(cefc-agent PRIVATE cefc_agent cefc_io CLI11::CLI11 cefc_options)

@@ -1,4 +1,12 @@
 #include "agent/agent.hpp"
+#include "dds/daemon_cli.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/files.hpp"
+#include "runtime/json_blocks.hpp"
+#include "runtime/log.hpp"
+#include "runtime/options.hpp"
+#include "runtime/scheduling.hpp"
+#include "runtime/time_grid.hpp"
 
 #include <spdlog/spdlog.h>
 #include <time.h>
@@ -20,9 +28,8 @@
 #include "core/neighbours.hpp"
 #include "core/saturation.hpp"
 #include "idl/adapter.hpp"
-#include "idl/config.hpp"
-#include "idl/process_io.hpp"
-#include "idl/process_log.hpp"
+#include "dds/config.hpp"
+#include "runtime/log.hpp"
 #include "io/trajectory_csv.hpp"
 #include "netem/delivery_queue.hpp"
 #include "netem/network.hpp"
@@ -45,7 +52,7 @@ bool finite_pose(const dds::PoseData& p) {
   return std::isfinite(p.pose.x) && std::isfinite(p.pose.y) && std::isfinite(p.pose.theta);
 }
 
-using process::write_file_atomic;
+using runtime::write_file_atomic;
 
 // At most one message per interval; counts what it swallowed.
 class RateLimit {
@@ -104,7 +111,7 @@ class Agent {
         opt_(opt),
         n_(sc.n()),
         i_(opt.id),
-        log_(process::named_logger("agent." + std::to_string(opt.id))),
+        log_(runtime::named_logger("agent." + std::to_string(opt.id))),
         chain_(sc.n(), sc.formation),
         sched_(opt.mode == Mode::kRealtime ? sc.realtime.priority : 0),
         participant_(opt.domain, opt.config_xml),
@@ -160,9 +167,9 @@ class Agent {
     return p;
   }
 
-  std::chrono::nanoseconds period() const { return process::period_from_hz(opt_.control_hz); }
-  dds::Qos state_qos() const { return process::state_qos(opt_.mode, period()); }
-  dds::Qos stream_qos() const { return process::stream_qos(opt_.mode); }
+  std::chrono::nanoseconds period() const { return runtime::period_from_hz(opt_.control_hz); }
+  dds::Qos state_qos() const { return dds::state_qos(opt_.mode, period()); }
+  dds::Qos stream_qos() const { return dds::stream_qos(opt_.mode); }
 
   int expected_state_writers() const { return i_ < n_ ? 2 : 1; }
   // Agents reading robot/<i>: i-1 (if it is an agent, i.e. i >= 2) and i+1 (if any).
@@ -549,7 +556,7 @@ class Agent {
   bool wait_fresh_pose(std::int64_t period_end_ns) {
     const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
     const std::int64_t tick_ns = dds::monotonic_ns();
-    const std::int64_t plant_period_ns = process::period_from_hz(opt_.plant_hz).count();
+    const std::int64_t plant_period_ns = runtime::period_from_hz(opt_.plant_hz).count();
     const std::int64_t period_ns = period().count();
     // Never past mid-period: the rest is left for the step and a loaded host's wake-ups.
     const std::int64_t guard_ns = period_ns / 2;
@@ -595,7 +602,7 @@ class Agent {
       check_liveliness();
       if (stop_tick_) break;
       // Pose trigger: wait for a pose newer than the newest one held at the period tick.
-      if (!wait_fresh_pose(process::to_ns(next) + period_ns)) break;
+      if (!wait_fresh_pose(runtime::to_ns(next) + period_ns)) break;
       drain_states(p);
       check_liveliness();
       const std::int64_t now_ns = dds::monotonic_ns();
@@ -640,8 +647,8 @@ class Agent {
       }
       maybe_flush();
       // Next period on the absolute monotonic grid; a late wake-up skips whole periods.
-      process::add_ns(next, period_ns);
-      const std::int64_t late = process::late_ns(next);
+      runtime::add_ns(next, period_ns);
+      const std::int64_t late = runtime::late_ns(next);
       if (late > 0) {
         const std::int64_t skipped = late / period_ns + 1;
         missed_periods_ += skipped;
@@ -649,7 +656,7 @@ class Agent {
           late_events_.push_back({1e-9 * static_cast<double>(dds::monotonic_ns() - rt_start_ns_),
                                   late / 1000, skipped});
         }
-        process::add_ns(next, skipped * period_ns);
+        runtime::add_ns(next, skipped * period_ns);
         p += skipped;
         if (warn_.allow()) log_->warn("control loop late by {} us: skipped {} periods", late / 1000, skipped);
       }
@@ -690,7 +697,7 @@ class Agent {
   void write_json(int rc, double wall_s) {
     nlohmann::json j;
     j["robot"] = i_;
-    j["mode"] = process::to_string(opt_.mode);
+    j["mode"] = runtime::to_string(opt_.mode);
     j["exit_code"] = rc;
     j["ready"] = ready_;
     j["steps"] = steps_;
@@ -710,10 +717,10 @@ class Agent {
     j["missed_periods"] = missed_periods_;
     j["periods_without_pose"] = periods_without_pose_;
     if (opt_.mode == Mode::kRealtime) {
-      j["pose_age_at_use"] = process::percentiles_json(pose_age_ns_);  // a new pose's age when used
+      j["pose_age_at_use"] = runtime::percentiles_json(pose_age_ns_);  // a new pose's age when used
       j["pose_triggered_periods"] = pose_triggered_;
       j["pose_wait_timeouts"] = pose_wait_timeouts_;
-      j["scheduling"] = process::scheduling_json(sched_);
+      j["scheduling"] = runtime::scheduling_json(sched_);
       nlohmann::json late = nlohmann::json::array();  // when and by how much the loop ran late
       for (const auto& e : late_events_) late.push_back({{"t_s", e.t_s}, {"late_us", e.late_us}, {"skipped", e.skipped}});
       j["late_events"] = late;
@@ -737,7 +744,7 @@ class Agent {
   int i_;
   std::shared_ptr<spdlog::logger> log_;
   core::FormationChain chain_;
-  process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
+  runtime::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
   dds::Topics topics_;
   dds::Publisher own_pub_;

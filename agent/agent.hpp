@@ -63,22 +63,23 @@
 #include <string>
 
 #include "core/scenario.hpp"
-#include "idl/process.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/options.hpp"
 
 namespace cefc::agent {
 
 // Exit codes (the `cefc run` contract) and the time mode, shared with cefc-plant.
-using process::kExitBadInput;
-using process::kExitCommandTimeout;
-using process::kExitError;
-using process::kExitOk;
-using process::kExitStartTimeout;
-using process::Mode;
-using process::mode_from_string;
+using runtime::kExitBadInput;
+using runtime::kExitCommandTimeout;
+using runtime::kExitError;
+using runtime::kExitOk;
+using runtime::kExitStartTimeout;
+using runtime::Mode;
+using runtime::mode_from_string;
 
 /// out_dir: robot_<i>.csv and agent_<i>.json; ready_dir: the readiness file agent_<i>;
 /// plant_hz bounds the pose-triggered wait (2 plant periods).
-struct AgentOptions : process::CommonOptions {
+struct AgentOptions : dds::CommonOptions {
   int id = 1;                          ///< robot index, [1, n]
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].

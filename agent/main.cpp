@@ -6,7 +6,9 @@
 #include <CLI/CLI.hpp>
 
 #include "agent/agent.hpp"
-#include "idl/process_io.hpp"
+#include "dds/daemon_cli.hpp"
+#include "runtime/options.hpp"
+#include "runtime/stop_signal.hpp"
 #include "io/scenario_io.hpp"
 
 namespace {
@@ -16,10 +18,10 @@ void on_signal(int /*sig*/) { cefc::agent::request_stop(); }
 int main(int argc, char** argv) {
   using namespace cefc::agent;
   CLI::App app{"cefc-agent: robot I's control loop over Cyclone DDS"};
-  cefc::process::CommonArgs common;
+  cefc::dds::CommonArgs common;
   int id = 0;
   std::int64_t step_timeout_ms = 60000;
-  cefc::process::add_common_options(
+  cefc::dds::add_common_options(
       app, common, "directory for robot_<I>.csv and agent_<I>.json",
       "directory for the readiness file agent_<I>",
       "realtime control rate [Hz] (default: scenario realtime.control_hz)",
@@ -27,12 +29,12 @@ int main(int argc, char** argv) {
   app.add_option("--id", id, "robot index I in [1, n]")->required();
   app.add_option("--step-timeout-ms", step_timeout_ms,
                  "lockstep: longest wait for a pose or a neighbour state [ms]");
-  if (const auto rc = cefc::process::parse_args(app, argc, argv)) return *rc;
-  cefc::process::on_stop_signals(on_signal);
-  return cefc::process::run_guarded("cefc-agent", [&] {
+  if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
+  cefc::runtime::on_stop_signals(on_signal);
+  return cefc::runtime::run_guarded("cefc-agent", [&] {
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     AgentOptions o;
-    cefc::process::fill_common(common, sc, o);
+    cefc::dds::fill_common(common, sc, o);
     o.id = id;
     o.step_timeout_ms = step_timeout_ms;
     return run_agent(sc, o);

@@ -23,7 +23,7 @@ prio=${CEFC_BENCH_RT_PRIORITY:-0}
 rt=
 [ "$prio" -gt 0 ] && rt="chrt -f $prio"
 cefc=$build/tools/cefc
-ddscfg=$build/idl/cefc-dds-config
+ddscfg=$build/dds/cefc-dds-config
 for x in "$cefc" "$ddscfg"; do
   [ -x "$x" ] || { echo "distributed_latency.sh: build $x first" >&2; exit 1; }
 done

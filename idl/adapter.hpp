@@ -22,7 +22,7 @@
 #include "core/laws.hpp"
 #include "core/swerve.hpp"
 #include "core/types.hpp"
-#include "idl/dds.hpp"
+#include "dds/dds.hpp"
 
 namespace cefc::dds {
 

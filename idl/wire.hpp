@@ -5,7 +5,7 @@
 
 #include "cefc.h"  // generated
 #include "idl/adapter.hpp"
-#include "idl/dds.hpp"
+#include "dds/dds.hpp"
 
 namespace cefc::dds {
 

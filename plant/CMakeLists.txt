@@ -5,8 +5,8 @@ find_package(CLI11 REQUIRED)
 
 add_library(cefc_plant plant.cpp)
 target_include_directories(cefc_plant PUBLIC ${PROJECT_SOURCE_DIR})
-# cefc_dds PUBLIC: plant.hpp includes idl/process.hpp (Mode, exit codes).
-target_link_libraries(cefc_plant PUBLIC cefc_core cefc_dds PRIVATE cefc_io cefc_process_log
+# cefc_idl PUBLIC: plant.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
+target_link_libraries(cefc_plant PUBLIC cefc_core cefc_idl PRIVATE cefc_io
                       spdlog::spdlog cefc_options)
 
 add_executable(cefc-plant main.cpp)

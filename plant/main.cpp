@@ -6,8 +6,10 @@
 // timeout in lockstep, 1 other errors.
 #include <CLI/CLI.hpp>
 
-#include "idl/process_io.hpp"
 #include "io/scenario_io.hpp"
+#include "dds/daemon_cli.hpp"
+#include "runtime/options.hpp"
+#include "runtime/stop_signal.hpp"
 #include "plant/plant.hpp"
 
 namespace {
@@ -17,10 +19,10 @@ void on_signal(int /*sig*/) { cefc::plant::request_stop(); }
 int main(int argc, char** argv) {
   using namespace cefc::plant;
   CLI::App app{"cefc-plant: the robots' kinematics, robot 0's reference and the lockstep clock"};
-  cefc::process::CommonArgs common;
+  cefc::dds::CommonArgs common;
   std::string robots = "all";
   std::int64_t command_timeout_ms = 5000, start_timeout_ms = 30000;
-  cefc::process::add_common_options(
+  cefc::dds::add_common_options(
       app, common, "directory for robot_0.csv and plant.json",
       "wait for agent_<i> files here, then create plant",
       "realtime control rate [Hz] (default: realtime.control_hz)",
@@ -28,12 +30,12 @@ int main(int argc, char** argv) {
   app.add_option("--robots", robots, "robots to simulate: all or a list like 0,1,2");
   app.add_option("--command-timeout-ms", command_timeout_ms, "lockstep command timeout [ms]");
   app.add_option("--start-timeout-ms", start_timeout_ms, "longest wait for the agents [ms]");
-  if (const auto rc = cefc::process::parse_args(app, argc, argv)) return *rc;
-  cefc::process::on_stop_signals(on_signal);
-  return cefc::process::run_guarded("cefc-plant", [&] {
+  if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
+  cefc::runtime::on_stop_signals(on_signal);
+  return cefc::runtime::run_guarded("cefc-plant", [&] {
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     PlantOptions o;
-    cefc::process::fill_common(common, sc, o);
+    cefc::dds::fill_common(common, sc, o);
     o.robots = parse_robot_list(robots, sc.n());
     o.command_timeout_ms = command_timeout_ms;
     o.start_timeout_ms = start_timeout_ms;

@@ -1,4 +1,13 @@
 #include "plant/plant.hpp"
+#include "dds/daemon_cli.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/files.hpp"
+#include "runtime/json_blocks.hpp"
+#include "runtime/log.hpp"
+#include "runtime/options.hpp"
+#include "runtime/percentiles.hpp"
+#include "runtime/scheduling.hpp"
+#include "runtime/time_grid.hpp"
 
 #include <spdlog/spdlog.h>
 #include <time.h>
@@ -19,9 +28,8 @@
 #include "core/reference.hpp"
 #include "core/swerve.hpp"
 #include "idl/adapter.hpp"
-#include "idl/config.hpp"
-#include "idl/process_io.hpp"
-#include "idl/process_log.hpp"
+#include "dds/config.hpp"
+#include "runtime/log.hpp"
 #include "io/trajectory_csv.hpp"
 
 namespace cefc::plant {
@@ -31,7 +39,7 @@ std::atomic<bool> g_stop{false};
 using Clock = std::chrono::steady_clock;
 using core::Vec2;
 
-using process::write_file_atomic;
+using runtime::write_file_atomic;
 
 std::string join(const std::vector<int>& v) {
   std::string s;
@@ -49,7 +57,7 @@ class Plant {
       : sc_(sc),
         opt_(opt),
         n_(sc.n()),
-        log_(process::named_logger("plant")),
+        log_(runtime::named_logger("plant")),
         ref_(sc.reference),
         // One above the agents: the plant does n agents' worth of writes per period.
         sched_(opt.mode == Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
@@ -128,9 +136,9 @@ class Plant {
     return p;
   }
   dds::Qos state_qos() const {
-    return process::state_qos(opt_.mode, process::period_from_hz(opt_.control_hz));
+    return dds::state_qos(opt_.mode, runtime::period_from_hz(opt_.control_hz));
   }
-  dds::Qos stream_qos() const { return process::stream_qos(opt_.mode); }
+  dds::Qos stream_qos() const { return dds::stream_qos(opt_.mode); }
 
   std::vector<int> missing_agents() const {
     std::vector<int> missing;
@@ -336,7 +344,7 @@ class Plant {
 
   int run_realtime() {
     const double dt = 1.0 / opt_.plant_hz;
-    const std::int64_t period_ns = process::period_from_hz(opt_.plant_hz).count();
+    const std::int64_t period_ns = runtime::period_from_hz(opt_.plant_hz).count();
     const auto ratio = std::max<std::int64_t>(1, std::llround(opt_.plant_hz / opt_.control_hz));
     const std::int64_t total = std::llround(sc_.duration * opt_.plant_hz);
     const int every = sc_.record_every;
@@ -357,12 +365,12 @@ class Plant {
       integrate(dt);
       if (control_tick) v0_prev = v_[0];
       steps_ = j + 1;
-      process::add_ns(next, period_ns);
-      if (process::late_ns(next) > period_ns) ++late_periods_;
+      runtime::add_ns(next, period_ns);
+      if (runtime::late_ns(next) > period_ns) ++late_periods_;
       // Sleep until the next period, taking commands as they arrive (their receive time
       // is the end of the latency measured in note_latency).
       for (;;) {
-        const std::int64_t left = -process::late_ns(next);
+        const std::int64_t left = -runtime::late_ns(next);
         if (left <= 0 || g_stop.load(std::memory_order_relaxed)) break;
         waitset_->wait(std::chrono::nanoseconds(left));
         drain_commands();
@@ -373,12 +381,12 @@ class Plant {
 
   void write_json(int rc, double wall_s, double run_s) {
     nlohmann::json j;
-    j["mode"] = process::to_string(opt_.mode);
+    j["mode"] = runtime::to_string(opt_.mode);
     j["robots"] = opt_.robots;
     j["exit_code"] = rc;
     j["steps"] = steps_;
     j["command_timeouts"] = command_timeouts_;
-    j["scheduling"] = process::scheduling_json(sched_);
+    j["scheduling"] = runtime::scheduling_json(sched_);
     nlohmann::json counts = nlohmann::json::object();
     for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
     j["command_counts"] = counts;
@@ -391,11 +399,11 @@ class Plant {
     j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
     j["rows"] = csv_ ? csv_->rows() : 0;
     if (opt_.mode == Mode::kRealtime) {
-      nlohmann::json loop = process::percentiles_json(loop_latency_ns_);
-      const auto tail = process::per_second_p99_median_us(loop_latency_at_ns_, loop_latency_ns_);
+      nlohmann::json loop = runtime::percentiles_json(loop_latency_ns_);
+      const auto tail = runtime::per_second_p99_median_us(loop_latency_at_ns_, loop_latency_ns_);
       loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
       loop["per_second_p99_seconds"] = tail.seconds;
-      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", process::percentiles_json(cmd_latency_ns_)}};
+      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", runtime::percentiles_json(cmd_latency_ns_)}};
     }
     write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
   }
@@ -405,7 +413,7 @@ class Plant {
   int n_;
   std::shared_ptr<spdlog::logger> log_;
   core::ReferenceProfile ref_;
-  process::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
+  runtime::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
   dds::Topics topics_;
   dds::Subscriber cmd_sub_;

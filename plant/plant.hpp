@@ -27,22 +27,23 @@
 #include <vector>
 
 #include "core/scenario.hpp"
-#include "idl/process.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/options.hpp"
 
 namespace cefc::plant {
 
 // Exit codes (the `cefc run` contract) and the time mode, shared with cefc-agent.
-using process::kExitBadInput;
-using process::kExitCommandTimeout;
-using process::kExitError;
-using process::kExitOk;
-using process::kExitStartTimeout;
-using process::Mode;
-using process::mode_from_string;
+using runtime::kExitBadInput;
+using runtime::kExitCommandTimeout;
+using runtime::kExitError;
+using runtime::kExitOk;
+using runtime::kExitStartTimeout;
+using runtime::Mode;
+using runtime::mode_from_string;
 
 /// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: "" = do not wait for
 /// readiness files; control_hz: the rate of robot 0's state.
-struct PlantOptions : process::CommonOptions {
+struct PlantOptions : dds::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
   std::int64_t command_timeout_ms = 5000;
   std::int64_t start_timeout_ms = 30000;

@@ -57,13 +57,13 @@
 
 #include "core/formation.hpp"
 #include "core/metrics.hpp"
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 #include "io/results.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
 #include "tools/commands.hpp"
-#include "tools/process.hpp"
-#include "tools/stop_signal.hpp"
+#include "runtime/supervisor.hpp"
+#include "runtime/stop_signal.hpp"
 #include "tools/study.hpp"
 
 namespace cefc::tools {
@@ -137,7 +137,7 @@ int pick_domain(int requested) {
 fs::path find_executable(const std::string& name, const std::string& subdir, const char* env) {
   std::vector<fs::path> candidates;
   if (const char* e = std::getenv(env); e != nullptr && *e != '\0') candidates.emplace_back(e);
-  const fs::path self = self_exe_dir();
+  const fs::path self = runtime::self_exe_dir();
   if (!self.empty()) {
     candidates.push_back(self / name);
     candidates.push_back(self / ".." / subdir / name);
@@ -350,7 +350,7 @@ struct PacketNet {
     if (!up) return;
     up = false;
     try {
-      ProcessSupervisor s;
+      runtime::ProcessSupervisor s;
       const size_t i = s.spawn("netem_down", {netem.string(), "down", "--run", run}, logs / "netem_down.log");
       if (!s.wait(i, milliseconds(15000))) s.stop(i, milliseconds(2000));
     } catch (const std::exception& e) {
@@ -388,12 +388,12 @@ std::string pick_run_id() {
 // robot: "i netns tun address").
 void read_layout(PacketNet& net, int robots) {
   const fs::path log = net.logs / "netem_layout.log";
-  ProcessSupervisor s;
+  runtime::ProcessSupervisor s;
   const size_t i = s.spawn("netem_layout", {net.netem.string(), "layout", "--robots", std::to_string(robots),
                                             "--run", net.run}, log);
   if (!s.wait(i, milliseconds(10000)) || !s.child(i).exit->ok()) {
     s.stop(i, milliseconds(1000));
-    throw std::runtime_error("cefc-netem layout failed; its output:\n" + log_tail(log, 8));
+    throw std::runtime_error("cefc-netem layout failed; its output:\n" + runtime::log_tail(log, 8));
   }
   net.netns.assign(static_cast<size_t>(robots), "");
   net.address.assign(static_cast<size_t>(robots), "");
@@ -410,7 +410,7 @@ void read_layout(PacketNet& net, int robots) {
   for (int r = 0; r < robots; ++r) {
     if (net.address[static_cast<size_t>(r)].empty()) {
       throw std::runtime_error("cefc-netem layout gave no address for robot " + std::to_string(r) + ":\n" +
-                               log_tail(log, 8));
+                               runtime::log_tail(log, 8));
     }
   }
 }
@@ -498,11 +498,11 @@ int run_distributed(const RunOptions& o) {
   const fs::path dds_xml = out / "dds.xml";
   dds::write_config_file(dds_xml.string(), cfg);
 
-  install_stop_handlers();
+  runtime::install_stop_handlers();
   // Destroyed in reverse order: the children first (sup), then the router (net_sup),
   // then `cefc-netem down` (pnet), whatever way this function is left.
   PacketNet pnet;
-  ProcessSupervisor net_sup;
+  runtime::ProcessSupervisor net_sup;
   std::vector<fs::path> child_xml(static_cast<size_t>(n) + 1, dds_xml);  // by robot 0..n
   std::vector<std::string> prefix_of_robot;                             // "ip netns exec NS"
   if (packet) {
@@ -529,11 +529,11 @@ int run_distributed(const RunOptions& o) {
     const fs::path state = fs::path("/run/cefc-netem") / (pnet.run + ".json");
     const auto t_up = Clock::now();
     for (;;) {
-      if (stop_requested()) throw std::runtime_error("interrupted while cefc-netem was setting up");
+      if (runtime::stop_requested()) throw std::runtime_error("interrupted while cefc-netem was setting up");
       net_sup.poll();
       if (!net_sup.child(0).running()) {
         throw std::runtime_error("cefc-netem up exited (" + net_sup.child(0).exit->describe() +
-                                 "); its log ends with:\n" + log_tail(logs / "router.log", 8));
+                                 "); its log ends with:\n" + runtime::log_tail(logs / "router.log", 8));
       }
       std::ifstream f(state);
       const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -567,7 +567,7 @@ int run_distributed(const RunOptions& o) {
     return argv;
   };
 
-  ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   {
     std::vector<std::string> argv = child_argv(0, plant_exe);
     argv.insert(argv.end(), {"--robots", "all", "--start-timeout-ms",
@@ -590,14 +590,14 @@ int run_distributed(const RunOptions& o) {
   auto check_children = [&](bool plant_may_end) {
     sup.poll();
     for (size_t c = 0; c < sup.children().size(); ++c) {
-      const Child& ch = sup.child(c);
+      const runtime::Child& ch = sup.child(c);
       if (ch.running() || ch.signalled_by_us) continue;
       // Once the plant may end, a clean exit is a normal end (the run is over).
       if (plant_may_end && ch.exit->ok()) continue;
       if (!st.failed) {
         st.failed = true;
         st.error = ch.name + " ended early (" + ch.exit->describe() + "); its log " +
-                   ch.log.string() + " ends with:\n" + log_tail(ch.log, 8);
+                   ch.log.string() + " ends with:\n" + runtime::log_tail(ch.log, 8);
       }
     }
     if (packet) {
@@ -605,7 +605,7 @@ int run_distributed(const RunOptions& o) {
       if (!net_sup.child(0).running() && !st.failed) {
         st.failed = true;
         st.error = "cefc-netem (the packet router) ended early (" + net_sup.child(0).exit->describe() +
-                   "); its log ends with:\n" + log_tail(logs / "router.log", 8);
+                   "); its log ends with:\n" + runtime::log_tail(logs / "router.log", 8);
       }
     }
   };
@@ -614,7 +614,7 @@ int run_distributed(const RunOptions& o) {
   const auto t_start = Clock::now();
   double ready_s = -1.0;
   for (;;) {
-    if (stop_requested()) {
+    if (runtime::stop_requested()) {
       st.interrupted = true;
       break;
     }
@@ -660,7 +660,7 @@ int run_distributed(const RunOptions& o) {
   if (!st.failed && !st.interrupted) {
     auto last_bar = Clock::now() - milliseconds(1000);
     for (;;) {
-      if (stop_requested()) {
+      if (runtime::stop_requested()) {
         st.interrupted = true;
         break;
       }
@@ -670,7 +670,7 @@ int run_distributed(const RunOptions& o) {
         if (!sup.child(plant).exit->ok()) {
           st.failed = true;
           st.error = "plant failed (" + sup.child(plant).exit->describe() + "); its log ends with:\n" +
-                     log_tail(sup.child(plant).log, 8);
+                     runtime::log_tail(sup.child(plant).log, 8);
         }
         break;
       }
@@ -702,13 +702,13 @@ int run_distributed(const RunOptions& o) {
     if (net_sup.child(0).running()) net_sup.stop(0, milliseconds(10000));
     pnet.down();
     router_counters = read_json(out / "router.json");
-    const ChildExit rx = net_sup.child(0).exit.value_or(ChildExit{});
+    const runtime::ChildExit rx = net_sup.child(0).exit.value_or(runtime::ChildExit{});
     if (!rx.ok() && !st.failed && !st.interrupted) {
       st.failed = true;
       st.error = "cefc-netem did not exit cleanly (" + rx.describe() + "; see " + (logs / "router.log").string() + ")";
     }
   }
-  if (stop_requested()) st.interrupted = true;
+  if (runtime::stop_requested()) st.interrupted = true;
 
   // Stage 4: merge and write, whatever happened.
   Merged merged = merge_rows(out, n);
@@ -732,8 +732,8 @@ int run_distributed(const RunOptions& o) {
   bool child_failed = false;
   std::int64_t plant_steps = -1;
   for (size_t c = 0; c < sup.children().size(); ++c) {
-    const Child& ch = sup.child(c);
-    const ChildExit ex = ch.exit.value_or(ChildExit{});
+    const runtime::Child& ch = sup.child(c);
+    const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
     // Stopped at our request: a clean exit (0) is expected; a SIGKILL after the grace
     // period means it did not stop by itself.
     if (!ex.ok()) child_failed = true;
@@ -757,7 +757,7 @@ int run_distributed(const RunOptions& o) {
     procs.push_back(std::move(p));
   }
   for (const auto& ch : net_sup.children()) {
-    const ChildExit ex = ch.exit.value_or(ChildExit{});
+    const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
     procs.push_back({{"name", ch.name}, {"pid", ch.pid}, {"exit", ex.describe()}, {"exit_code", ex.code},
                      {"signal", ex.signal}, {"stopped_by_run", ch.signalled_by_us}, {"log", ch.log.string()}});
   }

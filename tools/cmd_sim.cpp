@@ -16,7 +16,7 @@
 #include "sim/simulator.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
-#include "tools/stop_signal.hpp"
+#include "runtime/stop_signal.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -44,7 +44,7 @@ class CsvSink final : public sim::StepSink {
       : csv_(file), partial_(sc.n(), sc.dt, sc.threshold), every_step_(sc.record_every == 1) {}
 
   void on_step(const sim::StepView& s) override {
-    if (stop_requested()) throw Interrupted{s.k};
+    if (runtime::stop_requested()) throw Interrupted{s.k};
     for (int i = 0; i <= s.n; ++i) csv_.write_row(s.t, i, s.poses[i], s.v_applied[i], s.law[i]);
     if (every_step_) partial_.add(s.k, s.law);
   }
@@ -84,7 +84,7 @@ int run_sim(const SimOptions& o) {
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error("cannot create " + out.string() + ": " + ec.message());
 
-  install_stop_handlers();
+  runtime::install_stop_handlers();
   io::RunInfo info;
   info.command = "sim";
   std::optional<core::Metrics> metrics;

@@ -22,7 +22,7 @@
 
 #include "io/build_info.hpp"
 #include "io/scenario_io.hpp"
-#include "tools/process.hpp"
+#include "runtime/supervisor.hpp"
 #include "io/results.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
@@ -56,20 +56,20 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
     std::ofstream f(file);
     f << "# " << run.key << "\n" << io::scenario_to_yaml(sc);
   }
-  const fs::path self = self_exe_dir() / "cefc";
+  const fs::path self = runtime::self_exe_dir() / "cefc";
   std::vector<std::string> argv{self.string(), "run", file.string(), "--out", dir.string(), "--no-figures", "--quiet",
                                 "--mode", mode == "lockstep" ? "lockstep" : "realtime"};
   if (mode == "packet") argv.insert(argv.end(), {"--net", "packet"});
   // Wall-clock bound: lockstep is fast; realtime takes the scenario's duration.
   argv.insert(argv.end(), {"--timeout", std::to_string(static_cast<long>(60 + 3 * sc.duration))});
-  ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const size_t i = sup.spawn("run", argv, dir / "run.log");
   sup.wait(i, std::chrono::milliseconds(static_cast<long>(1000 * (90 + 3 * sc.duration))));
   if (sup.child(i).running()) sup.stop(i, std::chrono::milliseconds(15000));
-  const ChildExit ex = sup.child(i).exit.value_or(ChildExit{});
+  const runtime::ChildExit ex = sup.child(i).exit.value_or(runtime::ChildExit{});
   if (!ex.ok()) {
     throw std::runtime_error("cefc run " + ex.describe() + " (" + (dir / "run.log").string() + "):\n" +
-                             log_tail(dir / "run.log", 6));
+                             runtime::log_tail(dir / "run.log", 6));
   }
   std::ifstream in(dir / "summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);

@@ -20,7 +20,7 @@
 #include "io/scenario_io.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
-#include "tools/stop_signal.hpp"
+#include "runtime/stop_signal.hpp"
 
 namespace cefc::tools {
 
@@ -513,7 +513,7 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   StudySummary sum;
   sum.total = runs.size();
   sum.skipped = runs.size() - todo.size();
-  install_stop_handlers();
+  runtime::install_stop_handlers();
   unsigned jobs = opt.jobs > 0 ? static_cast<unsigned>(opt.jobs) : std::max(1u, std::thread::hardware_concurrency());
   jobs = std::min<unsigned>(jobs, static_cast<unsigned>(std::max<size_t>(1, todo.size())));
   std::atomic<size_t> next{0};
@@ -523,7 +523,7 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   Progress bar(todo.size(), opt.progress && !todo.empty());
   auto worker = [&] {
     for (;;) {
-      if (stop_requested()) return;
+      if (runtime::stop_requested()) return;
       const size_t j = next.fetch_add(1);
       if (j >= todo.size()) return;
       const StudyRun& run = *todo[j];
@@ -564,7 +564,7 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   for (const auto& e : errors) std::fprintf(stderr, "cefc study: run failed: %s\n", e.c_str());
   sum.ran = finished - failed;
   sum.failed = failed;
-  sum.interrupted = stop_requested() && finished < todo.size();
+  sum.interrupted = runtime::stop_requested() && finished < todo.size();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }

@@ -18,7 +18,7 @@ RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DCEFC_BUILD_TESTS=OFF \
       -DCEFC_BUILD_BENCH=OFF -DCEFC_WERROR=ON \
  && cmake --build /build -j"$(nproc)" --target cefc-agent cefc-plant cefc-dds-config cefc \
  && install -m 0755 /build/agent/cefc-agent /build/plant/cefc-plant \
-      /build/idl/cefc-dds-config /build/tools/cefc /usr/local/bin/
+      /build/dds/cefc-dds-config /build/tools/cefc /usr/local/bin/
 
 FROM debian:12-slim
 ARG DEBIAN_FRONTEND=noninteractive

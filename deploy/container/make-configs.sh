@@ -4,7 +4,7 @@
 #   make-configs.sh [CEFC_DDS_CONFIG_BINARY [OUT_DIR]]     (OUT_DIR default: this folder)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-gen=${1:-$(command -v cefc-dds-config || ls -t "$here"/../../build*/idl/cefc-dds-config 2> /dev/null | head -1)}
+gen=${1:-$(command -v cefc-dds-config || ls -t "$here"/../../build*/dds/cefc-dds-config 2> /dev/null | head -1)}
 [ -x "$gen" ] || { echo "make-configs.sh: cefc-dds-config not found (pass its path)" >&2; exit 2; }
 out=${2:-$here}
 mkdir -p "$out/dds" "$out/results"

@@ -34,7 +34,7 @@
 #   --tag T              Cyclone Discovery/Tag (separates experiments on one domain)
 #   --bin-dir DIR        where cefc-agent and cefc-plant are on the hosts (default: PATH);
 #                        a CMake build tree is accepted in --local-netns mode
-#   --dds-config-bin F   the local cefc-dds-config (default: PATH, then ../../build*/idl)
+#   --dds-config-bin F   the local cefc-dds-config (default: PATH, then ../../build*/dds)
 #   --remote-dir DIR     working directory on every host (default /tmp/cefc-<run>)
 #   --ssh-opt OPT        extra ssh/scp option (repeatable), e.g. --ssh-opt -i --ssh-opt key
 #   --start-timeout S    plant's wait for every agent (default 60)
@@ -321,9 +321,9 @@ bin() {  # path of executable $1 (subfolder $2 in a build tree) on the hosts
   else echo "$bin_dir/$1"; fi
 }
 if [ -z "$dds_bin" ]; then
-  if [ -n "$bin_dir" ] && [ -x "$(bin cefc-dds-config idl)" ]; then dds_bin=$(bin cefc-dds-config idl)
+  if [ -n "$bin_dir" ] && [ -x "$(bin cefc-dds-config dds)" ]; then dds_bin=$(bin cefc-dds-config dds)
   elif command -v cefc-dds-config > /dev/null; then dds_bin=$(command -v cefc-dds-config)
-  else dds_bin=$(ls -t "$repo"/build*/idl/cefc-dds-config 2> /dev/null | head -1 || true); fi
+  else dds_bin=$(ls -t "$repo"/build*/dds/cefc-dds-config 2> /dev/null | head -1 || true); fi
   [ -n "$dds_bin" ] || [ "$dry" -eq 1 ] || die "cefc-dds-config not found (--dds-config-bin)"
   dds_bin=${dds_bin:-cefc-dds-config}
 fi

@@ -31,7 +31,7 @@ cefc_process_test(agent_process_test 120 SOURCES agent_process_test.cpp
 # ddsperf cases use domains 151-152. Serial: namespaces, timers and latency numbers.
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(netem_router_test netem_router_test.cpp)
-target_link_libraries(netem_router_test PRIVATE cefc_netem_router cefc_dds
+target_link_libraries(netem_router_test PRIVATE cefc_netem_router cefc_idl
                       nlohmann_json::nlohmann_json cefc_options GTest::gtest_main)
 target_compile_definitions(netem_router_test PRIVATE CEFC_NETEM_EXE="$<TARGET_FILE:cefc-netem>")
 add_dependencies(netem_router_test cefc-netem)
@@ -45,26 +45,26 @@ cefc_process_test(agent_netem_test 120 SOURCES agent_netem_test.cpp
 
 # `cefc run` end to end: lockstep equals `cefc sim`, chains of 3/6/10 processes,
 # realtime, a killed and restarted agent, SIGTERM/SIGINT; domains 0-9. The test
-# links tools/process.cpp: the same supervisor as `cefc run`, so it signals only its own
+# links cefc_runtime: the same supervisor as `cefc run`, so it signals only its own
 # children.
 cefc_process_test(run_distributed_test 120
-                  SOURCES run_distributed_test.cpp ${PROJECT_SOURCE_DIR}/tools/process.cpp
-                  LIBS cefc_io cefc_dds RUNS cefc cefc-agent cefc-plant)
+                  SOURCES run_distributed_test.cpp
+                  LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant)
 
 # `cefc run` with a network: lockstep with the sample-level model equals `cefc sim`
 # (trajectory, true-error metrics, summary.json network counters); realtime over the
 # packet router (root + /dev/net/tun, else skipped). Domains 10-19.
 cefc_process_test(run_net_test 180
-                  SOURCES run_net_test.cpp ${PROJECT_SOURCE_DIR}/tools/process.cpp
-                  LIBS cefc_io cefc_dds RUNS cefc cefc-agent cefc-plant cefc-netem)
+                  SOURCES run_net_test.cpp
+                  LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc-netem)
 
 # DDS sample level through the packet router (root + /dev/net/tun, else skipped):
 # dds_sample_probe pub/sub (RobotState, best-effort) in two namespaces measure one-way
 # sample latency under `delay 50ms` and sample loss under `loss 20%`. Domain 98.
 add_executable(dds_sample_probe dds_sample_probe.cpp)
-target_link_libraries(dds_sample_probe PRIVATE cefc_dds cefc_options)
+target_link_libraries(dds_sample_probe PRIVATE cefc_idl cefc_options)
 add_executable(netem_dds_sample_test netem_dds_sample_test.cpp)
-target_link_libraries(netem_dds_sample_test PRIVATE cefc_netem_router cefc_dds cefc_options
+target_link_libraries(netem_dds_sample_test PRIVATE cefc_netem_router cefc_idl cefc_options
                       GTest::gtest_main)
 target_compile_definitions(netem_dds_sample_test PRIVATE
                            CEFC_NETEM_EXE="$<TARGET_FILE:cefc-netem>"

@@ -25,7 +25,9 @@
 #include <vector>
 
 #include "idl/adapter.hpp"
-#include "idl/process.hpp"
+#include "runtime/files.hpp"
+#include "runtime/options.hpp"
+#include "runtime/time_grid.hpp"
 
 namespace {
 
@@ -71,8 +73,8 @@ std::chrono::nanoseconds seconds(double s) {
 }
 
 int run_pub(const Args& a) {
-  const auto period = process::period_from_hz(a.hz);
-  dds::Participant p(a.domain, process::read_text_file(a.config, "--config"));
+  const auto period = runtime::period_from_hz(a.hz);
+  dds::Participant p(a.domain, runtime::read_text_file(a.config, "--config"));
   dds::StateTopic topic(p);
   dds::Publisher pub(p, {dds::robot_partition(1)});
   dds::StateWriter w(pub, topic, dds::Qos::realtime(period));
@@ -98,7 +100,7 @@ int run_pub(const Args& a) {
 }
 
 int run_sub(const Args& a) {
-  dds::Participant p(a.domain, process::read_text_file(a.config, "--config"));
+  dds::Participant p(a.domain, runtime::read_text_file(a.config, "--config"));
   dds::StateTopic topic(p);
   dds::Subscriber sub(p, {dds::robot_partition(1)});
   dds::StateReader r(sub, topic, dds::Qos().best_effort().keep_last(64));
@@ -128,7 +130,7 @@ int run_sub(const Args& a) {
   }
   std::string text;
   for (const auto& [tick, lat] : got) text += std::to_string(tick) + " " + std::to_string(lat) + "\n";
-  process::write_file_atomic(a.out, text);
+  runtime::write_file_atomic(a.out, text);
   std::fprintf(stderr, "dds_sample_probe sub: %zu samples\n", got.size());
   return got.empty() ? 3 : 0;
 }
@@ -136,7 +138,7 @@ int run_sub(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return cefc::process::run_guarded("dds_sample_probe", [&] {
+  return cefc::runtime::run_guarded("dds_sample_probe", [&] {
     const Args a = parse(argc, argv);
     return a.role == "pub" ? run_pub(a) : run_sub(a);
   });

@@ -31,7 +31,7 @@
 #include <thread>
 #include <vector>
 
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 #include "netem/router/netns.hpp"
 #include "tests/integration/netns_support.hpp"
 #include "netem/router/router.hpp"

@@ -2,7 +2,7 @@
 // temporary files and directories, a plant and n agents started as real processes
 // (ProcessRun: only the pids it spawned are ever signalled), the in-process simulator's
 // rows (RowSink) and row comparisons (bit for bit, or the largest difference).
-// run_test_support.hpp adds the tools/ProcessSupervisor-based helpers on top.
+// run_test_support.hpp adds the tools/runtime::ProcessSupervisor-based helpers on top.
 //
 // Needs CEFC_IT_AGENT, CEFC_IT_PLANT (executables) and CEFC_IT_SCENARIOS (directory).
 #pragma once

@@ -48,7 +48,7 @@ std::vector<std::string> run_args(const fs::path& scenario, const fs::path& out,
 void expect_lockstep_equals_sim(const fs::path& scenario, int domain, const std::string& name,
                                 bool same_metrics) {
   TempDir dir(name);
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const fs::path sim_out = dir.path() / "sim", run_out = dir.path() / "run";
   const auto sim_exit = run_to_end(sup, "sim", {kCefc, "sim", scenario.string(), "--out", sim_out.string(),
                                                 "--no-figures", "--quiet"},
@@ -87,7 +87,7 @@ void expect_chain_converges(int n, int domain) {
   TempDir dir("chain" + std::to_string(n));
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 20.0));
   const fs::path out = dir.path() / "run";
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log",
                              milliseconds(100000));
   ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
@@ -130,7 +130,7 @@ void expect_realtime_run_converges(int domain, int priority) {
   TempDir dir("realtime" + std::to_string(priority));
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 10.0));
   const fs::path out = dir.path() / "run";
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   auto args = run_args(sc, out, domain, "realtime");
   args.insert(args.end(), {"--set", "realtime.priority=" + std::to_string(priority)});
   const auto ex = run_to_end(sup, "run", args, dir.path() / "run.log", milliseconds(60000));
@@ -186,7 +186,7 @@ struct DirectRun {
   std::vector<fs::path> ready_files;  // the plant's, then every agent's
 };
 
-DirectRun spawn_plant_and_agents(tools::ProcessSupervisor& sup, const fs::path& dir, const fs::path& sc,
+DirectRun spawn_plant_and_agents(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& sc,
                                  const std::string& mode, int domain, int n) {
   DirectRun r;
   r.out = dir / "run";
@@ -220,7 +220,7 @@ TEST(RunRealtime, KilledMiddleAgentNeighboursFallBackAndRecover) {
   const double duration = 22.0;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
   fs::create_directories(dir.path() / "run");
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const DirectRun procs = spawn_plant_and_agents(sup, dir.path(), sc, "realtime", domain, n);
   const fs::path& out = procs.out;
   const fs::path& logs = procs.logs;
@@ -281,7 +281,7 @@ TEST(RunSignals, EveryProcessExitsCleanlyOnSigterm) {
   TempDir dir("sigterm");
   const int n = 3, domain = 8;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 600.0));
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const DirectRun procs = spawn_plant_and_agents(sup, dir.path(), sc, "lockstep", domain, n);
   const fs::path& out = procs.out;
   ASSERT_TRUE(wait_files(procs.ready_files, milliseconds(30000)));
@@ -308,7 +308,7 @@ TEST(RunSignals, CefcRunStopsItsChildrenOnSigintAndWritesResults) {
   TempDir dir("sigint");
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 600.0));
   const fs::path out = dir.path() / "run";
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const size_t run = sup.spawn("run", run_args(sc, out, 9, "lockstep"), dir.path() / "run.log");
   ASSERT_TRUE(wait_files({out / "ready" / "plant"}, milliseconds(30000))) << file_text(dir.path() / "run.log");
   std::this_thread::sleep_for(milliseconds(1000));

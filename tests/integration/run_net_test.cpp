@@ -23,7 +23,7 @@ TEST(RunNetLockstep, EqualsSimWithDelayAndLossOnPaperScenario) {
   TempDir dir("net_lockstep");
   const fs::path scenario = kScenarios / "paper.yaml";
   const std::vector<std::string> sets{"--set", "network.default=delay 30ms loss 10%", "--set", "seed=7"};
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const fs::path sim_out = dir.path() / "sim", run_out = dir.path() / "run";
   std::vector<std::string> sim_argv{kCefc, "sim", scenario.string(), "--out", sim_out.string(),
                                     "--no-figures", "--quiet"};
@@ -96,7 +96,7 @@ TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
                                  "seed: 5\n"
                                  "network: {default: \"delay 20ms loss 5%\"}\n");
   const fs::path out = dir.path() / "run";
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const auto ex = run_to_end(sup, "run",
                              {kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime", "--net",
                               "packet", "--domain", "12", "--no-figures", "--quiet", "--timeout", "60"},
@@ -162,7 +162,7 @@ TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
 TEST(RunNetPacket, RejectsWindowsAndLockstep) {
   TempDir dir("net_packet_reject");
   const fs::path scenario = kScenarios / "paper.yaml";
-  tools::ProcessSupervisor sup;
+  runtime::ProcessSupervisor sup;
   const auto lock = run_to_end(sup, "lockstep", {kCefc, "run", scenario.string(), "--out",
                                                  (dir.path() / "a").string(), "--net", "packet", "--quiet"},
                                dir.path() / "a.log", milliseconds(20000));

@@ -1,6 +1,6 @@
 // Helpers for the `cefc run` integration tests, on top of process_run.hpp: running
 // cefc / cefc-agent / cefc-plant as children of the test through the same
-// ProcessSupervisor as `cefc run` (so only pids the test started are ever signalled),
+// runtime::ProcessSupervisor as `cefc run` (so only pids the test started are ever signalled),
 // and the checks every test ends with (no process outlives the test).
 #pragma once
 
@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 #include "process_run.hpp"
-#include "tools/process.hpp"
+#include "runtime/supervisor.hpp"
 
 namespace cefc::it {
 
@@ -38,7 +38,7 @@ inline void expect_run_children_gone(const fs::path& out) {
 }
 
 /// Every child the supervisor started has been reaped and its pid is gone.
-inline void expect_all_gone(tools::ProcessSupervisor& sup) {
+inline void expect_all_gone(runtime::ProcessSupervisor& sup) {
   sup.stop_all(milliseconds(2000));
   for (const auto& c : sup.children()) {
     EXPECT_FALSE(c.running()) << c.name;
@@ -48,7 +48,7 @@ inline void expect_all_gone(tools::ProcessSupervisor& sup) {
 
 /// Runs a command to its end (at most `timeout`); a child still running then is
 /// killed and the test fails.
-inline tools::ChildExit run_to_end(tools::ProcessSupervisor& sup, const std::string& name,
+inline runtime::ChildExit run_to_end(runtime::ProcessSupervisor& sup, const std::string& name,
                                    const std::vector<std::string>& argv, const fs::path& log,
                                    milliseconds timeout) {
   const size_t i = sup.spawn(name, argv, log);
@@ -56,7 +56,7 @@ inline tools::ChildExit run_to_end(tools::ProcessSupervisor& sup, const std::str
     ADD_FAILURE() << name << " did not end within " << timeout.count() << " ms (log " << log << ")";
     sup.stop(i, milliseconds(3000));
   }
-  return sup.child(i).exit.value_or(tools::ChildExit{});
+  return sup.child(i).exit.value_or(runtime::ChildExit{});
 }
 
 /// A Cyclone config for a test's own processes (loopback, unicast, its domain).

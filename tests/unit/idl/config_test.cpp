@@ -1,4 +1,4 @@
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 
 #include <gtest/gtest.h>
 

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "idl/adapter.hpp"
-#include "idl/config.hpp"
-#include "idl/dds.hpp"
+#include "dds/config.hpp"
+#include "dds/dds.hpp"
 
 using namespace cefc::dds;
 

@@ -17,8 +17,9 @@
 #include <vector>
 
 #include "idl/adapter.hpp"
-#include "idl/dds.hpp"
-#include "idl/process.hpp"
+#include "dds/dds.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/options.hpp"
 #include "idl/wire.hpp"
 #include "test_support.hpp"
 
@@ -613,7 +614,7 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   constexpr int kDomain = 229;
   Participant p(kDomain, loopback_config(kDomain));
   StateTopic topic(p);
-  const Qos q = process::state_qos(process::Mode::kRealtime, 20ms);  // lease 60 ms
+  const Qos q = dds::state_qos(runtime::Mode::kRealtime, 20ms);  // lease 60 ms
   StateReader r(p, topic, q);
   StateWriter w(p, topic, q);
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);

@@ -7,7 +7,7 @@
 #include <string>
 #include <thread>
 
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 
 namespace cefc::dds::test {
 

@@ -1,9 +1,9 @@
-#include "idl/process_log.hpp"
+#include "runtime/log.hpp"
 
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-namespace cefc::process {
+namespace cefc::runtime {
 
 std::shared_ptr<spdlog::logger> named_logger(const std::string& name) {
   auto l = spdlog::get(name);
@@ -12,4 +12,4 @@ std::shared_ptr<spdlog::logger> named_logger(const std::string& name) {
   return l;
 }
 
-}  // namespace cefc::process
+}  // namespace cefc::runtime

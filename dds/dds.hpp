@@ -17,7 +17,7 @@
 // path (write, take, read, wait) never throws: it returns the dds_return_t.
 //
 // Network safety: a Participant always runs on an explicit config (make_config_xml in
-// idl/config.hpp, loopback and unicast by default), never on Cyclone's defaults or on
+// dds/config.hpp, loopback and unicast by default), never on Cyclone's defaults or on
 // the CYCLONEDDS_URI environment variable.
 #pragma once
 

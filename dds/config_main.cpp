@@ -1,4 +1,4 @@
-// cefc-dds-config: prints the Cyclone DDS config cefc uses (idl/config.hpp).
+// cefc-dds-config: prints the Cyclone DDS config cefc uses (dds/config.hpp).
 //   cefc-dds-config --domain D --participants N [--interface A] [--peer A[:port]]...
 //                   [--max-index M] [--multicast] [--max-message-size B] [--tag T]
 //                   [--verbosity V] [--trace-file F] [--output FILE]
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 
 namespace {
 

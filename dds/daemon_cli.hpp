@@ -1,23 +1,22 @@
 // The command-line and JSON pieces cefc-agent and cefc-plant share (header-only: CLI11
-// and nlohmann-json are the two programs' dependencies, not cefc_dds's).
+// is the two programs' dependency, not cefc_dds's).
 //   CommonArgs / add_common_options / parse_args / fill_common: the options both take
 //     (--scenario --out --mode --domain --dds-config --set --ready-dir --control-hz
 //     --plant-hz; the rates default to the scenario's `realtime`), and the exit-code
 //     contract on a parse error (2; 0 for --help).
-//   percentiles_json, scheduling_json: the blocks both write into their JSON.
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/scenario.hpp"
-#include "idl/process.hpp"
+#include "dds/daemon_options.hpp"
+#include "runtime/files.hpp"
 
-namespace cefc::process {
+namespace cefc::dds {
 
 struct CommonArgs {
   std::string scenario, out, mode = "lockstep", dds_config, ready_dir;
@@ -44,12 +43,12 @@ inline void add_common_options(CLI::App& app, CommonArgs& a, const std::string& 
 }
 
 /// Parses argv; returns the process exit code when the program should end now
-/// (kExitOk after --help, kExitBadInput on a parse error, CLI11's message printed).
+/// (runtime::kExitOk after --help, runtime::kExitBadInput on a parse error, CLI11's message printed).
 inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    return app.exit(e) == 0 ? runtime::kExitOk : runtime::kExitBadInput;
   }
   return std::nullopt;
 }
@@ -58,28 +57,12 @@ inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
 /// std::invalid_argument for a bad --mode or an unreadable --dds-config.
 inline void fill_common(const CommonArgs& a, const core::Scenario& sc, CommonOptions& o) {
   o.out_dir = a.out;
-  o.mode = mode_from_string(a.mode);
+  o.mode = runtime::mode_from_string(a.mode);
   o.domain = a.domain < 0 ? 0 : a.domain;
-  if (!a.dds_config.empty()) o.config_xml = read_text_file(a.dds_config, "--dds-config");
+  if (!a.dds_config.empty()) o.config_xml = runtime::read_text_file(a.dds_config, "--dds-config");
   o.ready_dir = a.ready_dir;
   o.control_hz = a.control_hz_opt->count() > 0 ? a.control_hz : sc.realtime.control_hz;
   o.plant_hz = a.plant_hz_opt->count() > 0 ? a.plant_hz : sc.realtime.plant_hz;
 }
 
-/// Nearest-rank percentiles [us] of latencies [ns]: {samples} alone when there are none.
-inline nlohmann::json percentiles_json(std::vector<std::int64_t> ns) {
-  const LatencyPercentiles p = percentiles_us(std::move(ns));
-  nlohmann::json j = {{"samples", p.samples}};
-  if (p.samples == 0) return j;
-  j["p50_us"] = p.p50_us;
-  j["p90_us"] = p.p90_us;
-  j["p99_us"] = p.p99_us;
-  j["max_us"] = p.max_us;
-  return j;
-}
-
-inline nlohmann::json scheduling_json(const FifoScheduling& s) {
-  return {{"fifo_priority", s.requested}, {"applied", s.applied}, {"error", s.error}};
-}
-
-}  // namespace cefc::process
+}  // namespace cefc::dds

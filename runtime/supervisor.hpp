@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace cefc::tools {
+namespace cefc::runtime {
 
 /// How a child ended, as waitpid reported it.
 struct ChildExit {
@@ -79,4 +79,4 @@ std::filesystem::path self_exe_dir();
 /// messages that quote why a child failed).
 std::string log_tail(const std::filesystem::path& file, size_t max_lines);
 
-}  // namespace cefc::tools
+}  // namespace cefc::runtime

@@ -1,4 +1,4 @@
-#include "tools/process.hpp"
+#include "runtime/supervisor.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -16,7 +16,7 @@
 
 extern char** environ;
 
-namespace cefc::tools {
+namespace cefc::runtime {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -174,4 +174,4 @@ std::string log_tail(const fs::path& file, size_t max_lines) {
   return s;
 }
 
-}  // namespace cefc::tools
+}  // namespace cefc::runtime

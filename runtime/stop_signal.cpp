@@ -1,9 +1,9 @@
-#include "tools/stop_signal.hpp"
+#include "runtime/stop_signal.hpp"
 
 #include <atomic>
 #include <csignal>
 
-namespace cefc::tools {
+namespace cefc::runtime {
 namespace {
 std::atomic<bool> g_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
@@ -20,6 +20,14 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+void on_stop_signals(void (*handler)(int)) {
+  struct sigaction sa {};
+  sa.sa_handler = handler;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
 bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
 
-}  // namespace cefc::tools
+}  // namespace cefc::runtime

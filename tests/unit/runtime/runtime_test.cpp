@@ -1,4 +1,4 @@
-// idl/process.hpp: the latency statistics the benches compare with ddsperf, and the
+// runtime/: the latency statistics the benches compare with ddsperf, and the
 // realtime scheduling the agents and the plant ask for. Hand-checked numbers.
 #include <sched.h>
 #include <unistd.h>
@@ -9,9 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "idl/process.hpp"
+#include "runtime/percentiles.hpp"
+#include "runtime/scheduling.hpp"
 
-namespace cefc::process {
+namespace cefc::runtime {
 namespace {
 
 constexpr std::int64_t kS = 1000000000LL;
@@ -83,4 +84,4 @@ TEST(FifoScheduling, AppliedToTheThreadAndInheritedOrRefusedWithAReason) {
 }
 
 }  // namespace
-}  // namespace cefc::process
+}  // namespace cefc::runtime

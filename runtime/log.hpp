@@ -1,5 +1,5 @@
 // A named stderr logger for cefc-agent and cefc-plant (pattern "[time] [name] [level]
-// msg"), in its own tiny target (cefc_process_log) so cefc_dds does not need spdlog.
+// msg"), in cefc_runtime.
 #pragma once
 
 #include <spdlog/logger.h>
@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
-namespace cefc::process {
+namespace cefc::runtime {
 
 /// The spdlog logger `name` (created on first use, writing to stderr).
 std::shared_ptr<spdlog::logger> named_logger(const std::string& name);
 
-}  // namespace cefc::process
+}  // namespace cefc::runtime

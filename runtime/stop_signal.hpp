@@ -3,7 +3,7 @@
 // handler then reverts to the default, so a second signal ends the process at once.
 #pragma once
 
-namespace cefc::tools {
+namespace cefc::runtime {
 
 /// Installs the handlers for SIGINT and SIGTERM. Idempotent.
 void install_stop_handlers();
@@ -11,4 +11,8 @@ void install_stop_handlers();
 /// True once SIGINT or SIGTERM arrived.
 bool stop_requested();
 
-}  // namespace cefc::tools
+/// Installs `handler` for SIGTERM and SIGINT (sigaction, no SA_RESTART): the daemons' own
+/// flag setters.
+void on_stop_signals(void (*handler)(int));
+
+}  // namespace cefc::runtime

@@ -1,4 +1,4 @@
-#include "idl/dds.hpp"
+#include "dds/dds.hpp"
 
 #include <time.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "idl/config.hpp"
+#include "dds/config.hpp"
 
 namespace cefc::dds {
 

@@ -1,0 +1,43 @@
+// What the two DDS daemons, cefc-agent and cefc-plant, share: their common options (with
+// validation), their default Cyclone config, and the QoS profiles of their topics.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "dds/dds.hpp"
+#include "runtime/options.hpp"
+
+namespace cefc::dds {
+
+/// What cefc-agent's and cefc-plant's options share (AgentOptions, PlantOptions).
+struct CommonOptions {
+  std::filesystem::path out_dir;    ///< CSV and JSON outputs go here
+  runtime::Mode mode = runtime::Mode::kLockstep;
+  int domain = 0;                   ///< DDS domain id
+  std::string config_xml;           ///< Cyclone XML (make_config_xml); "" = generate
+  std::filesystem::path ready_dir;  ///< readiness files; "" = none
+  double control_hz = 50.0;         ///< realtime control rate [Hz]
+  double plant_hz = 200.0;          ///< the plant's realtime integration and pose rate [Hz]
+  /// Throws std::invalid_argument naming the option: --domain in [0, kMaxDomainId],
+  /// --plant-hz in (0, 100000], --control-hz in (0, plant-hz], --out non-empty.
+  void validate_common() const;
+  /// config_xml, or default_config_xml(domain, n) when it is empty.
+  std::string config_or_default(int n) const;
+};
+
+/// The Cyclone XML for a process of a run of n robots on `domain` (make_config_xml,
+/// participant indexes for n + 2 participants).
+std::string default_config_xml(int domain, int n);
+
+/// RobotState: lockstep reliable keep-last 16 (Qos::lockstep()); realtime
+/// best-effort keep-last 1 with a deadline of one control period and MANUAL_BY_TOPIC
+/// liveliness with a lease of 3 periods, asserted by every write (AUTOMATIC with so
+/// short a lease makes Cyclone send a reliable ParticipantMessageData to every other
+/// participant every 80 % of it: N^2 datagrams, 2/3 of a 50-agent run's traffic).
+Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period);
+/// Poses and commands: lockstep as states; realtime best-effort keep-last 1.
+Qos stream_qos(runtime::Mode mode);
+
+}  // namespace cefc::dds

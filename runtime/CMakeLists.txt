@@ -1,0 +1,12 @@
+# cefc_runtime: process plumbing every cefc program shares, without DDS: the exit-code
+# contract and time mode, the realtime time grid, SCHED_FIFO, latency percentiles, atomic
+# file writes, stop signals, the named logger and the child-process supervisor.
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+add_library(cefc_runtime options.cpp time_grid.cpp scheduling.cpp percentiles.cpp files.cpp
+            stop_signal.cpp log.cpp supervisor.cpp)
+target_include_directories(cefc_runtime PUBLIC ${PROJECT_SOURCE_DIR})
+# nlohmann::json: json_blocks.hpp is header-only and part of the API.
+target_link_libraries(cefc_runtime PUBLIC spdlog::spdlog nlohmann_json::nlohmann_json
+                      PRIVATE cefc_options)

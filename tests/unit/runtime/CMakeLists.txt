@@ -1,0 +1,2 @@
+# Tests of runtime/: latency statistics, scheduling.
+cefc_add_test(NAME runtime_test SOURCES runtime_test.cpp LIBS cefc_runtime Threads::Threads LABELS unit)
