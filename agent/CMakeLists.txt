@@ -1,13 +1,20 @@
-# cefc_agent: robot i's control loop over DDS (lockstep and realtime); cefc-agent: its main.
+# cefc_agent: one robot's control logic as a DDS-free library (neighbour tracker, chain
+#   follower, lockstep driver, realtime loop, transport and sink interfaces, in-memory
+#   transport). Links cefc_core and cefc_netem only.
+# cefc_agent_dds: the daemon's side: the DDS transport, the file sink and run_agent;
+#   cefc-agent its thin main (CLI).
+add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp lockstep_driver.cpp
+            realtime_loop.cpp in_memory_transport.cpp transport.cpp)
+target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_netem Threads::Threads PRIVATE cefc_options)
+
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
-
-add_library(cefc_agent agent.cpp)
-target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
-# cefc_sim for sim/netem_network.hpp: the sample-level network the simulator uses.
+add_library(cefc_agent_dds agent.cpp dds_transport.cpp file_sink.cpp)
+target_include_directories(cefc_agent_dds PUBLIC ${PROJECT_SOURCE_DIR})
 # cefc_idl PUBLIC: agent.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_idl PRIVATE cefc_sim cefc_netem cefc_io
-                      spdlog::spdlog cefc_options)
+target_link_libraries(cefc_agent_dds PUBLIC cefc_agent cefc_core cefc_idl PRIVATE cefc_netem
+                      cefc_io spdlog::spdlog cefc_options)
 
 add_executable(cefc-agent main.cpp)
-target_link_libraries(cefc-agent PRIVATE cefc_agent cefc_io CLI11::CLI11 cefc_options)
+target_link_libraries(cefc-agent PRIVATE cefc_agent_dds cefc_io CLI11::CLI11 cefc_options)

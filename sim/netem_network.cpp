@@ -5,37 +5,6 @@
 
 namespace cefc::sim {
 
-netem::NetworkConfig network_config(const core::Scenario& scenario) {
-  netem::NetworkConfig c;
-  c.default_spec = scenario.network.default_spec;
-  c.links = scenario.network.links;
-  for (const core::NetworkWindow& w : scenario.network.windows) {
-    c.windows.push_back(netem::Window{w.from, w.to, w.links, w.spec});
-  }
-  c.seed = scenario.seed;
-  return c;
-}
-
-LinkReceiver::LinkReceiver(netem::Network& net, int from, int to, double dt, std::size_t bytes)
-    : net_(&net), from_(from), to_(to), dt_(dt), bytes_(bytes), rx_(from, to) {
-  if (!(dt > 0.0)) {
-    throw std::invalid_argument("LinkReceiver " + netem::link_key(from, to) +
-                                ": dt = " + std::to_string(dt) + " (must be > 0)");
-  }
-  (void)net.link(from, to);  // throws std::out_of_range for a non-link
-}
-
-const core::HeldSample& LinkReceiver::on_step(std::int64_t k, const core::HeldSample& published) {
-  const std::int64_t before = rx_.held_step();
-  const auto& held = rx_.step(*net_, k, dt_, published, bytes_);
-  if (rx_.held_step() > before) {  // a fresher copy arrived in this step
-    held_ = *held;
-    held_.tick = rx_.held_step();
-    held_.received = k;
-  }
-  return held_;
-}
-
 NetemSampleNetwork::NetemSampleNetwork(const core::Scenario& scenario)
     : n_(scenario.n()), net_(network_config(scenario), scenario.n()) {
   rx_.resize(2 * static_cast<std::size_t>(n_) + 2);

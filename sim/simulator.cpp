@@ -46,8 +46,8 @@ void Simulator::step_delayed(std::int64_t /*k*/, core::MetricsAccumulator& metri
 }
 
 void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
+  // Each robot's step is the agent's (agent::ChainFollower), on the samples it holds.
   const auto& off = chain_.offsets();
-  core::RobotView view;
   for (int i = 1; i <= n_; ++i) {
     const core::HeldSample pub_pred{p_[i - 1], v_prev_[i - 1], k, k};
     held_[2 * i] = net.deliver(i - 1, i, k, pub_pred);
@@ -57,12 +57,13 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
       held_[2 * i + 1] = net.deliver(i + 1, i, k, pub_f);
       follower = &held_[2 * i + 1];
     }
-    const Vec2 off_f = i < n_ ? off[i + 1] : Vec2::Zero();
-    const auto mode = core::build_view(p_[i], off[i], off_f, held_[2 * i], follower, k, fallback_, view);
-    if (mode == core::ViewMode::kHold) ++result_.hold_steps;
-    if (mode == core::ViewMode::kTail) ++result_.tail_steps;
-    if (core::control_step(sc_.law, mode, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
-    v_[i] = core::saturate(out_[i].v, sc_.limits);
+    const agent::FollowerOutput& r =
+        followers_[static_cast<size_t>(i - 1)].step(p_[i], held_[2 * i], follower, k);
+    if (r.mode == core::ViewMode::kHold) ++result_.hold_steps;
+    if (r.mode == core::ViewMode::kTail) ++result_.tail_steps;
+    if (r.status != core::LawStatus::kOk) ++result_.nonfinite_steps;
+    out_[i] = r.law;
+    v_[i] = r.v_world;
     truth_[i] = core::with_true_error(out_[i], p_[i - 1], off[i], p_[i]);
   }
 }
@@ -201,7 +202,11 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   swerve_.assign(m, core::SwerveState{});
   for (size_t i = 0; i < m; ++i) swerve_[i].pose = pose_[i];
   held_.assign(2 * m, core::HeldSample{});
-  fallback_ = sc_.fallback;
+  followers_.clear();
+  if (network != nullptr) {
+    followers_.reserve(static_cast<size_t>(n_));
+    for (int i = 1; i <= n_; ++i) followers_.emplace_back(agent::FollowerConfig::from_scenario(sc_, i));
+  }
   result_ = RunResult{};
   core::MetricsAccumulator metrics(n_, sc_.dt, sc_.threshold);
 

@@ -15,6 +15,7 @@
 #include <memory>
 #include <vector>
 
+#include "agent/chain_follower.hpp"
 #include "core/chain_solver.hpp"
 #include "core/metrics.hpp"
 #include "core/neighbours.hpp"
@@ -114,7 +115,7 @@ class Simulator {
   std::vector<LawOutput> truth_;  // out_ with the true e, for the metrics (networked runs)
   std::vector<core::SwerveState> swerve_;
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
-  core::FallbackPolicy fallback_;
+  std::vector<agent::ChainFollower> followers_;  // networked: robot i at [i - 1]
   RunResult result_;
   FastPath fast_path_ = FastPath::kAuto;
   // The fast path's state: p(k) and p(k+1), applied v(k-1) and v(k), offsets, V_i, and

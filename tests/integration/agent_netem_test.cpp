@@ -135,11 +135,11 @@ TEST(AgentNetemOrder, OrderBetweenLinksDoesNotChangeWhatEachLinkDelivers) {
       std::string("chain: {n: 4}\ntime: {dt: 0.01, duration: 4}\n") + kNetwork);
   const int n = sc.n();
   cefc::sim::NetemSampleNetwork in_order(sc);  // the simulator's order
-  cefc::netem::Network net(cefc::sim::network_config(sc), n);
-  std::vector<std::unique_ptr<cefc::sim::LinkReceiver>> reversed;
+  cefc::netem::Network net(cefc::netem::network_config(sc), n);
+  std::vector<std::unique_ptr<cefc::netem::LinkReceiver>> reversed;
   for (int i = n; i >= 1; --i) {
-    if (i < n) reversed.push_back(std::make_unique<cefc::sim::LinkReceiver>(net, i + 1, i, sc.dt));
-    reversed.push_back(std::make_unique<cefc::sim::LinkReceiver>(net, i - 1, i, sc.dt));
+    if (i < n) reversed.push_back(std::make_unique<cefc::netem::LinkReceiver>(net, i + 1, i, sc.dt));
+    reversed.push_back(std::make_unique<cefc::netem::LinkReceiver>(net, i - 1, i, sc.dt));
   }
   std::int64_t differing = 0, held_changes = 0;
   for (std::int64_t k = 0; k < sc.steps(); ++k) {

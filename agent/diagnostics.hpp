@@ -1,0 +1,117 @@
+// Diagnostics of one robot's control loop, handed to a sink instead of written by the
+// loop: rows (the trajectory, robot_<i>.csv), events (log lines) and the summary at the
+// end of a run (agent_<i>.json). The daemon's FileSink (agent/file_sink.hpp) writes the
+// files `cefc run` merges; MemorySink keeps everything for tests and embeddings.
+// Sinks never throw into the loop except FileSink on a write error (disk full), which
+// ends the daemon with an error.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/laws.hpp"
+#include "core/types.hpp"
+#include "netem/link_model.hpp"
+
+namespace cefc::agent {
+
+enum class TimeMode : std::uint8_t { kLockstep, kRealtime };
+
+/// Per-neighbour counters (NeighbourTracker).
+struct NeighbourCounters {
+  std::int64_t received = 0;              ///< state samples from it, finite or not
+  std::int64_t dropped_nonfinite = 0;     ///< dropped: a non-finite pose or velocity
+  std::int64_t dropped_out_of_order = 0;  ///< dropped: tick not increasing (per writer)
+  std::int64_t stale_events = 0;          ///< times the robot entered hold/tail for it
+  std::int64_t max_age_ns = 0;            ///< realtime: oldest held sample at use [ns]
+};
+
+/// One recorded row (robot_<i>.csv, io/trajectory_csv.hpp columns).
+struct Row {
+  double t = 0.0;                       ///< lockstep: k dt; realtime: plant time [s]
+  int robot = 0;
+  core::Pose2 pose;
+  core::Vec2 v = core::Vec2::Zero();    ///< applied (saturated) velocity [m/s]
+  core::LawOutput law;
+};
+
+enum class EventKind : std::uint8_t {
+  kWriterLost,        ///< robot, text = why
+  kWriterBack,        ///< robot
+  kDroppedNonFinite,  ///< robot
+  kDroppedOutOfOrder, ///< robot, a = tick, b = newest accepted tick
+  kHold,              ///< robot = the silent predecessor
+  kTail,              ///< robot = the silent follower
+  kNormal,            ///< neighbours back
+  kLate,              ///< a = late [us], b = periods skipped
+  kTimeout,           ///< text = what was waited for, a = tick
+  kPeerGone,          ///< text = what was waited for, a = tick
+  kSendFailed,        ///< text = "state" | "command", a = tick
+};
+
+struct Event {
+  EventKind kind;
+  int robot = -1;
+  std::int64_t a = 0, b = 0;
+  const char* text = "";  ///< a static string
+};
+
+struct LateEvent {
+  double t_s = 0.0;           ///< since the loop started [s]
+  std::int64_t late_us = 0;   ///< how late the period tick was taken [us]
+  std::int64_t skipped = 0;   ///< periods skipped
+};
+
+struct NeighbourReport {
+  int robot = -1;
+  NeighbourCounters counters;
+};
+
+/// The sample-level network's counters of one link into the robot.
+struct LinkReport {
+  int from = -1, to = -1;
+  netem::LinkCounters counters;
+  std::optional<std::size_t> queued_at_exit;  ///< realtime: copies not released at exit
+};
+
+/// What a loop knows at the end of its run (the daemon adds DDS and process facts).
+struct Summary {
+  int robot = 0;
+  TimeMode mode = TimeMode::kLockstep;
+  int exit_code = 0;
+  std::int64_t steps = 0;
+  std::vector<NeighbourReport> neighbours;  ///< predecessor, then follower (if any)
+  std::vector<LinkReport> links;            ///< empty without a network section
+  std::int64_t hold_periods = 0, tail_periods = 0, law_nonfinite = 0;
+  std::int64_t pose_nonfinite = 0, foreign_samples = 0;
+  std::int64_t missed_periods = 0, periods_without_pose = 0;
+  // realtime only
+  std::vector<std::int64_t> pose_age_ns;  ///< a new pose's age when the loop used it [ns]
+  std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose
+  std::int64_t pose_wait_timeouts = 0;    ///< no fresh pose in time: the held one used
+  std::vector<LateEvent> late_events;     ///< the first kMaxLateEvents misses
+  static constexpr std::size_t kMaxLateEvents = 10000;
+};
+
+class DiagnosticsSink {
+ public:
+  virtual ~DiagnosticsSink() = default;
+  virtual void on_row(const Row& row) = 0;
+  virtual void on_event(const Event& /*e*/) {}
+  virtual void on_summary(const Summary& s) = 0;
+};
+
+/// Keeps rows, events and the last summary in memory.
+class MemorySink final : public DiagnosticsSink {
+ public:
+  void on_row(const Row& row) override { rows.push_back(row); }
+  void on_event(const Event& e) override { events.push_back(e); }
+  void on_summary(const Summary& s) override { summary = s; }
+  std::vector<Row> rows;
+  std::vector<Event> events;
+  std::optional<Summary> summary;
+};
+
+}  // namespace cefc::agent

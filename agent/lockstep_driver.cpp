@@ -1,0 +1,124 @@
+#include "agent/lockstep_driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cefc::agent {
+
+LockstepDriver::LockstepDriver(const core::Scenario& sc, int robot, Transport& transport,
+                               DiagnosticsSink& sink)
+    : sc_(sc),
+      i_(robot),
+      tr_(transport),
+      sink_(sink),
+      tracker_(sc, robot, TimeMode::kLockstep, &sink),
+      follower_(FollowerConfig::from_scenario(sc, robot)) {
+  poses_.reserve(16);
+}
+
+void LockstepDriver::on_pose(const PoseSample& p) {
+  if (p.robot_id != i_) return;
+  if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
+    ++pose_nonfinite_;
+    return;
+  }
+  const auto at = std::lower_bound(poses_.begin(), poses_.end(), p.tick,
+                                   [](const PoseSample& a, std::int64_t t) { return a.tick < t; });
+  if (at == poses_.end() || at->tick != p.tick) poses_.insert(at, p);
+}
+
+LockstepDriver::Progress LockstepDriver::advance() {
+  for (;;) {
+    tr_.poll(*this, kAll);
+    if (!have_pose_) {
+      // (1) the pose of tick k
+      const auto at = std::lower_bound(poses_.begin(), poses_.end(), k_,
+                                       [](const PoseSample& a, std::int64_t t) { return a.tick < t; });
+      if (at == poses_.end() || at->tick != k_) return stop_signal_ ? Progress::kStopped : Progress::kWaiting;
+      pose_ = *at;
+      poses_.erase(poses_.begin(), at + 1);
+      have_pose_ = true;
+      // (2) s_i(k) = (p_i(k), v_i(k-1)) and the law diagnostics of step k-1
+      StateSample s;
+      s.robot_id = i_;
+      s.tick = k_;
+      s.stamp_ns = clock_.now_ns();
+      s.pose = pose_.pose;
+      s.v = v_prev_;
+      s.e = out_.e;
+      s.E = out_.E;
+      s.q = out_.q;
+      if (!tr_.send_state(s)) {
+        sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "state"});
+        return Progress::kFailed;
+      }
+      continue;  // the neighbours' states may be waiting already
+    }
+    // (3) the neighbours' s_j(k)
+    if (!tracker_.has_tick(k_)) return stop_signal_ ? Progress::kStopped : Progress::kWaiting;
+    tracker_.take_lockstep(k_);
+    const FollowerOutput& r = follower_.step(pose_.pose.position(), tracker_, k_);
+    // (4) the command, then the record
+    CommandSample c;
+    c.robot_id = i_;
+    c.tick = k_;
+    c.stamp_ns = clock_.now_ns();
+    c.v_world = r.v_world;
+    if (!tr_.send_command(c)) {
+      sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "command"});
+      return Progress::kFailed;
+    }
+    const int every = sc_.record_every;
+    if (every > 0 && k_ % every == 0) {
+      sink_.on_row(Row{core::step_time(k_, sc_.dt), i_, pose_.pose, r.v_world, r.law});
+    }
+    v_prev_ = r.v_world;
+    out_ = r.law;
+    have_pose_ = false;
+    ++k_;
+    return Progress::kStepped;
+  }
+}
+
+RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout) {
+  using Steady = std::chrono::steady_clock;
+  auto deadline = Steady::now() + step_timeout;
+  std::int64_t k_seen = k_;
+  bool pose_seen = have_pose_;
+  for (;;) {
+    const Progress p = advance();
+    if (p == Progress::kFailed) return RunEnd::kSendFailed;
+    if (k_ != k_seen || have_pose_ != pose_seen) {  // a new wait starts
+      k_seen = k_;
+      pose_seen = have_pose_;
+      deadline = Steady::now() + step_timeout;
+    }
+    if (p == Progress::kStepped) continue;
+    if (p == Progress::kStopped || stop.load(std::memory_order_relaxed)) return RunEnd::kDone;
+    const char* what = have_pose_ ? "the neighbours' state" : "the pose";
+    if (Steady::now() > deadline) {
+      sink_.on_event({EventKind::kTimeout, i_, k_, 0, what});
+      return RunEnd::kTimeout;
+    }
+    if (tr_.peer_gone()) {
+      sink_.on_event({EventKind::kPeerGone, i_, k_, 0, what});
+      return RunEnd::kPeerGone;
+    }
+    tr_.wait(std::chrono::milliseconds(50), kAll);
+  }
+}
+
+Summary LockstepDriver::summary() const {
+  Summary s;
+  s.robot = i_;
+  s.mode = TimeMode::kLockstep;
+  s.steps = k_;
+  tracker_.report(s);
+  s.hold_periods = follower_.hold_steps();
+  s.tail_periods = follower_.tail_steps();
+  s.law_nonfinite = follower_.law_nonfinite();
+  s.pose_nonfinite = pose_nonfinite_;
+  return s;
+}
+
+}  // namespace cefc::agent

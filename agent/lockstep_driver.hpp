@@ -1,0 +1,81 @@
+// LockstepDriver: robot i's lockstep control loop over a Transport (DESIGN.md "Time").
+// On its pose of tick k the robot sends s_i(k) = (p_i(k), v_i(k-1)) with v_i(-1) = 0 and
+// the law diagnostics of step k-1, waits for s_{i-1}(k) and s_{i+1}(k) (later ticks are
+// buffered by the NeighbourTracker: a neighbour may be one step ahead), takes them
+// (through the scenario's sample-level network, the simulator's receive path), runs the
+// ChainFollower step, sends CommandSample(k, v_i(k)) and records row k every
+// record_every steps (t = k dt). The arithmetic is sim::Simulator's: the rows equal
+// `cefc sim`'s bit for bit.
+//
+// advance() never blocks: it takes what arrived and steps as far as it can (a caller may
+// drive several robots from one thread); run() loops advance() and Transport::wait.
+// Errors: the constructor throws std::invalid_argument (bad robot index, scenario);
+// run() ends with RunEnd (timeout, plant gone, a send refused); nothing throws later.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "agent/chain_follower.hpp"
+#include "agent/diagnostics.hpp"
+#include "agent/neighbour_tracker.hpp"
+#include "agent/transport.hpp"
+
+namespace cefc::agent {
+
+/// How a loop's run() ended.
+enum class RunEnd : std::uint8_t {
+  kDone,        ///< stop signal (plant's stop tick) or stop flag
+  kTimeout,     ///< lockstep: no pose or neighbour state within the step timeout
+  kPeerGone,    ///< the plant disappeared while waiting
+  kSendFailed,  ///< the transport refused a state or command
+};
+
+class LockstepDriver final : private Inbox {
+ public:
+  enum class Progress : std::uint8_t { kStepped, kWaiting, kStopped, kFailed };
+
+  /// `transport` and `sink` must outlive the driver.
+  LockstepDriver(const core::Scenario& sc, int robot, Transport& transport, DiagnosticsSink& sink);
+
+  /// Polls the transport and advances at most one step. kWaiting: the pose or the
+  /// neighbours' states of step() are missing; kStopped: stop signal seen (and nothing
+  /// to step); kFailed: a send was refused.
+  Progress advance();
+  /// Runs until the stop signal, `stop`, a timeout (no progress for step_timeout) or the
+  /// plant is gone; waits in slices of 50 ms so `stop` is seen.
+  RunEnd run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout);
+
+  /// The step being worked on (= steps done).
+  std::int64_t step() const { return k_; }
+  bool waiting_for_neighbours() const { return have_pose_; }
+  Summary summary() const;
+  const NeighbourTracker& tracker() const { return tracker_; }
+  const ChainFollower& follower() const { return follower_; }
+
+ private:
+  void on_pose(const PoseSample& p) override;
+  void on_state(const StateSample& s) override { tracker_.on_sample(s); }
+  void on_writer_lost(int robot_id, const char* why) override { tracker_.on_writer_lost(robot_id, why); }
+  void on_stop() override { stop_signal_ = true; }
+
+  const core::Scenario& sc_;
+  int i_;
+  Transport& tr_;
+  MonotonicClock clock_;  // stamps only (the arithmetic does not depend on time)
+  DiagnosticsSink& sink_;
+  NeighbourTracker tracker_;
+  ChainFollower follower_;
+  std::vector<PoseSample> poses_;  // by tick, ascending
+  PoseSample pose_;                // the pose of step k_ once have_pose_
+  bool have_pose_ = false;
+  bool stop_signal_ = false;
+  std::int64_t k_ = 0;
+  core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
+  core::LawOutput out_;                      // step k-1's law output
+  std::int64_t pose_nonfinite_ = 0;
+};
+
+}  // namespace cefc::agent

@@ -1,0 +1,204 @@
+#include "agent/neighbour_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cefc::agent {
+namespace {
+
+bool finite_state(const StateSample& s) {
+  return std::isfinite(s.pose.x) && std::isfinite(s.pose.y) && std::isfinite(s.pose.theta) &&
+         core::is_finite(s.v);
+}
+
+// Lockstep buffers hold a neighbour's next ticks (it may be one step ahead); reserved so
+// the steady state does not allocate.
+constexpr std::size_t kPendingReserve = 16;
+
+template <class V>
+auto first_at_or_after(V& pending, std::int64_t k) {
+  return std::lower_bound(pending.begin(), pending.end(), k,
+                          [](const StateSample& a, std::int64_t t) { return a.tick < t; });
+}
+
+}  // namespace
+
+NeighbourTracker::NeighbourTracker(const core::Scenario& sc, int self, TimeMode mode,
+                                   DiagnosticsSink* sink)
+    : self_(self), mode_(mode), fallback_(sc.fallback), sink_(sink) {
+  const int n = sc.n();
+  if (self < 1 || self > n) {
+    throw std::invalid_argument("robot = " + std::to_string(self) + " (must be in [1, " +
+                                std::to_string(n) + "], the scenario's followers)");
+  }
+  pred_.id = self - 1;
+  pred_.pending.reserve(kPendingReserve);
+  if (self < n) {
+    foll_ = std::make_unique<Slot>();
+    foll_->id = self + 1;
+    foll_->pending.reserve(kPendingReserve);
+  }
+  if (sc.network.empty()) return;
+  if (sc.reading == core::Reading::kExact) {
+    throw std::invalid_argument(
+        "reading = exact with a network section (the exact reading uses no samples, so "
+        "it cannot be impaired; use reading: delayed, or remove network)");
+  }
+  // Each directed link has its own stream seeded by (seed, from, to): owning only the
+  // links into this robot draws exactly the simulator's decisions for them.
+  net_ = std::make_unique<netem::Network>(netem::network_config(sc), n);
+  if (mode_ != TimeMode::kLockstep) return;
+  pred_.rx = std::make_unique<netem::LinkReceiver>(*net_, pred_.id, self_, sc.dt);
+  if (foll_) foll_->rx = std::make_unique<netem::LinkReceiver>(*net_, foll_->id, self_, sc.dt);
+}
+
+NeighbourTracker::Slot* NeighbourTracker::find(int robot_id) {
+  if (robot_id == pred_.id) return &pred_;
+  if (foll_ && robot_id == foll_->id) return foll_.get();
+  return nullptr;
+}
+
+Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period,
+                                   double net_now_s) {
+  Slot* nb = find(s.robot_id);
+  if (nb == nullptr) {
+    ++foreign_;
+    return Intake::kForeign;
+  }
+  ++nb->c.received;
+  if (!finite_state(s)) {
+    ++nb->c.dropped_nonfinite;
+    emit({EventKind::kDroppedNonFinite, nb->id});
+    return Intake::kNonFinite;
+  }
+  // A new writer (a restarted neighbour) starts its ticks again: ordering is per writer.
+  if (s.writer != nb->writer) {
+    nb->writer = s.writer;
+    nb->last_tick = -1;
+    ++nb->epoch;
+  }
+  if (s.tick <= nb->last_tick) {
+    ++nb->c.dropped_out_of_order;
+    emit({EventKind::kDroppedOutOfOrder, nb->id, s.tick, nb->last_tick});
+    return Intake::kOutOfOrder;
+  }
+  nb->last_tick = s.tick;
+  if (mode_ == TimeMode::kLockstep) {
+    nb->last_stamp_ns = s.stamp_ns;
+    const auto at = first_at_or_after(nb->pending, s.tick);
+    if (at == nb->pending.end() || at->tick != s.tick) nb->pending.insert(at, s);
+  } else if (net_) {
+    // Through the model at the time the transport handed the sample over.
+    nb->queue.push(Queued{s, nb->epoch},
+                   net_->decide(nb->id, self_, net_now_s, netem::kStateSampleBytes));
+  } else {
+    hold(*nb, s, now_period);
+  }
+  return Intake::kAccepted;
+}
+
+void NeighbourTracker::hold(Slot& nb, const StateSample& s, std::int64_t now_period) {
+  nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period};
+  nb.last_stamp_ns = s.stamp_ns;
+  if (nb.lost) {
+    nb.lost = false;
+    emit({EventKind::kWriterBack, nb.id});
+  }
+}
+
+void NeighbourTracker::mark_lost(Slot& nb, const char* why) {
+  if (nb.lost) return;
+  nb.lost = true;
+  nb.held.tick = -1;  // silent at once (core::is_silent)
+  nb.writer = 0;
+  nb.held_epoch = ++nb.epoch;  // copies still in the network from before are stale
+  emit({EventKind::kWriterLost, nb.id, 0, 0, why});
+}
+
+void NeighbourTracker::on_writer_lost(int robot_id, const char* why) {
+  if (Slot* nb = find(robot_id)) mark_lost(*nb, why);
+}
+
+bool NeighbourTracker::has_tick(std::int64_t k) const {
+  const auto has = [k](const Slot& nb) {
+    const auto at = first_at_or_after(nb.pending, k);
+    return at != nb.pending.end() && at->tick == k;
+  };
+  return has(pred_) && (!foll_ || has(*foll_));
+}
+
+void NeighbourTracker::take_lockstep(std::int64_t k) {
+  const auto take = [k](Slot& nb) {
+    const auto at = first_at_or_after(nb.pending, k);
+    if (at == nb.pending.end() || at->tick != k) return;  // caller broke has_tick(k)
+    const core::HeldSample h{at->pose.position(), at->v, k, k};
+    nb.pending.erase(nb.pending.begin(), at + 1);
+    nb.held = nb.rx ? nb.rx->on_step(k, h) : h;
+  };
+  take(pred_);
+  if (foll_) take(*foll_);
+}
+
+void NeighbourTracker::release(std::int64_t now_period, double net_now_s) {
+  if (!net_) return;
+  const auto rel = [&](Slot& nb) {
+    if (nb.queue.empty()) return;
+    // A late, reordered or duplicate copy of an older tick never replaces a newer one
+    // (the lockstep receiver's freshest rule); a copy of an older writer epoch is stale.
+    for (Queued& q : nb.queue.pop_ready(net_now_s)) {
+      const bool newer =
+          q.epoch > nb.held_epoch || (q.epoch == nb.held_epoch && q.s.tick > nb.held.tick);
+      if (!newer) continue;
+      nb.held_epoch = q.epoch;
+      hold(nb, q.s, now_period);
+    }
+  };
+  rel(pred_);
+  if (foll_) rel(*foll_);
+}
+
+void NeighbourTracker::note_ages(std::int64_t now_ns) {
+  const auto age = [now_ns](Slot& nb) {
+    if (nb.held.tick < 0) return;
+    nb.c.max_age_ns = std::max(nb.c.max_age_ns, now_ns - nb.last_stamp_ns);
+  };
+  age(pred_);
+  if (foll_) age(*foll_);
+}
+
+bool NeighbourTracker::silent(Role r, std::int64_t now) const {
+  return core::is_silent(slot(r).held, now, fallback_);
+}
+
+void NeighbourTracker::note_mode(core::ViewMode mode) {
+  if (mode == last_mode_) return;
+  if (mode == core::ViewMode::kHold) {
+    ++pred_.c.stale_events;
+    emit({EventKind::kHold, pred_.id});
+  } else if (mode == core::ViewMode::kTail) {
+    if (foll_) ++foll_->c.stale_events;
+    emit({EventKind::kTail, foll_ ? foll_->id : -1});
+  } else {
+    emit({EventKind::kNormal});
+  }
+  last_mode_ = mode;
+}
+
+void NeighbourTracker::report(Summary& s) const {
+  s.foreign_samples = foreign_;
+  s.neighbours.clear();
+  s.links.clear();
+  const auto add = [&](const Slot& nb) {
+    s.neighbours.push_back({nb.id, nb.c});
+    if (!net_) return;
+    LinkReport l{nb.id, self_, net_->link(nb.id, self_).counters(), std::nullopt};
+    if (mode_ == TimeMode::kRealtime) l.queued_at_exit = nb.queue.size();
+    s.links.push_back(l);
+  };
+  add(pred_);
+  if (foll_) add(*foll_);
+}
+
+}  // namespace cefc::agent

@@ -1,0 +1,135 @@
+// NeighbourTracker: what robot i knows about its chain neighbours (i-1 and, unless i is
+// the last robot, i+1), and the single place that decides which neighbour sample the
+// control step may use. No DDS: a transport hands samples in (agent/transport.hpp).
+//
+// Decisions taken here, per neighbour:
+//   - intake: a sample of a robot that is not a neighbour is foreign (counted, ignored);
+//     a non-finite pose or velocity is dropped (dropped_nonfinite);
+//   - writer epochs: StateSample::writer identifies the sender's incarnation. A new
+//     writer (a restarted neighbour, whose ticks start again at 0) starts a new epoch and
+//     its samples are accepted at once; ordering is per writer: a tick not greater than
+//     the newest accepted one of the same writer is dropped (dropped_out_of_order);
+//   - writer lost (on_writer_lost: DDS liveliness lost, instance disposed): the
+//     neighbour is silent at once; copies of the old epoch still in the sample-level
+//     network are stale; the next accepted sample brings it back;
+//   - staleness: core::is_silent (no new sample for fallback.silent_after periods) on the
+//     held sample, so the shared fallback of core/neighbours.hpp applies (ChainFollower:
+//     silent follower -> tail, silent predecessor -> hold). stale_events counts the
+//     entries into hold (predecessor) and tail (follower) (note_mode).
+//   - sample-level network (scenario `network`, seed; netem/README.md), links j -> i:
+//     lockstep: take_lockstep(k) passes s_j(k) through netem::LinkReceiver (the
+//     simulator's receive path, bit for bit); realtime: each accepted sample goes through
+//     netem::Network::decide at net_now_s and waits in a DeliveryQueue until release()
+//     (freshest tick of the newest epoch wins).
+// Lockstep keeps samples by tick until take_lockstep(k) (a neighbour may be ahead);
+// realtime holds the newest sample with received = the period it was taken in.
+// Units: ticks are steps (lockstep) or periods (realtime); times in ns, net_now_s in s.
+// Errors: the constructor throws std::invalid_argument (self out of [1, n]; a network
+// section with the exact reading); nothing else throws.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "agent/diagnostics.hpp"
+#include "agent/samples.hpp"
+#include "core/neighbours.hpp"
+#include "core/scenario.hpp"
+#include "netem/delivery_queue.hpp"
+#include "netem/link_receiver.hpp"
+#include "netem/network.hpp"
+
+namespace cefc::agent {
+
+enum class Role : std::uint8_t { kPredecessor, kFollower };
+
+enum class Intake : std::uint8_t { kAccepted, kForeign, kNonFinite, kOutOfOrder };
+
+class NeighbourTracker {
+ public:
+  /// Robot `self` of sc.n(); fallback, network, seed and dt from the scenario. `sink`
+  /// (optional, must outlive the tracker) gets the lost/back/dropped events.
+  NeighbourTracker(const core::Scenario& sc, int self, TimeMode mode,
+                   DiagnosticsSink* sink = nullptr);
+  NeighbourTracker(const NeighbourTracker&) = delete;
+  NeighbourTracker& operator=(const NeighbourTracker&) = delete;
+
+  // --- intake ---
+  /// One received state sample. now_period: realtime period index (lockstep: unused);
+  /// net_now_s: realtime time of the sample-level network [s] (used with a network).
+  Intake on_sample(const StateSample& s, std::int64_t now_period = 0, double net_now_s = 0.0);
+  /// The writer of robot_id's states is gone: silent at once (ignored for non-neighbours).
+  void on_writer_lost(int robot_id, const char* why);
+
+  // --- lockstep ---
+  /// Both neighbours' samples of tick k arrived.
+  bool has_tick(std::int64_t k) const;
+  /// Takes s_j(k) of each neighbour (has_tick(k) must hold) as the held sample, through
+  /// the link receiver with a network; drops buffered samples of ticks <= k.
+  void take_lockstep(std::int64_t k);
+
+  // --- realtime ---
+  /// With a network: feeds in every copy released by net_now_s as received at now_period.
+  void release(std::int64_t now_period, double net_now_s);
+  /// Max-age bookkeeping at period start: now_ns minus the held sample's stamp.
+  void note_ages(std::int64_t now_ns);
+
+  // --- what the control step uses ---
+  const core::HeldSample& predecessor() const { return pred_.held; }
+  /// nullptr for the chain's last robot.
+  const core::HeldSample* follower() const { return foll_ ? &foll_->held : nullptr; }
+  bool silent(Role r, std::int64_t now) const;
+  const core::FallbackPolicy& fallback() const { return fallback_; }
+  /// Counts a stale event when the step's mode changes into hold (predecessor) or tail
+  /// (follower), and reports the change to the sink.
+  void note_mode(core::ViewMode mode);
+
+  // --- counters ---
+  bool has_follower() const { return foll_ != nullptr; }
+  int id(Role r) const { return slot(r).id; }
+  const NeighbourCounters& counters(Role r) const { return slot(r).c; }
+  std::int64_t foreign_samples() const { return foreign_; }
+  bool has_network() const { return net_ != nullptr; }
+  /// The neighbours' counters and, with a network, the links into this robot.
+  void report(Summary& s) const;
+
+ private:
+  struct Queued {
+    StateSample s;
+    std::uint64_t epoch = 0;
+  };
+  struct Slot {
+    int id = -1;
+    std::vector<StateSample> pending;          // lockstep: by tick, ascending
+    core::HeldSample held;                     // what the step uses
+    std::unique_ptr<netem::LinkReceiver> rx;   // lockstep with a network
+    netem::DeliveryQueue<Queued> queue;        // realtime with a network
+    std::uint64_t epoch = 0;                   // writer generation of new samples
+    std::uint64_t held_epoch = 0;              // writer generation of `held`
+    std::int64_t last_tick = -1;               // newest accepted tick of this writer
+    std::uint64_t writer = 0;                  // writer of the last sample
+    std::int64_t last_stamp_ns = 0;            // stamp of the held sample
+    bool lost = false;
+    NeighbourCounters c;
+  };
+  Slot* find(int robot_id);
+  const Slot& slot(Role r) const { return r == Role::kPredecessor ? pred_ : *foll_; }
+  void hold(Slot& nb, const StateSample& s, std::int64_t now_period);
+  void mark_lost(Slot& nb, const char* why);
+  void emit(const Event& e) const {
+    if (sink_ != nullptr) sink_->on_event(e);
+  }
+
+  int self_;
+  TimeMode mode_;
+  core::FallbackPolicy fallback_;
+  DiagnosticsSink* sink_;
+  std::unique_ptr<netem::Network> net_;  // nullptr: perfect delivery
+  Slot pred_;
+  std::unique_ptr<Slot> foll_;
+  std::int64_t foreign_ = 0;
+  core::ViewMode last_mode_ = core::ViewMode::kNormal;
+};
+
+}  // namespace cefc::agent

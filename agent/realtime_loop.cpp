@@ -1,0 +1,182 @@
+#include "agent/realtime_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cefc::agent {
+namespace {
+
+std::int64_t period_ns_from_hz(double hz, const char* field) {
+  if (!(hz > 0.0) || !std::isfinite(hz)) {
+    throw std::invalid_argument(std::string(field) + " = " + std::to_string(hz) + " (must be > 0)");
+  }
+  return std::llround(1e9 / hz);
+}
+
+}  // namespace
+
+RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& transport, Clock& clock,
+                           DiagnosticsSink& sink, const RealtimeOptions& opt)
+    : sc_(sc),
+      i_(robot),
+      tr_(transport),
+      clock_(clock),
+      sink_(sink),
+      opt_(opt),
+      period_ns_(period_ns_from_hz(opt.control_hz, "control_hz")),
+      plant_period_ns_(period_ns_from_hz(opt.plant_hz, "plant_hz")),
+      tracker_(sc, robot, TimeMode::kRealtime, &sink),
+      follower_(FollowerConfig::from_scenario(sc, robot)) {
+  stats_.robot = robot;
+  stats_.mode = TimeMode::kRealtime;
+}
+
+void RealtimeLoop::on_pose(const PoseSample& p) {
+  if (p.robot_id != i_) return;
+  if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
+    ++stats_.pose_nonfinite;
+    return;
+  }
+  if (!latest_pose_ || p.tick > latest_pose_->tick) latest_pose_ = p;
+}
+
+void RealtimeLoop::intake(unsigned channels) {
+  tr_.poll(*this, channels);
+  if (channels & kStates) tracker_.release(period_, net_now_s());
+}
+
+bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic<bool>& stop) {
+  const std::int64_t held_tick = latest_pose_ ? latest_pose_->tick : -1;
+  const std::int64_t tick_ns = clock_.now_ns();
+  // At most 2 plant periods (a pose one plant period late, a busy host's wake-up of the
+  // plant, is still waited for) and never past mid-period: the rest is left for the step
+  // and a loaded host's wake-ups.
+  const std::int64_t deadline =
+      std::min(tick_ns + plant_period_ns_ * 2, period_end_ns - period_ns_ / 2);
+  for (;;) {
+    if (latest_pose_ && latest_pose_->tick > held_tick) {
+      ++stats_.pose_triggered;
+      return true;
+    }
+    if (stop.load(std::memory_order_relaxed) || stop_signal_) return false;
+    const std::int64_t left = deadline - clock_.now_ns();
+    if (left <= 0) {
+      ++stats_.pose_wait_timeouts;
+      return true;
+    }
+    tr_.wait(std::chrono::nanoseconds(left), kPoses | kControl);
+    intake(kPoses | kControl);
+  }
+}
+
+void RealtimeLoop::step_period(std::int64_t p) {
+  const std::int64_t now_ns = clock_.now_ns();
+  tracker_.note_ages(now_ns);
+  if (!latest_pose_) {
+    ++stats_.periods_without_pose;
+    return;
+  }
+  const PoseSample& pose = *latest_pose_;
+  // This period's state: the pose and the previous step's applied velocity and law output.
+  StateSample s;
+  s.robot_id = i_;
+  s.tick = p;
+  s.stamp_ns = now_ns;
+  s.pose = pose.pose;
+  s.v = v_prev_;
+  s.e = out_.e;
+  s.E = out_.E;
+  s.q = out_.q;
+  const FollowerOutput& r = follower_.step(pose.pose.position(), tracker_, p);
+  // Age of a new pose when the loop uses it (its wait for the period + transport).
+  if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.push_back(now_ns - pose.stamp_ns);
+  last_used_pose_tick_ = pose.tick;
+  CommandSample c;
+  c.robot_id = i_;
+  c.tick = pose.tick;  // the plant's pose tick it was computed from (latency probe)
+  c.stamp_ns = clock_.now_ns();
+  c.v_world = r.v_world;
+  tr_.send_command(c);  // best effort: a lost command is the plant's to notice
+  // The state after the command: its datagrams are not on the pose -> command path the
+  // plant waits for; neighbours read it next period.
+  tr_.send_state(s);
+  const int every = sc_.record_every;
+  if (every > 0 && p % every == 0) {
+    // Plant time: the pose's plant step time plus the time since it was stamped.
+    const double t = core::step_time(pose.tick, 1.0 / opt_.plant_hz) +
+                     1e-9 * static_cast<double>(now_ns - pose.stamp_ns);
+    sink_.on_row(Row{t, i_, pose.pose, r.v_world, r.law});
+  }
+  v_prev_ = r.v_world;
+  out_ = r.law;
+  stats_.steps = p + 1;
+}
+
+bool RealtimeLoop::update(std::int64_t p) {
+  period_ = p;
+  intake(kAll);
+  if (stop_signal_) return false;
+  step_period(p);
+  return true;
+}
+
+RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
+  // The control loop starts with the plant: its first pose.
+  const std::int64_t first_deadline =
+      clock_.now_ns() + std::chrono::nanoseconds(opt_.start_timeout).count();
+  for (;;) {
+    intake(kAll);
+    if (latest_pose_) break;
+    if (stop.load(std::memory_order_relaxed) || stop_signal_) return RunEnd::kDone;
+    if (clock_.now_ns() > first_deadline) {
+      sink_.on_event({EventKind::kTimeout, i_, 0, 0, "the plant's first pose"});
+      return RunEnd::kTimeout;
+    }
+    if (tr_.peer_gone()) {
+      sink_.on_event({EventKind::kPeerGone, i_, 0, 0, "the plant's first pose"});
+      return RunEnd::kPeerGone;
+    }
+    tr_.wait(std::chrono::milliseconds(50), kAll);
+  }
+  start();
+  std::int64_t next = clock_.now_ns();  // the start of period p on the grid
+  std::int64_t p = 0;
+  while (!stop.load(std::memory_order_relaxed)) {
+    period_ = p;
+    intake(kAll);
+    if (stop_signal_) break;
+    if (!wait_fresh_pose(next + period_ns_, stop)) break;
+    intake(kStates);
+    step_period(p);
+    // Next period on the absolute grid; a late wake-up skips whole periods.
+    next += period_ns_;
+    const std::int64_t late = clock_.now_ns() - next;
+    if (late > 0) {
+      const std::int64_t skipped = late / period_ns_ + 1;
+      stats_.missed_periods += skipped;
+      if (stats_.late_events.size() < Summary::kMaxLateEvents) {
+        stats_.late_events.push_back(
+            {1e-9 * static_cast<double>(clock_.now_ns() - start_ns_), late / 1000, skipped});
+      }
+      next += skipped * period_ns_;
+      p += skipped;
+      sink_.on_event({EventKind::kLate, i_, late / 1000, skipped});
+    }
+    clock_.sleep_until(next);
+    ++p;
+  }
+  return RunEnd::kDone;
+}
+
+Summary RealtimeLoop::summary() const {
+  Summary s = stats_;
+  tracker_.report(s);
+  s.hold_periods = follower_.hold_steps();
+  s.tail_periods = follower_.tail_steps();
+  s.law_nonfinite = follower_.law_nonfinite();
+  return s;
+}
+
+}  // namespace cefc::agent

@@ -1,0 +1,95 @@
+// RealtimeLoop: robot i's realtime control loop over a Transport and a Clock.
+//
+// run(): a loop at control_hz on the clock's absolute grid, started by the plant's
+// first pose (periods before it are not control periods). Per period p:
+//   1. take everything waiting (neighbour states are received = p);
+//   2. POSE TRIGGER: wait (Transport::wait on poses and the stop signal) for the first
+//      pose newer than the newest one held at the period tick, at most 2 plant periods
+//      (plant_hz) and never past the middle of the period; no fresh pose in time: the
+//      newest held pose is used and the period counted (pose_wait_timeouts; else
+//      pose_triggered);
+//   3. take the states again, release the sample-level network's copies, and update(p):
+//      the ChainFollower step on the newest pose and the tracker's samples, the command
+//      (tick = the pose's tick, a latency probe) BEFORE the state (the state is not on the
+//      pose -> command path), the row (t = pose tick / plant_hz + the pose's age);
+//   4. the next period on the grid; a late wake-up skips whole periods and counts them
+//      (missed_periods, late_events).
+// The stop flag or the stop signal ends it (seen at the latest after the bounded wait).
+// update(p) alone is the embedding API: one period at the caller's time, no waiting
+// (examples/embed/embed_follower.cpp); call start() once before the first update.
+// Errors: the constructor throws std::invalid_argument (robot, rates, scenario);
+// nothing throws afterwards.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "agent/chain_follower.hpp"
+#include "agent/diagnostics.hpp"
+#include "agent/lockstep_driver.hpp"
+#include "agent/neighbour_tracker.hpp"
+#include "agent/transport.hpp"
+
+namespace cefc::agent {
+
+struct RealtimeOptions {
+  double control_hz = 50.0;  ///< (0, plant_hz]
+  double plant_hz = 200.0;   ///< the pose rate; bounds the pose-trigger wait
+  /// Longest wait for the plant's first pose.
+  std::chrono::milliseconds start_timeout{60000};
+};
+
+class RealtimeLoop final : private Inbox {
+ public:
+  /// `transport`, `clock` and `sink` must outlive the loop.
+  RealtimeLoop(const core::Scenario& sc, int robot, Transport& transport, Clock& clock,
+               DiagnosticsSink& sink, const RealtimeOptions& opt);
+
+  RunEnd run(const std::atomic<bool>& stop);
+
+  /// The model's t = 0 (the sample-level network's clock) is now.
+  void start() { start_ns_ = clock_.now_ns(); }
+  /// One period p without waiting: takes everything waiting, releases the network's
+  /// copies, steps on the newest pose (none yet: counted in periods_without_pose).
+  /// Returns false once the stop signal was seen.
+  bool update(std::int64_t p);
+
+  Summary summary() const;
+  const NeighbourTracker& tracker() const { return tracker_; }
+  const ChainFollower& follower() const { return follower_; }
+  std::int64_t period_ns() const { return period_ns_; }
+
+ private:
+  void on_pose(const PoseSample& p) override;
+  void on_state(const StateSample& s) override { tracker_.on_sample(s, period_, net_now_s()); }
+  void on_writer_lost(int robot_id, const char* why) override { tracker_.on_writer_lost(robot_id, why); }
+  void on_stop() override { stop_signal_ = true; }
+
+  double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
+  void intake(unsigned channels);
+  bool wait_fresh_pose(std::int64_t period_end_ns, const std::atomic<bool>& stop);
+  void step_period(std::int64_t p);
+
+  const core::Scenario& sc_;
+  int i_;
+  Transport& tr_;
+  Clock& clock_;
+  DiagnosticsSink& sink_;
+  RealtimeOptions opt_;
+  std::int64_t period_ns_, plant_period_ns_;
+  NeighbourTracker tracker_;
+  ChainFollower follower_;
+  std::optional<PoseSample> latest_pose_;
+  bool stop_signal_ = false;
+  std::int64_t period_ = 0;      // received = this period for states taken now
+  std::int64_t start_ns_ = 0;
+  core::Vec2 v_prev_ = core::Vec2::Zero();
+  core::LawOutput out_;
+  std::int64_t last_used_pose_tick_ = -1;
+  Summary stats_;  // the realtime counters
+};
+
+}  // namespace cefc::agent

@@ -1,0 +1,45 @@
+// The messages of one robot's control loop, independent of any transport (plain
+// structs; a transport converts them to and from its wire types). World frame, SI units;
+// stamps are nanoseconds on the loop's clock (CLOCK_MONOTONIC for the DDS daemon).
+#pragma once
+
+#include <cstdint>
+
+#include "core/laws.hpp"
+#include "core/types.hpp"
+
+namespace cefc::agent {
+
+/// Robot i's state after step (or period) k, as published to its neighbours.
+struct StateSample {
+  int robot_id = 0;                    ///< i, 0 = the reference robot
+  std::int64_t tick = 0;               ///< step k (lockstep) or period index (realtime)
+  std::int64_t stamp_ns = 0;           ///< publication time [ns]
+  core::Pose2 pose;                    ///< p_i(k), theta [m, rad]
+  core::Vec2 v = core::Vec2::Zero();   ///< applied velocity v_i(k-1) [m/s]
+  core::Vec2 e = core::Vec2::Zero();   ///< position error e_i, eq. (7) [m] (diagnostic)
+  core::Vec2 E = core::Vec2::Zero();   ///< coupled error E_i [m] (diagnostic)
+  double q = 0.0;                      ///< coupling ratio used [-] (diagnostic)
+  /// Identity of the writer that sent it (DDS: the publication handle; in memory: the
+  /// endpoint's incarnation). A new writer (a restarted robot) starts its ticks again.
+  /// Set by the receiving transport; 0 = unknown (all samples from one writer).
+  std::uint64_t writer = 0;
+};
+
+/// The plant's (or localisation's) measurement of robot i at its step `tick`.
+struct PoseSample {
+  int robot_id = 0;
+  std::int64_t tick = 0;               ///< the plant's step
+  std::int64_t stamp_ns = 0;           ///< measurement time [ns]
+  core::Pose2 pose;                    ///< [m, rad]
+};
+
+/// Robot i's velocity command.
+struct CommandSample {
+  int robot_id = 0;
+  std::int64_t tick = 0;               ///< lockstep: step k; realtime: the pose tick it used
+  std::int64_t stamp_ns = 0;           ///< [ns]
+  core::Vec2 v_world = core::Vec2::Zero();  ///< saturated world velocity [m/s]
+};
+
+}  // namespace cefc::agent

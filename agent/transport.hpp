@@ -1,0 +1,73 @@
+// What the control loops (lockstep_driver.hpp, realtime_loop.hpp) need from the world
+// around one robot, as two small interfaces:
+//
+//   Transport: samples in (own poses, neighbour states, writer-lost events, the stop
+//     signal), samples out (command, own state), and a bounded wait until something
+//     arrives. Implementations: agent/dds_transport.hpp (Cyclone DDS, the daemon) and
+//     agent/in_memory_transport.hpp (tests, embedding). A transport does no control
+//     logic: which sample is usable is the NeighbourTracker's decision.
+//   Clock: the loop's time base in ns and an absolute sleep (MonotonicClock:
+//     CLOCK_MONOTONIC with clock_nanosleep; an embedding may supply its own).
+//
+// Errors: send_* return false when the sample could not be handed over (the loop ends
+// with an error); poll/wait never throw once constructed.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+
+#include "agent/samples.hpp"
+
+namespace cefc::agent {
+
+/// The loop's handlers for what a transport delivers (called from Transport::poll).
+class Inbox {
+ public:
+  virtual ~Inbox() = default;
+  virtual void on_pose(const PoseSample& p) = 0;
+  virtual void on_state(const StateSample& s) = 0;
+  /// The writer of `robot_id`'s states is gone (DDS liveliness lost, instance disposed,
+  /// writer deleted): the neighbour is silent at once. `why` is a static string.
+  virtual void on_writer_lost(int robot_id, const char* why) = 0;
+  /// The run is over (the plant's stop tick).
+  virtual void on_stop() = 0;
+};
+
+/// What poll() and wait() look at.
+enum Channel : unsigned {
+  kPoses = 1u << 0,    ///< own pose measurements
+  kStates = 1u << 1,   ///< neighbour states and writer-lost events
+  kControl = 1u << 2,  ///< the stop signal
+  kAll = kPoses | kStates | kControl,
+};
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  /// Hands every waiting message of `channels` to `in`, then returns.
+  virtual void poll(Inbox& in, unsigned channels) = 0;
+  /// Returns when a message of `channels` may be waiting or after `timeout`, whichever
+  /// comes first (spurious returns are allowed).
+  virtual void wait(std::chrono::nanoseconds timeout, unsigned channels) = 0;
+  virtual bool send_command(const CommandSample& c) = 0;
+  virtual bool send_state(const StateSample& s) = 0;
+  /// True when the plant (the pose source) is known to be gone (lockstep gives up).
+  virtual bool peer_gone() const { return false; }
+};
+
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual std::int64_t now_ns() const = 0;
+  /// Sleeps until now_ns() >= t_ns (may return early on a signal).
+  virtual void sleep_until(std::int64_t t_ns) = 0;
+};
+
+/// CLOCK_MONOTONIC; sleep_until is clock_nanosleep(TIMER_ABSTIME), interrupted by signals.
+class MonotonicClock final : public Clock {
+ public:
+  std::int64_t now_ns() const override;
+  void sleep_until(std::int64_t t_ns) override;
+};
+
+}  // namespace cefc::agent

@@ -1,0 +1,62 @@
+// The lockstep reading of one directed link of a scenario's sample-level network: the
+// scenario's `network` section and seed as a netem configuration (network_config), and
+// LinkReceiver, the receive path both the in-process simulator (sim::NetemSampleNetwork)
+// and each agent's lockstep tracker (agent/neighbour_tracker.hpp) use. Each directed link
+// has its own seeded stream, so a receiver that owns only its two incoming links draws
+// exactly the decisions the simulator draws for them, provided it calls on_step once per
+// step with the sample published at that step.
+//
+// Lockstep rule (delivery_queue.hpp, delay_steps): the sample robot `from` publishes at
+// step k goes through the model at t_k = core::step_time(k, dt); a copy with delay d is
+// usable from step k + max(0, ceil(d / dt - 1e-9)). At every step the receiver holds the
+// freshest copy by publication step; `received` is the step that copy arrived (so the
+// fallback rule of core/neighbours.hpp sees how long a neighbour was silent). Scenario
+// windows are in scenario seconds [from, to), compared with t_k.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "core/neighbours.hpp"
+#include "core/scenario.hpp"
+#include "netem/delivery_queue.hpp"
+#include "netem/network.hpp"
+
+namespace cefc::netem {
+
+/// Size [bytes] given to the model for one state sample (matters only for `rate` and
+/// `limit`): the RobotState message's payload (about 12 doubles and a few ints) plus
+/// RTPS/UDP/IP headers. Simulator and agent must pass the same value.
+constexpr std::size_t kStateSampleBytes = 160;
+
+/// The scenario's network section and seed as a netem configuration.
+NetworkConfig network_config(const core::Scenario& scenario);
+
+/// The lockstep reading of one directed link from -> to, returning the HeldSample the
+/// receiver holds. `net` must outlive the receiver.
+class LinkReceiver {
+ public:
+  /// Throws std::out_of_range when from -> to is not a link of `net`, and
+  /// std::invalid_argument when dt is not > 0.
+  LinkReceiver(Network& net, int from, int to, double dt, std::size_t bytes = kStateSampleBytes);
+
+  /// One call per step k (k = 0, 1, ... increasing) with the sample `from` published at
+  /// k. Returns what the receiver holds at k: the freshest copy delivered by step k (tick
+  /// = its publication step, received = the step it arrived), or tick = -1 if none yet.
+  const core::HeldSample& on_step(std::int64_t k, const core::HeldSample& published);
+
+  const core::HeldSample& held() const { return held_; }
+  const LinkCounters& counters() const { return net_->link(from_, to_).counters(); }
+  int from() const { return from_; }
+  int to() const { return to_; }
+
+ private:
+  Network* net_;
+  int from_, to_;
+  double dt_;
+  std::size_t bytes_;
+  LockstepReceiver<core::HeldSample> rx_;
+  core::HeldSample held_;
+};
+
+}  // namespace cefc::netem

@@ -1,0 +1,162 @@
+// LockstepDriver over the in-memory transport, with an in-memory ideal plant: 2-3 robots
+// reproduce sim::Simulator's rows bit for bit (memcmp), with and without an impaired
+// sample-level network.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "agent/in_memory_transport.hpp"
+#include "agent/lockstep_driver.hpp"
+#include "core/reference.hpp"
+#include "sim/netem_network.hpp"
+#include "sim/simulator.hpp"
+
+namespace cefc::agent {
+namespace {
+
+struct SimRows : sim::StepSink {
+  std::vector<Row> rows;  // by step, then robot 1..n
+  void on_step(const sim::StepView& s) override {
+    for (int i = 1; i <= s.n; ++i) rows.push_back({s.t, i, s.poses[i], s.v_applied[i], s.law[i]});
+  }
+};
+
+// The ideal plant and robot 0 of sim::Simulator, driving one LockstepDriver per robot
+// from this thread (advance() never blocks). Rows by step, then robot.
+std::vector<Row> run_lockstep(const core::Scenario& sc, std::vector<Summary>* summaries = nullptr) {
+  const int n = sc.n();
+  InMemoryBus bus(n);
+  std::vector<std::unique_ptr<InMemoryTransport>> ends;
+  std::vector<MemorySink> sinks(static_cast<size_t>(n));
+  std::vector<std::unique_ptr<LockstepDriver>> drivers;
+  for (int i = 1; i <= n; ++i) {
+    ends.push_back(bus.connect(i));
+    drivers.push_back(std::make_unique<LockstepDriver>(sc, i, *ends.back(), sinks[static_cast<size_t>(i - 1)]));
+  }
+  const core::ReferenceProfile ref(sc.reference);
+  std::vector<core::Pose2> pose = sc.robots;
+  core::Vec2 v0_prev = core::Vec2::Zero();
+  std::vector<CommandSample> cmds;
+  for (std::int64_t k = 0; k < sc.steps(); ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = pose[0];
+    s0.v = v0_prev;
+    bus.publish_state(s0);
+    for (int i = 1; i <= n; ++i) bus.publish_pose({i, k, 0, pose[static_cast<size_t>(i)]});
+    for (int round = 0; round < 4; ++round) {
+      for (auto& d : drivers) {
+        if (d->step() == k && d->advance() == LockstepDriver::Progress::kFailed) ADD_FAILURE();
+      }
+    }
+    cmds.clear();
+    bus.take_commands(cmds);
+    EXPECT_EQ(cmds.size(), static_cast<size_t>(n)) << "step " << k;
+    for (const auto& c : cmds) {
+      EXPECT_EQ(c.tick, k);
+      auto& p = pose[static_cast<size_t>(c.robot_id)];
+      p.x += sc.dt * c.v_world.x();  // eq. (5), as Simulator::integrate
+      p.y += sc.dt * c.v_world.y();
+    }
+    const core::Vec2 v0 = ref.velocity(core::step_time(k, sc.dt));
+    pose[0].x += sc.dt * v0.x();
+    pose[0].y += sc.dt * v0.y();
+    v0_prev = v0;
+  }
+  std::vector<Row> rows;
+  for (std::size_t j = 0; j < sinks[0].rows.size(); ++j) {
+    for (auto& s : sinks) {
+      if (j < s.rows.size()) rows.push_back(s.rows[j]);
+    }
+  }
+  if (summaries) {
+    for (auto& d : drivers) summaries->push_back(d->summary());
+  }
+  return rows;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void expect_same_rows(const std::vector<Row>& a, const std::vector<Row>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    const Row& x = a[j];
+    const Row& y = b[j];
+    const double xs[] = {x.t, x.pose.x, x.pose.y, x.pose.theta, x.v.x(), x.v.y(), x.law.e.x(),
+                         x.law.e.y(), x.law.E.x(), x.law.E.y(), x.law.q, x.law.v.x(), x.law.v.y()};
+    const double ys[] = {y.t, y.pose.x, y.pose.y, y.pose.theta, y.v.x(), y.v.y(), y.law.e.x(),
+                         y.law.e.y(), y.law.E.x(), y.law.E.y(), y.law.q, y.law.v.x(), y.law.v.y()};
+    ASSERT_EQ(x.robot, y.robot) << "row " << j;
+    for (std::size_t c = 0; c < std::size(xs); ++c) {
+      ASSERT_TRUE(same_bits(xs[c], ys[c])) << "row " << j << " robot " << x.robot << " column "
+                                           << c << ": " << xs[c] << " vs " << ys[c];
+    }
+  }
+}
+
+TEST(LockstepDriver, PaperScenarioEqualsSimulatorBitForBit) {
+  core::Scenario sc;  // the paper's: 2 robots; 25 s cover the saturation and the first turn
+  sc.duration = 25.0;
+  SimRows sim_rows;
+  sim::simulate(sc, &sim_rows);
+  const auto rows = run_lockstep(sc);
+  ASSERT_EQ(rows.size(), static_cast<size_t>(2 * sc.steps()));
+  expect_same_rows(rows, sim_rows.rows);
+}
+
+TEST(LockstepDriver, ThreeRobotsWithAnImpairedNetworkEqualSimulatorBitForBit) {
+  core::Scenario sc;
+  sc.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-9, 0, 0}};
+  sc.formation = {{1.0, 1.5707963267948966}, {1.0, 3.14159}};
+  sc.law.kind = core::LawKind::kAdaptive;
+  sc.duration = 12.0;
+  sc.record_every = 3;
+  sc.network.default_spec = "delay 30ms 20ms loss 10%";
+  sc.network.links["3->2"] = "loss 100%";  // robot 2's follower is silent: the tail
+  sc.network.windows.push_back({4.0, 5.0, {"1->2"}, "loss 100%"});  // predecessor lost: hold
+  sc.seed = 7;
+  SimRows sim_rows;
+  auto net = sim::make_sample_network(sc);
+  const auto res = sim::Simulator(sc).run(&sim_rows, net.get());
+  std::vector<Summary> sums;
+  const auto rows = run_lockstep(sc, &sums);
+  expect_same_rows(rows, sim_rows.rows);
+  std::int64_t hold = 0, tail = 0;
+  for (const auto& s : sums) {
+    hold += s.hold_periods;
+    tail += s.tail_periods;
+  }
+  EXPECT_EQ(hold, res.hold_steps);
+  EXPECT_EQ(tail, res.tail_steps);
+  EXPECT_GT(hold, 0);
+  EXPECT_GT(tail, 0);
+  // The links' counters equal the simulator's.
+  const auto counters = net->counters();
+  for (const auto& s : sums) {
+    for (const auto& l : s.links) {
+      const auto& c = counters.at(netem::link_key(l.from, l.to));
+      EXPECT_EQ(l.counters.sent, c.sent);
+      EXPECT_EQ(l.counters.dropped, c.dropped);
+    }
+  }
+}
+
+TEST(LockstepDriver, StopsOnTheStopSignalAndTimesOutWithoutAPlant) {
+  const core::Scenario sc;
+  InMemoryBus bus(sc.n());
+  auto end = bus.connect(1);
+  MemorySink sink;
+  LockstepDriver d(sc, 1, *end, sink);
+  std::atomic<bool> stop{false};
+  EXPECT_EQ(d.run(stop, std::chrono::milliseconds(120)), RunEnd::kTimeout);
+  ASSERT_FALSE(sink.events.empty());
+  EXPECT_EQ(sink.events.back().kind, EventKind::kTimeout);
+  bus.publish_stop();
+  EXPECT_EQ(d.run(stop, std::chrono::milliseconds(60000)), RunEnd::kDone);
+}
+
+}  // namespace
+}  // namespace cefc::agent

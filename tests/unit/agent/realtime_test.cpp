@@ -1,0 +1,112 @@
+// RealtimeLoop over the in-memory transport with a manual clock: a lost follower makes
+// robot 1 the tail, its restart (a new writer whose ticks start at 0) is accepted at
+// once; run() ends on the stop signal and counts missed periods of a late clock.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <thread>
+
+#include "agent/in_memory_transport.hpp"
+#include "agent/realtime_loop.hpp"
+
+namespace cefc::agent {
+namespace {
+
+struct ManualClock final : Clock {
+  mutable std::int64_t t = 1'000'000'000;
+  std::int64_t per_read_ns = 0;   // time passing per reading (run() makes progress)
+  std::int64_t jump_once_ns = 0;  // added on the next sleep (a late wake-up)
+  std::int64_t now_ns() const override { return t += per_read_ns; }
+  void sleep_until(std::int64_t t_ns) override {
+    t = std::max(t, t_ns) + std::exchange(jump_once_ns, 0);
+  }
+};
+
+TEST(RealtimeLoop, LostFollowerMakesTheTailAndItsRestartIsAcceptedAtOnce) {
+  const core::Scenario sc;  // 2 robots
+  InMemoryBus bus(2);
+  ManualClock clock;
+  MemorySink sink1, sink2;
+  auto end1 = bus.connect(1);
+  auto end2 = bus.connect(2);
+  const RealtimeOptions opt;
+  RealtimeLoop r1(sc, 1, *end1, clock, sink1, opt);
+  auto r2 = std::make_unique<RealtimeLoop>(sc, 2, *end2, clock, sink2, opt);
+  r1.start();
+  r2->start();
+  std::int64_t p2 = 0;
+  const auto period = [&](std::int64_t p, bool robot2) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = p;
+    s0.stamp_ns = clock.t;
+    bus.publish_state(s0);
+    bus.publish_pose({1, p, clock.t, sc.robots[1]});
+    bus.publish_pose({2, p, clock.t, sc.robots[2]});
+    EXPECT_TRUE(r1.update(p));
+    if (robot2) {
+      EXPECT_TRUE(r2->update(p2++));
+    }
+    clock.t += r1.period_ns();
+    return r1.follower().last().mode;
+  };
+  // Period 0: robot 2's first state goes out after robot 1's step, so robot 1 starts as
+  // the tail (a neighbour never heard of is silent).
+  EXPECT_EQ(period(0, true), core::ViewMode::kTail);
+  for (std::int64_t p = 1; p < 5; ++p) EXPECT_EQ(period(p, true), core::ViewMode::kNormal);
+  EXPECT_EQ(period(5, true), core::ViewMode::kNormal);
+  // Robot 2's writer is lost: robot 1 acts as the tail at once.
+  bus.lose_writer(2);
+  EXPECT_EQ(period(6, false), core::ViewMode::kTail);
+  EXPECT_EQ(period(7, false), core::ViewMode::kTail);
+  // Robot 2 restarts: a new endpoint (a new writer) and a new loop from period 0.
+  end2 = bus.connect(2);
+  r2 = std::make_unique<RealtimeLoop>(sc, 2, *end2, clock, sink2, opt);
+  r2->start();
+  p2 = 0;
+  EXPECT_EQ(period(8, true), core::ViewMode::kTail);  // robot 2's period-0 state comes after
+  EXPECT_EQ(period(9, true), core::ViewMode::kNormal);
+  const Summary s = r1.summary();
+  EXPECT_EQ(s.tail_periods, 4);  // periods 0, 6, 7, 8
+  ASSERT_EQ(s.neighbours.size(), 2u);
+  EXPECT_EQ(s.neighbours[1].robot, 2);
+  EXPECT_EQ(s.neighbours[1].counters.stale_events, 2);  // entries into tail: 0 and 6
+  EXPECT_EQ(s.neighbours[1].counters.dropped_out_of_order, 0);
+  EXPECT_EQ(s.steps, 10);
+  EXPECT_EQ(sink1.rows.size(), 10u);
+}
+
+TEST(RealtimeLoop, RunCountsMissedPeriodsAndEndsOnTheStopSignal) {
+  const core::Scenario sc;
+  InMemoryBus bus(2);
+  ManualClock clock;
+  MemorySink sink;
+  auto end = bus.connect(1);
+  RealtimeOptions opt;
+  opt.control_hz = 50.0;
+  opt.plant_hz = 200.0;
+  RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
+  bus.publish_pose({1, 0, clock.t, sc.robots[1]});
+  clock.per_read_ns = 1'000'000;
+  clock.jump_once_ns = 45'000'000;  // the first sleep wakes 45 ms late: >= 2 periods skipped
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    bus.publish_stop();
+  });
+  EXPECT_EQ(loop.run(stop), RunEnd::kDone);
+  stopper.join();
+  const Summary s = loop.summary();
+  // Late by more than 45 ms - 20 ms = 25 ms: late / 20 ms + 1 >= 2 periods skipped.
+  ASSERT_FALSE(s.late_events.empty());
+  EXPECT_GE(s.late_events[0].skipped, 2);
+  EXPECT_GE(s.late_events[0].late_us, 25000);
+  std::int64_t skipped = 0;
+  for (const auto& e : s.late_events) skipped += e.skipped;
+  EXPECT_EQ(s.missed_periods, skipped);
+  EXPECT_GT(s.pose_wait_timeouts, 0);  // no fresh pose after the first
+  EXPECT_EQ(s.pose_triggered, 0);
+}
+
+}  // namespace
+}  // namespace cefc::agent
