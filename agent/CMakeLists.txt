@@ -14,7 +14,7 @@ add_library(cefc_agent_dds agent.cpp dds_transport.cpp file_sink.cpp)
 target_include_directories(cefc_agent_dds PUBLIC ${PROJECT_SOURCE_DIR})
 # cefc_idl PUBLIC: agent.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
 target_link_libraries(cefc_agent_dds PUBLIC cefc_agent cefc_core cefc_idl PRIVATE cefc_netem
-                      cefc_io spdlog::spdlog cefc_options)
+                      cefc_io cefc_runtime spdlog::spdlog cefc_options)
 
 add_executable(cefc-agent main.cpp)
 target_link_libraries(cefc-agent PRIVATE cefc_agent_dds cefc_io CLI11::CLI11 cefc_options)

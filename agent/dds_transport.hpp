@@ -1,0 +1,72 @@
+// DdsTransport: the agent's Transport (agent/transport.hpp) over Cyclone DDS, the
+// daemon's only DDS code. Robot i reads its own PoseMeasurement (partition robot/<i>)
+// and the plant's LockstepTick (the stop tick), reads RobotState only in partitions
+// robot/<i-1> and robot/<i+1> (so DDS matches its neighbours and nobody else), and
+// writes its RobotState (robot/<i>) and VelocityCommand (robot/<i>). QoS: the mode's
+// profiles (dds/daemon_options.hpp: lockstep reliable keep-last 16; realtime best
+// effort, state deadline one control period, MANUAL_BY_TOPIC liveliness).
+// StateSample::writer is the DDS publication handle; a disposed/unregistered instance
+// or a writer whose liveliness went not-alive is reported as on_writer_lost.
+// Errors: the constructor throws std::runtime_error when DDS entities cannot be made.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "agent/transport.hpp"
+#include "dds/daemon_options.hpp"
+#include "dds/dds.hpp"
+#include "idl/adapter.hpp"
+
+namespace cefc::agent {
+
+class DdsTransport final : public Transport {
+ public:
+  DdsTransport(int robot, int n, runtime::Mode mode, std::chrono::nanoseconds control_period,
+               int domain, const std::string& config_xml);
+
+  void poll(Inbox& in, unsigned channels) override;
+  void wait(std::chrono::nanoseconds timeout, unsigned channels) override;
+  bool send_command(const CommandSample& c) override;
+  bool send_state(const StateSample& s) override;
+  bool peer_gone() const override;
+
+  // Readiness and the JSON's DDS facts.
+  struct Matches {
+    int state_writers = 0, state_readers = 0, pose_writers = 0, cmd_readers = 0, tick_writers = 0;
+  };
+  Matches matches() const;
+  int expected_state_writers() const { return i_ < n_ ? 2 : 1; }
+  /// Agents reading robot/<i>: i-1 (if it is an agent, i.e. i >= 2) and i+1 (if any).
+  int expected_state_readers() const { return (i_ >= 2 ? 1 : 0) + (i_ < n_ ? 1 : 0); }
+  /// Robot ids of the matched neighbour state writers (from their partitions).
+  std::vector<int> matched_neighbour_ids() const;
+  std::int64_t deadline_misses() const;
+  /// The last write's error text ("" after a successful one).
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  void poll_states(Inbox& in);
+  void check_liveliness(Inbox& in);
+
+  int i_, n_;
+  dds::Participant participant_;
+  dds::Topics topics_;
+  dds::Publisher own_pub_;
+  dds::Subscriber own_sub_;
+  dds::Subscriber nb_sub_;
+  dds::Subscriber tick_sub_;
+  dds::StateWriter state_writer_;
+  dds::CommandWriter cmd_writer_;
+  dds::StateReader state_reader_;
+  dds::PoseReader pose_reader_;
+  dds::TickReader tick_reader_;
+  dds::ReadCondition state_cond_, pose_cond_, tick_cond_;
+  dds::WaitSet waitset_;  // everything
+  dds::ReadCondition rt_pose_cond_, rt_tick_cond_;
+  dds::WaitSet pose_waitset_;  // poses and ticks only (the realtime pose trigger)
+  std::string last_error_;
+};
+
+}  // namespace cefc::agent

@@ -1,0 +1,116 @@
+#include "agent/file_sink.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "netem/network.hpp"
+#include "runtime/files.hpp"
+#include "runtime/json_blocks.hpp"
+
+namespace cefc::agent {
+
+FileSink::FileSink(const std::filesystem::path& out_dir, int robot,
+                   std::shared_ptr<spdlog::logger> log)
+    : out_((std::filesystem::create_directories(out_dir), out_dir)),
+      robot_(robot),
+      log_(std::move(log)),
+      csv_(out_dir / ("robot_" + std::to_string(robot) + ".csv")),
+      last_flush_(std::chrono::steady_clock::now()) {}
+
+void FileSink::on_row(const Row& row) {
+  csv_.write_row(row.t, row.robot, row.pose, row.v, row.law);
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_flush_ >= std::chrono::milliseconds(100)) {
+    csv_.flush();
+    last_flush_ = now;
+  }
+}
+
+bool FileSink::allow_warning() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_warn_ < std::chrono::seconds(1)) {
+    ++suppressed_;
+    return false;
+  }
+  last_warn_ = now;
+  return true;
+}
+
+void FileSink::on_event(const Event& e) {
+  switch (e.kind) {
+    case EventKind::kWriterLost: log_->warn("robot {} lost: {}", e.robot, e.text); break;
+    case EventKind::kWriterBack: log_->info("robot {} is back", e.robot); break;
+    case EventKind::kDroppedNonFinite:
+      if (allow_warning()) log_->warn("dropped a non-finite state sample of robot {}", e.robot);
+      break;
+    case EventKind::kDroppedOutOfOrder:
+      if (allow_warning()) {
+        log_->warn("dropped out-of-order state of robot {}: tick {} after {}", e.robot, e.a, e.b);
+      }
+      break;
+    case EventKind::kHold:
+      log_->warn("predecessor robot {} silent: holding position, commanding zero", e.robot);
+      break;
+    case EventKind::kTail: log_->warn("follower robot {} silent: acting as the tail (eq. 13)", e.robot); break;
+    case EventKind::kNormal: log_->info("neighbours back: normal mode"); break;
+    case EventKind::kLate:
+      if (allow_warning()) log_->warn("control loop late by {} us: skipped {} periods", e.a, e.b);
+      break;
+    case EventKind::kTimeout: log_->error("timeout waiting for {} of tick {}", e.text, e.a); break;
+    case EventKind::kPeerGone:
+      log_->error("the plant disappeared while waiting for {} of tick {}", e.text, e.a);
+      break;
+    case EventKind::kSendFailed: log_->error("{} write of tick {} failed", e.text, e.a); break;
+  }
+}
+
+void FileSink::on_summary(const Summary& s) {
+  csv_.flush();
+  const bool rt = s.mode == TimeMode::kRealtime;
+  nlohmann::json j;
+  j["robot"] = s.robot;
+  j["mode"] = rt ? "realtime" : "lockstep";
+  j["exit_code"] = s.exit_code;
+  j["steps"] = s.steps;
+  j["rows"] = csv_.rows();
+  nlohmann::json nbs = nlohmann::json::array();
+  for (const auto& n : s.neighbours) {
+    nbs.push_back({{"robot", n.robot},
+                   {"samples_received", n.counters.received},
+                   {"dropped_nonfinite", n.counters.dropped_nonfinite},
+                   {"dropped_out_of_order", n.counters.dropped_out_of_order},
+                   {"stale_events", n.counters.stale_events},
+                   {"max_age_ms", 1e-6 * static_cast<double>(n.counters.max_age_ns)}});
+  }
+  j["neighbours"] = nbs;
+  nlohmann::json links = nlohmann::json::object();
+  for (const auto& l : s.links) {
+    const auto& c = l.counters;
+    nlohmann::json o = {{"sent", c.sent},           {"delivered", c.delivered},
+                        {"dropped", c.dropped},     {"duplicated", c.duplicated},
+                        {"reordered", c.reordered}, {"delayed", c.delayed}};
+    if (l.queued_at_exit) o["queued_at_exit"] = *l.queued_at_exit;
+    links[netem::link_key(l.from, l.to)] = std::move(o);
+  }
+  j["network"] = links;
+  j["hold_periods"] = s.hold_periods;
+  j["tail_periods"] = s.tail_periods;
+  j["law_nonfinite"] = s.law_nonfinite;
+  j["pose_nonfinite"] = s.pose_nonfinite;
+  j["foreign_samples"] = s.foreign_samples;
+  j["missed_periods"] = s.missed_periods;
+  j["periods_without_pose"] = s.periods_without_pose;
+  if (rt) {
+    j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns);
+    j["pose_triggered_periods"] = s.pose_triggered;
+    j["pose_wait_timeouts"] = s.pose_wait_timeouts;
+    nlohmann::json late = nlohmann::json::array();
+    for (const auto& e : s.late_events) {
+      late.push_back({{"t_s", e.t_s}, {"late_us", e.late_us}, {"skipped", e.skipped}});
+    }
+    j["late_events"] = late;
+  }
+  for (const auto& [k, v] : extra.items()) j[k] = v;
+  runtime::write_file_atomic(out_ / ("agent_" + std::to_string(robot_) + ".json"), j.dump(2) + "\n");
+}
+
+}  // namespace cefc::agent
