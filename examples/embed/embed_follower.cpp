@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / opt.control_hz;
   std::vector<agent::CommandSample> cmds;
   core::Vec2 v0 = core::Vec2::Zero();
-  for (std::int64_t p = 0; p * dt < seconds; ++p) {
+  const auto periods = static_cast<std::int64_t>(seconds * opt.control_hz);
+  for (std::int64_t p = 0; p < periods; ++p) {
     bus.publish_state({0, p, clock.t, pose[0], v0});  // robot 0's state, as the plant's
     for (int i = 1; i <= n; ++i) bus.publish_pose({i, p, clock.t, pose[static_cast<size_t>(i)]});
     for (auto& r : robots) r->update(p);  // one period of each follower
