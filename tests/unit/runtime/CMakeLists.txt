@@ -1,2 +1,3 @@
 # Tests of runtime/: latency statistics, scheduling.
 cefc_add_test(NAME runtime_test SOURCES runtime_test.cpp LIBS cefc_runtime Threads::Threads LABELS unit)
+cefc_add_test(NAME runtime_latency_histogram_test SOURCES latency_histogram_test.cpp LIBS cefc_runtime LABELS unit)
