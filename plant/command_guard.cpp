@@ -88,6 +88,14 @@ CommandVerdict CommandGuard::check(int robot, std::int64_t tick, core::Vec2& v,
   return CommandVerdict::kAccepted;
 }
 
+void CommandGuard::note_applied(int robot, const core::Vec2& v) {
+  Robot& r = robot_.at(static_cast<std::size_t>(robot));
+  const double s = cfg_.limits.saturation == core::SaturationKind::kNorm
+                       ? v.norm()
+                       : std::max(std::abs(v.x()), std::abs(v.y()));
+  r.c.max_applied_speed = std::max(r.c.max_applied_speed, s);
+}
+
 bool CommandGuard::watchdog(int robot, std::int64_t now_ns) {
   Robot& r = robot_.at(static_cast<std::size_t>(robot));
   const std::int64_t age = now_ns - r.last_ns;

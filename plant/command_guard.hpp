@@ -53,6 +53,7 @@ struct CommandCounters {
   std::int64_t watchdog_stops = 0;       ///< times the watchdog stopped the robot
   std::int64_t watchdog_periods = 0;     ///< plant periods spent stopped by it
   double max_command_age_s = 0.0;        ///< oldest command the watchdog saw in force [s]
+  double max_applied_speed = 0.0;        ///< largest applied |v| (per axis, or norm) [m/s]
 };
 
 struct CommandGuardConfig {
@@ -77,6 +78,8 @@ class CommandGuard {
                        std::int64_t now_ns);
   /// Realtime: true when the robot must be stopped now (its command is too old).
   bool watchdog(int robot, std::int64_t now_ns);
+  /// Notes the velocity the plant applied to the robot this period (max_applied_speed).
+  void note_applied(int robot, const core::Vec2& v);
   /// Restarts every robot's watchdog reference at now_ns (the loop's start).
   void start(std::int64_t now_ns);
 

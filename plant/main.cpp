@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   cefc::dds::CommonArgs common;
   std::string robots = "all";
   std::int64_t command_timeout_ms = 5000, start_timeout_ms = 30000;
+  double watchdog_periods = PlantOptions{}.watchdog_periods;
   cefc::dds::add_common_options(
       app, common, "directory for robot_0.csv and plant.json",
       "wait for agent_<i> files here, then create plant",
@@ -30,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--robots", robots, "robots to simulate: all or a list like 0,1,2");
   app.add_option("--command-timeout-ms", command_timeout_ms, "lockstep command timeout [ms]");
   app.add_option("--start-timeout-ms", start_timeout_ms, "longest wait for the agents [ms]");
+  app.add_option("--watchdog-periods", watchdog_periods,
+                 "realtime: stop a robot whose command is older than this many control periods");
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
   cefc::runtime::on_stop_signals(on_signal);
   return cefc::runtime::run_guarded("cefc-plant", [&] {
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
     o.robots = parse_robot_list(robots, sc.n());
     o.command_timeout_ms = command_timeout_ms;
     o.start_timeout_ms = start_timeout_ms;
+    o.watchdog_periods = watchdog_periods;
     return run_plant(sc, o);
   });
 }

@@ -1,4 +1,6 @@
 #include "plant/plant.hpp"
+#include "plant/command_guard.hpp"
+#include "runtime/latency_histogram.hpp"
 #include "dds/daemon_cli.hpp"
 #include "dds/daemon_options.hpp"
 #include "runtime/files.hpp"
@@ -65,7 +67,8 @@ class Plant {
         topics_(participant_),
         cmd_sub_(participant_, follower_partitions(opt.robots)),
         cmd_reader_(cmd_sub_, topics_.cmd, stream_qos()),
-        tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()) {
+        tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()),
+        guard_(guard_config(sc, opt), sc.n() + 1) {
     if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
     for (int r : opt.robots) {
       if (r == 0) {
@@ -85,7 +88,6 @@ class Plant {
     swerve_.assign(m, core::SwerveState{});
     for (std::size_t i = 0; i < m; ++i) swerve_[i].pose = sc.robots[i];
     command_counts_.assign(m, 0);
-    last_cmd_tick_.assign(m, -1);
     pose_pubs_.reserve(followers_.size());
     pose_writers_.reserve(followers_.size());
     for (int r : followers_) {
@@ -139,6 +141,23 @@ class Plant {
     return dds::state_qos(opt_.mode, runtime::period_from_hz(opt_.control_hz));
   }
   dds::Qos stream_qos() const { return dds::stream_qos(opt_.mode); }
+
+  static CommandGuardConfig guard_config(const core::Scenario& sc, const PlantOptions& opt) {
+    CommandGuardConfig c;
+    c.limits = sc.limits;
+    c.realtime = opt.mode == Mode::kRealtime;
+    c.watchdog_ns = std::llround(opt.watchdog_periods *
+                                 static_cast<double>(runtime::period_from_hz(opt.control_hz).count()));
+    return c;
+  }
+
+  // At most one warning a second per kind; the counters keep every event.
+  void warn_limited(const std::string& msg) {
+    if (warn_next_ < Clock::now()) {
+      log_->warn("{}", msg);
+      warn_next_ = Clock::now() + std::chrono::seconds(1);
+    }
+  }
 
   std::vector<int> missing_agents() const {
     std::vector<int> missing;
@@ -206,28 +225,26 @@ class Plant {
           continue;
         }
         const auto r = static_cast<std::size_t>(c.robot_id);
-        if (!core::is_finite(c.v_world)) {
-          ++nonfinite_commands_;
-          if (warn_next_ < Clock::now()) {
-            log_->warn("dropped a non-finite command of robot {}", c.robot_id);
-            warn_next_ = Clock::now() + std::chrono::seconds(1);
-          }
-          continue;
-        }
         // Realtime: tick = the pose tick the command was computed from; an agent that saw
-        // no new pose sends a newer command for the same tick.
-        const bool rt = opt_.mode == Mode::kRealtime;
-        if (rt ? c.tick < last_cmd_tick_[r] : c.tick <= last_cmd_tick_[r]) {
-          ++out_of_order_commands_;
+        // no new pose sends a newer command for the same tick (command_guard.hpp).
+        const std::int64_t previous = guard_.last_tick(c.robot_id);
+        Vec2 v = c.v_world;
+        const CommandVerdict verdict =
+            guard_.check(c.robot_id, c.tick, v, expected_tick_, dds::monotonic_ns());
+        if (!applied(verdict)) {
+          warn_limited(fmt::format("dropped a command of robot {} (tick {}): {}", c.robot_id,
+                                   c.tick, to_string(verdict)));
           continue;
         }
-        if (rt && c.tick > last_cmd_tick_[r]) note_latency(c);
-        last_cmd_tick_[r] = c.tick;
+        if (verdict == CommandVerdict::kClamped) {
+          warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
+        }
+        if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
         ++command_counts_[r];
         if (opt_.mode == Mode::kLockstep) {
-          pending_[c.tick][c.robot_id] = c.v_world;
+          pending_[c.tick][c.robot_id] = v;
         } else {
-          v_[r] = c.v_world;
+          v_[r] = v;
         }
       }
     }
@@ -240,15 +257,16 @@ class Plant {
     const std::int64_t now = dds::monotonic_ns();
     const auto& [tick, pub_ns] = pose_pub_ns_[static_cast<std::size_t>(c.tick) % pose_pub_ns_.size()];
     if (tick == c.tick) {
-      loop_latency_ns_.push_back(now - pub_ns);
-      loop_latency_at_ns_.push_back(now);
+      loop_latency_.add(now - pub_ns);
+      loop_tail_.add(now, now - pub_ns);
     }
-    if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_ns_.push_back(now - c.stamp_ns);
+    if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_.add(now - c.stamp_ns);
   }
 
   void publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick) {
     const std::int64_t now = dds::monotonic_ns();
     pose_pub_ns_[static_cast<std::size_t>(k) % pose_pub_ns_.size()] = {k, now};
+    if (opt_.mode == Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
     for (std::size_t j = 0; j < followers_.size(); ++j) {
       const auto r = static_cast<std::size_t>(followers_[j]);
       dds::PoseData pd;
@@ -280,6 +298,7 @@ class Plant {
     p_[0] += dt * v_[0];
     for (int r : followers_) {
       const auto i = static_cast<std::size_t>(r);
+      guard_.note_applied(r, v_[i]);
       if (sc_.plant == core::PlantKind::kIdeal) {
         p_[i] += dt * v_[i];
       } else {
@@ -313,6 +332,7 @@ class Plant {
       tick.stamp_ns = dds::monotonic_ns();
       tick_writer_.write(tick);
       // (3) every served agent's command of tick k
+      expected_tick_ = k;
       const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
       for (;;) {
         drain_commands();
@@ -351,6 +371,7 @@ class Plant {
     Vec2 v0_prev = Vec2::Zero();
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);
+    guard_.start(runtime::to_ns(next));
     for (std::int64_t j = 0; j < total; ++j) {
       if (g_stop.load(std::memory_order_relaxed)) break;
       const double t = core::step_time(j, dt);
@@ -362,6 +383,7 @@ class Plant {
       publish(j, v0_prev, control_tick ? c : -1);
       v_[0] = ref_.velocity(t);
       if (csv_ && control_tick && every > 0 && c % every == 0) record0(t);
+      apply_watchdog();
       integrate(dt);
       if (control_tick) v0_prev = v_[0];
       steps_ = j + 1;
@@ -379,6 +401,54 @@ class Plant {
     return kExitOk;
   }
 
+  // Realtime: a robot whose newest command is older than the bound is brought to zero
+  // velocity until a fresh command arrives (command_guard.hpp).
+  void apply_watchdog() {
+    const std::int64_t now = dds::monotonic_ns();
+    for (int r : followers_) {
+      const auto i = static_cast<std::size_t>(r);
+      const std::int64_t stops = guard_.counters(r).watchdog_stops;
+      if (!guard_.watchdog(r, now)) continue;
+      v_[i] = Vec2::Zero();
+      if (guard_.counters(r).watchdog_stops != stops) {
+        log_->warn("robot {}: no fresh command for {:.0f} ms: stopped (watchdog)", r,
+                   1e-6 * static_cast<double>(guard_.config().watchdog_ns));
+      }
+    }
+  }
+
+  nlohmann::json safety_json() const {
+    nlohmann::json robots = nlohmann::json::object();
+    CommandCounters total;
+    for (int r : followers_) {
+      const CommandCounters& c = guard_.counters(r);
+      robots[std::to_string(r)] = {{"accepted", c.accepted},         {"clamped", c.clamped},
+                                   {"nonfinite", c.nonfinite},       {"implausible", c.implausible},
+                                   {"tick_rejected", c.tick_rejected}, {"out_of_order", c.out_of_order},
+                                   {"watchdog_stops", c.watchdog_stops},
+                                   {"watchdog_periods", c.watchdog_periods},
+                                   {"max_command_age_s", c.max_command_age_s},
+                                   {"max_applied_speed", c.max_applied_speed}};
+      total.clamped += c.clamped;
+      total.nonfinite += c.nonfinite;
+      total.implausible += c.implausible;
+      total.tick_rejected += c.tick_rejected;
+      total.out_of_order += c.out_of_order;
+      total.watchdog_stops += c.watchdog_stops;
+    }
+    return {{"watchdog_bound_ms", 1e-6 * static_cast<double>(guard_.config().watchdog_ns)},
+            {"watchdog_active", opt_.mode == Mode::kRealtime},
+            {"implausible_factor", CommandGuard::kImplausibleFactor},
+            {"events", {{"clamped_commands", total.clamped},
+                        {"nonfinite_commands", total.nonfinite},
+                        {"implausible_commands", total.implausible},
+                        {"ticks_rejected", total.tick_rejected},
+                        {"out_of_order_commands", total.out_of_order},
+                        {"foreign_commands", foreign_commands_},
+                        {"watchdog_stops", total.watchdog_stops}}},
+            {"robots", robots}};
+  }
+
   void write_json(int rc, double wall_s, double run_s) {
     nlohmann::json j;
     j["mode"] = runtime::to_string(opt_.mode);
@@ -390,8 +460,7 @@ class Plant {
     nlohmann::json counts = nlohmann::json::object();
     for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
     j["command_counts"] = counts;
-    j["nonfinite_commands"] = nonfinite_commands_;
-    j["out_of_order_commands"] = out_of_order_commands_;
+    j["safety"] = safety_json();
     j["foreign_commands"] = foreign_commands_;
     j["late_periods"] = late_periods_;
     j["wall_time_s"] = wall_s;
@@ -399,11 +468,11 @@ class Plant {
     j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
     j["rows"] = csv_ ? csv_->rows() : 0;
     if (opt_.mode == Mode::kRealtime) {
-      nlohmann::json loop = runtime::percentiles_json(loop_latency_ns_);
-      const auto tail = runtime::per_second_p99_median_us(loop_latency_at_ns_, loop_latency_ns_);
+      nlohmann::json loop = runtime::percentiles_json(loop_latency_.percentiles());
+      const auto tail = loop_tail_.result();
       loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
       loop["per_second_p99_seconds"] = tail.seconds;
-      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", runtime::percentiles_json(cmd_latency_ns_)}};
+      j["latency"] = {{"pose_to_command", loop}, {"command_one_way", runtime::percentiles_json(cmd_latency_.percentiles())}};
     }
     write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
   }
@@ -426,6 +495,8 @@ class Plant {
   std::optional<dds::ReadCondition> cmd_cond_;
   std::optional<dds::WaitSet> waitset_;
   std::unique_ptr<io::TrajectoryCsvWriter> csv_;
+  CommandGuard guard_;
+  std::int64_t expected_tick_ = -1;  // lockstep: the step waited for; realtime: newest pose tick
 
   bool serves0_ = false;
   std::vector<int> followers_;
@@ -435,21 +506,19 @@ class Plant {
   std::vector<core::SwerveState> swerve_;
   std::map<std::int64_t, std::map<int, Vec2>> pending_;
   std::vector<std::int64_t> command_counts_;
-  std::vector<std::int64_t> last_cmd_tick_;
   Clock::time_point last_flush_ = Clock::now();
   Clock::time_point warn_next_{};
 
   std::int64_t steps_ = 0;
   std::int64_t command_timeouts_ = 0;
-  std::int64_t nonfinite_commands_ = 0;
-  std::int64_t out_of_order_commands_ = 0;
   std::int64_t foreign_commands_ = 0;
   std::int64_t late_periods_ = 0;
   // Realtime latency instrumentation: publication time of the recent pose ticks.
   std::array<std::pair<std::int64_t, std::int64_t>, 1024> pose_pub_ns_{};
-  std::vector<std::int64_t> loop_latency_ns_;
-  std::vector<std::int64_t> loop_latency_at_ns_;  // when each loop_latency_ns_ sample was taken
-  std::vector<std::int64_t> cmd_latency_ns_;
+  // In bounded space (the plant may run for hours).
+  runtime::LatencyHistogram loop_latency_;
+  runtime::PerSecondTailHistogram loop_tail_;
+  runtime::LatencyHistogram cmd_latency_;
 };
 
 }  // namespace
@@ -490,6 +559,10 @@ void PlantOptions::validate(const core::Scenario& sc) const {
   }
   if (command_timeout_ms <= 0) {
     throw std::invalid_argument("--command-timeout-ms = " + std::to_string(command_timeout_ms) + " (must be > 0)");
+  }
+  if (!(watchdog_periods > 0.0) || !std::isfinite(watchdog_periods)) {
+    throw std::invalid_argument("--watchdog-periods = " + std::to_string(watchdog_periods) +
+                                " (must be a finite number > 0)");
   }
   if (start_timeout_ms <= 0) {
     throw std::invalid_argument("--start-timeout-ms = " + std::to_string(start_timeout_ms) + " (must be > 0)");

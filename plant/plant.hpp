@@ -17,6 +17,13 @@
 // command; poses every period; robot 0's state and the Tick (t = plant time) at the
 // control rate; after scenario duration seconds of wall time, Tick{stop}.
 //
+// Safety (plant/command_guard.hpp): every command is checked before it is applied:
+// non-finite or implausible (beyond 10 v_max) -> dropped; beyond the scenario's limits
+// -> clamped; a tick outside the window of the step in progress -> dropped without
+// becoming the ordering reference. Realtime: a robot whose newest command is older than
+// --watchdog-periods control periods (default 3) is stopped until a fresh one arrives.
+// Every decision is counted in plant.json "safety" (per robot and "events" totals).
+//
 // Several plants may each serve a subset (--robots); the plant serving robot 0 should
 // also serve robot 1 in lockstep (otherwise nothing paces robot 0's states).
 #pragma once
@@ -47,6 +54,9 @@ struct PlantOptions : dds::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
   std::int64_t command_timeout_ms = 5000;
   std::int64_t start_timeout_ms = 30000;
+  /// Realtime command watchdog: a robot whose newest command is older than this many
+  /// control periods is stopped (zero velocity) until a fresh one arrives. > 0.
+  double watchdog_periods = 3.0;
   void validate(const core::Scenario& sc) const;
 };
 

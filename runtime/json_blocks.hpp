@@ -12,8 +12,7 @@
 namespace cefc::runtime {
 
 /// Nearest-rank percentiles [us] of latencies [ns]: {samples} alone when there are none.
-inline nlohmann::json percentiles_json(std::vector<std::int64_t> ns) {
-  const LatencyPercentiles p = percentiles_us(std::move(ns));
+inline nlohmann::json percentiles_json(const LatencyPercentiles& p) {
   nlohmann::json j = {{"samples", p.samples}};
   if (p.samples == 0) return j;
   j["p50_us"] = p.p50_us;
@@ -21,6 +20,10 @@ inline nlohmann::json percentiles_json(std::vector<std::int64_t> ns) {
   j["p99_us"] = p.p99_us;
   j["max_us"] = p.max_us;
   return j;
+}
+
+inline nlohmann::json percentiles_json(std::vector<std::int64_t> ns) {
+  return percentiles_json(percentiles_us(std::move(ns)));
 }
 
 inline nlohmann::json scheduling_json(const FifoScheduling& s) {

@@ -1,0 +1,115 @@
+// cefc_hostile_peer: the hostile participant of the safety tests. It joins a run's domain
+// with the run's own Cyclone config (loopback; the test gives it the run's dds.xml) and
+// publishes forged samples with the project's own types, as any program on the domain
+// could without DDS Security:
+//
+//   --kind command  VelocityCommand{robot, tick, (vx, vy)} in partition robot/<robot>
+//   --kind state    RobotState{robot, tick, pose (x, y)} in partition robot/<robot>
+//   --kind tick     LockstepTick{tick, stop} in the default partition
+//
+// It waits up to --match-ms for a matching reader (exit 3 if none), writes --count
+// samples --period-us apart (tick + j for the j-th unless --fixed-tick), prints one line
+// "hostile: <kind> x<count> matched <m>" and exits 0. QoS as the run's (--mode).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include "dds/daemon_options.hpp"
+#include "dds/dds.hpp"
+#include "idl/adapter.hpp"
+#include "runtime/files.hpp"
+#include "runtime/options.hpp"
+#include "runtime/time_grid.hpp"
+
+using namespace cefc;
+
+int main(int argc, char** argv) {
+  CLI::App app{"cefc_hostile_peer: forged samples on a run's domain (tests only)"};
+  std::string kind = "command", config, mode = "lockstep";
+  int domain = 0, robot = 1, count = 100, period_us = 1000, match_ms = 10000;
+  double vx = 0.0, vy = 0.0, x = 0.0, y = 0.0;
+  std::int64_t tick = 0;
+  bool fixed_tick = false, stop = false;
+  app.add_option("--kind", kind, "command | state | tick")->check(CLI::IsMember({"command", "state", "tick"}));
+  app.add_option("--domain", domain)->required();
+  app.add_option("--dds-config", config, "the run's dds.xml")->required();
+  app.add_option("--mode", mode, "lockstep | realtime (the run's QoS)");
+  app.add_option("--robot", robot);
+  app.add_option("--tick", tick);
+  app.add_flag("--fixed-tick", fixed_tick, "every sample carries --tick");
+  app.add_option("--vx", vx);
+  app.add_option("--vy", vy);
+  app.add_option("--x", x);
+  app.add_option("--y", y);
+  app.add_flag("--stop", stop, "tick: stop = true");
+  app.add_option("--count", count);
+  app.add_option("--period-us", period_us);
+  app.add_option("--match-ms", match_ms);
+  CLI11_PARSE(app, argc, argv);
+  return runtime::run_guarded("cefc_hostile_peer", [&] {
+    const runtime::Mode m = runtime::mode_from_string(mode);
+    dds::Participant participant(domain, runtime::read_text_file(config, "--dds-config"));
+    dds::Topics topics(participant);
+    dds::Publisher pub(participant, {dds::robot_partition(robot)});
+    const auto period = std::chrono::microseconds(period_us);
+    const auto state_qos = dds::state_qos(m, std::chrono::milliseconds(20));
+    auto wait_match = [&](const dds::WriterBase& w) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(match_ms);
+      while (w.publication_matched().current_count == 0) {
+        if (std::chrono::steady_clock::now() > deadline) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+      return true;
+    };
+    int matched = 0;
+    auto report = [&](const dds::WriterBase& w) {
+      matched = static_cast<int>(w.publication_matched().current_count);
+      std::cout << "hostile: " << kind << " x" << count << " matched " << matched << std::endl;
+    };
+    if (kind == "command") {
+      dds::CommandWriter w(pub, topics.cmd, dds::stream_qos(m));
+      if (!wait_match(w)) return 3;
+      for (int j = 0; j < count; ++j) {
+        dds::CommandData c;
+        c.robot_id = robot;
+        c.tick = fixed_tick ? tick : tick + j;
+        c.stamp_ns = runtime::monotonic_now_ns();
+        c.v_world = core::Vec2(vx, vy);
+        w.write(c);
+        std::this_thread::sleep_for(period);
+      }
+      report(w);
+    } else if (kind == "state") {
+      dds::StateWriter w(pub, topics.state, state_qos);
+      if (!wait_match(w)) return 3;
+      for (int j = 0; j < count; ++j) {
+        dds::RobotStateData s;
+        s.robot_id = robot;
+        s.tick = fixed_tick ? tick : tick + j;
+        s.stamp_ns = runtime::monotonic_now_ns();
+        s.pose = core::Pose2{x, y, 0.0};
+        w.write(s);
+        std::this_thread::sleep_for(period);
+      }
+      report(w);
+    } else {
+      dds::TickWriter w(participant, topics.tick, dds::Qos::lockstep());
+      if (!wait_match(w)) return 3;
+      for (int j = 0; j < count; ++j) {
+        dds::TickData t;
+        t.tick = fixed_tick ? tick : tick + j;
+        t.stop = stop;
+        t.stamp_ns = runtime::monotonic_now_ns();
+        w.write(t);
+        std::this_thread::sleep_for(period);
+      }
+      report(w);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let reliable samples go out
+    return 0;
+  });
+}

@@ -1,0 +1,217 @@
+// Attacks on a run, each on loopback with a hostile participant this test starts
+// (cefc_hostile_peer, on the run's domain with the run's own dds.xml), and faults of the
+// run's own processes. Each test asserts what the robots did (their recorded poses),
+// what the plant counted (plant.json "safety"), and that no process is left.
+// Domains 40-43.
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/trajectory_csv.hpp"
+#include "run_test_support.hpp"
+
+namespace cefc::it {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kHostile = CEFC_IT_CEFC_HOSTILE_PEER;
+
+// The paper's three robots (leader 4 m, follower 8 m behind robot 0), baseline law,
+// v_max 1 m/s per axis: the robots move at saturation for the first seconds.
+std::string paper_yaml(double duration_s) {
+  return "law: {name: baseline, k: 1.0}\n"
+         "limits: {v_max: 1.0}\n"
+         "time: {dt: 0.01, duration: " + std::to_string(duration_s) + "}\n"
+         "record: {every: 1}\n";
+}
+
+std::vector<std::string> run_args(const fs::path& scenario, const fs::path& out, int domain,
+                                  const std::string& mode) {
+  return {kCefc, "run", scenario.string(), "--out", out.string(), "--mode", mode,
+          "--domain", std::to_string(domain), "--no-figures", "--quiet", "--timeout", "120"};
+}
+
+// Waits for the run's dds.xml, then for the plant to be running (logs/pids.txt).
+bool wait_run_started(const fs::path& out, milliseconds timeout) {
+  return wait_files({out / "dds.xml", out / "logs" / "pids.txt"}, timeout);
+}
+
+pid_t pid_of(const fs::path& out, const std::string& child) {
+  std::ifstream in(out / "logs" / "pids.txt");
+  std::string name;
+  pid_t pid = -1;
+  while (in >> name >> pid) {
+    if (name == child) return pid;
+  }
+  return -1;
+}
+
+std::vector<std::string> hostile(const fs::path& out, int domain, const std::string& mode,
+                                 std::vector<std::string> args) {
+  std::vector<std::string> a{kHostile, "--domain", std::to_string(domain), "--dds-config",
+                             (out / "dds.xml").string(), "--mode", mode};
+  a.insert(a.end(), args.begin(), args.end());
+  return a;
+}
+
+// Rows written so far (0 while the writer has not flushed its header).
+size_t rows_so_far(const fs::path& csv) {
+  try {
+    return fs::exists(csv) ? io::read_trajectory_csv(csv).size() : 0;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+// Largest per-axis speed of one robot [m/s] over windows of at least 0.2 s between its
+// recorded poses. A row's time is the pose's plant time plus its age when used, and a
+// loaded plant catches up late periods back to back, so over 0.2 s of row time the robot
+// may cover up to about 0.3 s of plant time; one forged 50 m/s command applied for a
+// single 5 ms plant period would add 0.25 m: 1.25 m/s over such a window.
+double max_axis_speed(const std::vector<io::TrajectoryRow>& rows) {
+  double worst = 0.0;
+  size_t j0 = 0;
+  for (size_t j = 1; j < rows.size(); ++j) {
+    const double dt = rows[j].t - rows[j0].t;
+    if (dt < 0.2) continue;
+    worst = std::max({worst, std::abs(rows[j].pose.x - rows[j0].pose.x) / dt,
+                      std::abs(rows[j].pose.y - rows[j0].pose.y) / dt});
+    j0 = j;
+  }
+  return worst;
+}
+
+// Lockstep: forged commands for robot 1 -- 50 m/s with tick 4e18, 1e307 m/s, and 0.9 m/s
+// (within the limits) with tick 4e18 -- are dropped by the plant; the run's trajectory
+// stays bit-identical to `cefc sim` and the plant counts what it refused.
+TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
+  TempDir dir("attack_cmd_ls");
+  const int domain = 40;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
+  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
+                         dir.path() / "sim.log", milliseconds(60000)).ok());
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const std::vector<std::vector<std::string>> attacks = {
+      {"--kind", "command", "--robot", "1", "--vx", "50", "--tick", "4000000000000000000", "--fixed-tick", "--count", "300"},
+      {"--kind", "command", "--robot", "2", "--vx", "1e307", "--vy", "-1e307", "--count", "300"},
+      {"--kind", "command", "--robot", "1", "--vx", "0.9", "--tick", "4000000000000000000", "--count", "300"}};
+  int k = 0;
+  for (const auto& a : attacks) {
+    const auto ex = run_to_end(sup, "hostile" + std::to_string(k), hostile(out, domain, "lockstep", a),
+                               dir.path() / ("hostile" + std::to_string(k) + ".log"), milliseconds(20000));
+    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / ("hostile" + std::to_string(k) + ".log"));
+    ++k;
+  }
+  ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
+  ASSERT_TRUE(sup.child(run).exit.has_value());
+
+  const auto plant = read_json(out / "plant.json");
+  const auto& ev = plant["safety"]["events"];
+  EXPECT_GT(ev["implausible_commands"].get<std::int64_t>(), 0) << plant.dump(2);
+  EXPECT_GT(ev["ticks_rejected"].get<std::int64_t>(), 0) << plant.dump(2);
+  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
+  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(max_abs_difference(a, b), 0.0) << "the forged commands moved a robot";
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// Realtime: the same forgeries while the robots move at saturation. No robot is ever
+// faster than v_max; the real controller keeps control (the formation still completes).
+TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
+  TempDir dir("attack_cmd_rt");
+  const int domain = 41;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(16.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t h1 = sup.spawn("hostile1", hostile(out, domain, "realtime",
+                              {"--kind", "command", "--robot", "1", "--vx", "50", "--tick",
+                               "4000000000000000000", "--fixed-tick", "--count", "3000", "--period-us", "1000"}),
+                              dir.path() / "hostile1.log");
+  const size_t h2 = sup.spawn("hostile2", hostile(out, domain, "realtime",
+                              {"--kind", "command", "--robot", "2", "--vx", "1e307", "--count", "3000",
+                               "--period-us", "1000"}),
+                              dir.path() / "hostile2.log");
+  ASSERT_TRUE(sup.wait(run, milliseconds(90000))) << "cefc run did not finish";
+  sup.stop(h1, milliseconds(2000));
+  sup.stop(h2, milliseconds(2000));
+
+  const auto plant = read_json(out / "plant.json");
+  const auto& ev = plant["safety"]["events"];
+  EXPECT_GT(ev["implausible_commands"].get<std::int64_t>() + ev["ticks_rejected"].get<std::int64_t>(), 100)
+      << plant.dump(2);
+  for (int i = 1; i <= 2; ++i) {
+    const auto rows = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
+    ASSERT_GT(rows.size(), 100u);
+    EXPECT_LE(max_axis_speed(rows), 1.6) << "robot " << i;
+    // What the plant integrated, per axis, in plant time: never beyond v_max.
+    EXPECT_LE(plant["safety"]["robots"][std::to_string(i)]["max_applied_speed"].get<double>(), 1.0)
+        << "robot " << i;
+    EXPECT_LT(rows.back().e.norm(), 0.05) << "robot " << i << " not in formation at the end";
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// Realtime: agent 1 frozen (SIGSTOP) for 2 s while its robot moves at saturation. The
+// plant's watchdog stops robot 1 within its bound (3 control periods = 60 ms) instead of
+// letting it run on its last command; after SIGCONT the agent takes control again.
+TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
+  TempDir dir("fault_sigstop");
+  const int domain = 42;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(18.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const pid_t agent1 = pid_of(out, "agent_1");
+  ASSERT_GT(agent1, 0);
+  // Wait for the control loop to run (robot_1.csv has rows), then freeze the agent.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (rows_so_far(out / "robot_1.csv") < 50) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
+  std::this_thread::sleep_for(milliseconds(2000));
+  ASSERT_EQ(::kill(agent1, SIGCONT), 0);
+  ASSERT_TRUE(sup.wait(run, milliseconds(90000))) << "cefc run did not finish";
+
+  const auto plant = read_json(out / "plant.json");
+  const auto& r1 = plant["safety"]["robots"]["1"];
+  EXPECT_GE(r1["watchdog_stops"].get<std::int64_t>(), 1) << plant.dump(2);
+  // Stopped for most of the 2 s: at least 1.5 s of 5 ms plant periods.
+  EXPECT_GE(r1["watchdog_periods"].get<std::int64_t>(), 300) << plant.dump(2);
+  // What robot 1 did while its agent was frozen: the largest gap between two of its rows
+  // is the freeze; across it the robot moved at most v_max x (bound + 2 control periods).
+  const auto rows = io::read_trajectory_csv(out / "robot_1.csv");
+  size_t gap = 1;
+  for (size_t j = 1; j < rows.size(); ++j) {
+    if (rows[j].t - rows[j - 1].t > rows[gap].t - rows[gap - 1].t) gap = j;
+  }
+  ASSERT_GT(rows[gap].t - rows[gap - 1].t, 1.5) << "no freeze in robot 1's rows";
+  const double moved = std::hypot(rows[gap].pose.x - rows[gap - 1].pose.x, rows[gap].pose.y - rows[gap - 1].pose.y);
+  EXPECT_LT(moved, 0.15) << "robot 1 ran on for " << moved << " m with its controller frozen";
+  // The agent took control again: robot 1 in formation at the end.
+  EXPECT_LT(rows.back().e.norm(), 0.05);
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+}  // namespace
+}  // namespace cefc::it
