@@ -1,21 +1,12 @@
 #include "core/scenario.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <limits>
 #include <stdexcept>
 
+#include "core/scenario_schema.hpp"
+
 namespace cefc::core {
-namespace {
-[[noreturn]] void reject(const std::string& key, double value, const std::string& allowed) {
-  std::ostringstream s;
-  s.precision(17);
-  s << key << " = " << value << " (" << allowed << ")";
-  throw std::invalid_argument(s.str());
-}
-void positive(const std::string& key, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) reject(key, v, "must be a finite number > 0");
-}
-}  // namespace
 
 std::vector<Pose2> paper_robots() { return {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}}; }
 std::vector<Link> paper_formation() { return {{1.0, 1.5707963267948966}}; }
@@ -26,53 +17,96 @@ std::vector<ReferenceSegment> paper_reference() {
 const char* to_string(Reading r) { return r == Reading::kDelayed ? "delayed" : "exact"; }
 const char* to_string(PlantKind p) { return p == PlantKind::kIdeal ? "ideal" : "swerve"; }
 
-std::int64_t Scenario::steps() const { return std::llround(duration / dt); }
+std::string to_string(const ParamError& e) { return e.key + " = " + e.value + " (" + e.rule + ")"; }
 
-void Scenario::validate() const {
-  if (robots.size() < 2) {
-    reject("robots (count)", static_cast<double>(robots.size()),
-           "at least 2: robot 0, the reference, and a leader");
+std::int64_t Scenario::steps() const {
+  const double r = duration / dt;
+  // llround of a value beyond int64 is undefined; 9.2e18 is below INT64_MAX.
+  if (!(r < 9.2e18)) return std::numeric_limits<std::int64_t>::max();
+  return std::llround(r);
+}
+
+namespace {
+std::string count(std::size_t n, const char* what) { return std::to_string(n) + " " + what; }
+}  // namespace
+
+std::vector<ParamError> Scenario::check() const {
+  using schema::value_text;
+  std::vector<ParamError> err;
+  auto add = [&](std::string key, std::string value, std::string rule) {
+    err.push_back({std::move(key), std::move(value), std::move(rule)});
+  };
+  if (robots.size() < 2) add("robots", count(robots.size(), "pose(s)"), "at least 2: robot 0, the reference, and a leader");
+  if (formation.size() + 2 < robots.size()) {
+    add("formation", count(formation.size(), "link(s) for ") + count(robots.size() - 2, "followers"),
+        "one link {L, psi} per follower, robots 2..n, needed");
   }
-  for (size_t i = 0; i < robots.size(); ++i) {
-    const auto& r = robots[i];
-    if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.theta)) {
-      reject("robots[" + std::to_string(i) + "]", r.x, "x, y, theta must be finite");
+  if (reference.empty()) add("reference", "[]", "at least one segment {v: [vx, vy]}");
+
+  // Every key's range, from the table; list keys for every item.
+  const std::size_t law_errors_before = err.size();
+  for (const auto& p : schema::params()) {
+    if (!p.get || (p.applies && !p.applies(*this))) continue;
+    const std::string key = p.key;
+    const auto brackets = key.find("[]");
+    if (brackets == std::string::npos) {
+      const auto v = p.get(*this, 0);
+      if (auto rule = schema::violation(p, v); !rule.empty()) add(key, value_text(v), rule);
+      continue;
+    }
+    const std::string list = key.substr(0, brackets);
+    const std::size_t size = schema::find_list(list)->size(*this);
+    for (std::size_t i = 0; i < size; ++i) {
+      const auto v = p.get(*this, i);
+      if (auto rule = schema::violation(p, v); !rule.empty()) {
+        add(list + "[" + std::to_string(i) + "]" + key.substr(brackets + 2), value_text(v), rule);
+      }
     }
   }
-  if (formation.size() < robots.size() - 2) {
-    reject("formation (count)", static_cast<double>(formation.size()),
-           "one link per follower: " + std::to_string(robots.size() - 2) + " needed");
+  bool law_ok = true;
+  for (std::size_t e = law_errors_before; e < err.size(); ++e) law_ok = law_ok && err[e].key.rfind("law.", 0) != 0;
+  if (law_ok) {
+    try {
+      law.validate();  // rules core/laws.cpp adds for its laws
+    } catch (const std::invalid_argument& e) {
+      add("law", std::string("\"") + to_string(law.kind) + "\"", e.what());
+    }
   }
-  for (size_t j = 0; j < formation.size(); ++j) {
-    const auto& l = formation[j];
-    if (!(l.L >= 0.0) || !std::isfinite(l.L)) reject("formation[" + std::to_string(j) + "].L", l.L, "must be finite and >= 0");
-    if (!std::isfinite(l.psi)) reject("formation[" + std::to_string(j) + "].psi", l.psi, "must be finite [rad]");
+
+  // Rules between keys.
+  for (std::size_t j = 1; j < reference.size(); ++j) {
+    if (!(reference[j].until > reference[j - 1].until)) {
+      add("reference[" + std::to_string(j) + "].until", schema::number_text(reference[j].until),
+          "must be greater than reference[" + std::to_string(j - 1) + "].until, " +
+              schema::number_text(reference[j - 1].until));
+    }
   }
-  ReferenceProfile check(reference);  // throws with the segment's index
-  (void)check;
-  law.validate();
-  positive("limits.v_max", limits.v_max == INFINITY ? 1.0 : limits.v_max);
-  positive("time.dt", dt);
-  positive("time.duration", duration);
-  if (duration < dt) reject("time.duration", duration, "must be >= time.dt");
-  if (steps() > 2'000'000'000LL) reject("time.duration", duration, "at most 2e9 steps of time.dt");
-  positive("metrics.threshold", threshold);
-  if (record_every < 0) reject("record.every", record_every, "must be >= 0 (0 = no trajectory)");
-  if (fallback.silent_after < 0) {
-    reject("fallback.silent_after", static_cast<double>(fallback.silent_after), "must be >= 0 periods");
+  if (dt > 0.0 && duration > 0.0 && std::isfinite(dt) && std::isfinite(duration)) {
+    if (duration < dt) add("time.duration", schema::number_text(duration), "must be >= time.dt");
+    if (!(duration / dt <= 2e9)) add("time.duration", schema::number_text(duration), "at most 2e9 steps of time.dt");
   }
-  positive("realtime.control_hz", realtime.control_hz);
-  positive("realtime.plant_hz", realtime.plant_hz);
-  if (realtime.priority < 0 || realtime.priority > 98) {
-    reject("realtime.priority", realtime.priority, "must be in [0, 98] (0 = time-shared)");
+  const int n = this->n();
+  const std::string link_rule =
+      "allowed: a directed link \"from->to\" between neighbours, to in 1.." + std::to_string(n);
+  for (const auto& [name, spec] : network.links) {
+    if (!schema::is_link_name(name, n)) add("network.links." + name, value_text(name), link_rule);
   }
-  if (plant == PlantKind::kSwerve) {
-    positive("plant.wheelbase", swerve.geometry.wheelbase);
-    positive("plant.track", swerve.geometry.track);
-    positive("plant.wheel_speed_max", swerve.wheel_speed_max);
-    positive("plant.steer_rate_max", swerve.steer_rate_max);
-    positive("plant.k_theta", swerve.k_theta);
+  for (std::size_t j = 0; j < network.windows.size(); ++j) {
+    const auto& w = network.windows[j];
+    const std::string key = "network.windows[" + std::to_string(j) + "]";
+    if (!(w.to > w.from)) add(key + ".to", schema::number_text(w.to), "must be greater than from");
+    for (std::size_t m = 0; m < w.links.size(); ++m) {
+      if (!schema::is_link_name(w.links[m], n)) {
+        add(key + ".links[" + std::to_string(m) + "]", value_text(w.links[m]), link_rule);
+      }
+    }
   }
+  return err;
+}
+
+void Scenario::validate() const {
+  const auto err = check();
+  if (!err.empty()) throw std::invalid_argument(to_string(err.front()));
 }
 
 }  // namespace cefc::core

@@ -1,5 +1,20 @@
-// A run's complete description as a plain struct with defaults (the paper's scenario).
-// Parsed from YAML at the edge (config/); validate() checks every value once.
+// A run's complete description as plain structs with defaults (the paper's scenario).
+//
+// Two parts (docs/scenario.md lists every key, generated from core/scenario_schema.cpp):
+//   MethodParams: what the method is: the chain (robots, formation), robot 0's reference,
+//     the law and its gains, how neighbour velocities are read, the saturation, the
+//     control period dt, the silent-neighbour fallback and the completion threshold the
+//     method is judged by. The same values make the same follower step everywhere.
+//   RunParams: how one run or deployment executes it: its length, what is recorded, the
+//     plant simulated, the seed, the network emulated, the realtime rates and priority.
+// `Scenario` is both (field access `sc.law`, `sc.dt`, `sc.realtime.control_hz`).
+//
+// dt has one meaning: the control period [s] of `cefc sim` and lockstep `cefc run` (one
+// step = dt of simulated time). Realtime runs do not use it for their loops: the agents
+// run at realtime.control_hz and the plant at realtime.plant_hz.
+//
+// check() returns every rule a value breaks as {key, value, rule}; validate() throws the
+// first as std::invalid_argument "key = value (rule)". Parsed from YAML at the edge (io/).
 #pragma once
 
 #include <cstdint>
@@ -48,20 +63,16 @@ std::vector<Pose2> paper_robots();
 std::vector<Link> paper_formation();
 std::vector<ReferenceSegment> paper_reference();
 
-/// Realtime rates of the distributed run (scenario key `realtime`): the defaults of
-/// cefc-agent's --control-hz and cefc-plant's --plant-hz / --control-hz, so one
-/// `--set realtime.plant_hz=50` reaches every process. Unused by lockstep and `cefc sim`.
+/// Realtime rates of the distributed run (scenario key `realtime`). These are THE
+/// defaults: cefc-agent's and cefc-plant's --control-hz / --plant-hz fall back to them.
 struct RealtimeRates {
   double control_hz = 50.0;  ///< agents' control loop and robot 0's state rate [Hz]
   double plant_hz = 200.0;   ///< plant integration and pose rate [Hz]
-  /// SCHED_FIFO priority of every agent (the plant gets priority + 1): 0 = the normal
-  /// time-sharing scheduler (default); 1..98 needs root or CAP_SYS_NICE (a process that
-  /// is refused warns and runs time-shared). Keeps a large chain's periods on time on a
-  /// loaded host. [0, 98]
-  int priority = 0;
+  int priority = 0;          ///< SCHED_FIFO priority of the agents (plant + 1); 0 = time-shared
 };
 
-struct Scenario {
+/// The method's parameters (see the file header).
+struct MethodParams {
   /// Initial poses; robots[0] is robot 0, the reference. Size n + 1.
   std::vector<Pose2> robots = paper_robots();
   /// One link per follower: links[j] belongs to robot j + 2.
@@ -70,21 +81,39 @@ struct Scenario {
   LawParams law;
   Reading reading = Reading::kDelayed;
   Limits limits;
-  double dt = 0.01;         ///< control period [s]
-  double duration = 80.0;   ///< [s]
+  double dt = 0.01;         ///< control period [s] (sim and lockstep; see the header)
   double threshold = 0.05;  ///< formation completion threshold [m]
+  FallbackPolicy fallback;  ///< silent-neighbour rule (neighbours.hpp)
+
+  int n() const { return static_cast<int>(robots.size()) - 1; }
+};
+
+/// One run's or deployment's parameters (see the file header).
+struct RunParams {
+  double duration = 80.0;   ///< [s]
   int record_every = 1;     ///< trajectory row every N steps; 0 = none
   PlantKind plant = PlantKind::kIdeal;
   SwervePlantParams swerve;
   std::uint64_t seed = 1;   ///< one seed for the whole run
   NetworkSection network;
-  FallbackPolicy fallback;  ///< silent-neighbour rule (neighbours.hpp)
-  RealtimeRates realtime;   ///< realtime rates of agents and plant
+  RealtimeRates realtime;   ///< realtime rates and priority of agents and plant
+};
 
-  int n() const { return static_cast<int>(robots.size()) - 1; }
-  /// Number of control steps: round(duration / dt).
+/// One broken rule: the key path ("formation[1].L"), the value as text, the rule.
+struct ParamError {
+  std::string key;
+  std::string value;
+  std::string rule;
+};
+/// "key = value (rule)".
+std::string to_string(const ParamError& e);
+
+struct Scenario : MethodParams, RunParams {
+  /// Number of control steps: round(duration / dt); INT64_MAX when that does not fit.
   std::int64_t steps() const;
-  /// Throws std::invalid_argument naming the key, the value and what is allowed.
+  /// Every broken rule, in key order; empty when the scenario is valid.
+  std::vector<ParamError> check() const;
+  /// Throws std::invalid_argument with to_string(check().front()) when there is one.
   void validate() const;
 };
 

@@ -70,9 +70,9 @@ struct BadCase {
 
 TEST(Scenario, ValidateNamesTheKeyAndTheValue) {
   const std::vector<BadCase> cases = {
-      {"robots (count) = 1", [](Scenario& s) { s.robots.resize(1); }},
+      {"robots = 1 pose(s)", [](Scenario& s) { s.robots.resize(1); }},
       {"robots[1]", [](Scenario& s) { s.robots[1].theta = kNaN; }},
-      {"formation (count) = 0", [](Scenario& s) { s.formation.clear(); }},
+      {"formation = 0 link(s)", [](Scenario& s) { s.formation.clear(); }},
       {"formation[0].L = -1", [](Scenario& s) { s.formation[0].L = -1.0; }},
       {"formation[0].psi", [](Scenario& s) { s.formation[0].psi = kInf; }},
       {"reference[1].until = 20", [](Scenario& s) { s.reference[1].until = 20.0; }},

@@ -1,0 +1,31 @@
+// Internal to io/scenario_*.cpp: YAML scalar parsing and showing, and the error that
+// carries the key it is about (so that it can be blamed on the --set that wrote it).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+namespace cefc::io::detail {
+
+struct KeyError {
+  std::string key;   // "law.q", "formation[1].L", "" for the document
+  std::string text;  // the whole message, e.g. `law.q = -1 (must be ...)`
+};
+[[noreturn]] inline void fail(const std::string& key, const std::string& text) { throw KeyError{key, text}; }
+
+/// Numbers as written, strings quoted, lists and maps in flow style, one line of <= 80.
+std::string show(const YAML::Node& n);
+[[noreturn]] void bad(const std::string& key, const YAML::Node& n, const std::string& allowed);
+/// A plain YAML scalar that reads as a number in full (.inf, .nan included).
+bool parse_double(const std::string& s, double& out);
+bool is_inf_word(const std::string& s, double& out);
+/// Shortest round-trip text of a double in YAML (.inf, -.inf, .nan).
+std::string yaml_double(double v);
+
+inline std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+inline std::string index(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+}  // namespace cefc::io::detail
