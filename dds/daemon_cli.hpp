@@ -21,7 +21,8 @@ namespace cefc::dds {
 struct CommonArgs {
   std::string scenario, out, mode = "lockstep", dds_config, ready_dir;
   int domain = -1;  ///< -1: not given (domain 0)
-  double control_hz = 50.0, plant_hz = 200.0;
+  double control_hz = core::RealtimeRates{}.control_hz;  ///< used only when given
+  double plant_hz = core::RealtimeRates{}.plant_hz;
   std::vector<std::string> sets;
   CLI::Option* control_hz_opt = nullptr;
   CLI::Option* plant_hz_opt = nullptr;

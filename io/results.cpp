@@ -243,7 +243,11 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
       any = true;
     }
   }
-  if (!any) r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
+  if (!any && sc.record_every == 0) {
+    r << "No figures: `record.every: 0` records no trajectory.\n\n";
+  } else if (!any) {
+    r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
+  }
   r << "---\ncefc " << tool_version() << ", commit " << git_commit() << ", wall time "
     << num(info.wall_time_s) << " s; data in `trajectory.csv` and `summary.json`.\n";
   const fs::path file = dir / "report.md";
@@ -265,7 +269,10 @@ std::string write_results(const fs::path& dir, const core::Scenario& scenario,
                           bool figures) {
   write_summary_json(dir, scenario, metrics, info);
   std::string note = "no figures";
-  if (figures) {
+  if (figures && scenario.record_every == 0) {
+    // No trajectory rows: nothing to plot, so Python is not started.
+    note = "no figures: record.every = 0 writes no trajectory";
+  } else if (figures) {
     const FigureResult fr = make_figures(dir);
     if (fr.ok) {
       note = "figures/";

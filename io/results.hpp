@@ -76,8 +76,9 @@ FigureResult make_figures(const std::filesystem::path& dir, const std::string& p
                           const std::string& script);
 
 /// The whole results directory of a run after its trajectory: summary.json, then the
-/// figures (when `figures` is true; a failure is a warning on stderr, the run stays
-/// valid), then report.md linking what exists. Returns "figures/" or "no figures".
+/// figures (when `figures` is true and record.every > 0: without trajectory rows Python
+/// is not started; a failure is a warning on stderr, the run stays valid), then report.md
+/// linking what exists. Returns "figures/" or a short "no figures..." note.
 std::string write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
                           const std::optional<core::Metrics>& metrics, const RunInfo& info,
                           bool figures);

@@ -219,7 +219,7 @@ Scenario convert(const YAML::Node& root_in) {
       return c[name] ? parse_leaf(p, c[name], key) : parse_leaf(p, YAML::Load(fallback), key);
     };
     const auto n = std::get<std::int64_t>(get("n", schema::find_param("chain.n")->fixed_default));
-    const core::Link link{std::get<double>(get("spacing", "1")),
+    const core::Link link{std::get<double>(get("spacing", schema::find_param("chain.spacing")->fixed_default)),
                           std::get<double>(get("psi", schema::find_param("chain.psi")->fixed_default))};
     const auto leader = std::get<core::Pose2>(get("leader", schema::find_param("chain.leader")->fixed_default));
     const auto step = std::get<core::Vec2>(get("step", schema::find_param("chain.step")->fixed_default));

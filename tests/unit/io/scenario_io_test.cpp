@@ -1,10 +1,15 @@
 // The scenario loader: the example gives the paper's defaults, every rejection
 // is one line naming the key and the value, --set overrides, and the echo round-trips.
 #include "io/scenario_io.hpp"
+#include "core/scenario_schema.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -86,6 +91,15 @@ void expect_equal(const Scenario& a, const Scenario& b) {
 std::string error_of(const std::string& yaml, const std::vector<std::string>& sets = {}) {
   try {
     (void)load_scenario_string(yaml, sets, "scenario.yaml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string error_of_file(const std::string& path) {
+  try {
+    (void)load_scenario(path);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -406,6 +420,79 @@ TEST(RoundTrip, JsonEchoReloadsBitForBit) {
   const Scenario s = unusual_scenario();
   expect_equal(load_scenario_string(scenario_to_json(s).dump(2)), s);
   expect_equal(load_scenario_string(scenario_to_json(Scenario{}).dump()), Scenario{});
+}
+
+TEST(Schema, IndexOverflowIsAnErrorNotAWrap) {
+  expect_rejected("", "formation[18446744073709551616]", "out of range", {"formation[18446744073709551616].L=2"});
+  expect_rejected("", "formation[18446744073709551615]", "out of range", {"formation[18446744073709551615].L=2"});
+}
+
+TEST(Schema, TinyDtIsRejectedNotZeroSteps) {
+  expect_rejected("time: {dt: 1e-20, duration: 80}", "time.duration", "at most 2e9 steps");
+  Scenario s;
+  s.dt = 1e-300;
+  EXPECT_GT(s.steps(), 2'000'000'000);  // no llround overflow to 0 or negative
+}
+
+TEST(Schema, DirectoryAndEmptyFileAreRejected) {
+  const auto dir = std::filesystem::temp_directory_path() / "cefc_schema_test";
+  std::filesystem::create_directories(dir);
+  EXPECT_NE(error_of_file(dir.string()).find("is a directory"), std::string::npos);
+  std::ofstream(dir / "empty.yaml") << "# only a comment\n";
+  EXPECT_NE(error_of_file((dir / "empty.yaml").string()).find("no scenario keys"), std::string::npos);
+  std::ofstream(dir / "braces.yaml") << "{}\n";
+  expect_equal(load_scenario((dir / "braces.yaml").string()), Scenario{});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Schema, UnknownKeyNamesTheNearestKeys) {
+  EXPECT_EQ(error_of("law: {kk: 2}"),
+            "scenario.yaml: unknown key \"law.kk\" (did you mean \"k\" or \"kd\"? allowed: name, q, k, kd)");
+  EXPECT_NE(error_of("raeding: exact").find("did you mean \"reading\""), std::string::npos);
+  EXPECT_NE(error_of("", {"realtime.control_hzz=3"}).find("did you mean \"control_hz\""), std::string::npos);
+}
+
+TEST(Schema, CheckReturnsStructuredErrors) {
+  Scenario s;
+  s.law.q = -1;
+  s.formation[0].L = -2;
+  const auto errors = s.check();
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0].key, "formation[0].L");
+  EXPECT_EQ(errors[0].value, "-2");
+  EXPECT_EQ(errors[0].rule, "must be a finite number >= 0");
+  EXPECT_EQ(errors[1].key, "law.q");
+  EXPECT_EQ(core::to_string(errors[1]), "law.q = -1 (must be a finite number > 0)");
+  EXPECT_TRUE(Scenario{}.check().empty());
+}
+
+// Every settable key of the table is reachable by --set and survives both echoes.
+TEST(Schema, EveryTableKeyIsSettableAndEchoed) {
+  const Scenario d;
+  for (const auto& p : core::schema::params()) {
+    if (!p.get || p.type == core::schema::Type::kLinkMap) continue;
+    std::string key = p.key;
+    const auto b = key.find("[]");
+    if (b != std::string::npos) key.replace(b, 2, "[0]");
+    if (key.rfind("network.windows[0]", 0) == 0) continue;  // needs the whole window
+    const std::string value = core::schema::value_text(p.get(d, 0));
+    const Scenario s = load_scenario_string("", {key + "=" + (value == "inf" ? ".inf" : value)});
+    expect_equal(load_scenario_string(scenario_to_yaml(s)), s);
+    expect_equal(load_scenario_string(scenario_to_json(s).dump()), s);
+  }
+}
+
+TEST(Schema, DocsScenarioMdIsTheGeneratedOne) {
+  const std::string path = CEFC_SOURCE_DIR "/docs/scenario.md";
+  const std::string generated = scenario_reference_md();
+  if (const char* r = std::getenv("CEFC_REGENERATE_DOCS"); r && std::string(r) == "1") {
+    std::ofstream(path) << generated;
+  }
+  std::ifstream in(path);
+  std::stringstream committed;
+  committed << in.rdbuf();
+  EXPECT_EQ(committed.str(), generated)
+      << "docs/scenario.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R cefc_io_test";
 }
 
 }  // namespace
