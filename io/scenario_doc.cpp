@@ -69,7 +69,7 @@ std::string scenario_reference_md() {
   std::ostringstream md;
   md << "# Scenario keys\n\n"
         "<!-- Generated from core/scenario_schema.cpp by io::scenario_reference_md(); do not edit.\n"
-        "     Regenerate: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R cefc_io_test -->\n\n"
+        "     Regenerate: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R Schema.Docs -->\n\n"
         "Every key is optional; a missing key keeps the default, which is the paper's scenario\n"
         "(`scenarios/paper.yaml`). `--set key=value` overrides one key with a YAML value, list\n"
         "items included (`--set formation[0].psi=0`, `--set network.links.2->1=\"loss 5%\"`; an\n"

@@ -492,7 +492,7 @@ TEST(Schema, DocsScenarioMdIsTheGeneratedOne) {
   std::stringstream committed;
   committed << in.rdbuf();
   EXPECT_EQ(committed.str(), generated)
-      << "docs/scenario.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R cefc_io_test";
+      << "docs/scenario.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R Schema.Docs";
 }
 
 }  // namespace
