@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <string>
 
-#include "core/scenario.hpp"
 #include "dds/dds.hpp"
 #include "runtime/options.hpp"
 
@@ -19,10 +18,8 @@ struct CommonOptions {
   int domain = 0;                   ///< DDS domain id
   std::string config_xml;           ///< Cyclone XML (make_config_xml); "" = generate
   std::filesystem::path ready_dir;  ///< readiness files; "" = none
-  /// Realtime rates [Hz]: control, and the plant's integration and pose rate. The one
-  /// default is the scenario's (core::RealtimeRates); fill_common sets them.
-  double control_hz = core::RealtimeRates{}.control_hz;
-  double plant_hz = core::RealtimeRates{}.plant_hz;
+  double control_hz = 50.0;         ///< realtime control rate [Hz]
+  double plant_hz = 200.0;          ///< the plant's realtime integration and pose rate [Hz]
   /// Throws std::invalid_argument naming the option: --domain in [0, kMaxDomainId],
   /// --plant-hz in (0, 100000], --control-hz in (0, plant-hz], --out non-empty.
   void validate_common() const;
