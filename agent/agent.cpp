@@ -28,6 +28,7 @@
 #include "core/neighbours.hpp"
 #include "core/saturation.hpp"
 #include "idl/adapter.hpp"
+#include "idl/ready.hpp"
 #include "dds/config.hpp"
 #include "runtime/log.hpp"
 #include "io/trajectory_csv.hpp"
@@ -210,6 +211,7 @@ class Agent {
           std::filesystem::create_directories(opt_.ready_dir);
           write_file_atomic(opt_.ready_dir / ("agent_" + std::to_string(i_)), "ready\n");
         }
+        ready_announcement_ = dds::announce_ready(participant_, dds::ReadyRole::kAgent, i_);
         log_->info("ready: matched neighbour writers {} (robots {}), plant, in {:.0f} ms",
                    sw, fmt_ids(ids), match_ms_);
         ready_ = true;
@@ -775,6 +777,7 @@ class Agent {
   std::optional<dds::PoseData> latest_pose_;
   bool stop_tick_ = false;
   bool ready_ = false;
+  std::unique_ptr<dds::ReadyAnnouncement> ready_announcement_;  // idl/ready.hpp
   std::vector<int> ready_ids_;  // neighbour robots whose state writers matched at readiness
   double match_ms_ = 0.0;
   core::ViewMode last_mode_ = core::ViewMode::kNormal;

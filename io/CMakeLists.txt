@@ -1,14 +1,14 @@
 # cefc_io: the edge where files meet the plain structs of core/: the one scenario
 # loader (YAML -> core::Scenario, --set overrides) and the one results writer
-# (trajectory.csv, summary.json, report.md, figures via tools/plot_run.py).
+# (trajectory.csv, summary.json, report.md, figures via the caller's plotting script).
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-add_library(cefc_io scenario_io.cpp trajectory_csv.cpp results.cpp build_info.cpp)
+add_library(cefc_io scenario_io.cpp trajectory_csv.cpp results.cpp build_info.cpp network_summary.cpp)
 target_include_directories(cefc_io PUBLIC ${PROJECT_SOURCE_DIR})
 # nlohmann::json is part of the results API (the caller's free-form "extra" object).
-target_link_libraries(cefc_io PUBLIC cefc_core nlohmann_json::nlohmann_json
-                      PRIVATE yaml-cpp cefc_options)
+target_link_libraries(cefc_io PUBLIC cefc_core cefc_netem nlohmann_json::nlohmann_json
+                      PRIVATE yaml-cpp cefc_runtime cefc_options)
 
 # The commit recorded in every summary.json: taken when CMake configures, so a build
 # after new commits without re-configuring reports the configure-time commit.
@@ -19,6 +19,6 @@ execute_process(COMMAND git rev-parse HEAD
 if(NOT _cefc_git_rc EQUAL 0 OR CEFC_GIT_COMMIT STREQUAL "")
   set(CEFC_GIT_COMMIT unknown)
 endif()
-# Only build_info.cpp sees these, so a new commit or path recompiles one file.
+# Only build_info.cpp sees these, so a new commit recompiles one file.
 set_source_files_properties(build_info.cpp PROPERTIES COMPILE_DEFINITIONS
-  "CEFC_GIT_COMMIT=\"${CEFC_GIT_COMMIT}\";CEFC_VERSION=\"${PROJECT_VERSION}\";CEFC_PY_PATH=\"${CEFC_PY}\";CEFC_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/tools/plot_run.py\";CEFC_COMPARE_SCRIPT=\"${PROJECT_SOURCE_DIR}/tools/plot_compare.py\"")
+  "CEFC_GIT_COMMIT=\"${CEFC_GIT_COMMIT}\";CEFC_VERSION=\"${PROJECT_VERSION}\"")

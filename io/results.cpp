@@ -2,10 +2,6 @@
 
 #include <cstdio>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -17,8 +13,7 @@
 
 #include "io/build_info.hpp"
 #include "io/scenario_io.hpp"
-
-extern char** environ;
+#include "runtime/supervisor.hpp"
 
 namespace cefc::io {
 namespace {
@@ -83,43 +78,20 @@ std::string last_line(const fs::path& file) {
 
 FigureResult run_python(const std::vector<std::string>& args, const fs::path& log) {
   FigureResult r;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0].c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) {
-    r.message = "cannot start " + args[0] + ": " + std::strerror(rc);
+  runtime::ChildExit ex;
+  try {
+    ex = runtime::run_child("plot", args, log);
+  } catch (const std::exception& e) {
+    r.message = e.what();
     return r;
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) {
-      r.message = std::string("waiting for the plotting script failed: ") + std::strerror(errno);
-      return r;
-    }
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+  if (ex.ok()) {
     r.ok = true;
     return r;
   }
-  std::ostringstream m;
-  m << args[1] << " failed (";
-  if (WIFEXITED(status)) {
-    m << "exit " << WEXITSTATUS(status);
-  } else if (WIFSIGNALED(status)) {
-    m << "signal " << WTERMSIG(status);
-  }
-  m << "; log " << log.string() << ")";
+  r.message = args[1] + " failed (" + ex.describe() + "; log " + log.string() + ")";
   const std::string last = last_line(log);
-  if (!last.empty()) m << ": " << last;
-  r.message = m.str();
+  if (!last.empty()) r.message += ": " + last;
   return r;
 }
 
@@ -258,15 +230,13 @@ FigureResult make_figures(const fs::path& dir, const std::string& python, const 
   return run_python({python, script, dir.string()}, dir / "figures" / "plot.log");
 }
 
-FigureResult make_figures(const fs::path& dir) { return make_figures(dir, python_path(), plot_script()); }
-
 std::string write_results(const fs::path& dir, const core::Scenario& scenario,
                           const std::optional<core::Metrics>& metrics, const RunInfo& info,
-                          bool figures) {
+                          const std::optional<Plotter>& figures) {
   write_summary_json(dir, scenario, metrics, info);
   std::string note = "no figures";
   if (figures) {
-    const FigureResult fr = make_figures(dir);
+    const FigureResult fr = make_figures(dir, figures->python, figures->script);
     if (fr.ok) {
       note = "figures/";
     } else {
@@ -278,11 +248,12 @@ std::string write_results(const fs::path& dir, const core::Scenario& scenario,
 }
 
 FigureResult make_compare_figures(const fs::path& out,
-                                  const std::vector<std::pair<std::string, fs::path>>& runs) {
+                                  const std::vector<std::pair<std::string, fs::path>>& runs,
+                                  const Plotter& plotter) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return {false, "cannot create " + out.string() + ": " + ec.message()};
-  std::vector<std::string> args{python_path(), compare_script(), out.string()};
+  std::vector<std::string> args{plotter.python, plotter.script, out.string()};
   for (const auto& [label, dir] : runs) args.push_back(label + "=" + dir.string());
   return run_python(args, out / "plot.log");
 }

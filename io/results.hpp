@@ -3,7 +3,7 @@
 //
 //   DIR/trajectory.csv   TrajectoryCsvWriter (trajectory_csv.hpp)
 //   DIR/summary.json     write_summary_json: metrics, the scenario as parsed, commit, ...
-//   DIR/figures/*.png    make_figures: tools/plot_run.py (routes, errors, d, q, V)
+//   DIR/figures/*.png    make_figures: the caller's plot_run.py (routes, errors, d, q, V)
 //   DIR/report.md        write_report_md: a short human report linking the figures
 //
 // summary.json keys (arrays over robots 1..n are in robot order, robot i at [i-1]):
@@ -14,7 +14,7 @@
 //   string_amplification (null for n = 1), V_initial, V_final, V_max_increase [m^2],
 //   nonfinite_steps, network (RunInfo::network: null without a network section, else
 //   the specs and per directed link "from->to" the counters sent, delivered, dropped,
-//   duplicated, reordered, delayed; tools/study.hpp network_summary), scenario
+//   duplicated, reordered, delayed; io/network_summary.hpp), scenario
 //   (scenario_to_json), extra (the caller's object).
 // Metric keys are null when no metrics are given (a run stopped before its end).
 #pragma once
@@ -69,23 +69,30 @@ struct FigureResult {
   std::string message;  ///< on failure, one line: what failed and the script's last words
 };
 
-/// Runs `python script DIR` (default: CEFC_PY tools/plot_run.py), which writes
-/// DIR/figures/{routes,errors,d,q,V}.png; its output goes to DIR/figures/plot.log.
-FigureResult make_figures(const std::filesystem::path& dir);
+/// A plotting script and the Python that runs it. io/ knows no path of its own: the
+/// caller (tools/scripts.hpp) finds the scripts.
+struct Plotter {
+  std::string python;  ///< e.g. /usr/bin/python3
+  std::string script;  ///< e.g. .../plot_run.py
+};
+
+/// Runs `python script DIR` (plot_run.py writes DIR/figures/{routes,errors,d,q,V}.png)
+/// through runtime::run_child; its output goes to DIR/figures/plot.log.
 FigureResult make_figures(const std::filesystem::path& dir, const std::string& python,
                           const std::string& script);
 
 /// The whole results directory of a run after its trajectory: summary.json, then the
-/// figures (when `figures` is true; a failure is a warning on stderr, the run stays
-/// valid), then report.md linking what exists. Returns "figures/" or "no figures".
+/// figures (with `figures`' script, when given; a failure is a warning on stderr, the
+/// run stays valid), then report.md linking what exists. Returns "figures/" or "no figures".
 std::string write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
                           const std::optional<core::Metrics>& metrics, const RunInfo& info,
-                          bool figures);
+                          const std::optional<Plotter>& figures);
 
-/// Overlays several runs: `python tools/plot_compare.py OUT LABEL=RUN_DIR ...`, the
+/// Overlays several runs: `python plot_compare.py OUT LABEL=RUN_DIR ...`, the
 /// same figure kinds with one line per run (for the paper's Figs. 5-8). `runs` are
 /// (label, run directory) pairs; the log goes to OUT/plot.log.
 FigureResult make_compare_figures(const std::filesystem::path& out,
-                                  const std::vector<std::pair<std::string, std::filesystem::path>>& runs);
+                                  const std::vector<std::pair<std::string, std::filesystem::path>>& runs,
+                                  const Plotter& plotter);
 
 }  // namespace cefc::io

@@ -46,7 +46,7 @@ void TrajectoryCsvWriter::write_row(double t, int robot, const core::Pose2& pose
   const auto r = std::to_chars(tmp, tmp + sizeof tmp, robot);
   buf_.append(tmp, r.ptr);
   for (const double x : {pose.x, pose.y, pose.theta, v_applied.x(), v_applied.y(), law.e.x(),
-                         law.e.y(), law.E.x(), law.E.y(), law.q}) {
+                         law.e.y(), law.E.x(), law.E.y(), law.q, law.V}) {
     buf_ += ',';
     put(x);
   }
@@ -82,18 +82,18 @@ std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file
   long lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
-    double f[12];
+    double f[13];
     const char* p = line.c_str();
     int got = 0;
-    for (; got < 12; ++got) {
+    for (; got < 13; ++got) {
       char* end = nullptr;
       f[got] = std::strtod(p, &end);
-      if (end == p || (*end != ',' && *end != '\0') || (*end == '\0' && got != 11)) break;
+      if (end == p || (*end != ',' && *end != '\0') || (*end == '\0' && got != 12)) break;
       p = end + 1;
     }
-    if (got != 12) {
+    if (got != 13) {
       throw std::runtime_error(file.string() + ":" + std::to_string(lineno) +
-                               ": expected 12 numbers, got \"" + line + "\"");
+                               ": expected 13 numbers, got \"" + line + "\"");
     }
     TrajectoryRow r;
     r.t = f[0];
@@ -103,6 +103,7 @@ std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file
     r.e = {f[7], f[8]};
     r.E = {f[9], f[10]};
     r.q = f[11];
+    r.V = f[12];
     rows.push_back(r);
   }
   return rows;

@@ -8,6 +8,8 @@
 //   ex,ey   position error e_i(k), eq. (7) [m]          (0 for robot 0)
 //   Ex,Ey   coupled error E_i(k), eq. (9)/(11) [m]      (0 for robot 0)
 //   q       coupling ratio q_i(k) [-]                    (0 for robot 0, the tail, baseline)
+//   V       the robot's own term of V, eq. (14): 0.5/(1+q_i)|E_i|^2 [m^2], as its law
+//           computed it (core::LawOutput::V; 0 for robot 0)
 //
 // Doubles are written in the shortest form that reads back (strtod) to the same bits.
 #pragma once
@@ -26,7 +28,7 @@ namespace cefc::io {
 /// Buffered writer of trajectory.csv. Not thread-safe.
 class TrajectoryCsvWriter {
  public:
-  static constexpr const char* kHeader = "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q";
+  static constexpr const char* kHeader = "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V";
 
   /// Creates (truncates) `file` and writes the header. Throws std::runtime_error when
   /// the file cannot be opened.
@@ -64,6 +66,7 @@ struct TrajectoryRow {
   core::Vec2 e = core::Vec2::Zero();
   core::Vec2 E = core::Vec2::Zero();
   double q = 0.0;
+  double V = 0.0;  ///< the law's own V_i term [m^2]
 };
 
 /// Reads a trajectory.csv back (exact doubles). Throws std::runtime_error naming the

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   std::int64_t command_timeout_ms = 5000, start_timeout_ms = 30000;
   cefc::dds::add_common_options(
       app, common, "directory for robot_0.csv and plant.json",
-      "wait for agent_<i> files here, then create plant",
+      "also create the file plant here once started (the agents' readiness comes over DDS)",
       "realtime control rate [Hz] (default: realtime.control_hz)",
       "realtime integration rate [Hz] (default: scenario realtime.plant_hz)");
   app.add_option("--robots", robots, "robots to simulate: all or a list like 0,1,2");

@@ -28,6 +28,7 @@
 #include "core/reference.hpp"
 #include "core/swerve.hpp"
 #include "idl/adapter.hpp"
+#include "idl/ready.hpp"
 #include "dds/config.hpp"
 #include "runtime/log.hpp"
 #include "io/trajectory_csv.hpp"
@@ -65,7 +66,8 @@ class Plant {
         topics_(participant_),
         cmd_sub_(participant_, follower_partitions(opt.robots)),
         cmd_reader_(cmd_sub_, topics_.cmd, stream_qos()),
-        tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()) {
+        tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()),
+        ready_watch_(participant_) {
     if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
     for (int r : opt.robots) {
       if (r == 0) {
@@ -140,15 +142,10 @@ class Plant {
   }
   dds::Qos stream_qos() const { return dds::stream_qos(opt_.mode); }
 
-  std::vector<int> missing_agents() const {
-    std::vector<int> missing;
-    for (int r : followers_) {
-      if (!opt_.ready_dir.empty() &&
-          !std::filesystem::exists(opt_.ready_dir / ("agent_" + std::to_string(r)))) {
-        missing.push_back(r);
-      }
-    }
-    return missing;
+  // The served agents that have not announced readiness over DDS (idl/ready.hpp).
+  std::vector<int> missing_agents() {
+    ready_watch_.poll();
+    return ready_watch_.missing_agents(followers_);
   }
 
   bool writers_matched() const {
@@ -172,6 +169,7 @@ class Plant {
           std::filesystem::create_directories(opt_.ready_dir);
           write_file_atomic(opt_.ready_dir / "plant", "ready\n");
         }
+        ready_announcement_ = dds::announce_ready(participant_, dds::ReadyRole::kPlant, 0);
         log_->info("ready: robots {} ({} agents matched), starting", join(opt_.robots),
                    followers_.size());
         return kExitOk;
@@ -419,6 +417,8 @@ class Plant {
   dds::Subscriber cmd_sub_;
   dds::CommandReader cmd_reader_;
   dds::TickWriter tick_writer_;
+  dds::ReadyWatch ready_watch_;  // the agents' announcements (idl/ready.hpp)
+  std::unique_ptr<dds::ReadyAnnouncement> ready_announcement_;  // ours, once started
   std::vector<dds::Publisher> pose_pubs_;
   std::vector<dds::PoseWriter> pose_writers_;
   std::optional<dds::Publisher> state0_pub_;

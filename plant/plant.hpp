@@ -41,8 +41,10 @@ using runtime::kExitStartTimeout;
 using runtime::Mode;
 using runtime::mode_from_string;
 
-/// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: "" = do not wait for
-/// readiness files; control_hz: the rate of robot 0's state.
+/// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: also writes the file
+/// `plant` there once started ("" = none); control_hz: the rate of robot 0's state.
+/// Start: every served agent announced readiness over DDS (idl/ready.hpp) and every
+/// writer matched; then the plant announces its own (role plant, id 0).
 struct PlantOptions : dds::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
   std::int64_t command_timeout_ms = 5000;

@@ -155,6 +155,15 @@ bool ProcessSupervisor::any_running() const {
   return false;
 }
 
+ChildExit run_child(const std::string& name, const std::vector<std::string>& argv,
+                    const fs::path& log) {
+  ProcessSupervisor s;
+  const size_t i = s.spawn(name, argv, log);
+  while (!s.wait(i, std::chrono::hours(1))) {
+  }
+  return s.child(i).exit.value_or(ChildExit{});
+}
+
 fs::path self_exe_dir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);

@@ -72,6 +72,13 @@ class ProcessSupervisor {
   std::vector<Child> children_;
 };
 
+/// Runs argv (argv[0] an executable path) to its end, stdin from /dev/null, stdout and
+/// stderr to `log` (truncated), and returns how it ended. The one way cefc runs a
+/// short-lived helper (the plotting scripts, cefc-netem layout/down). Throws
+/// std::runtime_error when it cannot start (ProcessSupervisor::spawn).
+ChildExit run_child(const std::string& name, const std::vector<std::string>& argv,
+                    const std::filesystem::path& log);
+
 /// Directory of the running executable (/proc/self/exe), empty if unknown.
 std::filesystem::path self_exe_dir();
 

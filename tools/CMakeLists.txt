@@ -6,6 +6,12 @@ find_package(yaml-cpp REQUIRED)
 add_library(cefc_study study.cpp)
 target_link_libraries(cefc_study PUBLIC cefc_io cefc_sim cefc_runtime PRIVATE yaml-cpp cefc_options)
 
-add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp
-  cmd_reproduce.cpp reproduce.cpp)
+add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_wait_ready.cpp
+  cmd_reproduce.cpp reproduce.cpp scripts.cpp run/launcher.cpp run/packet_net.cpp run/merge.cpp)
 target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_runtime CLI11::CLI11 cefc_options)
+# The plotting scripts' fallback location (tools/scripts.hpp): this source tree. An
+# installed cefc finds them beside its executable (install rule below).
+set_source_files_properties(scripts.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CEFC_TOOLS_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";CEFC_PY_PATH=\"${CEFC_PY}\"")
+install(TARGETS cefc RUNTIME DESTINATION bin)
+install(PROGRAMS plot_run.py plot_compare.py plot_study.py DESTINATION bin)

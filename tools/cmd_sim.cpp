@@ -9,11 +9,13 @@
 #include <vector>
 
 #include "core/metrics.hpp"
+#include "io/network_summary.hpp"
 #include "io/results.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
+#include "tools/scripts.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
 #include "runtime/stop_signal.hpp"
@@ -102,8 +104,9 @@ int run_sim(const SimOptions& o) {
     sink.flush();
   }
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (network) info.network = network_summary(sc, network->counters());
-  const std::string figures = io::write_results(out, sc, metrics, info, !o.no_figures);
+  if (network) info.network = io::network_summary(sc, network->counters());
+  const std::string figures = io::write_results(out, sc, metrics, info,
+                                                o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
 
   if (!o.quiet) {
     std::string p = "cefc sim: " + law_text(sc.law) + ", n = " + std::to_string(sc.n()) + ", " +
@@ -139,7 +142,7 @@ Command add_sim_command(CLI::App& app) {
                   "(law.q=10, reading=exact, formation[0].psi=0); repeatable")
       ->allow_extra_args(false)
       ->take_all();
-  sub->add_flag("--no-figures", o->no_figures, "Do not run tools/plot_run.py");
+  sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
   return {sub, [o] { return run_sim(*o); }};
 }

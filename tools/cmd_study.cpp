@@ -24,6 +24,7 @@
 #include "io/scenario_io.hpp"
 #include "runtime/supervisor.hpp"
 #include "io/results.hpp"
+#include "tools/scripts.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
 
@@ -116,8 +117,8 @@ int run(const CliOptions& o) {
   const StudySummary s = run_study(so, runner);
   std::string figures = "heatmaps in figures/, report.md";
   if (!o.no_figures && !s.interrupted) {
-    const fs::path script = fs::path(io::plot_script()).parent_path() / "plot_study.py";
-    const io::FigureResult fr = io::make_figures(so.out, io::python_path(), script.string());
+    const io::Plotter p = plotter("plot_study.py");
+    const io::FigureResult fr = io::make_figures(so.out, p.python, p.script);
     if (!fr.ok) {
       std::fprintf(stderr, "cefc: warning: heatmaps and report not made: %s\n", fr.message.c_str());
       figures = "no heatmaps";
@@ -148,7 +149,7 @@ Command add_study_command(CLI::App& app) {
   sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: each run as a `cefc run` child (serial); packet: realtime "
                   "over the packet router (root)")
       ->check(CLI::IsMember({"lockstep", "realtime", "packet"}));
-  sub->add_flag("--no-figures", o->no_figures, "Do not run tools/plot_study.py");
+  sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");
   return {sub, [o] { return run(*o); }};
 }

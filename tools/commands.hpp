@@ -37,6 +37,9 @@ Command add_reproduce_command(CLI::App& app);
 /// [--timeout S] [--no-figures]` (cmd_run.cpp)
 Command add_run_command(CLI::App& app);
 
+/// `cefc wait-ready --domain D --robots N [--dds-config F] [--timeout S]` (cmd_wait_ready.cpp)
+Command add_wait_ready_command(CLI::App& app);
+
 /// `cefc study STUDY.yaml --out DIR [--jobs N] [--no-figures] [--quiet]` (cmd_study.cpp)
 Command add_study_command(CLI::App& app);
 

@@ -3,7 +3,7 @@
 
     plot_run.py DIR
 
-reads DIR/trajectory.csv (t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q; rows by step then
+reads DIR/trajectory.csv (t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V; rows by step then
 robot, robot 0 included) and DIR/summary.json, and writes DIR/figures/:
 
     routes.png  x-y path of every robot (robot 0 dashed), start (o) and end (s) markers,
@@ -28,7 +28,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-HEADER = "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q"
+HEADER = "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V"
 COLS = {name: i for i, name in enumerate(HEADER.split(","))}
 MAX_LEGEND = 12
 
@@ -60,9 +60,8 @@ class Run:
         return np.hypot(self.col("ex"), self.col("ey"))
 
     def lyapunov(self):
-        q = self.col("q")[:, 1:]
-        E2 = self.col("Ex")[:, 1:] ** 2 + self.col("Ey")[:, 1:] ** 2
-        return np.sum(0.5 / (1.0 + q) * E2, axis=1)
+        """V(t) = sum of the robots' own V_i terms (the V column, eq. 14)."""
+        return np.sum(self.col("V")[:, 1:], axis=1)
 
     def offsets(self):
         """Link offsets of robots 0..n (eq. 6); robots 0 and 1 have none."""

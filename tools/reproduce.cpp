@@ -1,4 +1,5 @@
 #include "tools/reproduce.hpp"
+#include "tools/scripts.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -174,7 +175,7 @@ int run_reproduce(const ReproduceOptions& opt) {
     info.command = "reproduce";
     info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     info.nonfinite_steps = r.nonfinite_steps;
-    io::write_results(dir, s, r.metrics, info, /*figures=*/false);  // overlays below
+    io::write_results(dir, s, r.metrics, info, std::nullopt);  // overlays below
     dirs.emplace_back(c.name, dir);
     const auto& m = r.metrics;
     md << "| " << c.name << " | " << fmt(m.formation_time_s) << " | " << fmt(m.leader_iae, 1) << " | "
@@ -277,7 +278,7 @@ int run_reproduce(const ReproduceOptions& opt) {
                                    {"fig8", pick({"coupled_q1", "coupled_q50", "adaptive_kd50"})}};
     md << "\n## Figures\n\n";
     for (const auto& f : figs) {
-      const auto res = io::make_compare_figures(opt.out / f.dir, f.runs);
+      const auto res = io::make_compare_figures(opt.out / f.dir, f.runs, plotter("plot_compare.py"));
       if (!res.ok) std::fprintf(stderr, "reproduce: figures %s: %s\n", f.dir, res.message.c_str());
       md << "- `" << f.dir << "/`: " << (res.ok ? "routes, errors, d, q, V" : "FAILED: " + res.message) << "\n";
     }

@@ -20,35 +20,13 @@
 #include "io/scenario_io.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
+#include "runtime/progress.hpp"
 #include "runtime/stop_signal.hpp"
 
 namespace cefc::tools {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-json network_summary(const core::Scenario& sc,
-                     const std::map<std::string, netem::LinkCounters>& counters) {
-  json windows = json::array();
-  for (const auto& w : sc.network.windows) {
-    windows.push_back({{"from", w.from},
-                       {"to", w.to},
-                       {"links", w.links.empty() ? json("all") : json(w.links)},
-                       {"spec", w.spec}});
-  }
-  json links = json::object();
-  for (const auto& [key, c] : counters) {
-    links[key] = {{"sent", c.sent},           {"delivered", c.delivered},
-                  {"dropped", c.dropped},     {"duplicated", c.duplicated},
-                  {"reordered", c.reordered}, {"delayed", c.delayed}};
-  }
-  return {{"default", sc.network.default_spec},
-          {"links", sc.network.links},
-          {"windows", windows},
-          {"seed", sc.seed},
-          {"fallback_silent_after", sc.fallback.silent_after},
-          {"counters", links}};
-}
 
 namespace {
 
@@ -402,48 +380,29 @@ std::vector<std::string> csv_split(const std::string& line) {
 
 namespace {
 
-std::string hms(double s) {
-  const long t = static_cast<long>(s + 0.5);
-  char buf[32];
-  if (t >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
-  }
-  return buf;
-}
-
+// The study's progress: runs done of total, elapsed, ETA (runtime/progress.hpp).
 class Progress {
  public:
-  Progress(size_t total, bool on) : total_(total), on_(on), tty_(isatty(STDERR_FILENO) != 0) {}
+  Progress(size_t total, bool on) : total_(total), bar_(on) {}
   void update(size_t done, size_t failed, bool force = false) {
-    if (!on_) return;
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    if (!force && since < (tty_ ? 0.2 : 5.0)) return;
-    last_ = now;
-    const double el = std::chrono::duration<double>(now - t0_).count();
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const double frac = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
-    const int width = 30;
-    const int fill = static_cast<int>(frac * width);
-    std::string bar(static_cast<size_t>(fill), '#');
-    bar.resize(width, '.');
-    const std::string eta = done > 0 ? hms(el / static_cast<double>(done) * static_cast<double>(total_ - done)) : "?";
-    std::fprintf(stderr, "%s[%s] %zu/%zu runs %3.0f%%  %s elapsed, ETA %s%s%s", tty_ ? "\r" : "",
-                 bar.c_str(), done, total_, 100.0 * frac, hms(el).c_str(), eta.c_str(),
-                 failed ? (", " + std::to_string(failed) + " failed").c_str() : "", tty_ ? "" : "\n");
-    std::fflush(stderr);
+    const std::string eta =
+        done > 0 ? runtime::hms(el / static_cast<double>(done) * static_cast<double>(total_ - done)) : "?";
+    std::string text = std::to_string(done) + "/" + std::to_string(total_) + " runs  " + runtime::hms(el) +
+                       " elapsed, ETA " + eta;
+    if (failed) text += ", " + std::to_string(failed) + " failed";
+    bar_.show(frac, text, force);
   }
   void finish(size_t done, size_t failed) {
     update(done, failed, true);
-    if (on_ && tty_) std::fprintf(stderr, "\n");
+    bar_.done();
   }
 
  private:
   size_t total_;
-  bool on_, tty_;
+  runtime::ProgressBar bar_;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-  std::chrono::steady_clock::time_point last_{};
 };
 
 }  // namespace

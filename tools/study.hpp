@@ -39,10 +39,6 @@
 
 namespace cefc::tools {
 
-/// The summary.json "network" section: the specs as written and per directed link the
-/// counters {sent, delivered, dropped, duplicated, reordered, delayed}.
-nlohmann::json network_summary(const core::Scenario& scenario,
-                               const std::map<std::string, netem::LinkCounters>& counters);
 
 struct StudyAxis {
   std::string key;                  ///< --set path, or netem.<name> for a spec fragment

@@ -23,7 +23,7 @@ sim_outputs)
   # 200 steps / 4 = 50 recorded steps, 3 robots (0, 1, 2): 150 rows + header.
   rows=$(($(wc -l < "$tmp/out/trajectory.csv") - 1))
   [[ $rows -eq 150 ]] || fail "trajectory.csv has $rows rows, expected 150"
-  [[ $(head -1 "$tmp/out/trajectory.csv") == "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q" ]] || fail "header"
+  [[ $(head -1 "$tmp/out/trajectory.csv") == "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V" ]] || fail "header"
   [[ $(sed -n 2,4p "$tmp/out/trajectory.csv" | cut -d, -f2 | tr '\n' ' ') == "0 1 2 " ]] || fail "robot order"
   /usr/bin/python3 - "$tmp/out/summary.json" <<'PY' || fail "summary.json content"
 import json, sys

@@ -21,3 +21,6 @@ set_tests_properties(idl_cli_config_prints_loopback_xml PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "Domain Id=\"229\".*address=\"127.0.0.1\".*<AllowMulticast>false.*<MaxAutoParticipantIndex>34<.*<Peer Address=\"127.0.0.1\"/>.*<Tag>cli</Tag>")
 add_test(NAME idl_cli_config_rejects_bad_domain COMMAND cefc-dds-config --domain 231)
 set_tests_properties(idl_cli_config_rejects_bad_domain PROPERTIES LABELS unit WILL_FAIL TRUE)
+
+# Readiness over DDS (idl/ready.hpp), domain 228.
+cefc_add_test(NAME idl_ready_test SOURCES ready_test.cpp LIBS cefc_idl Threads::Threads LABELS unit)

@@ -2,4 +2,5 @@ cefc_add_test(NAME cefc_io_test
   SOURCES scenario_io_test.cpp trajectory_csv_test.cpp results_test.cpp
   LIBS cefc_io)
 target_compile_definitions(cefc_io_test PRIVATE
-  CEFC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  CEFC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  CEFC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot_run.py" CEFC_PY_PATH="${CEFC_PY}")

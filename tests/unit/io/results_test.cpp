@@ -103,7 +103,7 @@ TEST(Report, NamesTheMetrics) {
 
 TEST(Figures, AMissingPythonIsReportedNotFatal) {
   const fs::path dir = temp_dir("figures");
-  const FigureResult r = make_figures(dir, "/nonexistent/python3", plot_script());
+  const FigureResult r = make_figures(dir, "/nonexistent/python3", CEFC_PLOT_SCRIPT);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("/nonexistent/python3"), std::string::npos) << r.message;
 }
@@ -111,7 +111,7 @@ TEST(Figures, AMissingPythonIsReportedNotFatal) {
 TEST(Figures, AFailingScriptIsReportedWithItsLastLine) {
   const fs::path dir = temp_dir("figures_fail");
   // No trajectory.csv in dir: plot_run.py exits 1 with a one-line reason.
-  const FigureResult r = make_figures(dir);
+  const FigureResult r = make_figures(dir, CEFC_PY_PATH, CEFC_PLOT_SCRIPT);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("plot_run.py"), std::string::npos) << r.message;
 }

@@ -1,0 +1,97 @@
+#include "idl/ready.hpp"
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+#include "cefc.h"  // generated
+
+namespace cefc::dds {
+
+using ReadyMsg = cefc_msgs_Ready;
+
+template <>
+struct TopicTraits<ReadyMsg> {
+  static constexpr const char* kTopicName = kReadyTopicName;
+  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_Ready_desc; }
+};
+
+namespace {
+
+Qos ready_qos() {
+  Qos q;
+  q.reliable(std::chrono::milliseconds(1000)).durability(Durability::kTransientLocal).keep_last(1);
+  return q;
+}
+
+}  // namespace
+
+struct ReadyAnnouncement::Impl {
+  explicit Impl(const Participant& p) : topic(p), writer(p, topic, ready_qos()) {}
+  Topic<ReadyMsg> topic;
+  Writer<ReadyMsg> writer;
+};
+
+ReadyAnnouncement::ReadyAnnouncement(const Participant& participant, ReadyRole role, int id)
+    : impl_(std::make_unique<Impl>(participant)) {
+  ReadyMsg m{};
+  m.role = static_cast<std::int32_t>(role);
+  m.id = id;
+  m.stamp_ns = monotonic_ns();
+  const dds_return_t rc = impl_->writer.write(m);
+  if (rc != DDS_RETCODE_OK) {
+    throw std::runtime_error(std::string("announcing readiness failed: ") + dds_strretcode(rc));
+  }
+}
+
+ReadyAnnouncement::~ReadyAnnouncement() = default;
+
+std::unique_ptr<ReadyAnnouncement> announce_ready(const Participant& participant, ReadyRole role,
+                                                  int id) {
+  return std::make_unique<ReadyAnnouncement>(participant, role, id);
+}
+
+struct ReadyWatch::Impl {
+  explicit Impl(const Participant& p) : topic(p), reader(p, topic, ready_qos()) {}
+  Topic<ReadyMsg> topic;
+  Reader<ReadyMsg> reader;
+};
+
+ReadyWatch::ReadyWatch(const Participant& participant)
+    : impl_(std::make_unique<Impl>(participant)) {}
+
+ReadyWatch::~ReadyWatch() = default;
+
+int ReadyWatch::poll() noexcept {
+  int fresh = 0;
+  for (;;) {
+    auto loan = impl_->reader.take_loan();
+    if (loan.empty()) break;
+    for (const auto& [m, info] : loan) {
+      if (!info.valid_data) continue;
+      if (m.role == static_cast<std::int32_t>(ReadyRole::kPlant)) {
+        fresh += plant_ ? 0 : 1;
+        plant_ = true;
+      } else if (m.role == static_cast<std::int32_t>(ReadyRole::kAgent)) {
+        fresh += agents_.insert(m.id).second ? 1 : 0;
+      }
+    }
+  }
+  return fresh;
+}
+
+std::vector<int> ReadyWatch::missing_agents(const std::vector<int>& ids) const {
+  std::vector<int> missing;
+  for (int i : ids) {
+    if (!agent_ready(i)) missing.push_back(i);
+  }
+  return missing;
+}
+
+std::vector<int> ReadyWatch::missing_agents(int n) const {
+  std::vector<int> ids;
+  for (int i = 1; i <= n; ++i) ids.push_back(i);
+  return missing_agents(ids);
+}
+
+}  // namespace cefc::dds

@@ -1,0 +1,51 @@
+// `cefc run --net packet`: every robot in its own network namespace behind the packet
+// router (`cefc-netem`, netem/README.md "Packet router"). Robot r = 0..n lives in
+// namespace cefc<RUN>_r<r> at 10.213.<b>.<r+1>; the plant (which also plays robot 0, the
+// reference) runs in robot 0's namespace and serves every robot. The router applies the
+// scenario's network section per directed link (--default, --link, --seed; windows are
+// rejected by the caller: the router has none). The plant's own traffic (0->i for
+// i >= 2, i->0) is left unimpaired; 0->1 is robot 0's state link and so also carries
+// robot 1's poses.
+//
+// start(): `cefc-netem layout`, then `cefc-netem up` as net_sup's child 0 ("router"),
+// waits until its state file says "routing" (20 s), then writes each robot's Cyclone
+// XML (DIR/dds/r<r>.xml: its address, no multicast, peers = every robot). Throws
+// std::runtime_error naming the step that failed (with the log's tail). Teardown:
+// down() (`cefc-netem down --run RUN`, idempotent) runs in every path once `up` was
+// started, from the destructor at the latest.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.hpp"
+#include "dds/config.hpp"
+#include "netem/link_model.hpp"
+#include "runtime/supervisor.hpp"
+
+namespace cefc::tools::run {
+
+struct PacketNet {
+  std::filesystem::path netem;               ///< the cefc-netem executable
+  std::string run;                           ///< the run id (1-6 chars of [0-9a-z])
+  std::filesystem::path logs;                ///< DIR/logs
+  std::vector<std::string> netns, address;   ///< by robot 0..n
+  bool up = false;
+  /// Starts the router (see above); child_xml[r] becomes robot r's config file.
+  void start(const core::Scenario& sc, const std::filesystem::path& out, const dds::ConfigOptions& cfg,
+             runtime::ProcessSupervisor& net_sup, std::vector<std::filesystem::path>& child_xml);
+  void down();
+  ~PacketNet() { down(); }
+};
+
+/// The ip tool (iproute2); throws std::runtime_error when it is not found.
+std::filesystem::path find_ip();
+
+/// The router's per-link counters file (Router::dump_counters): {"links": {"i->j": {...}}}.
+std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::json& j);
+
+}  // namespace cefc::tools::run
