@@ -7,8 +7,9 @@
 # cefc-dds-config (NetworkInterface = the host's address, AllowMulticast false, every
 # host in Peers, ParticipantIndex auto with MaxAutoParticipantIndex covering the busiest
 # host), copies config and scenario to the host, starts cefc-plant and the cefc-agent
-# processes over ssh, relays the agents' readiness files to the plant's host (the
-# cross-host form of `cefc run`'s shared ready/ directory), waits for the plant's stop
+# processes over ssh, waits until they announced readiness over DDS (`cefc wait-ready`
+# on the plant's host; the plant itself reads the agents' announcements, so nothing is
+# relayed between hosts), waits for the plant's stop
 # tick, collects each host's results into OUT/hosts/<host>/ and merges the robots' rows
 # into OUT/trajectory.csv. Ctrl-C (or any failure) stops every process by the pid it
 # recorded on its host (`ssh host kill -TERM PID`).
@@ -32,7 +33,8 @@
 #   --mode M             lockstep (default) | realtime
 #   --set k=v            scenario override for every process (repeatable)
 #   --tag T              Cyclone Discovery/Tag (separates experiments on one domain)
-#   --bin-dir DIR        where cefc-agent and cefc-plant are on the hosts (default: PATH);
+#   --bin-dir DIR        where cefc-agent, cefc-plant (and cefc, on the plant's host) are
+#                        on the hosts (default: PATH);
 #                        a CMake build tree is accepted in --local-netns mode
 #   --dds-config-bin F   the local cefc-dds-config (default: PATH, then ../../build*/dds)
 #   --remote-dir DIR     working directory on every host (default /tmp/cefc-<run>)
@@ -340,7 +342,7 @@ log "run $run_id: $nh hosts, $n robots, plant on ${hosts[plant_host]}, domain $d
 peer_args=()
 for ((h = 0; h < nh; h++)); do peer_args+=(--peer "${addrs[h]}"); done
 for ((h = 0; h < nh; h++)); do
-  cmd=("$dds_bin" --domain "$domain" --participants "$procs_max" --interface "${addrs[h]}"
+  cmd=("$dds_bin" --domain "$domain" --participants "$((procs_max + 1))" --interface "${addrs[h]}"
        "${peer_args[@]}" --output "$out/configs/${hosts[h]}.xml")
   [ -z "$tag" ] || cmd+=(--tag "$tag")
   if [ "$dry" -eq 1 ]; then show "$(q "${cmd[@]}")"; else "${cmd[@]}" > /dev/null; fi
@@ -351,14 +353,13 @@ done
 for ((h = 0; h < nh; h++)); do
   d=$(rdir "$h")
   if [ "$local_netns" -eq 1 ] && [ "$dry" -eq 0 ]; then rm -rf "$d"; mkdir -p "$d"; fi
-  remote "$h" "mkdir -p $(q "$d")/logs $(q "$d")/out $(q "$d")/ready && rm -f $(q "$d")/ready/* $(q "$d")/out/*"
+  remote "$h" "mkdir -p $(q "$d")/logs $(q "$d")/out && rm -f $(q "$d")/out/*"
   push "$h" "$out/scenario.yaml" "$d/scenario.yaml"
   push "$h" "$out/configs/${hosts[h]}.xml" "$d/dds.xml"
 done
 
-# 3. processes: the plant first (it waits for the readiness files), then the agents.
-common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --dds-config dds.xml
-        --ready-dir ready)
+# 3. processes: the plant first (it waits for the agents' DDS announcements), then the agents.
+common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --dds-config dds.xml)
 for s in "${sets[@]+"${sets[@]}"}"; do common+=(--set "$s"); done
 start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --robots all \
   --start-timeout-ms $((start_timeout * 1000)))"
@@ -366,39 +367,20 @@ for ((r = 1; r <= n; r++)); do
   start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" --id "$r")"
 done
 
-# 4. readiness relay: agent_<i> files from the agents' hosts to the plant's ready/.
-relay_ready() {
-  local r h pd deadline=$((SECONDS + start_timeout))
-  declare -A relayed=()
+# 4. readiness over DDS: the plant waits for the agents' announcements itself (topic
+# cefc_Ready, idl/ready.hpp); `cefc wait-ready` on the plant's host reports when the
+# plant and every agent announced (or who is missing after --start-timeout). No files
+# are relayed between hosts. (One extra participant: the configs count procs_max + 1.)
+wait_ready() {
+  local pd
   pd=$(rdir "$plant_host")
-  while [ ${#relayed[@]} -lt "$n" ]; do
-    [ $SECONDS -lt $deadline ] || { log "start timeout: agents ready ${!relayed[*]} of 1..$n"; return 1; }
-    for ((h = 0; h < nh; h++)); do
-      [ "$h" -ne "$plant_host" ] || continue
-      local ls_out
-      ls_out=$(remote "$h" "ls $(q "$(rdir "$h")")/ready 2>/dev/null; true") || true
-      for f in $ls_out; do
-        r=${f#agent_}
-        [[ "$f" == agent_* && -z "${relayed[$r]:-}" ]] || continue
-        remote "$plant_host" "touch $(q "$pd")/ready/$f"
-        relayed[$r]=1
-      done
-    done
-    for ((r = 1; r <= n; r++)); do  # the plant's own host: same ready/ directory
-      [ "${robot_host[$r]}" -eq "$plant_host" ] && relayed[$r]=1
-    done
-    for ((j = 0; j < ${#names[@]}; j++)); do
-      kill -0 "${local_pids[j]}" 2> /dev/null || { log "${names[j]} ended before the start"; return 1; }
-    done
-    [ ${#relayed[@]} -ge "$n" ] || sleep 0.3
-  done
-  log "all $n agents ready, relayed to ${hosts[plant_host]}"
+  remote "$plant_host" "cd $(q "$pd") && $(q "$(bin cefc tools)") wait-ready --domain $domain --robots $n --dds-config dds.xml --timeout $start_timeout > logs/wait_ready.log 2>&1" \
+    || { log "not ready within $start_timeout s: $(remote "$plant_host" "tail -1 $(q "$pd")/logs/wait_ready.log" 2> /dev/null)"; return 1; }
+  log "plant and all $n agents ready (DDS)"
 }
 t_start=$SECONDS
 failed=0
-if [ "$dry" -eq 1 ]; then
-  show "# relay: poll 'ls ready' on every agent host, 'touch ready/agent_<i>' on ${hosts[plant_host]}"
-elif ! relay_ready; then
+if ! wait_ready; then
   failed=1
 fi
 

@@ -2,6 +2,7 @@
 # deploy/hosts/launch.sh --dry-run: for a text and a YAML inventory it prints, and does
 # not run, one cefc-dds-config per host (its own address, every host as a peer), the
 # copies, one ssh start per process (plant once, each robot once, on its host), the
+# readiness wait over DDS (`cefc wait-ready` on the plant's host, no relay), the
 # stop-by-pid commands and the collection; bad inventories exit 2 naming the problem.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -24,7 +25,7 @@ check() {  # check FILE DOMAIN
   local o=$1 d=$2
   [ "$(grep -c 'cefc-dds-config ' "$o")" -eq 2 ] || fail "$o: expected 2 cefc-dds-config lines"
   for a in 10 11; do
-    grep -q -- "--domain $d --participants 2 --interface 192.168.10.$a --peer 192.168.10.10 --peer 192.168.10.11 " "$o" \
+    grep -q -- "--domain $d --participants 3 --interface 192.168.10.$a --peer 192.168.10.10 --peer 192.168.10.11 " "$o" \
       || fail "$o: config of 192.168.10.$a"
   done
   grep -q "^+ ssh .* pc0 'cd .* exec cefc-plant .*--domain $d .*--robots all" "$o" || fail "$o: plant start"
@@ -34,6 +35,8 @@ check() {  # check FILE DOMAIN
     grep -q "^+ ssh .* robot@pc1.lan '.*exec cefc-agent .*--id $r " "$o" || fail "$o: agent $r on pc1"
   done
   [ "$(grep -c 'exec cefc-agent' "$o")" -eq 3 ] || fail "$o: three agents"
+  grep -q "^+ ssh .* pc0 '.*cefc wait-ready --domain $d --robots 3 --dds-config dds.xml" "$o" || fail "$o: readiness over DDS on the plant's host"
+  ! grep -q "ready-dir\|touch .*ready/" "$o" || fail "$o: readiness files are gone"
   [ "$(grep -c 'kill -TERM $(cat ' "$o")" -eq 4 ] || fail "$o: stop by pid for 4 processes"
   grep -q "^+ scp .*scenario.yaml robot@pc1.lan:" "$o" || fail "$o: scenario copied"
   grep -Eq "^\+ (scp -q -r|rsync -a).*robot@pc1.lan:.*/out" "$o" || fail "$o: results collected"

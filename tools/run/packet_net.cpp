@@ -107,57 +107,60 @@ void PacketNet::start(const core::Scenario& sc, const fs::path& out, const dds::
   PacketNet& net = *this;
   const int n = sc.n();
   std::error_code ec;
-  const fs::path logs = out / "logs";
-    net.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
-    net.run = pick_run_id();
-    net.logs = logs;
-    const int robots = n + 1;
-    read_layout(net, robots);
-    std::vector<std::string> argv{net.netem.string(), "up", "--robots", std::to_string(robots), "--run",
-                                  net.run, "--seed", std::to_string(sc.seed), "--counters",
-                                  (out / "router.json").string()};
-    if (!sc.network.default_spec.empty()) argv.insert(argv.end(), {"--default", sc.network.default_spec});
-    // The scenario's links are the state links between chain neighbours (0 -> 1 included).
-    // The plant's own traffic (poses to robot i, commands back) must not be impaired
-    // where the sample model has no link: 0 -> i for i >= 2 and i -> 0 for every i.
-    std::map<std::string, std::string> links = sc.network.links;
-    for (int i = 1; i <= n; ++i) {
-      if (i >= 2) links.emplace("0->" + std::to_string(i), "");
-      links.emplace(std::to_string(i) + "->0", "");
+  logs = out / "logs";
+  net.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
+  net.run = pick_run_id();
+
+  const int robots = n + 1;
+  read_layout(net, robots);
+  std::vector<std::string> argv{net.netem.string(), "up", "--robots", std::to_string(robots), "--run",
+                                net.run, "--seed", std::to_string(sc.seed), "--counters",
+                                (out / "router.json").string()};
+  if (!sc.network.default_spec.empty()) argv.insert(argv.end(), {"--default", sc.network.default_spec});
+  // The scenario's links are the state links between chain neighbours (0 -> 1 included).
+  // The plant's own traffic (poses to robot i, commands back) must not be impaired
+  // where the sample model has no link: 0 -> i for i >= 2 and i -> 0 for every i.
+  std::map<std::string, std::string> links = sc.network.links;
+  for (int i = 1; i <= n; ++i) {
+    if (i >= 2) links.emplace("0->" + std::to_string(i), "");
+    links.emplace(std::to_string(i) + "->0", "");
+  }
+  for (const auto& [key, spec] : links) argv.insert(argv.end(), {"--link", key + "=" + spec});
+  net.up = true;  // from here on `down` runs in every path
+  net_sup.spawn("router", argv, logs / "router.log");
+  const fs::path state = fs::path("/run/cefc-netem") / (net.run + ".json");
+  const auto t_up = Clock::now();
+  for (;;) {
+    if (runtime::stop_requested()) throw std::runtime_error("interrupted while cefc-netem was setting up");
+    net_sup.poll();
+    if (!net_sup.child(0).running()) {
+      throw std::runtime_error("cefc-netem up exited (" + net_sup.child(0).exit->describe() +
+                               "); its log ends with:\n" + runtime::log_tail(logs / "router.log", 8));
     }
-    for (const auto& [key, spec] : links) argv.insert(argv.end(), {"--link", key + "=" + spec});
-    net.up = true;  // from here on `down` runs in every path
-    net_sup.spawn("router", argv, logs / "router.log");
-    const fs::path state = fs::path("/run/cefc-netem") / (net.run + ".json");
-    const auto t_up = Clock::now();
-    for (;;) {
-      if (runtime::stop_requested()) throw std::runtime_error("interrupted while cefc-netem was setting up");
-      net_sup.poll();
-      if (!net_sup.child(0).running()) {
-        throw std::runtime_error("cefc-netem up exited (" + net_sup.child(0).exit->describe() +
-                                 "); its log ends with:\n" + runtime::log_tail(logs / "router.log", 8));
-      }
-      std::ifstream f(state);
-      const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-      if (text.find("\"routing\"") != std::string::npos) break;
-      if (seconds_since(t_up) > 20.0) {
-        throw std::runtime_error("cefc-netem not routing after 20 s (see " + (logs / "router.log").string() + ")");
-      }
-      std::this_thread::sleep_for(milliseconds(20));
+    std::ifstream f(state);
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    if (text.find("\"routing\"") != std::string::npos) break;
+    if (seconds_since(t_up) > 20.0) {
+      throw std::runtime_error("cefc-netem not routing after 20 s (see " + (logs / "router.log").string() + ")");
     }
-    // Each process its own Cyclone config: its namespace's address, unicast peers = every
-    // robot's address (the plant's is robot 0's).
-    const fs::path dds_dir = out / "dds";
-    fs::create_directories(dds_dir, ec);
-    for (int r = 0; r <= n; ++r) {
-      dds::ConfigOptions c = cfg;
-      c.interface_address = net.address[static_cast<size_t>(r)];
-      c.allow_multicast = false;
-      c.peers = net.address;
-      c.participants = 2;  // one process per namespace, plus a probe
-      child_xml[static_cast<size_t>(r)] = dds_dir / ("r" + std::to_string(r) + ".xml");
-      dds::write_config_file(child_xml[static_cast<size_t>(r)].string(), c);
-    }
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  // Each process its own Cyclone config: its namespace's address, unicast peers = every
+  // robot's address (the plant's is robot 0's).
+  const fs::path dds_dir = out / "dds";
+  fs::create_directories(dds_dir, ec);
+  for (int r = 0; r <= n; ++r) {
+    dds::ConfigOptions c = cfg;
+    c.interface_address = net.address[static_cast<size_t>(r)];
+    c.allow_multicast = false;
+    c.peers = net.address;
+    c.participants = 2;  // one process per namespace, plus a probe
+    std::string file = "r";  // (not "r" + to_string: GCC 12 -Wrestrict false positive)
+    file += std::to_string(r);
+    file += ".xml";
+    child_xml[static_cast<size_t>(r)] = dds_dir / file;
+    dds::write_config_file(child_xml[static_cast<size_t>(r)].string(), c);
+  }
 }
 
 }  // namespace cefc::tools::run
