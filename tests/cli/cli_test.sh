@@ -60,6 +60,14 @@ sim_errors)
   expect_bad 'cannot open scenario file' sim "$tmp/missing.yaml" --out "$tmp/o5"
   expect_bad '--out' sim "$small"
   [[ ! -e $tmp/o1 ]] || fail "a rejected scenario created its output directory"
+  # cefc run has no exact reading: rejected before any process starts (no directory).
+  expect_bad 'reading = "exact" is not supported by cefc run' run "$small" --out "$tmp/o6" --set reading=exact
+  [[ ! -e $tmp/o6 ]] || fail "cefc run with reading exact created its output directory"
+  expect_bad '--mode' run "$small" --out "$tmp/o7" --mode fast
+  # wait-ready on a domain where nobody announces: exit 3, names who is missing.
+  set +e; "$cefc" wait-ready --domain 230 --robots 2 --timeout 0.3 > /dev/null 2> "$tmp/err"; rc=$?; set -e
+  [[ $rc -eq 3 ]] || fail "wait-ready without processes exited $rc, expected 3"
+  grep -q 'not ready after 0.3 s (domain 230): plant; agents 1, 2' "$tmp/err" || fail "wait-ready: $(cat "$tmp/err")"
   ;;
 sim_interrupt)
   # A run of ~10^9 steps, stopped by SIGINT: exit 130, a complete CSV, a summary.
