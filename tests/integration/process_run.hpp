@@ -264,7 +264,7 @@ inline std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
 /// A row's 11 numbers: t, x, y, theta, v, e, E, q.
 inline std::vector<double> columns(const io::TrajectoryRow& r) {
   return {r.t, r.pose.x, r.pose.y, r.pose.theta, r.v.x(), r.v.y(),
-          r.e.x(), r.e.y(), r.E.x(), r.E.y(), r.q};
+          r.e.x(), r.e.y(), r.E.x(), r.E.y(), r.q, r.V};
 }
 
 /// Fails (fatally) at the first column of A and B that differs in any bit.

@@ -69,6 +69,10 @@ void expect_lockstep_equals_sim(const fs::path& scenario, int domain, const std:
       EXPECT_EQ(sa[k], sb[k]) << k;
     }
   }
+  // Readiness came over DDS (cefc wait-ready): no ready files, the waiter's log says so.
+  EXPECT_FALSE(fs::exists(run_out / "ready"));
+  EXPECT_EQ(sb["extra"]["distributed"]["readiness"], "dds");
+  EXPECT_NE(file_text(run_out / "logs" / "wait_ready.log").find("ready: plant and agents"), std::string::npos);
   expect_run_children_gone(run_out);
   expect_all_gone(sup);
 }
@@ -310,7 +314,14 @@ TEST(RunSignals, CefcRunStopsItsChildrenOnSigintAndWritesResults) {
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const size_t run = sup.spawn("run", run_args(sc, out, 9, "lockstep"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_files({out / "ready" / "plant"}, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  // Started: the run's `cefc wait-ready` saw every announcement over DDS.
+  const auto ready_deadline = std::chrono::steady_clock::now() + milliseconds(30000);
+  while (file_text(out / "logs" / "wait_ready.log").find("ready: ") == std::string::npos &&
+         std::chrono::steady_clock::now() < ready_deadline) {
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  ASSERT_NE(file_text(out / "logs" / "wait_ready.log").find("ready: "), std::string::npos)
+      << file_text(dir.path() / "run.log");
   std::this_thread::sleep_for(milliseconds(1000));
   ::kill(sup.child(run).pid, SIGINT);
   ASSERT_TRUE(sup.wait(run, milliseconds(10000))) << "cefc run still running 10 s after SIGINT";
