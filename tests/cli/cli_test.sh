@@ -79,7 +79,7 @@ sim_interrupt)
   set +e; wait "$pid"; rc=$?; set -e
   [[ $rc -eq 130 ]] || fail "exit $rc after SIGINT, expected 130"
   last=$(tail -1 "$tmp/out/trajectory.csv")
-  [[ $(awk -F, '{print NF}' <<< "$last") -eq 12 ]] || fail "last CSV row incomplete: $last"
+  [[ $(awk -F, '{print NF}' <<< "$last") -eq 13 ]] || fail "last CSV row incomplete: $last"
   /usr/bin/python3 - "$tmp/out/summary.json" "$tmp/out/trajectory.csv" <<'PY' || fail "interrupted summary"
 import json, sys
 s = json.load(open(sys.argv[1]))

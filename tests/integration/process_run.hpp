@@ -235,6 +235,7 @@ class RowSink : public sim::StepSink {
       r.e = s.law[i].e;
       r.E = s.law[i].E;
       r.q = s.law[i].q;
+      r.V = s.law[i].V;
       rows.push_back(r);
     }
   }

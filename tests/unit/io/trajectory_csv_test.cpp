@@ -47,8 +47,8 @@ TEST(TrajectoryCsv, HeaderAndRowOrder) {
   const auto lines = lines_of(f);
   ASSERT_EQ(lines.size(), 10u);
   EXPECT_EQ(lines[0], "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V");
-  EXPECT_EQ(lines[1], "0,0,0,2,0,0.25,-0.5,0,0,0,0,0");
-  EXPECT_EQ(lines[6], "0.5,2,2,2,0,0.25,-0.5,0,0,0,0,0");
+  EXPECT_EQ(lines[1], "0,0,0,2,0,0.25,-0.5,0,0,0,0,0,0");
+  EXPECT_EQ(lines[6], "0.5,2,2,2,0,0.25,-0.5,0,0,0,0,0,0");
 }
 
 TEST(TrajectoryCsv, DoublesRoundTripBitForBit) {
