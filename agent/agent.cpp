@@ -14,6 +14,7 @@
 #include "agent/file_sink.hpp"
 #include "agent/lockstep_driver.hpp"
 #include "agent/realtime_loop.hpp"
+#include "idl/ready.hpp"
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
 #include "runtime/log.hpp"
@@ -46,10 +47,12 @@ int exit_code(RunEnd end) {
 }
 
 // Waits until DDS matched the neighbours' state writers (exactly), the neighbours'
-// readers, the plant's pose writer, command reader and tick writer; then writes the
-// readiness file. Returns false when stopped by a signal first.
+// readers, the plant's pose writer, command reader and tick writer; then announces
+// readiness over DDS (idl/ready.hpp; `announcement` keeps it alive) and writes the
+// readiness file when --ready-dir is given. Returns false when stopped by a signal first.
 bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
-                std::vector<int>& ready_ids, double& match_ms) {
+                std::vector<int>& ready_ids, double& match_ms,
+                std::unique_ptr<dds::ReadyAnnouncement>& announcement) {
   const auto start = Steady::now();
   auto last_progress = start;
   const int ew = t.expected_state_writers();
@@ -69,6 +72,7 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
         std::filesystem::create_directories(opt.ready_dir);
         runtime::write_file_atomic(opt.ready_dir / ("agent_" + std::to_string(opt.id)), "ready\n");
       }
+      announcement = dds::announce_ready(t.participant(), dds::ReadyRole::kAgent, opt.id);
       log.info("ready: matched neighbour writers {} (robots {}), plant, in {:.0f} ms",
                m.state_writers, fmt_ids(ready_ids), match_ms);
       return true;
@@ -115,7 +119,8 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
 
   std::vector<int> ready_ids;
   double match_ms = 0.0;
-  const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms);
+  std::unique_ptr<dds::ReadyAnnouncement> announcement;
+  const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms, announcement);
   const RunEnd end = rt ? realtime->run(g_stop)
                         : lockstep->run(g_stop, std::chrono::milliseconds(opt.step_timeout_ms));
   if (end == RunEnd::kSendFailed) log->error("DDS write failed: {}", transport.last_error());

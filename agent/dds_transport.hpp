@@ -43,6 +43,8 @@ class DdsTransport final : public Transport {
   /// Robot ids of the matched neighbour state writers (from their partitions).
   std::vector<int> matched_neighbour_ids() const;
   std::int64_t deadline_misses() const;
+  /// The participant (readiness announcements, idl/ready.hpp).
+  const dds::Participant& participant() const { return participant_; }
   /// The last write's error text ("" after a successful one).
   const std::string& last_error() const { return last_error_; }
 

@@ -23,7 +23,7 @@ sim_outputs)
   # 200 steps / 4 = 50 recorded steps, 3 robots (0, 1, 2): 150 rows + header.
   rows=$(($(wc -l < "$tmp/out/trajectory.csv") - 1))
   [[ $rows -eq 150 ]] || fail "trajectory.csv has $rows rows, expected 150"
-  [[ $(head -1 "$tmp/out/trajectory.csv") == "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q" ]] || fail "header"
+  [[ $(head -1 "$tmp/out/trajectory.csv") == "t,robot,x,y,theta,vx,vy,ex,ey,Ex,Ey,q,V" ]] || fail "header"
   [[ $(sed -n 2,4p "$tmp/out/trajectory.csv" | cut -d, -f2 | tr '\n' ' ') == "0 1 2 " ]] || fail "robot order"
   /usr/bin/python3 - "$tmp/out/summary.json" <<'PY' || fail "summary.json content"
 import json, sys
@@ -60,6 +60,14 @@ sim_errors)
   expect_bad 'cannot open scenario file' sim "$tmp/missing.yaml" --out "$tmp/o5"
   expect_bad '--out' sim "$small"
   [[ ! -e $tmp/o1 ]] || fail "a rejected scenario created its output directory"
+  # cefc run has no exact reading: rejected before any process starts (no directory).
+  expect_bad 'reading = "exact" is not supported by cefc run' run "$small" --out "$tmp/o6" --set reading=exact
+  [[ ! -e $tmp/o6 ]] || fail "cefc run with reading exact created its output directory"
+  expect_bad '--mode' run "$small" --out "$tmp/o7" --mode fast
+  # wait-ready on a domain where nobody announces: exit 3, names who is missing.
+  set +e; "$cefc" wait-ready --domain 230 --robots 2 --timeout 0.3 > /dev/null 2> "$tmp/err"; rc=$?; set -e
+  [[ $rc -eq 3 ]] || fail "wait-ready without processes exited $rc, expected 3"
+  grep -q 'not ready after 0.3 s (domain 230): plant; agents 1, 2' "$tmp/err" || fail "wait-ready: $(cat "$tmp/err")"
   ;;
 sim_interrupt)
   # A run of ~10^9 steps, stopped by SIGINT: exit 130, a complete CSV, a summary.
@@ -71,7 +79,7 @@ sim_interrupt)
   set +e; wait "$pid"; rc=$?; set -e
   [[ $rc -eq 130 ]] || fail "exit $rc after SIGINT, expected 130"
   last=$(tail -1 "$tmp/out/trajectory.csv")
-  [[ $(awk -F, '{print NF}' <<< "$last") -eq 12 ]] || fail "last CSV row incomplete: $last"
+  [[ $(awk -F, '{print NF}' <<< "$last") -eq 13 ]] || fail "last CSV row incomplete: $last"
   /usr/bin/python3 - "$tmp/out/summary.json" "$tmp/out/trajectory.csv" <<'PY' || fail "interrupted summary"
 import json, sys
 s = json.load(open(sys.argv[1]))
