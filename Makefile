@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= results
 
-.PHONY: deps configure build test test-unit test-integration demo bench clean
+.PHONY: deps configure build test test-unit test-integration test-container image demo bench clean
 
 deps:
 	./deploy/install-deps.sh
@@ -23,6 +23,13 @@ test-unit: build
 
 test-integration: build
 	ctest --test-dir $(BUILD) --output-on-failure -L integration
+
+test-container: build
+	ctest --test-dir $(BUILD) --output-on-failure -L container
+
+# The podman image from the working tree (local Debian base, cached by a source hash).
+image:
+	./deploy/container/build-image.sh
 
 demo: build
 	./deploy/demo.sh $(BUILD) $(OUT)

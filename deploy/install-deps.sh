@@ -6,7 +6,13 @@ pkgs=(build-essential cmake make git pkg-config
       cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev libfmt-dev
       libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      python3 python3-matplotlib python3-numpy iproute2 nftables)
+      python3 python3-matplotlib python3-numpy python3-yaml iproute2 nftables
+      # Containers (tests/deploy/container_*): podman with runc (this machine's sandbox
+      # needs runc and cgroupfs, given as flags), catatonit for pods' infra container,
+      # netavark/aardvark-dns for podman networks, mmdebstrap for the local Debian base
+      # image (no registry), podman-compose for compose.yaml.
+      podman runc catatonit netavark aardvark-dns containernetworking-plugins
+      mmdebstrap podman-compose)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -17,3 +17,24 @@ add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"
                      SKIP_RETURN_CODE 77 TIMEOUT 180)
+# Containers, for real (podman; skipped with 77 only where podman cannot run): one
+# fixture builds the image (cached by a hash of the sources: minutes once, seconds
+# after), then the lockstep runs in a pod, secure in a pod, on a per-container network
+# and with podman-compose compare with the host's `cefc sim`. Serial: they share the
+# image build and the 2 cores.
+add_test(NAME deploy_container_image COMMAND ${_d}/container_image_test.sh)
+set_tests_properties(deploy_container_image PROPERTIES FIXTURES_SETUP cefc_image TIMEOUT 1800)
+foreach(_m pod pod-secure net)
+  add_test(NAME deploy_container_${_m}
+           COMMAND ${_d}/container_run_test.sh ${CMAKE_BINARY_DIR} ${_m})
+  set_tests_properties(deploy_container_${_m} PROPERTIES TIMEOUT 300)
+endforeach()
+add_test(NAME deploy_container_compose
+         COMMAND ${_d}/container_compose_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_container_compose PROPERTIES TIMEOUT 300)
+set(_ct deploy_container_pod deploy_container_pod-secure deploy_container_net
+        deploy_container_compose)
+set_tests_properties(${_ct} PROPERTIES FIXTURES_REQUIRED cefc_image
+                     REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>")
+set_tests_properties(deploy_container_image ${_ct} PROPERTIES
+                     LABELS "integration;deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL ON)

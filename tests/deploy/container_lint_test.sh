@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# deploy/container: no docker engine here, so the files are checked statically:
+# deploy/container, checked statically (the container_* tests run them with podman):
 # compose.yaml is valid YAML with plant + 3 agents on one user-defined network, each
 # with a fixed address whose Cyclone config (made by make-configs.sh with
 # cefc-dds-config) pins that address, multicast off, every service in Peers; the
-# Dockerfile is Debian 12, apt only, CMake, entrypoint cefc-agent.
+# Dockerfile is Debian 12 (its base ARGs default to debian:12, debian:12-slim), apt
+# only, CMake, entrypoint cefc-agent.
 #   container_lint_test.sh CEFC_DDS_CONFIG_BINARY
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../../deploy/container" && pwd)
@@ -44,8 +45,10 @@ for name, a in addrs.items():
     assert iface == a and mc == "false" and peers == sorted(addrs.values()) and dom == "42", \
         (name, iface, mc, peers, dom)
 d = open(f"{here}/Dockerfile").read()
-froms = re.findall(r"^FROM\s+(\S+)", d, re.M)
-assert froms and all(f.startswith("debian:12") for f in froms), froms
+args = dict(re.findall(r"^ARG\s+(\w+)=(\S+)", d, re.M))
+froms = [args.get(f[2:-1], f) if f.startswith("${") else f
+         for f in re.findall(r"^FROM\s+(\S+)", d, re.M)]
+assert len(froms) == 2 and all(f.startswith("debian:12") for f in froms), froms
 assert re.search(r'^ENTRYPOINT \["/usr/local/bin/cefc-agent"\]', d, re.M)
 assert "cmake -S" in d and "cmake --build" in d
 for bad in ("pip install", "curl ", "wget ", "add-apt-repository"):
