@@ -5,6 +5,13 @@
 set -euo pipefail
 src=$(cd "$(dirname "$0")/../../deploy/systemd" && pwd)
 command -v systemd-analyze > /dev/null || { echo "SKIP: systemd-analyze not available"; exit 77; }
+# The daemons' units: restart on failure, keystore private/ (CA keys) hidden.
+for u in cefc-agent@.service cefc-plant.service; do
+  for want in Restart=on-failure InaccessiblePaths=-/etc/cefc/keys/private; do
+    grep -qx "$want" "$src/$u" || { echo "FAIL: $u lacks $want"; exit 1; }
+  done
+done
+grep -q '^After=.*cefc-plant.service' "$src/cefc-agent@.service" || { echo "FAIL: agent not ordered after the plant"; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/bin" "$tmp/etc" "$tmp/units"
