@@ -32,6 +32,9 @@
 #   --mode M             lockstep (default) | realtime
 #   --set k=v            scenario override for every process (repeatable)
 #   --tag T              Cyclone Discovery/Tag (separates experiments on one domain)
+#   --keystore DIR       DDS Security: DIR made by `cefc keys` (enclaves plant, robot_<i>);
+#                        each process gets its own config (--keystore --enclave) and
+#                        only its enclave is copied to its host (REMOTE_DIR/keys/)
 #   --bin-dir DIR        where cefc-agent and cefc-plant are on the hosts (default: PATH);
 #                        a CMake build tree is accepted in --local-netns mode
 #   --dds-config-bin F   the local cefc-dds-config (default: PATH, then ../../build*/dds)
@@ -56,7 +59,7 @@ die() { echo "$prog: $*" >&2; exit 2; }
 log() { echo "$prog: $*" >&2; }
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; }
 
-out="" domain="" mode=lockstep tag="" bin_dir="" dds_bin="" remote_dir=""
+out="" domain="" mode=lockstep tag="" keystore="" bin_dir="" dds_bin="" remote_dir=""
 start_timeout=60 timeout=0 dry=0 local_netns=0 keep_netns=0
 sets=() ssh_opts=(-o BatchMode=yes -o ConnectTimeout=10) pos=()
 while [ $# -gt 0 ]; do
@@ -67,6 +70,7 @@ while [ $# -gt 0 ]; do
     --mode) mode=$2; shift 2 ;;
     --set) sets+=("$2"); shift 2 ;;
     --tag) tag=$2; shift 2 ;;
+    --keystore) keystore=$2; shift 2 ;;
     --bin-dir) bin_dir=$2; shift 2 ;;
     --dds-config-bin) dds_bin=$2; shift 2 ;;
     --remote-dir) remote_dir=$2; shift 2 ;;
@@ -85,6 +89,7 @@ done
 inventory=${pos[0]} scenario=${pos[1]}
 [ -r "$inventory" ] || die "inventory $inventory: cannot read"
 [ -r "$scenario" ] || die "scenario $scenario: cannot read"
+[ -z "$keystore" ] || [ -d "$keystore/enclaves" ] || die "--keystore $keystore: no enclaves/ (make it with cefc keys)"
 case "$mode" in lockstep|realtime) ;; *) die "--mode $mode (allowed: lockstep, realtime)" ;; esac
 [[ "$start_timeout" =~ ^[0-9]+$ && "$start_timeout" -gt 0 ]] || die "--start-timeout $start_timeout (integer seconds > 0)"
 [[ "$timeout" =~ ^[0-9]+$ ]] || die "--timeout $timeout (integer seconds >= 0)"
@@ -337,13 +342,26 @@ fi
 log "run $run_id: $nh hosts, $n robots, plant on ${hosts[plant_host]}, domain $domain, mode $mode"
 
 # 1. configs: same peers and index range everywhere, each pinned to its own address.
+enclaves_of() {  # the enclaves of host $1's processes: plant, robot_<i>
+  [ "$1" -ne "$plant_host" ] || echo plant
+  for ((r = 1; r <= n; r++)); do [ "${robot_host[$r]}" -ne "$1" ] || echo "robot_$r"; done
+}
 peer_args=()
 for ((h = 0; h < nh; h++)); do peer_args+=(--peer "${addrs[h]}"); done
 for ((h = 0; h < nh; h++)); do
   cmd=("$dds_bin" --domain "$domain" --participants "$procs_max" --interface "${addrs[h]}"
-       "${peer_args[@]}" --output "$out/configs/${hosts[h]}.xml")
+       "${peer_args[@]}")
   [ -z "$tag" ] || cmd+=(--tag "$tag")
-  if [ "$dry" -eq 1 ]; then show "$(q "${cmd[@]}")"; else "${cmd[@]}" > /dev/null; fi
+  if [ -n "$keystore" ]; then  # one config per process: its own enclave
+    for e in $(enclaves_of "$h"); do
+      [ "$dry" -eq 1 ] || [ -d "$keystore/enclaves/$e" ] || die "--keystore: no enclave $e"
+      ecmd=("${cmd[@]}" --keystore "$(rdir "$h")/keys" --enclave "$e" --output "$out/configs/${hosts[h]}-$e.xml")
+      if [ "$dry" -eq 1 ]; then show "$(q "${ecmd[@]}")"; else "${ecmd[@]}" > /dev/null; fi
+    done
+  else
+    cmd+=(--output "$out/configs/${hosts[h]}.xml")
+    if [ "$dry" -eq 1 ]; then show "$(q "${cmd[@]}")"; else "${cmd[@]}" > /dev/null; fi
+  fi
 done
 
 # 2. namespaces (test mode), working directories, scenario and config on each host.
@@ -353,17 +371,23 @@ for ((h = 0; h < nh; h++)); do
   if [ "$local_netns" -eq 1 ] && [ "$dry" -eq 0 ]; then rm -rf "$d"; mkdir -p "$d"; fi
   remote "$h" "mkdir -p $(q "$d")/logs $(q "$d")/out $(q "$d")/ready && rm -f $(q "$d")/ready/* $(q "$d")/out/*"
   push "$h" "$out/scenario.yaml" "$d/scenario.yaml"
-  push "$h" "$out/configs/${hosts[h]}.xml" "$d/dds.xml"
+  if [ -z "$keystore" ]; then push "$h" "$out/configs/${hosts[h]}.xml" "$d/dds.xml"; continue; fi
+  for e in $(enclaves_of "$h"); do
+    push "$h" "$out/configs/${hosts[h]}-$e.xml" "$d/dds-$e.xml"
+    remote "$h" "mkdir -p $(q "$d")/keys/enclaves/$e && chmod 0700 $(q "$d")/keys"
+    for f in "$keystore/enclaves/$e"/*; do push "$h" "$f" "$d/keys/enclaves/$e/${f##*/}"; done
+  done
 done
 
 # 3. processes: the plant first (it waits for the readiness files), then the agents.
-common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --dds-config dds.xml
-        --ready-dir ready)
+common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --ready-dir ready)
 for s in "${sets[@]+"${sets[@]}"}"; do common+=(--set "$s"); done
-start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --robots all \
-  --start-timeout-ms $((start_timeout * 1000)))"
+cfg() { if [ -n "$keystore" ]; then echo "dds-$1.xml"; else echo dds.xml; fi; }
+start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --dds-config "$(cfg plant)" \
+  --robots all --start-timeout-ms $((start_timeout * 1000)))"
 for ((r = 1; r <= n; r++)); do
-  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" --id "$r")"
+  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" \
+    --dds-config "$(cfg "robot_$r")" --id "$r")"
 done
 
 # 4. readiness relay: agent_<i> files from the agents' hosts to the plant's ready/.

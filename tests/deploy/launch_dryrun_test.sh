@@ -2,7 +2,8 @@
 # deploy/hosts/launch.sh --dry-run: for a text and a YAML inventory it prints, and does
 # not run, one cefc-dds-config per host (its own address, every host as a peer), the
 # copies, one ssh start per process (plant once, each robot once, on its host), the
-# stop-by-pid commands and the collection; bad inventories exit 2 naming the problem.
+# stop-by-pid commands and the collection; with --keystore one secure config per
+# process and each enclave copied to its host only; bad inventories exit 2 naming the problem.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 launch="$repo/deploy/hosts/launch.sh"
@@ -47,6 +48,14 @@ if /usr/bin/python3 -c 'import yaml' 2> /dev/null; then
 else
   echo "note: YAML inventory not checked (no python3-yaml)"
 fi
+# --keystore: one config per process with its enclave; each host gets its enclaves only.
+for e in plant robot_1 robot_2 robot_3; do mkdir -p "$tmp/ks/enclaves/$e"; touch "$tmp/ks/enclaves/$e/cert.pem"; done
+"$launch" --dry-run --keystore "$tmp/ks" --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$repo/scenarios/paper.yaml" > "$tmp/ks.out" 2>&1
+[ "$(grep -c 'cefc-dds-config .*--keystore .*/keys --enclave ' "$tmp/ks.out")" -eq 4 ] || fail "ks: 4 secure configs"
+for e in plant robot_1; do grep -q "^+ scp .*/ks/enclaves/$e/cert.pem pc0:.*/keys/enclaves/$e/cert.pem" "$tmp/ks.out" || fail "ks: $e to pc0"; done
+for e in robot_2 robot_3; do grep -q "^+ scp .*/ks/enclaves/$e/cert.pem robot@pc1.lan:" "$tmp/ks.out" || fail "ks: $e to pc1"; done
+[ "$(grep -c '^+ scp .*/ks/enclaves/' "$tmp/ks.out")" -eq 4 ] || fail "ks: enclaves copied once each"
+grep -q "exec cefc-agent .*--dds-config dds-robot_3.xml --id 3 " "$tmp/ks.out" || fail "ks: agent 3's config"
 expect_2() {  # expect_2 NEEDLE INVENTORY_TEXT
   printf '%s\n' "$2" > "$tmp/bad.txt"
   local rc=0
