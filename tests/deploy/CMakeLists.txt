@@ -1,6 +1,7 @@
 # Tests of deploy/: the multi-host launcher (dry run; a real run over network namespaces,
-# root only), the systemd units, the container files and the experiment script.
-# Scripts exit 77 to skip (no root, no systemd-analyze, no python3-yaml).
+# root only), the systemd units, the container files (statically, and run with podman)
+# and the experiment script.
+# Scripts exit 77 to skip (no root, no systemd-analyze, no python3-yaml, no podman).
 set(_d ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME deploy_launch_dryrun COMMAND ${_d}/launch_dryrun_test.sh)
 add_test(NAME deploy_launch_netns COMMAND ${_d}/launch_netns_test.sh ${CMAKE_BINARY_DIR})
@@ -34,7 +35,8 @@ add_test(NAME deploy_container_compose
 set_tests_properties(deploy_container_compose PROPERTIES TIMEOUT 300)
 set(_ct deploy_container_pod deploy_container_pod-secure deploy_container_net
         deploy_container_compose)
+# The host's cefc (the reference `cefc sim`, `cefc keys`) and cefc-dds-config (configs).
 set_tests_properties(${_ct} PROPERTIES FIXTURES_REQUIRED cefc_image
-                     REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>")
+                     REQUIRED_FILES "$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-dds-config>")
 set_tests_properties(deploy_container_image ${_ct} PROPERTIES
                      LABELS "integration;deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL ON)
