@@ -58,7 +58,7 @@ chmod -R 0777 "$tmp/results"   # the image's user cefc (uid 990) writes there
 declare -a addr run_net
 case $mode in
   pod|pod-secure)
-    pm pod create --name "$pod" --network none > /dev/null
+    pm_pod_create --name "$pod" --network none > /dev/null
     run_net=(--pod "$pod")
     addr=(127.0.0.1 127.0.0.1 127.0.0.1 127.0.0.1)
     ;;
