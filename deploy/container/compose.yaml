@@ -1,21 +1,21 @@
-# Plant + 3 agents on a user-defined internal bridge network, lockstep, one Cyclone
-# config per container (mounted read-only). With podman (this is what
-# tests/deploy/container_compose_test.sh runs; run from deploy/container/):
-#   ./build-image.sh                          # the image, localhost/cefc:latest (cached)
-#   ./make-configs.sh [CEFC_DDS_CONFIG]       # dds/*.xml, scenario.yaml, results/
+# Plant + 3 agents, one container each, on an internal network of the project, lockstep.
+# With podman (what tests/deploy/container_compose_test.sh runs), from deploy/container/:
+#   ./build-image.sh                         # the image, localhost/cefc:latest (cached)
+#   ./make-configs.sh                        # scenario.yaml, results/
 #   podman-compose --podman-args "--runtime runc --cgroup-manager cgroupfs" \
 #     --podman-run-args "--ulimit nofile=1024:1024 --ulimit nproc=1024:1024" up
-#   podman-compose down                       # removes containers, pod and network
+#   podman-compose down                      # removes the containers and the network
 #   results: results/{plant,agent1,agent2,agent3}/robot_<i>.csv
-# (the --podman-args/--podman-run-args are this machine's: runc, cgroupfs, explicit
-# limits; elsewhere plain `podman-compose up` or `docker compose up`.) `up` returns when
-# all four have exited: the agents stop at the plant's stop tick.
-# Secure (DDS Security, keystore from `cefc keys`; each container mounts only its
-# enclave, read-only):
-#   ./make-configs.sh CEFC_DDS_CONFIG . KEYSTORE_DIR   # + keys/enclaves/<name>/, configs with <Security>
+# (--podman-args/--podman-run-args are this machine's: runc, cgroupfs, explicit limits;
+# elsewhere plain `podman-compose up` or `docker compose up`.) `up` returns when all
+# four have exited: the agents stop at the plant's stop tick.
+# Secure (DDS Security; each container mounts only its enclave, read-only):
+#   ./make-configs.sh . KEYSTORE_DIR          # + keys/enclaves/<name>/
 #   podman-compose ... -f compose.yaml -f compose.secure.yaml up
-# Each container pins Cyclone to its fixed address on cefc-net, multicast off, every
-# container in Peers (deploy/README.md "Network safety"); `internal: true`: no route out.
+# Addresses: the network's own (podman-compose 1.0.3 ignores ipv4_address and ipam), so
+# compose-start.sh resolves the four service names, and writes each container's Cyclone
+# config with cefc-dds-config: its own address as NetworkInterface, multicast off, the
+# four addresses as unicast peers. `internal: true`: no route out of the network.
 # The scenario must have 3 followers (robots: 4 entries), e.g. make-configs.sh's.
 name: cefc
 
@@ -24,45 +24,42 @@ x-agent: &agent
   restart: "no"
   stop_signal: SIGTERM
   stop_grace_period: 5s
+  environment: &env
+    CEFC_SERVICES: plant agent1 agent2 agent3
+    CEFC_DOMAIN: "42"
+  networks: [cefc-net]
   volumes:
-    - ./dds:/etc/cefc/dds:ro
+    - ./compose-start.sh:/etc/cefc/compose-start.sh:ro
     - ./scenario.yaml:/etc/cefc/scenario.yaml:ro
     - ./results:/var/lib/cefc/results
 
 services:
   plant:
     <<: *agent
-    entrypoint: ["/usr/local/bin/cefc-plant"]
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "plant", "/usr/local/bin/cefc-plant"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--out", "/var/lib/cefc/results/plant",
               "--robots", "all", "--mode", "lockstep", "--domain", "42",
-              "--dds-config", "/etc/cefc/dds/plant.xml", "--start-timeout-ms", "60000",
-              "--ready-dir", "/var/lib/cefc/results/ready"]
-    networks: {cefc-net: {ipv4_address: 172.28.0.10}}
+              "--start-timeout-ms", "60000", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent1:
     <<: *agent
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent1", "/usr/local/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "1",
               "--out", "/var/lib/cefc/results/agent1", "--mode", "lockstep",
-              "--domain", "42", "--dds-config", "/etc/cefc/dds/agent1.xml",
-              "--ready-dir", "/var/lib/cefc/results/ready"]
-    networks: {cefc-net: {ipv4_address: 172.28.0.11}}
+              "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent2:
     <<: *agent
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent2", "/usr/local/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "2",
               "--out", "/var/lib/cefc/results/agent2", "--mode", "lockstep",
-              "--domain", "42", "--dds-config", "/etc/cefc/dds/agent2.xml",
-              "--ready-dir", "/var/lib/cefc/results/ready"]
-    networks: {cefc-net: {ipv4_address: 172.28.0.12}}
+              "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent3:
     <<: *agent
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent3", "/usr/local/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "3",
               "--out", "/var/lib/cefc/results/agent3", "--mode", "lockstep",
-              "--domain", "42", "--dds-config", "/etc/cefc/dds/agent3.xml",
-              "--ready-dir", "/var/lib/cefc/results/ready"]
-    networks: {cefc-net: {ipv4_address: 172.28.0.13}}
+              "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]
 
 networks:
   cefc-net:
     driver: bridge
     internal: true   # DDS traffic stays between the containers
-    ipam:
-      config: [{subnet: 172.28.0.0/24}]

@@ -20,7 +20,7 @@ tag=$("$repo/deploy/container/build-image.sh" --check) \
 pm tag "$tag" "$cefc_image_repo:latest"
 proj="cefct$$"
 tmp=$(mktemp -d)
-cp "$repo/deploy/container/compose.yaml" "$tmp/"
+cp "$repo"/deploy/container/{compose.yaml,compose.secure.yaml,compose-start.sh} "$tmp/"
 pc=(podman-compose --podman-args "${cefc_podman[*]:1}" --podman-run-args "${cefc_ulimits[*]}"
     -p "$proj" -f "$tmp/compose.yaml")
 services=(plant agent1 agent2 agent3)
@@ -33,7 +33,7 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
-"$repo/deploy/container/make-configs.sh" "$build/dds/cefc-dds-config" "$tmp" > /dev/null
+"$repo/deploy/container/make-configs.sh" "$tmp" > /dev/null
 t0=$(date +%s.%N)
 timeout 240 "${pc[@]}" up > "$tmp/up.log" 2>&1 || true
 t1=$(date +%s.%N)
