@@ -27,7 +27,8 @@ command -v podman > /dev/null || { echo "SKIP: podman is not installed (deploy/i
 err=$(pm info 2>&1 > /dev/null) || { echo "SKIP: podman cannot run here: $(echo "$err" | tail -1)"; exit 77; }
 cefc=$build/tools/cefc
 gen=$build/dds/cefc-dds-config
-if [ "$mode" = pod-secure ] && ! "$cefc" keys --help > /dev/null 2>&1; then
+# (`cefc keys --help` exits 0 without the command too: CLI11 prints the main help.)
+if [ "$mode" = pod-secure ] && ! "$cefc" --help 2>&1 | grep -qE '^ +keys +'; then
   echo "SKIP: this build's cefc has no 'keys' command (DDS Security keystore, branch keys)"; exit 77
 fi
 tag=$("$repo/deploy/container/build-image.sh" --check) \
