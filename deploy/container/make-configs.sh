@@ -1,23 +1,30 @@
 #!/usr/bin/env bash
-# Writes the Cyclone configs compose.yaml mounts (dds/<service>.xml) with the one
-# generator, cefc-dds-config, and a 3-follower scenario (scenario.yaml) next to them.
-#   make-configs.sh [CEFC_DDS_CONFIG_BINARY [OUT_DIR]]     (OUT_DIR default: this folder)
+# Prepares what compose.yaml mounts: a 3-follower scenario (scenario.yaml) and results/
+# (writable by the image's user); with KEYSTORE_DIR (made by `cefc keys init`, `cefc keys
+# plant`, `cefc keys robot DIR 1..3`) also keys/enclaves/{plant,robot_1,robot_2,robot_3}/
+# (copies, owned by uid 990 when run as root) for compose.secure.yaml. The Cyclone
+# configs are written inside each container at start by compose-start.sh with
+# cefc-dds-config (the addresses are the compose network's).
+#   make-configs.sh [OUT_DIR [KEYSTORE_DIR]]       (OUT_DIR default: this folder)
+# Exit 2 when an enclave is missing.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-gen=${1:-$(command -v cefc-dds-config || ls -t "$here"/../../build*/dds/cefc-dds-config 2> /dev/null | head -1)}
-[ -x "$gen" ] || { echo "make-configs.sh: cefc-dds-config not found (pass its path)" >&2; exit 2; }
-out=${2:-$here}
-mkdir -p "$out/dds" "$out/results"
+out=${1:-$here}
+ks=${2:-}
+mkdir -p "$out/results"
 chmod 0777 "$out/results"   # the containers run as user cefc
-declare -A addr=([plant]=172.28.0.10 [agent1]=172.28.0.11 [agent2]=172.28.0.12 [agent3]=172.28.0.13)
-peers=()
-for s in plant agent1 agent2 agent3; do peers+=(--peer "${addr[$s]}"); done
-for s in plant agent1 agent2 agent3; do
-  "$gen" --domain 42 --participants 1 --interface "${addr[$s]}" "${peers[@]}" --output "$out/dds/$s.xml"
-done
+if [ -n "$ks" ]; then
+  mkdir -p "$out/keys/enclaves"
+  for e in plant robot_1 robot_2 robot_3; do
+    [ -d "$ks/enclaves/$e" ] || { echo "make-configs.sh: no enclave $ks/enclaves/$e (cefc keys)" >&2; exit 2; }
+    rm -rf "${out:?}/keys/enclaves/$e"
+    cp -r "$ks/enclaves/$e" "$out/keys/enclaves/"
+  done
+  [ "$(id -u)" -ne 0 ] || chown -R 990:990 "$out/keys"
+fi
 cat > "$out/scenario.yaml" <<'YAML'
 # The paper's scenario with a third follower (1 m behind robot 2, same bearing).
 robots: [[0, 0, 0], [-4, 2, 0], [-8, 2, 0], [-10, 0, 0]]
 formation: [{L: 1.0, psi: 1.5707963267948966}, {L: 1.0, psi: 1.5707963267948966}]
 YAML
-echo "make-configs.sh: wrote $out/dds/{plant,agent1,agent2,agent3}.xml and $out/scenario.yaml"
+echo "make-configs.sh: wrote $out/scenario.yaml and $out/results/${ks:+ and $out/keys/enclaves/}"
