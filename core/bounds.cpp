@@ -138,6 +138,13 @@ FormationBounds formation_bounds(const std::vector<Vec2>& p0, const std::vector<
   return b;
 }
 
+FormationBounds formation_bounds(const Scenario& sc) {
+  const FormationChain chain(sc.n(), sc.formation);
+  std::vector<Vec2> p;
+  for (const auto& r : sc.robots) p.push_back(r.position());
+  return formation_bounds(p, chain.offsets(), ReferenceProfile(sc.reference), sc.limits);
+}
+
 std::optional<double> bound_ratio(bool converged, const std::optional<double>& formation_time,
                                   const std::optional<double>& bound) {
   if (!converged || !formation_time || !bound || !std::isfinite(*formation_time) ||

@@ -31,6 +31,7 @@
 #include "core/formation.hpp"
 #include "core/reference.hpp"
 #include "core/saturation.hpp"
+#include "core/scenario.hpp"
 
 namespace cefc::core {
 
@@ -44,6 +45,9 @@ struct FormationBounds {
 FormationBounds formation_bounds(const std::vector<Vec2>& p0, const std::vector<Vec2>& offsets,
                                  const ReferenceProfile& reference, const Limits& limits,
                                  double horizon_s = 1e6);
+
+/// The bounds of a scenario (its robots, formation, reference and limits).
+FormationBounds formation_bounds(const Scenario& scenario);
 
 /// formation_time / bound when the run converged and both are finite and the bound > 0;
 /// empty otherwise.

@@ -77,6 +77,33 @@ LawStatus solve_baseline(const LawParams& law, const Vec2* p, const Vec2* offset
   return finite ? LawStatus::kOk : LawStatus::kNonFiniteInput;
 }
 
+// The meet law at one instant (docs/long_chains.md): no algebraic loop, the exact chain
+// sums F_i, B_i and c from v0 = reference(t_k); the same arithmetic as compute_law's.
+LawStatus solve_meet(const LawParams& law, const Vec2* p, const Vec2* offsets, const Vec2& v0,
+                     LawOutput* out, int n) {
+  for (int i = 1; i <= n; ++i) out[i].e = position_error(p[i - 1], offsets[i], p[i]);
+  const Vec2 c = meet_common(law, v0, out[1].e);
+  Vec2 F = Vec2::Zero();
+  for (int i = 1; i <= n; ++i) {
+    if (i > 1) F = F + out[i].e;
+    out[i].relay.c = c;
+    out[i].relay.F = F;
+  }
+  Vec2 B = Vec2::Zero();
+  bool finite = true;
+  for (int i = n; i >= 1; --i) {
+    LawOutput& o = out[i];
+    o.relay.B = B;
+    o.E = 0.5 * (o.relay.F - B);
+    o.q = 0.0;
+    o.v = c + law.k * o.E;
+    o.V = 0.5 * o.e.squaredNorm();
+    finite &= is_finite(o.v);
+    B = B + o.e;
+  }
+  return finite ? LawStatus::kOk : LawStatus::kNonFiniteInput;
+}
+
 }  // namespace
 
 void ChainSolver::resize(int n_robots) { n_ = n_robots; }
@@ -94,6 +121,7 @@ LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* of
     case LawKind::kBaseline: s = solve_baseline(law, p, offsets, v0, out, n); break;
     case LawKind::kCoupled: s = solve_coupled<LawKind::kCoupled>(law, p, offsets, v0, out, n); break;
     case LawKind::kAdaptive: s = solve_coupled<LawKind::kAdaptive>(law, p, offsets, v0, out, n); break;
+    case LawKind::kMeet: s = solve_meet(law, p, offsets, v0, out, n); break;
   }
   if (s != LawStatus::kOk) {
     for (int j = 1; j <= n; ++j) out[j] = LawOutput{};

@@ -6,12 +6,17 @@
 //                              v_i = (v_{i-1} + q v_{i+1}) / (1 + q) + k E_i     (i < n)
 //             eqs. (11), (13): E_n = e_n,  v_n = v_{n-1} + k e_n                 (tail)
 //   adaptive, eq. (20):  the coupled law with q_i = k_d |e_{i+1}|
+//   meet (docs/long_chains.md): E_i = (F_i - B_i) / 2, F_i = sum_{j=2..i} e_j,
+//             B_i = sum_{j>i} e_j, v_i = c + k E_i, c = clamp_{v_track}(v_0 + k beta e_1)
+//             (per axis). F, B and c are relayed hop by hop (RobotView::pred_relay,
+//             follower_relay); the leader computes c, every robot passes it on.
 //
 // with e_i = p_{i-1} + offset_i - p_i (eq. 7). Where the neighbour velocities come from
 // (one step old over a network, or solved at one instant) is the caller's reading; see
 // chain_solver.hpp for the exact one.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -20,7 +25,7 @@
 
 namespace cefc::core {
 
-enum class LawKind : std::uint8_t { kBaseline, kCoupled, kAdaptive };
+enum class LawKind : std::uint8_t { kBaseline, kCoupled, kAdaptive, kMeet };
 
 /// Gains of a law. Plain struct; validate() once at the edge.
 struct LawParams {
@@ -28,14 +33,24 @@ struct LawParams {
   double k = 1.0;   ///< error gain k (baseline: k_x = k_y = k) [1/s], > 0
   double q = 5.0;   ///< constant coupling ratio, eq. (9) [-], > 0 (coupled only)
   double kd = 50.0; ///< adaptive gain, q = k_d |e_{i+1}|, eq. (20) [1/m], > 0 (adaptive only)
+  double beta = 1.0;    ///< meet: weight of the leader's error e_1 in c [-], > 0
+  double vtrack = 0.8;  ///< meet: per-axis cap of the common velocity c [m/s], > 0
 
   /// Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;
 };
 
 const char* to_string(LawKind kind);
-/// Parses "baseline" | "coupled" | "adaptive"; throws std::invalid_argument otherwise.
+/// Parses "baseline" | "coupled" | "adaptive" | "meet"; throws std::invalid_argument otherwise.
 LawKind law_kind_from_string(const char* name);
+
+/// The chain sums of the meet law that a robot passes to its neighbours (zero for the
+/// other laws): c goes down the chain, F down, B up.
+struct Relay {
+  Vec2 c = Vec2::Zero();  ///< common velocity, computed by the leader [m/s]
+  Vec2 F = Vec2::Zero();  ///< F_i = sum_{j=2..i} e_j [m]
+  Vec2 B = Vec2::Zero();  ///< B_i = sum_{j>i} e_j [m]
+};
 
 /// What robot i knows at one control step (world frame).
 struct RobotView {
@@ -47,6 +62,10 @@ struct RobotView {
   Vec2 p_follower = Vec2::Zero();    ///< follower (i+1) position [m]
   Vec2 v_follower = Vec2::Zero();    ///< follower velocity [m/s]
   Vec2 offset_follower = Vec2::Zero();///< follower's link offset [m]
+  // The meet law only:
+  bool is_leader = false;            ///< robot 1: computes c from v_pred (robot 0) and e_1
+  Relay pred_relay;                  ///< predecessor's relay (its c and F)
+  Relay follower_relay;              ///< follower's relay (its B)
 };
 
 /// The law's result: the unsaturated velocity and its diagnostics.
@@ -56,6 +75,8 @@ struct LawOutput {
   Vec2 E = Vec2::Zero();  ///< coupled error E_i, eq. (9) / (11) [m] (baseline: e_i)
   double q = 0.0;         ///< coupling ratio used (0 for the baseline and the tail) [-]
   double V = 0.0;         ///< V_i = 1/2 |E_i|^2 / (1 + q), Theorem 2's eq. (14) [m^2]
+                          ///< (meet: 1/2 |e_i|^2)
+  Relay relay;            ///< what this robot passes on (meet law only)
 };
 
 enum class LawStatus : std::uint8_t { kOk, kNonFiniteInput };
@@ -66,16 +87,34 @@ inline double coupling_ratio(const LawParams& law, bool has_follower, const Vec2
   switch (law.kind) {
     case LawKind::kCoupled: return law.q;
     case LawKind::kAdaptive: return law.kd * e_follower.norm();
-    case LawKind::kBaseline: break;
+    case LawKind::kBaseline:
+    case LawKind::kMeet: break;
   }
   return 0.0;
+}
+
+/// The meet law's common velocity: v_0 + k beta e_1 clamped per axis to +-v_track.
+inline Vec2 meet_common(const LawParams& law, const Vec2& v0, const Vec2& e1) {
+  const Vec2 c = v0 + law.k * law.beta * e1;
+  return {std::clamp(c.x(), -law.vtrack, law.vtrack), std::clamp(c.y(), -law.vtrack, law.vtrack)};
 }
 
 /// One robot's control step. Never throws; with a non-finite input it returns
 /// kNonFiniteInput and leaves `out` zero, and the caller picks the fallback.
 inline LawStatus compute_law(const LawParams& law, const RobotView& in, LawOutput& out) {
   out.e = position_error(in.p_pred, in.offset, in.p_self);
-  if (law.kind == LawKind::kBaseline || !in.has_follower) {
+  if (law.kind == LawKind::kMeet) {
+    Relay& r = out.relay;
+    r.c = in.is_leader ? meet_common(law, in.v_pred, out.e) : in.pred_relay.c;
+    r.F = in.is_leader ? Vec2::Zero() : Vec2(in.pred_relay.F + out.e);
+    r.B = in.has_follower
+              ? Vec2(in.follower_relay.B + position_error(in.p_self, in.offset_follower, in.p_follower))
+              : Vec2::Zero();
+    out.E = 0.5 * (r.F - r.B);
+    out.q = 0.0;
+    out.v = r.c + law.k * out.E;
+    out.V = 0.5 * out.e.squaredNorm();
+  } else if (law.kind == LawKind::kBaseline || !in.has_follower) {
     // eq. (19), or the tail eqs. (11), (13): E_n = e_n, v_n = v_{n-1} + k e_n.
     out.E = out.e;
     out.q = 0.0;

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/bounds.hpp"
 #include "io/build_info.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/supervisor.hpp"
@@ -127,7 +128,17 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
     j["V_initial"] = m.V_initial;
     j["V_final"] = m.V_final;
     j["V_max_increase"] = m.V_max_increase;
-  } else {
+  }
+  {  // core/bounds.hpp: both lower bounds and the run's formation time over each
+    const core::FormationBounds b = core::formation_bounds(sc);
+    const bool conv = metrics && metrics->converged && metrics->finite;
+    const std::optional<double> ft = metrics ? metrics->formation_time_s : std::nullopt;
+    j["bounds"] = {{"leader_on_reference_s", opt(b.leader_on_reference_s)},
+                   {"chain_free_s", b.chain_free_s},
+                   {"ratio_leader_on_reference", opt(core::bound_ratio(conv, ft, b.leader_on_reference_s))},
+                   {"ratio_chain_free", opt(core::bound_ratio(conv, ft, b.chain_free_s))}};
+  }
+  if (!metrics) {
     for (const char* k : {"formation_time_s", "converged", "finite", "leader_iae", "leader_rms",
                           "leader_max_error", "max_error", "final_error", "string_ratio",
                           "string_amplification", "V_initial", "V_final", "V_max_increase"}) {
@@ -157,6 +168,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   std::string gains = "k = " + num(law.k);
   if (law.kind == core::LawKind::kCoupled) gains = "q = " + num(law.q) + ", " + gains;
   if (law.kind == core::LawKind::kAdaptive) gains = "k_d = " + num(law.kd) + ", " + gains;
+  if (law.kind == core::LawKind::kMeet) gains = "beta = " + num(law.beta) + ", v_track = " + num(law.vtrack) + ", " + gains;
   r << "# cefc " << info.command << ": " << core::to_string(law.kind) << " law, n = " << sc.n()
     << "\n\n";
   r << "## Scenario\n\n";
@@ -195,7 +207,18 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
     r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
       << ", " << num(m.V_max_increase) << " m^2 |\n";
     r << "| converged | " << (m.converged ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
-      << " |\n\n";
+      << " |\n";
+    const core::FormationBounds b = core::formation_bounds(sc);
+    const bool conv = m.converged && m.finite;
+    const auto ratio = [&](const std::optional<double>& bound) {
+      const auto q = core::bound_ratio(conv, m.formation_time_s, bound);
+      return q ? num(*q) : std::string("-");
+    };
+    r << "| lower bound, leader on the reference (core/bounds.hpp) | "
+      << (b.leader_on_reference_s ? num(*b.leader_on_reference_s) + " s" : std::string("unreachable"))
+      << " (formation time / bound: " << ratio(b.leader_on_reference_s) << ") |\n";
+    r << "| lower bound, chain free to meet | " << num(b.chain_free_s) << " s (formation time / bound: "
+      << ratio(b.chain_free_s) << ") |\n\n";
     if (sc.n() <= 20) {
       r << "| robot | max \\|e_i\\| [m] | final \\|e_i\\| [m] |\n|---|---|---|\n";
       for (size_t i = 1; i < m.max_error.size(); ++i) {

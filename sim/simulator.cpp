@@ -39,10 +39,14 @@ void Simulator::step_delayed(std::int64_t /*k*/, core::MetricsAccumulator& metri
       view.v_follower = v_prev_[i + 1];
       view.offset_follower = off[i + 1];
     }
+    view.is_leader = i == 1;  // the meet law's relays, as published at step k-1
+    view.pred_relay = relay_prev_[i - 1];
+    if (view.has_follower) view.follower_relay = relay_prev_[i + 1];
     if (core::compute_law(sc_.law, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
     v_[i] = core::saturate(out_[i].v, sc_.limits);
     metrics.add_robot(i, out_[i]);
   }
+  for (int i = 1; i <= n_; ++i) relay_prev_[i] = out_[i].relay;
 }
 
 void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
@@ -106,7 +110,8 @@ void Simulator::sync_poses() {
 
 bool Simulator::fast_path_applies(const SampleNetwork* network) const {
   if (fast_path_ == FastPath::kNever || network != nullptr ||
-      sc_.reading != core::Reading::kDelayed || sc_.plant != core::PlantKind::kIdeal) {
+      sc_.reading != core::Reading::kDelayed || sc_.plant != core::PlantKind::kIdeal ||
+      sc_.law.kind == core::LawKind::kMeet) {  // the meet law relays: per-robot path only
     return false;
   }
   return fast_path_ == FastPath::kAlways || n_ >= kFastPathMinRobots;
@@ -199,6 +204,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   v_.assign(m, Vec2::Zero());
   out_.assign(m, LawOutput{});
   truth_.assign(m, LawOutput{});
+  relay_prev_.assign(m, core::Relay{});
   swerve_.assign(m, core::SwerveState{});
   for (size_t i = 0; i < m; ++i) swerve_[i].pose = pose_[i];
   held_.assign(2 * m, core::HeldSample{});

@@ -112,6 +112,7 @@ class Simulator {
   std::vector<Vec2> v_prev_;      // applied velocities of step k-1
   std::vector<Vec2> v_;           // applied velocities of step k
   std::vector<LawOutput> out_;
+  std::vector<core::Relay> relay_prev_;  // the meet law's relays of step k-1
   std::vector<LawOutput> truth_;  // out_ with the true e, for the metrics (networked runs)
   std::vector<core::SwerveState> swerve_;
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's

@@ -125,6 +125,10 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
                                 "exact reading solves the whole chain at one instant, which no set of "
                                 "separate processes can; use cefc sim)");
   }
+  if (sc.law.kind == core::LawKind::kMeet) {  // the agents' samples carry no relays (yet)
+    throw std::invalid_argument("law.name = meet (not supported by cefc run: the agents do not relay "
+                                "its chain sums; use cefc sim)");
+  }
   if (o.net != "sample" && !packet) {
     throw std::invalid_argument("--net = \"" + o.net + "\" (allowed: sample, packet)");
   }

@@ -73,6 +73,7 @@ std::string law_text(const core::LawParams& law) {
   s += " law (";
   if (law.kind == core::LawKind::kCoupled) s += "q = " + fmt(law.q) + ", ";
   if (law.kind == core::LawKind::kAdaptive) s += "k_d = " + fmt(law.kd) + ", ";
+  if (law.kind == core::LawKind::kMeet) s += "beta = " + fmt(law.beta) + ", v_track = " + fmt(law.vtrack) + ", ";
   return s + "k = " + fmt(law.k) + ")";
 }
 

@@ -120,6 +120,7 @@ std::string law_label(const core::LawParams& law) {
   switch (law.kind) {
     case core::LawKind::kCoupled: return "coupled q=" + num(law.q);
     case core::LawKind::kAdaptive: return "adaptive kd=" + num(law.kd);
+    case core::LawKind::kMeet: return "meet beta=" + num(law.beta) + " vtrack=" + num(law.vtrack);
     case core::LawKind::kBaseline: break;
   }
   return "baseline";
