@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/bounds.hpp"
 #include "io/results.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/simulator.hpp"
@@ -258,7 +259,49 @@ int run_reproduce(const ReproduceOptions& opt) {
     }
   }
 
-  // 4. Figures equivalent to the paper's Figs. 5-8.
+  // 4. Beyond the paper: the long-chain table with both lower bounds (core/bounds.hpp).
+  md << "\n## Beyond the paper\n\n### Long chains (docs/long_chains.md)\n\n"
+     << "Paper spacing (robot i starts at (-4 i, 2), L = 1, psi = pi/2), per-axis saturation 1 m/s,\n"
+     << "k = 1, dt = 0.01 s, delayed reading, 400 s, threshold 0.05 m. meet: beta = 1, v_track = 0.8 m/s.\n"
+     << "T_ref: lower bound with the leader on the reference; T_free: chain free to meet.\n"
+     << "Ratios are formation time / bound (- when the run did not converge).\n\n"
+     << "| n | T_ref [s] | T_free [s] | law | formation time [s] | / T_ref | / T_free | vs baseline | converged |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  for (int n : {2, 5, 10, 20, 50}) {
+    std::optional<double> base_ft;
+    for (const auto& c : {kCases[0], kCases[1], Case{"meet", LawKind::kMeet, 0.0}}) {
+      core::Scenario s = paper_case(c, 1.0, 0.01, core::Reading::kDelayed);
+      s.robots.assign(1, core::Pose2{});
+      for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2.0, 0.0});
+      s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+      s.duration = 400.0;
+      const auto r = sim::simulate(s);
+      const auto b = core::formation_bounds(s);
+      const bool conv = r.metrics.converged;
+      const auto ft = r.metrics.formation_time_s;
+      if (c.kind == LawKind::kBaseline && conv) base_ft = ft;
+      const auto ra = core::bound_ratio(conv, ft, b.leader_on_reference_s);
+      const auto rf = core::bound_ratio(conv, ft, b.chain_free_s);
+      const std::string gain = conv && ft && base_ft && c.kind != LawKind::kBaseline
+                                   ? fmt(100.0 * (1.0 - *ft / *base_ft), 1) + " % faster"
+                                   : "-";
+      md << "| " << n << " | " << fmt(b.leader_on_reference_s) << " | " << fmt(b.chain_free_s) << " | "
+         << c.name << " | " << (conv ? fmt(ft) : "never") << " | " << (ra ? fmt(*ra) : "-") << " | "
+         << (rf ? fmt(*rf) : "-") << " | " << gain << " | " << (conv ? "yes" : "no") << " |\n";
+      const auto jo = [](const std::optional<double>& v) { return v ? json(*v) : json(); };
+      doc["beyond"]["long_chains"].push_back(
+          {{"case", c.name}, {"n", n}, {"converged", conv}, {"formation_time_s", conv ? jo(ft) : json()},
+           {"bound_leader_on_reference_s", jo(b.leader_on_reference_s)}, {"bound_chain_free_s", b.chain_free_s},
+           {"ratio_leader_on_reference", jo(ra)}, {"ratio_chain_free", jo(rf)},
+           {"final_leader_error", r.metrics.final_error[1]}});
+    }
+  }
+  md << "\n### Loss\n\n(Placeholder: the loss table for the neighbour fallback under loss is added by the\n"
+     << "agent-library work; no numbers here yet.)\n";
+  doc["beyond"]["loss"] = nullptr;  // placeholder, see above
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: beyond the paper done\n");
+
+  // 5. Figures equivalent to the paper's Figs. 5-8.
   if (opt.figures) {
     auto pick = [&](std::initializer_list<const char*> names) {
       std::vector<std::pair<std::string, fs::path>> sel;
