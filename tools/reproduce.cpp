@@ -283,7 +283,8 @@ int run_reproduce(const ReproduceOptions& opt) {
       const auto ra = core::bound_ratio(conv, ft, b.leader_on_reference_s);
       const auto rf = core::bound_ratio(conv, ft, b.chain_free_s);
       const std::string gain = conv && ft && base_ft && c.kind != LawKind::kBaseline
-                                   ? fmt(100.0 * (1.0 - *ft / *base_ft), 1) + " % faster"
+                                   ? (*ft <= *base_ft ? fmt(100.0 * (1.0 - *ft / *base_ft), 1) + " % faster"
+                                                      : fmt(100.0 * (*ft / *base_ft - 1.0), 1) + " % slower")
                                    : "-";
       md << "| " << n << " | " << fmt(b.leader_on_reference_s) << " | " << fmt(b.chain_free_s) << " | "
          << c.name << " | " << (conv ? fmt(ft) : "never") << " | " << (ra ? fmt(*ra) : "-") << " | "

@@ -1,5 +1,7 @@
 #include "tools/study.hpp"
 
+#include "core/bounds.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -313,6 +315,9 @@ RunOutcome simulate_outcome(const core::Scenario& scenario) {
       o.delivered += c.delivered;
     }
   }
+  const core::FormationBounds b = core::formation_bounds(sc);
+  o.bound_ref_s = b.leader_on_reference_s;
+  o.bound_free_s = b.chain_free_s;
   o.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return o;
 }
@@ -323,7 +328,8 @@ std::vector<std::string> csv_header(const StudySpec& spec) {
   for (const char* c : {"law_label", "n", "network", "silent_after", "formation_time_s", "leader_iae",
                         "leader_rms", "leader_max_error", "max_follower_error", "final_max_error",
                         "converged", "finite", "steps", "hold_steps", "tail_steps", "nonfinite_steps",
-                        "samples_sent", "samples_delivered", "wall_ms"}) {
+                        "samples_sent", "samples_delivered", "wall_ms", "bound_leader_on_reference_s",
+                        "bound_chain_free_s", "ratio_leader_on_reference", "ratio_chain_free"}) {
     h.emplace_back(c);
   }
   return h;
@@ -346,6 +352,12 @@ std::string csv_row(const StudyRun& run, const RunOutcome& o) {
   f.push_back(std::to_string(o.sent));
   f.push_back(std::to_string(o.delivered));
   f.push_back(num(o.wall_ms));
+  f.push_back(o.bound_ref_s ? num(*o.bound_ref_s) : "");
+  f.push_back(num(o.bound_free_s));
+  const auto ra = core::bound_ratio(o.converged, o.formation_time_s, o.bound_ref_s);
+  const auto rf = core::bound_ratio(o.converged, o.formation_time_s, o.bound_free_s);
+  f.push_back(ra ? num(*ra) : "");
+  f.push_back(rf ? num(*rf) : "");
   std::string line;
   for (size_t j = 0; j < f.size(); ++j) {
     if (j) line += ',';
@@ -497,6 +509,9 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
           o.n = sc.n();
           o.network = sc.network.default_spec;
           o.silent_after = sc.fallback.silent_after;
+          const core::FormationBounds b = core::formation_bounds(sc);
+          o.bound_ref_s = b.leader_on_reference_s;
+          o.bound_free_s = b.chain_free_s;
         } else {
           o = simulate_outcome(sc);
         }

@@ -97,6 +97,8 @@ struct RunOutcome {
   std::int64_t steps = 0, hold_steps = 0, tail_steps = 0, nonfinite_steps = 0;
   std::uint64_t sent = 0, delivered = 0;  ///< over every link
   double wall_ms = 0;
+  std::optional<double> bound_ref_s;   ///< core/bounds.hpp: leader on the reference
+  double bound_free_s = 0;             ///< chain free to meet
 };
 
 /// Loads the scenario of a run (base file text cached by the caller through `read`).
