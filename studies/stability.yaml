@@ -23,7 +23,7 @@ cases:
     - {name: adaptive-kd50, set: {law.name: adaptive, law.kd: 50}}
     - {name: meet, set: {law.name: meet}}
 grid:
-  chain.n: [2, 5, 10, 20, 50]
+  chain.n: [2, 10, 50]
   law.k: [0.5, 1, 2]
-  time.dt: [0.01, 0.001]
+  time.dt: [0.01, 0.005]
   netem.delay: ["", "delay 20ms"]
