@@ -7,10 +7,10 @@
 // (file name, or the --set that caused it), naming the key path, the value and what is
 // allowed, e.g.
 //   scenario.yaml: law.q = -1 (must be a finite number > 0)
-//   scenario.yaml: unknown key "law.gain" (allowed: name, q, k, kd)
-//   scenario.yaml: unknown key "law.kk" (did you mean "k"? allowed: name, q, k, kd)
+//   scenario.yaml: unknown key "law.gain" (allowed: name, q, k, kd, beta, vtrack)
+//   scenario.yaml: unknown key "law.kk" (did you mean "k"? allowed: name, q, k, kd, beta, vtrack)
 //   scenario.yaml: time.dt = "fast" (expected a number)
-//   --set law.gain=3: unknown key "law.gain" (allowed: name, q, k, kd)
+//   --set law.gain=3: unknown key "law.gain" (allowed: name, q, k, kd, beta, vtrack)
 #pragma once
 
 #include <string>
