@@ -28,7 +28,7 @@ enable_testing()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
 # Folders are added when present, so each component owns its own CMakeLists.
-foreach(dir core runtime io netem sim dds idl agent plant tools examples)
+foreach(dir core runtime io netem sim dds security idl agent plant tools examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -9,4 +9,5 @@ target_include_directories(cefc_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_dds PUBLIC CycloneDDS::ddsc cefc_runtime PRIVATE cefc_options)
 
 add_executable(cefc-dds-config config_main.cpp)
-target_link_libraries(cefc-dds-config PRIVATE cefc_dds cefc_options)
+# cefc_security (security/, added after dds/) knows the keystore layout for --keystore.
+target_link_libraries(cefc-dds-config PRIVATE cefc_dds cefc_security cefc_options)

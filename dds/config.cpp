@@ -1,12 +1,15 @@
 #include "dds/config.hpp"
 
 #include <arpa/inet.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace cefc::dds {
 namespace {
@@ -90,6 +93,28 @@ void validate(const ConfigOptions& o) {
   if (!o.discovery_tag.empty() && !is_tag(o.discovery_tag)) {
     invalid("discovery_tag", o.discovery_tag, "1-64 characters of [A-Za-z0-9_.-]");
   }
+  if (!o.security.empty()) {
+    const SecurityFiles& s = o.security;
+    for (const auto& [field, path] : {std::pair{"identity_ca", &s.identity_ca},
+                                      {"identity_cert", &s.identity_cert},
+                                      {"private_key", &s.private_key},
+                                      {"permissions_ca", &s.permissions_ca},
+                                      {"governance", &s.governance},
+                                      {"permissions", &s.permissions}}) {
+      if (path->empty() || path->front() != '/' || !is_plain_text(*path)) {
+        invalid(std::string("security.") + field, *path,
+                "an absolute path without < > & \" ' or control characters (all six files "
+                "or none)");
+      }
+    }
+  }
+}
+
+// The Security section's elements, in Cyclone's order, with their files.
+std::vector<std::pair<const char*, const std::string*>> security_elements(const SecurityFiles& s) {
+  return {{"IdentityCA", &s.identity_ca},       {"IdentityCertificate", &s.identity_cert},
+          {"PrivateKey", &s.private_key},       {"PermissionsCA", &s.permissions_ca},
+          {"Governance", &s.governance},        {"Permissions", &s.permissions}};
 }
 
 }  // namespace
@@ -123,6 +148,20 @@ std::string make_config_xml(const ConfigOptions& o) {
   }
   if (!o.discovery_tag.empty()) x << "      <Tag>" << o.discovery_tag << "</Tag>\n";
   x << "    </Discovery>\n";
+  if (!o.security.empty()) {
+    const auto e = security_elements(o.security);
+    auto line = [&x](const std::pair<const char*, const std::string*>& el) {
+      x << "        <" << el.first << ">file:" << *el.second << "</" << el.first << ">\n";
+    };
+    x << "    <Security>\n"
+      << "      <Authentication>\n";
+    for (size_t i = 0; i < 3; ++i) line(e[i]);
+    x << "      </Authentication>\n"
+      << "      <AccessControl>\n";
+    for (size_t i = 3; i < 6; ++i) line(e[i]);
+    x << "      </AccessControl>\n"
+      << "    </Security>\n";
+  }
   if (!o.verbosity.empty()) {
     x << "    <Tracing>\n"
       << "      <Verbosity>" << o.verbosity << "</Verbosity>\n"
@@ -132,6 +171,33 @@ std::string make_config_xml(const ConfigOptions& o) {
   x << "  </Domain>\n"
     << "</CycloneDDS>\n";
   return x.str();
+}
+
+void check_security_files(const std::string& xml) {
+  const auto begin = xml.find("<Security>");
+  if (begin == std::string::npos) return;
+  const auto end = xml.find("</Security>", begin);
+  const std::string sec = xml.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+  static const std::array<const char*, 6> kElements = {
+      "IdentityCA", "IdentityCertificate", "PrivateKey", "PermissionsCA", "Governance", "Permissions"};
+  for (const char* el : kElements) {
+    const std::string open = std::string("<") + el + ">";
+    const auto at = sec.find(open);
+    if (at == std::string::npos) continue;  // Cyclone reports a missing element itself
+    const auto from = at + open.size();
+    const auto to = sec.find('<', from);
+    std::string uri = sec.substr(from, to == std::string::npos ? std::string::npos : to - from);
+    // Trim the whitespace an XML writer may put around the value.
+    uri.erase(0, uri.find_first_not_of(" \t\r\n"));
+    uri.erase(uri.find_last_not_of(" \t\r\n") + 1);
+    if (uri.rfind("file:", 0) != 0) continue;  // data: or pkcs11: URIs are Cyclone's to check
+    const std::string path = uri.substr(5);
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || ::access(path.c_str(), R_OK) != 0) {
+      throw std::runtime_error("cefc::dds: DDS Security " + std::string(el) + " file " + path +
+                               " is missing or unreadable (see docs/security.md: cefc keys)");
+    }
+  }
 }
 
 void write_config_file(const std::string& path, const ConfigOptions& o) {

@@ -12,6 +12,15 @@
 // participant indexes 0..M only, so M must cover every participant on the host;
 // ports are 7400 + 250 D + 10 + 2 index, so index <= 119 keeps a domain's ports below
 // the next domain's.
+//
+// With ConfigOptions::security set (a keystore enclave, security/keystore.hpp), the
+// Domain also gets DDS Security 1.1 (docs/security.md):
+//
+//   <Security><Authentication> IdentityCA, IdentityCertificate, PrivateKey </Authentication>
+//             <AccessControl> PermissionsCA, Governance, Permissions </AccessControl>
+//   </Security>     (the plugins' default libraries: dds_security_auth, _ac, _crypto)
+//
+// each value a file: URI of an absolute path. Without it the output is unchanged.
 #pragma once
 
 #include <string>
@@ -26,6 +35,18 @@ inline constexpr int kMaxParticipantIndex = 119;
 /// Indexes added to `participants` when max_auto_participant_index is derived: room for
 /// a monitor, a test probe or a restarted process whose old index is still held.
 inline constexpr int kSpareParticipantIndexes = 4;
+
+/// The six files of one DDS Security identity (absolute paths, no XML special characters).
+struct SecurityFiles {
+  std::string identity_ca;       ///< identity CA certificate (PEM)
+  std::string identity_cert;     ///< this participant's certificate, signed by identity_ca
+  std::string private_key;       ///< its private key (PEM, unencrypted)
+  std::string permissions_ca;    ///< permissions CA certificate (PEM)
+  std::string governance;        ///< governance document, S/MIME signed by permissions_ca
+  std::string permissions;       ///< this participant's permissions, S/MIME signed
+  bool empty() const { return identity_ca.empty() && identity_cert.empty() && private_key.empty() &&
+                              permissions_ca.empty() && governance.empty() && permissions.empty(); }
+};
 
 struct ConfigOptions {
   int domain_id = 0;                             ///< [0, kMaxDomainId]
@@ -42,6 +63,7 @@ struct ConfigOptions {
   std::string trace_file = "stderr";             ///< Tracing/OutputFile, used with verbosity
   int max_message_size = 0;                      ///< General/MaxMessageSize [B]; 0: default
   std::string discovery_tag;                     ///< Discovery/Tag; "" = none; [A-Za-z0-9_.-]
+  SecurityFiles security;                        ///< empty: no <Security>; else all six set
 };
 
 /// MaxAutoParticipantIndex the options give (after validation).
@@ -50,6 +72,11 @@ int effective_max_participant_index(const ConfigOptions& o);
 /// The Cyclone XML for o. Throws std::invalid_argument naming the field, the value and
 /// the allowed range when an option is invalid.
 std::string make_config_xml(const ConfigOptions& o);
+
+/// Throws std::runtime_error naming the file and the config element when a file: URI of
+/// xml's <Security> section is not a readable regular file (Cyclone's own message for that
+/// is a bare "load_file_into_BIO" or no message at all). No-op without <Security>.
+void check_security_files(const std::string& xml);
 
 /// Writes make_config_xml(o) to path; throws std::runtime_error if the file cannot be
 /// written.

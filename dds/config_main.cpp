@@ -1,7 +1,9 @@
 // cefc-dds-config: prints the Cyclone DDS config cefc uses (dds/config.hpp).
 //   cefc-dds-config --domain D --participants N [--interface A] [--peer A[:port]]...
 //                   [--max-index M] [--multicast] [--max-message-size B] [--tag T]
-//                   [--verbosity V] [--trace-file F] [--output FILE]
+//                   [--verbosity V] [--trace-file F] [--keystore DIR --enclave NAME]
+//                   [--output FILE]
+// --keystore/--enclave add DDS Security with that enclave's files (security/keystore.hpp).
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -9,15 +11,18 @@
 #include <string>
 
 #include "dds/config.hpp"
+#include "security/keystore.hpp"
 
 namespace {
 
 constexpr const char* kUsage =
     "usage: cefc-dds-config --domain D --participants N [--interface A] [--peer A[:port]]...\n"
     "                       [--max-index M] [--multicast] [--max-message-size B] [--tag T]\n"
-    "                       [--verbosity V] [--trace-file F] [--output FILE]\n"
+    "                       [--verbosity V] [--trace-file F] [--keystore DIR --enclave NAME]\n"
+    "                       [--output FILE]\n"
     "Prints a loopback/unicast Cyclone DDS config (defaults: interface 127.0.0.1, peer\n"
-    "127.0.0.1, no multicast, MaxAutoParticipantIndex = N + 4).\n";
+    "127.0.0.1, no multicast, MaxAutoParticipantIndex = N + 4). With --keystore and\n"
+    "--enclave (plant, supervisor, robot_<i>; made by cefc keys) it has DDS Security.\n";
 
 int to_int(const std::string& flag, const std::string& v) {
   std::size_t used = 0;
@@ -38,7 +43,7 @@ int to_int(const std::string& flag, const std::string& v) {
 int main(int argc, char** argv) {
   try {
     cefc::dds::ConfigOptions o;
-    std::string output;
+    std::string output, keystore, enclave;
     bool have_domain = false, peers_given = false;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -73,6 +78,10 @@ int main(int argc, char** argv) {
         o.verbosity = v;
       } else if (a == "--trace-file") {
         o.trace_file = v;
+      } else if (a == "--keystore") {
+        keystore = v;
+      } else if (a == "--enclave") {
+        enclave = v;
       } else if (a == "--output") {
         output = v;
       } else {
@@ -80,6 +89,17 @@ int main(int argc, char** argv) {
       }
     }
     if (!have_domain) throw std::invalid_argument("--domain is required");
+    if (keystore.empty() != enclave.empty()) {
+      throw std::invalid_argument("--keystore and --enclave go together");
+    }
+    if (!keystore.empty()) {
+      cefc::security::enclave_by_name(enclave);  // validates the name
+      if (!cefc::security::is_keystore(keystore)) {
+        throw std::invalid_argument("--keystore \"" + keystore + "\": not a keystore (cefc keys init)");
+      }
+      o.security = cefc::security::enclave_files(keystore, enclave);
+      cefc::dds::check_security_files(cefc::dds::make_config_xml(o));
+    }
     if (output.empty()) {
       std::cout << cefc::dds::make_config_xml(o);
     } else {

@@ -216,6 +216,7 @@ Participant::Participant(int domain_id, const std::string& config_xml) : domain_
     throw std::invalid_argument("cefc::dds::Participant: config is for Domain Id \"" + id +
                                 "\", not domain " + std::to_string(domain_id));
   }
+  check_security_files(xml);
   auto lease = std::make_shared<const DomainLease>(domain_id, xml);
   const dds_entity_t h = dds_create_participant(static_cast<dds_domainid_t>(domain_id),
                                                 nullptr, nullptr);

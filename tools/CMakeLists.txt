@@ -7,5 +7,6 @@ add_library(cefc_study study.cpp)
 target_link_libraries(cefc_study PUBLIC cefc_io cefc_sim cefc_runtime PRIVATE yaml-cpp cefc_options)
 
 add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp
-  cmd_reproduce.cpp reproduce.cpp)
-target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_runtime CLI11::CLI11 cefc_options)
+  cmd_reproduce.cpp reproduce.cpp cmd_keys.cpp secure_run.cpp)
+target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_security cefc_runtime
+  CLI11::CLI11 cefc_options)

@@ -34,7 +34,11 @@
 // no multicast, peers = every robot's address). The children read the scenario WITHOUT
 // its network section (the packets carry the impairment). Teardown in every path:
 // children, then the router (SIGTERM: counters to DIR/router.json, namespaces removed),
-// then `cefc-netem down --run RUN`. summary.json network: the specs, "level": "packet",
+// then `cefc-netem down --run RUN`.
+//
+// --secure [KEYSTORE] (tools/secure_run.hpp, docs/security.md): every child gets its own
+// config with DDS Security, DIR/dds/<enclave>.xml (plant, robot_<i>; supervisor.xml for a
+// supervising participant), from KEYSTORE or a fresh temporary keystore. summary.json network: the specs, "level": "packet",
 // the router's per-link counters (every pair that exchanged packets) and its raw file.
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -58,6 +62,7 @@
 #include "core/formation.hpp"
 #include "core/metrics.hpp"
 #include "dds/config.hpp"
+#include "tools/secure_run.hpp"
 #include "io/results.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
@@ -85,6 +90,8 @@ struct RunOptions {
   double stop_grace_s = 3.0;
   bool no_figures = false;
   bool quiet = false;
+  bool secure = false;          // --secure given
+  std::string keystore;         // its value; "" = a fresh temporary keystore
 };
 
 // Domains cefc run picks by itself: below the ephemeral port range and away from the
@@ -504,6 +511,7 @@ int run_distributed(const RunOptions& o) {
   PacketNet pnet;
   runtime::ProcessSupervisor net_sup;
   std::vector<fs::path> child_xml(static_cast<size_t>(n) + 1, dds_xml);  // by robot 0..n
+  std::vector<dds::ConfigOptions> child_cfg(static_cast<size_t>(n) + 1, cfg);
   std::vector<std::string> prefix_of_robot;                             // "ip netns exec NS"
   if (packet) {
     pnet.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
@@ -553,9 +561,19 @@ int run_distributed(const RunOptions& o) {
       c.allow_multicast = false;
       c.peers = pnet.address;
       c.participants = 2;  // one process per namespace, plus a probe
+      child_cfg[static_cast<size_t>(r)] = c;
       child_xml[static_cast<size_t>(r)] = dds_dir / ("r" + std::to_string(r) + ".xml");
       dds::write_config_file(child_xml[static_cast<size_t>(r)].string(), c);
     }
+  }
+  std::optional<SecureRun> secure;
+  if (o.secure) {
+    secure.emplace(o.keystore, n);
+    for (int r = 0; r <= n; ++r) {
+      child_xml[static_cast<size_t>(r)] =
+          secure->write_config(child_cfg[static_cast<size_t>(r)], SecureRun::enclave_of_robot(r), out / "dds");
+    }
+    secure->write_config(cfg, "supervisor", out / "dds");
   }
   const fs::path ip_exe = packet ? find_ip() : fs::path{};
   auto child_argv = [&](int robot, const fs::path& exe) {
@@ -807,7 +825,10 @@ int run_distributed(const RunOptions& o) {
       {"mode", o.mode},
       {"net", o.net},
       {"domain", domain},
-      {"dds_config", dds_xml.string()},
+      {"dds_config", secure ? (out / "dds").string() : dds_xml.string()},
+      {"secure", secure ? nlohmann::json(secure->temporary() ? "temporary keystore"
+                                                             : secure->keystore().string())
+                        : nlohmann::json(false)},
       {"processes", procs},
       {"start_to_ready_s", ready_s >= 0 ? nlohmann::json(ready_s) : nlohmann::json(nullptr)},
       {"run_s", run_s},
@@ -871,7 +892,15 @@ Command add_run_command(CLI::App& app) {
                   "Seconds to wait until every agent has matched its neighbours (default 30)");
   sub->add_flag("--no-figures", o->no_figures, "Do not run tools/plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
-  return {sub, [o] { return run_distributed(*o); }};
+  CLI::Option* secure = sub->add_option("--secure", o->keystore,
+                                        "DDS Security: each process its own identity and permissions from "
+                                        "KEYSTORE (cefc keys), or a fresh temporary keystore without a value "
+                                        "(docs/security.md)")
+                            ->expected(0, 1);
+  return {sub, [o, secure] {
+            o->secure = secure->count() > 0;
+            return run_distributed(*o);
+          }};
 }
 
 }  // namespace cefc::tools

@@ -40,4 +40,7 @@ Command add_run_command(CLI::App& app);
 /// `cefc study STUDY.yaml --out DIR [--jobs N] [--no-figures] [--quiet]` (cmd_study.cpp)
 Command add_study_command(CLI::App& app);
 
+/// `cefc keys init|robot|plant|supervisor|all|check ...` (cmd_keys.cpp, docs/security.md)
+Command add_keys_command(CLI::App& app);
+
 }  // namespace cefc::tools

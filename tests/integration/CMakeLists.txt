@@ -79,3 +79,14 @@ add_executable(cefc_hostile_peer hostile_peer.cpp)
 target_link_libraries(cefc_hostile_peer PRIVATE cefc_idl CLI11::CLI11 cefc_options)
 cefc_process_test(safety_test 180 SOURCES safety_test.cpp
                   LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
+
+# DDS Security (docs/security.md): `cefc run --secure` lockstep equals `cefc sim` with a
+# hostile participant without a certificate on the same domain (0 samples either way, and
+# a plain run shows the probe does receive); robot 3's identity refused in robot/1; expired
+# permissions refused and the re-issue accepted. security_probe is the hostile or probing
+# participant. Domains 90, 99, 100.
+add_executable(security_probe security_probe.cpp)
+target_link_libraries(security_probe PRIVATE cefc_idl cefc_options)
+cefc_process_test(security_test 180
+                  SOURCES security_test.cpp
+                  LIBS cefc_io cefc_idl cefc_security RUNS cefc cefc-agent cefc-plant security_probe)

@@ -1,0 +1,208 @@
+// security_probe: one participant for the DDS Security tests
+// (tests/integration/security_test.cpp), on the config it is given.
+//
+//   security_probe endpoint --domain D --config XML --kind writer|reader
+//                           --topic state|pose|cmd|tick --partition P
+//     Creates the participant and one endpoint; prints "participant: <error>",
+//     "endpoint: ok" or "endpoint: <error>" and exits 0 (ok), 3 (the endpoint refused:
+//     the error names DDS_RETCODE_NOT_ALLOWED_BY_SECURITY or another code) or 4 (the
+//     participant refused).
+//   security_probe hostile --domain D --config XML --robots N --seconds S [--listen-only]
+//     A participant without (or with any) identity: readers of every topic in robot/0..N
+//     and the default partition and, unless --listen-only, writers of forged samples
+//     (states, poses, commands for every robot and stop ticks) every 5 ms. Runs S seconds
+//     or until SIGTERM/SIGINT, then prints one JSON line {"received", "written",
+//     "matched_readers", "matched_writers"} (matched = DDS matches with the run's
+//     endpoints over the whole run, the largest seen) and exits 0.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "idl/adapter.hpp"
+#include "runtime/files.hpp"
+#include "runtime/stop_signal.hpp"
+
+namespace {
+
+using namespace cefc;
+using Clock = std::chrono::steady_clock;
+
+struct Args {
+  std::string mode, config, kind, topic, partition;
+  int domain = -1, robots = 1;
+  double seconds = 10;
+  bool listen_only = false;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) throw std::invalid_argument("usage: security_probe endpoint|hostile ...");
+  a.mode = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string f = argv[i];
+    if (f == "--listen-only") {
+      a.listen_only = true;
+      continue;
+    }
+    if (i + 1 >= argc) throw std::invalid_argument(f + ": missing value");
+    const std::string v = argv[++i];
+    if (f == "--domain") a.domain = std::stoi(v);
+    else if (f == "--config") a.config = v;
+    else if (f == "--kind") a.kind = v;
+    else if (f == "--topic") a.topic = v;
+    else if (f == "--partition") a.partition = v;
+    else if (f == "--robots") a.robots = std::stoi(v);
+    else if (f == "--seconds") a.seconds = std::stod(v);
+    else throw std::invalid_argument("unknown flag " + f);
+  }
+  return a;
+}
+
+template <class T>
+void make_endpoint(const dds::Participant& p, const Args& a) {
+  dds::Topic<T> topic(p);
+  const std::vector<std::string> parts{a.partition};
+  if (a.kind == "writer") {
+    dds::Publisher pub(p, parts);
+    dds::TypedWriter<T> w(pub, topic, dds::Qos::lockstep());
+  } else {
+    dds::Subscriber sub(p, parts);
+    dds::TypedReader<T> r(sub, topic, dds::Qos::lockstep());
+  }
+}
+
+int endpoint(const Args& a, const std::string& xml) {
+  std::unique_ptr<dds::Participant> p;
+  try {
+    p = std::make_unique<dds::Participant>(a.domain, xml);
+  } catch (const std::exception& e) {
+    std::printf("participant: %s\n", e.what());
+    return 4;
+  }
+  try {
+    if (a.topic == "state") make_endpoint<dds::RobotStateData>(*p, a);
+    else if (a.topic == "pose") make_endpoint<dds::PoseData>(*p, a);
+    else if (a.topic == "cmd") make_endpoint<dds::CommandData>(*p, a);
+    else if (a.topic == "tick") make_endpoint<dds::TickData>(*p, a);
+    else throw std::invalid_argument("--topic " + a.topic);
+  } catch (const std::runtime_error& e) {
+    std::printf("endpoint: %s\n", e.what());
+    return 3;
+  }
+  std::printf("endpoint: ok\n");
+  return 0;
+}
+
+int hostile(const Args& a, const std::string& xml) {
+  runtime::install_stop_handlers();
+  dds::Participant p(a.domain, xml);
+  dds::Topics t(p);
+  std::vector<dds::Publisher> pubs;
+  std::vector<dds::Subscriber> subs;
+  std::vector<dds::StateReader> state_r;
+  std::vector<dds::PoseReader> pose_r;
+  std::vector<dds::CommandReader> cmd_r;
+  std::vector<dds::StateWriter> state_w;
+  std::vector<dds::PoseWriter> pose_w;
+  std::vector<dds::CommandWriter> cmd_w;
+  pubs.reserve(static_cast<size_t>(a.robots) + 1);
+  subs.reserve(static_cast<size_t>(a.robots) + 1);
+  for (int r = 0; r <= a.robots; ++r) {
+    subs.emplace_back(p, std::vector<std::string>{dds::robot_partition(r)});
+    state_r.emplace_back(subs.back(), t.state, dds::Qos::lockstep());
+    pose_r.emplace_back(subs.back(), t.pose, dds::Qos::lockstep());
+    cmd_r.emplace_back(subs.back(), t.cmd, dds::Qos::lockstep());
+    if (!a.listen_only) {
+      pubs.emplace_back(p, std::vector<std::string>{dds::robot_partition(r)});
+      state_w.emplace_back(pubs.back(), t.state, dds::Qos::lockstep());
+      pose_w.emplace_back(pubs.back(), t.pose, dds::Qos::lockstep());
+      cmd_w.emplace_back(pubs.back(), t.cmd, dds::Qos::lockstep());
+    }
+  }
+  dds::TickReader tick_r(p, t.tick, dds::Qos::lockstep());
+  std::unique_ptr<dds::TickWriter> tick_w;
+  if (!a.listen_only) tick_w = std::make_unique<dds::TickWriter>(p, t.tick, dds::Qos::lockstep());
+
+  long received = 0, written = 0;
+  std::uint32_t matched_r = 0, matched_w = 0;
+  auto drain = [&received](const auto& readers, auto sample) {
+    std::vector<decltype(sample)> buf(16);
+    std::vector<dds::SampleInfo> info(16);
+    for (const auto& r : readers) {
+      for (;;) {
+        const auto n = r.take(std::span(buf), std::span(info));
+        if (n <= 0) break;
+        for (int k = 0; k < n; ++k) received += info[static_cast<size_t>(k)].valid_data ? 1 : 0;
+      }
+    }
+  };
+  const auto end = Clock::now() + std::chrono::duration<double>(a.seconds);
+  std::int64_t k = 0;
+  while (Clock::now() < end && !runtime::stop_requested()) {
+    drain(state_r, dds::RobotStateData{});
+    drain(pose_r, dds::PoseData{});
+    drain(cmd_r, dds::CommandData{});
+    {
+      dds::TickData td;
+      dds::SampleInfo si;
+      while (tick_r.take_one(td, si) > 0) received += si.valid_data ? 1 : 0;
+    }
+    std::uint32_t mr = tick_r.subscription_matched().current_count, mw = 0;
+    for (const auto& r : state_r) mr += r.subscription_matched().current_count;
+    for (const auto& r : cmd_r) mr += r.subscription_matched().current_count;
+    for (const auto& r : pose_r) mr += r.subscription_matched().current_count;
+    if (!a.listen_only) {
+      for (int r = 0; r <= a.robots; ++r) {
+        const auto i = static_cast<size_t>(r);
+        dds::RobotStateData s;
+        s.robot_id = r;
+        s.tick = k;
+        s.pose.x = 100.0;  // far from any formation
+        dds::PoseData ps;
+        ps.robot_id = r;
+        ps.tick = k;
+        ps.pose.x = -100.0;
+        dds::CommandData c;
+        c.robot_id = r;
+        c.tick = k;
+        c.v_world = core::Vec2(5.0, 5.0);
+        written += (state_w[i].write(s) == DDS_RETCODE_OK) + (pose_w[i].write(ps) == DDS_RETCODE_OK) +
+                   (cmd_w[i].write(c) == DDS_RETCODE_OK);
+        mw += state_w[i].publication_matched().current_count + pose_w[i].publication_matched().current_count +
+              cmd_w[i].publication_matched().current_count;
+      }
+      dds::TickData stop;
+      stop.tick = k;
+      stop.stop = true;
+      written += tick_w->write(stop) == DDS_RETCODE_OK;
+      mw += tick_w->publication_matched().current_count;
+    }
+    matched_r = std::max(matched_r, mr);
+    matched_w = std::max(matched_w, mw);
+    ++k;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::printf("{\"received\": %ld, \"written\": %ld, \"matched_readers\": %u, \"matched_writers\": %u}\n",
+              received, written, matched_r, matched_w);
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Args a = parse(argc, argv);
+    const std::string xml = runtime::read_text_file(a.config, "--config");
+    if (a.mode == "endpoint") return endpoint(a, xml);
+    if (a.mode == "hostile") return hostile(a, xml);
+    throw std::invalid_argument("mode " + a.mode + " (allowed: endpoint, hostile)");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "security_probe: %s\n", e.what());
+    return 2;
+  }
+}
