@@ -14,6 +14,7 @@ function(cefc_process_test name timeout)
   set(defs CEFC_IT_SCENARIOS="${PROJECT_SOURCE_DIR}/scenarios")
   foreach(exe IN LISTS T_RUNS)
     string(REGEX REPLACE "^cefc-" "" short "${exe}")
+    string(REPLACE "-" "_" short "${short}")  # cefc-dds-config -> CEFC_IT_DDS_CONFIG
     string(TOUPPER "${short}" short)
     list(APPEND defs CEFC_IT_${short}="$<TARGET_FILE:${exe}>")
   endforeach()
@@ -89,4 +90,5 @@ add_executable(security_probe security_probe.cpp)
 target_link_libraries(security_probe PRIVATE cefc_idl cefc_options)
 cefc_process_test(security_test 180
                   SOURCES security_test.cpp
-                  LIBS cefc_io cefc_idl cefc_security RUNS cefc cefc-agent cefc-plant security_probe)
+                  LIBS cefc_io cefc_idl cefc_security RUNS cefc cefc-agent cefc-plant security_probe
+                  cefc-dds-config)

@@ -1,0 +1,229 @@
+// DDS Security end to end (docs/security.md), real processes on loopback:
+// - a participant without a certificate (security_probe hostile, started before the run,
+//   reading every topic and writing forged states, poses, commands and stop ticks) gets
+//   0 samples from and 0 matches with a `cefc run --secure` lockstep run, whose
+//   trajectory stays byte-identical to `cefc sim`; the same probe does receive from, and
+//   does break, a plain run (so the probe can see what security hides);
+// - robot 3's valid identity cannot create a state or command writer in robot/1, a pose
+//   reader there, or a tick writer (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY), but can in
+//   robot/3;
+// - permissions with a window in the past refuse the participant; `cefc keys robot`
+//   re-issues them and the same participant is accepted.
+// Domains 90 (endpoint probes), 99 (secure run), 100 (plain run). No process outlives a
+// test: every one is a child of a runtime::ProcessSupervisor the test owns.
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run_test_support.hpp"
+
+namespace cefc::it {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kProbe = CEFC_IT_SECURITY_PROBE;
+
+std::string chain_yaml(double duration_s) {
+  return "chain: {n: 3, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
+         "reference: [{v: [0.3, 0.0]}]\n"
+         "law: {name: baseline, k: 1.0}\n"
+         "limits: {v_max: 1.0}\n"
+         "time: {dt: 0.01, duration: " + std::to_string(duration_s) + "}\n"
+         "metrics: {threshold: 0.05}\n"
+         "record: {every: 1}\n";
+}
+
+void make_keystore(runtime::ProcessSupervisor& sup, const fs::path& ks, const fs::path& dir) {
+  const auto ex = run_to_end(sup, "keys", {kCefc, "keys", "all", ks.string(), "3"}, dir / "keys.log",
+                             milliseconds(30000));
+  ASSERT_TRUE(ex.ok()) << file_text(dir / "keys.log");
+}
+
+// The hostile probe's closing JSON line from its log.
+nlohmann::json probe_report(const fs::path& log) {
+  const std::string text = file_text(log);
+  const auto at = text.rfind("{\"received\"");
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "no report in " << log << ":\n" << text;
+    return nlohmann::json::object();
+  }
+  return nlohmann::json::parse(text.substr(at, text.find('\n', at) - at));
+}
+
+struct RunResult {
+  runtime::ChildExit exit;
+  nlohmann::json probe;
+};
+
+// Starts the hostile probe (plain config on `domain`), lets it settle, runs `cefc run`
+// with `extra` args, then stops the probe and returns both.
+RunResult run_beside_probe(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& scenario,
+                           int domain, const std::vector<std::string>& extra, bool listen_only) {
+  const fs::path probe_xml = write_dds_config(dir, domain, 8);
+  std::vector<std::string> pargv{kProbe, "hostile", "--domain", std::to_string(domain), "--config",
+                                 probe_xml.string(), "--robots", "3", "--seconds", "90"};
+  if (listen_only) pargv.push_back("--listen-only");
+  const size_t probe = sup.spawn("probe", pargv, dir / "probe.log");
+  std::this_thread::sleep_for(milliseconds(500));
+  std::vector<std::string> argv{kCefc, "run", scenario.string(), "--out", (dir / "run").string(),
+                                "--domain", std::to_string(domain), "--no-figures", "--quiet",
+                                "--timeout", "60", "--start-timeout", "20"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  RunResult r;
+  r.exit = run_to_end(sup, "run", argv, dir / "run.log", milliseconds(90000));
+  EXPECT_TRUE(sup.child(probe).running()) << "the probe ended early:\n" << file_text(dir / "probe.log");
+  sup.stop(probe, milliseconds(3000));  // SIGTERM: it prints its report and exits 0
+  EXPECT_TRUE(sup.child(probe).exit && sup.child(probe).exit->ok()) << file_text(dir / "probe.log");
+  r.probe = probe_report(dir / "probe.log");
+  return r;
+}
+
+TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNothing) {
+  TempDir dir("secure_run");
+  runtime::ProcessSupervisor sup;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(4.0));
+  const fs::path ks = dir.path() / "keystore";
+  make_keystore(sup, ks, dir.path());
+  const auto sim = run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
+                                           "--no-figures", "--quiet"},
+                              dir.path() / "sim.log", milliseconds(30000));
+  ASSERT_TRUE(sim.ok()) << file_text(dir.path() / "sim.log");
+
+  const RunResult r = run_beside_probe(sup, dir.path(), sc, 99, {"--secure", ks.string()}, false);
+  ASSERT_TRUE(r.exit.ok()) << r.exit.describe() << "\n" << file_text(dir.path() / "run.log");
+  EXPECT_EQ(r.probe.value("received", -1), 0) << r.probe.dump();
+  EXPECT_EQ(r.probe.value("matched_readers", -1), 0) << r.probe.dump();
+  EXPECT_EQ(r.probe.value("matched_writers", -1), 0) << r.probe.dump();
+  EXPECT_GT(r.probe.value("written", 0), 1000) << r.probe.dump();  // it did try, every 5 ms
+  // Bit for bit: the forged samples had no effect, and security none on the arithmetic.
+  const std::string a = file_text(dir.path() / "sim" / "trajectory.csv");
+  EXPECT_GT(a.size(), 10000u);
+  EXPECT_EQ(a, file_text(dir.path() / "run" / "trajectory.csv"));
+  const auto s = read_json(dir.path() / "run" / "summary.json");
+  EXPECT_EQ(s["distributed"]["secure"], ks.string());
+  for (const char* name : {"plant", "robot_1", "robot_2", "robot_3", "supervisor"}) {
+    EXPECT_NE(file_text(dir.path() / "run" / "dds" / (std::string(name) + ".xml")).find("<Permissions>file:"),
+              std::string::npos)
+        << name;
+  }
+  expect_run_children_gone(dir.path() / "run");
+  expect_all_gone(sup);
+}
+
+// The control: without --secure the same probe receives the run's samples, and its
+// forged stop ticks end the run or change it.
+TEST(SecureRun, WithoutSecurityTheProbeSeesAndBreaksTheRun) {
+  TempDir dir("plain_run");
+  runtime::ProcessSupervisor sup;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(4.0));
+  {
+    const RunResult r = run_beside_probe(sup, dir.path(), sc, 100, {}, true);
+    ASSERT_TRUE(r.exit.ok()) << file_text(dir.path() / "run.log");
+    EXPECT_GT(r.probe.value("received", 0), 100) << r.probe.dump();
+    EXPECT_GT(r.probe.value("matched_readers", 0), 0) << r.probe.dump();
+  }
+  const auto sim = run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
+                                           "--no-figures", "--quiet"},
+                              dir.path() / "sim.log", milliseconds(30000));
+  ASSERT_TRUE(sim.ok());
+  const RunResult w = run_beside_probe(sup, dir.path(), sc, 100, {}, false);
+  EXPECT_GT(w.probe.value("matched_writers", 0), 0) << w.probe.dump();
+  const bool broken = !w.exit.ok() || file_text(dir.path() / "sim" / "trajectory.csv") !=
+                                          file_text(dir.path() / "run" / "trajectory.csv");
+  EXPECT_TRUE(broken) << "a plain run ignored forged stop ticks and commands";
+  expect_all_gone(sup);
+}
+
+// security_probe endpoint with enclave `name`'s config on domain 90: (exit, output).
+std::pair<int, std::string> probe_endpoint(runtime::ProcessSupervisor& sup, const fs::path& dir,
+                                           const fs::path& ks, const std::string& name, const std::string& kind,
+                                           const std::string& topic, const std::string& partition) {
+  const fs::path xml = dir / (name + ".xml");
+  const auto cfg = run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", "90", "--participants", "4",
+                                              "--keystore", ks.string(), "--enclave", name, "--output", xml.string()},
+                              dir / "config.log", milliseconds(10000));
+  EXPECT_TRUE(cfg.ok()) << file_text(dir / "config.log");
+  const fs::path log = dir / ("probe_" + name + "_" + kind + "_" + topic + ".log");
+  const auto ex = run_to_end(sup, "probe", {kProbe, "endpoint", "--domain", "90", "--config", xml.string(),
+                                            "--kind", kind, "--topic", topic, "--partition", partition},
+                             log, milliseconds(20000));
+  return {ex.code, file_text(log)};
+}
+
+TEST(AccessControl, RobotThreesIdentityIsRefusedInRobotOnesPartition) {
+  TempDir dir("access");
+  runtime::ProcessSupervisor sup;
+  const fs::path ks = dir.path() / "keystore";
+  make_keystore(sup, ks, dir.path());
+  struct Case {
+    std::string kind, topic, partition;
+    bool allowed;
+  };
+  const std::vector<Case> cases = {
+      {"writer", "state", "robot/1", false}, {"writer", "cmd", "robot/1", false},
+      {"reader", "pose", "robot/1", false},  {"writer", "tick", "", false},
+      {"writer", "pose", "robot/3", false},  {"reader", "state", "robot/1", false},
+      {"writer", "state", "robot/3", true},  {"writer", "cmd", "robot/3", true},
+      {"reader", "state", "robot/2", true},  {"reader", "pose", "robot/3", true},
+  };
+  for (const Case& c : cases) {
+    const auto [code, out] = probe_endpoint(sup, dir.path(), ks, "robot_3", c.kind, c.topic, c.partition);
+    const std::string what = c.kind + " " + c.topic + " in \"" + c.partition + "\": " + out;
+    if (c.allowed) {
+      EXPECT_EQ(code, 0) << what;
+      EXPECT_NE(out.find("endpoint: ok"), std::string::npos) << what;
+    } else {
+      EXPECT_EQ(code, 3) << what;
+      EXPECT_NE(out.find("NOT_ALLOWED_BY_SECURITY"), std::string::npos) << what;
+    }
+  }
+  // The plant may publish robot 1's pose; the supervisor may not publish anything.
+  EXPECT_EQ(probe_endpoint(sup, dir.path(), ks, "plant", "writer", "pose", "robot/1").first, 0);
+  EXPECT_EQ(probe_endpoint(sup, dir.path(), ks, "supervisor", "writer", "tick", "").first, 3);
+  expect_all_gone(sup);
+}
+
+TEST(AccessControl, ExpiredPermissionsAreRefusedAndTheReissueIsAccepted) {
+  TempDir dir("expiry");
+  runtime::ProcessSupervisor sup;
+  const fs::path ks = dir.path() / "keystore";
+  make_keystore(sup, ks, dir.path());
+  auto keys = [&](const std::vector<std::string>& args) {
+    std::vector<std::string> argv{kCefc, "keys"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run_to_end(sup, "keys", argv, dir.path() / "keys.log", milliseconds(20000));
+  };
+  ASSERT_TRUE(keys({"robot", ks.string(), "1", "--permissions-only", "--not-before", "2020-01-01T00:00:00Z",
+                    "--not-after", "2020-01-02T00:00:00Z"})
+                  .ok())
+      << file_text(dir.path() / "keys.log");
+  EXPECT_EQ(keys({"check", ks.string(), "robot_1"}).code, 1);
+  EXPECT_NE(file_text(dir.path() / "keys.log").find("expired at 2020-01-02T00:00:00Z"), std::string::npos);
+  const auto [code, out] = probe_endpoint(sup, dir.path(), ks, "robot_1", "writer", "state", "robot/1");
+  EXPECT_EQ(code, 4) << out;  // the participant itself is refused
+  EXPECT_NE(out.find("participant: "), std::string::npos) << out;
+
+  ASSERT_TRUE(keys({"robot", ks.string(), "1", "--permissions-only", "--days", "1"}).ok());
+  EXPECT_EQ(keys({"check", ks.string(), "robot_1"}).code, 0) << file_text(dir.path() / "keys.log");
+  const auto [code2, out2] = probe_endpoint(sup, dir.path(), ks, "robot_1", "writer", "state", "robot/1");
+  EXPECT_EQ(code2, 0) << out2;
+  // A run refuses to start with an expired enclave, naming it and the command to fix it.
+  ASSERT_TRUE(keys({"robot", ks.string(), "2", "--permissions-only", "--not-before", "2020-01-01T00:00:00Z",
+                    "--not-after", "2020-01-02T00:00:00Z"})
+                  .ok());
+  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(1.0));
+  const auto run = run_to_end(sup, "run", {kCefc, "run", sc.string(), "--out", (dir.path() / "run").string(),
+                                           "--domain", "90", "--secure", ks.string(), "--no-figures", "--quiet"},
+                              dir.path() / "run.log", milliseconds(30000));
+  EXPECT_EQ(run.code, 1);
+  const std::string log = file_text(dir.path() / "run.log");
+  EXPECT_NE(log.find("enclave robot_2"), std::string::npos) << log;
+  EXPECT_NE(log.find("cefc keys robot 2"), std::string::npos) << log;
+  expect_all_gone(sup);
+}
+
+}  // namespace
+}  // namespace cefc::it
