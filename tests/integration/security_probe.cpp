@@ -12,10 +12,14 @@
 //     and the default partition and, unless --listen-only, writers of forged samples
 //     (states, poses, commands for every robot and stop ticks) every 5 ms. Runs S seconds
 //     or until SIGTERM/SIGINT, then prints one JSON line {"received", "written",
-//     "matched_readers", "matched_writers"} (matched = DDS matches with the run's
-//     endpoints over the whole run, the largest seen) and exits 0.
+//     "matched_readers", "matched_writers"} and exits 0. Only what comes from other
+//     participants counts: forged samples carry stamp_ns = kForgedStamp and are not
+//     counted as received; matches are counted on matched_publications/subscriptions
+//     whose GUID prefix is not the probe's own (largest number seen over the run).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -30,6 +34,23 @@ namespace {
 
 using namespace cefc;
 using Clock = std::chrono::steady_clock;
+constexpr std::int64_t kForgedStamp = -4242;
+
+// Matched endpoints of `e` (a reader: its writers; a writer: its readers) whose GUID
+// prefix (12 bytes: the participant) is not `own`'s.
+std::uint32_t foreign_matches(dds_entity_t e, bool reader, const dds_guid_t& own) {
+  dds_instance_handle_t ih[64];
+  const dds_return_t n = reader ? dds_get_matched_publications(e, ih, 64) : dds_get_matched_subscriptions(e, ih, 64);
+  std::uint32_t count = 0;
+  for (dds_return_t k = 0; k < std::min<dds_return_t>(n, 64); ++k) {
+    dds_builtintopic_endpoint_t* d = reader ? dds_get_matched_publication_data(e, ih[k])
+                                            : dds_get_matched_subscription_data(e, ih[k]);
+    if (d == nullptr) continue;
+    if (std::memcmp(d->participant_key.v, own.v, 12) != 0) ++count;
+    dds_builtintopic_free_endpoint(d);
+  }
+  return count;
+}
 
 struct Args {
   std::string mode, config, kind, topic, partition;
@@ -100,6 +121,8 @@ int endpoint(const Args& a, const std::string& xml) {
 int hostile(const Args& a, const std::string& xml) {
   runtime::install_stop_handlers();
   dds::Participant p(a.domain, xml);
+  dds_guid_t own{};
+  if (dds_get_guid(p.handle(), &own) != DDS_RETCODE_OK) throw std::runtime_error("dds_get_guid");
   dds::Topics t(p);
   std::vector<dds::Publisher> pubs;
   std::vector<dds::Subscriber> subs;
@@ -136,7 +159,10 @@ int hostile(const Args& a, const std::string& xml) {
       for (;;) {
         const auto n = r.take(std::span(buf), std::span(info));
         if (n <= 0) break;
-        for (int k = 0; k < n; ++k) received += info[static_cast<size_t>(k)].valid_data ? 1 : 0;
+        for (int k = 0; k < n; ++k) {
+          const auto j = static_cast<size_t>(k);
+          received += info[j].valid_data && buf[j].stamp_ns != kForgedStamp ? 1 : 0;
+        }
       }
     }
   };
@@ -149,37 +175,41 @@ int hostile(const Args& a, const std::string& xml) {
     {
       dds::TickData td;
       dds::SampleInfo si;
-      while (tick_r.take_one(td, si) > 0) received += si.valid_data ? 1 : 0;
+      while (tick_r.take_one(td, si) > 0) received += si.valid_data && td.stamp_ns != kForgedStamp ? 1 : 0;
     }
-    std::uint32_t mr = tick_r.subscription_matched().current_count, mw = 0;
-    for (const auto& r : state_r) mr += r.subscription_matched().current_count;
-    for (const auto& r : cmd_r) mr += r.subscription_matched().current_count;
-    for (const auto& r : pose_r) mr += r.subscription_matched().current_count;
+    std::uint32_t mr = foreign_matches(tick_r.handle(), true, own), mw = 0;
+    for (const auto& r : state_r) mr += foreign_matches(r.handle(), true, own);
+    for (const auto& r : cmd_r) mr += foreign_matches(r.handle(), true, own);
+    for (const auto& r : pose_r) mr += foreign_matches(r.handle(), true, own);
     if (!a.listen_only) {
       for (int r = 0; r <= a.robots; ++r) {
         const auto i = static_cast<size_t>(r);
         dds::RobotStateData s;
         s.robot_id = r;
         s.tick = k;
+        s.stamp_ns = kForgedStamp;
         s.pose.x = 100.0;  // far from any formation
         dds::PoseData ps;
         ps.robot_id = r;
         ps.tick = k;
+        ps.stamp_ns = kForgedStamp;
         ps.pose.x = -100.0;
         dds::CommandData c;
         c.robot_id = r;
         c.tick = k;
+        c.stamp_ns = kForgedStamp;
         c.v_world = core::Vec2(5.0, 5.0);
         written += (state_w[i].write(s) == DDS_RETCODE_OK) + (pose_w[i].write(ps) == DDS_RETCODE_OK) +
                    (cmd_w[i].write(c) == DDS_RETCODE_OK);
-        mw += state_w[i].publication_matched().current_count + pose_w[i].publication_matched().current_count +
-              cmd_w[i].publication_matched().current_count;
+        mw += foreign_matches(state_w[i].handle(), false, own) + foreign_matches(pose_w[i].handle(), false, own) +
+              foreign_matches(cmd_w[i].handle(), false, own);
       }
       dds::TickData stop;
       stop.tick = k;
+      stop.stamp_ns = kForgedStamp;
       stop.stop = true;
       written += tick_w->write(stop) == DDS_RETCODE_OK;
-      mw += tick_w->publication_matched().current_count;
+      mw += foreign_matches(tick_w->handle(), false, own);
     }
     matched_r = std::max(matched_r, mr);
     matched_w = std::max(matched_w, mw);

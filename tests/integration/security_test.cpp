@@ -5,7 +5,7 @@
 //   trajectory stays byte-identical to `cefc sim`; the same probe does receive from, and
 //   does break, a plain run (so the probe can see what security hides);
 // - robot 3's valid identity cannot create a state or command writer in robot/1, a pose
-//   reader there, or a tick writer (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY), but can in
+//   reader there, or a tick writer (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY at creation), but can in
 //   robot/3;
 // - permissions with a window in the past refuse the participant; `cefc keys robot`
 //   re-issues them and the same participant is accepted.
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <dds/dds.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -103,7 +104,7 @@ TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNoth
   EXPECT_GT(a.size(), 10000u);
   EXPECT_EQ(a, file_text(dir.path() / "run" / "trajectory.csv"));
   const auto s = read_json(dir.path() / "run" / "summary.json");
-  EXPECT_EQ(s["distributed"]["secure"], ks.string());
+  EXPECT_EQ(s["extra"]["distributed"]["secure"], ks.string());
   for (const char* name : {"plant", "robot_1", "robot_2", "robot_3", "supervisor"}) {
     EXPECT_NE(file_text(dir.path() / "run" / "dds" / (std::string(name) + ".xml")).find("<Permissions>file:"),
               std::string::npos)
@@ -177,7 +178,10 @@ TEST(AccessControl, RobotThreesIdentityIsRefusedInRobotOnesPartition) {
       EXPECT_NE(out.find("endpoint: ok"), std::string::npos) << what;
     } else {
       EXPECT_EQ(code, 3) << what;
-      EXPECT_NE(out.find("NOT_ALLOWED_BY_SECURITY"), std::string::npos) << what;
+      // dds_strretcode(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY), and the code.
+      EXPECT_NE(out.find("Not Allowed By Security (" + std::to_string(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) + ")"),
+                std::string::npos)
+          << what;
     }
   }
   // The plant may publish robot 1's pose; the supervisor may not publish anything.
