@@ -44,6 +44,11 @@
 #                        to a private bridge namespace; nothing touches the host's
 #                        interfaces; addresses must be 10.x.y.z in one /24
 #   --keep-netns         with --local-netns: leave the namespaces (debugging)
+#   --keystore DIR       DDS Security (docs/security.md): a keystore made by `cefc keys all
+#                        DIR N`; each process gets its own config (cefc-dds-config
+#                        --keystore DIR --enclave plant|robot_<i>) and only its own enclave
+#                        is copied to its host (REMOTE/keys/<enclave>/, mode 0700). Use it
+#                        for every run off loopback.
 # Exit: 0 when every process exited 0 and the rows were collected; 1 otherwise;
 # 2 bad usage or inventory; 130 interrupted.
 set -euo pipefail
@@ -57,7 +62,7 @@ log() { echo "$prog: $*" >&2; }
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; }
 
 out="" domain="" mode=lockstep tag="" bin_dir="" dds_bin="" remote_dir=""
-start_timeout=60 timeout=0 dry=0 local_netns=0 keep_netns=0
+start_timeout=60 timeout=0 dry=0 local_netns=0 keep_netns=0 keystore=""
 sets=() ssh_opts=(-o BatchMode=yes -o ConnectTimeout=10) pos=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -76,6 +81,7 @@ while [ $# -gt 0 ]; do
     --dry-run) dry=1; shift ;;
     --local-netns) local_netns=1; shift ;;
     --keep-netns) keep_netns=1; shift ;;
+    --keystore) keystore=$2; shift 2 ;;
     --) shift; pos+=("$@"); break ;;
     -*) die "unknown option $1 (see --help)" ;;
     *) pos+=("$1"); shift ;;
@@ -88,6 +94,10 @@ inventory=${pos[0]} scenario=${pos[1]}
 case "$mode" in lockstep|realtime) ;; *) die "--mode $mode (allowed: lockstep, realtime)" ;; esac
 [[ "$start_timeout" =~ ^[0-9]+$ && "$start_timeout" -gt 0 ]] || die "--start-timeout $start_timeout (integer seconds > 0)"
 [[ "$timeout" =~ ^[0-9]+$ ]] || die "--timeout $timeout (integer seconds >= 0)"
+if [ -n "$keystore" ]; then
+  [ -d "$keystore/enclaves" ] || [ "$dry" -eq 1 ] || die "--keystore $keystore: not a keystore (cefc keys all DIR N)"
+  keystore=$(cd "$keystore" 2> /dev/null && pwd || echo "$keystore")
+fi
 
 # ---------------------------------------------------------------- inventory
 hosts=() addrs=() robots=() targets=()
@@ -345,6 +355,22 @@ for ((h = 0; h < nh; h++)); do
   [ -z "$tag" ] || cmd+=(--tag "$tag")
   if [ "$dry" -eq 1 ]; then show "$(q "${cmd[@]}")"; else "${cmd[@]}" > /dev/null; fi
 done
+# With --keystore: one config per process, its file: URIs moved to where the enclave
+# lands on its host (REMOTE/keys/<enclave>/).
+enclave_of() { if [ "$1" -eq 0 ]; then echo plant; else echo "robot_$1"; fi; }
+host_of() { if [ "$1" -eq 0 ]; then echo "$plant_host"; else echo "${robot_host[$1]}"; fi; }
+dds_config_of() { if [ -n "$keystore" ]; then echo "keys/$(enclave_of "$1").xml"; else echo dds.xml; fi; }
+if [ -n "$keystore" ]; then
+  for ((r = 0; r <= n; r++)); do
+    e=$(enclave_of "$r") h=$(host_of "$r")
+    cmd=("$dds_bin" --domain "$domain" --participants "$procs_max" --interface "${addrs[h]}"
+         "${peer_args[@]}" --keystore "$keystore" --enclave "$e" --output "$out/configs/${hosts[h]}.$e.xml")
+    [ -z "$tag" ] || cmd+=(--tag "$tag")
+    if [ "$dry" -eq 1 ]; then show "$(q "${cmd[@]}")"; continue; fi
+    "${cmd[@]}" > /dev/null
+    sed -i "s|file:$keystore/enclaves/$e/|file:$(rdir "$h")/keys/$e/|" "$out/configs/${hosts[h]}.$e.xml"
+  done
+fi
 
 # 2. namespaces (test mode), working directories, scenario and config on each host.
 [ "$local_netns" -eq 0 ] || netns_setup
@@ -355,15 +381,24 @@ for ((h = 0; h < nh; h++)); do
   push "$h" "$out/scenario.yaml" "$d/scenario.yaml"
   push "$h" "$out/configs/${hosts[h]}.xml" "$d/dds.xml"
 done
+if [ -n "$keystore" ]; then
+  for ((r = 0; r <= n; r++)); do
+    e=$(enclave_of "$r") h=$(host_of "$r") d=$(rdir "$(host_of "$r")")
+    remote "$h" "mkdir -p $(q "$d")/keys/$e && chmod 700 $(q "$d")/keys $(q "$d")/keys/$e"
+    for f in identity_ca.cert.pem cert.pem key.pem permissions_ca.cert.pem governance.p7s permissions.p7s; do
+      push "$h" "$keystore/enclaves/$e/$f" "$d/keys/$e/$f"
+    done
+    push "$h" "$out/configs/${hosts[h]}.$e.xml" "$d/keys/$e.xml"
+  done
+fi
 
 # 3. processes: the plant first (it waits for the readiness files), then the agents.
-common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --dds-config dds.xml
-        --ready-dir ready)
+common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" --ready-dir ready)
 for s in "${sets[@]+"${sets[@]}"}"; do common+=(--set "$s"); done
-start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --robots all \
+start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --dds-config "$(dds_config_of 0)" --robots all \
   --start-timeout-ms $((start_timeout * 1000)))"
 for ((r = 1; r <= n; r++)); do
-  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" --id "$r")"
+  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" --dds-config "$(dds_config_of "$r")" --id "$r")"
 done
 
 # 4. readiness relay: agent_<i> files from the agents' hosts to the plant's ready/.

@@ -58,4 +58,16 @@ expect_2 "robot 1 on two hosts" $'a 10.0.0.1 plant,1\nb 10.0.0.2 1'
 expect_2 "robot 2 is missing" $'a 10.0.0.1 plant,1\nb 10.0.0.2 3'
 expect_2 "is not IPv4" "a 10.0.0.300 plant,1"
 expect_2 "one plant" $'a 10.0.0.1 plant,1\nb 10.0.0.2 plant'
-echo "OK: dry runs (text and YAML inventories) print every command; 5 bad inventories rejected"
+# --keystore: one secure config per process (its enclave), only that enclave copied to its
+# host, and each process started on its own config.
+"$launch" --dry-run --keystore "$tmp/ks" --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$repo/scenarios/paper.yaml" \
+  > "$tmp/ks.out" 2>&1 || { cat "$tmp/ks.out"; fail "--keystore dry run"; }
+for e in plant robot_1 robot_2 robot_3; do
+  grep -q -- "--keystore $tmp/ks --enclave $e --output" "$tmp/ks.out" || fail "--keystore: config of $e"
+  grep -q -- "--dds-config keys/$e.xml" "$tmp/ks.out" || fail "--keystore: $e started on its config"
+done
+grep -q "^+ scp .*$tmp/ks/enclaves/robot_2/key.pem robot@pc1.lan:.*/keys/robot_2/key.pem" "$tmp/ks.out" \
+  || fail "--keystore: robot_2's key to pc1"
+! grep -q "enclaves/robot_2/key.pem pc0:" "$tmp/ks.out" || fail "--keystore: robot_2's key copied to pc0"
+! grep -q "private/" "$tmp/ks.out" || fail "--keystore: a CA key leaves the keystore"
+echo "OK: dry runs (text and YAML inventories, --keystore) print every command; 5 bad inventories rejected"
