@@ -6,7 +6,8 @@ pkgs=(build-essential cmake make git pkg-config
       cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev libfmt-dev
       libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      python3 python3-matplotlib python3-numpy iproute2 nftables)
+      python3 python3-matplotlib python3-numpy iproute2 nftables
+      libssl-dev openssl)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
