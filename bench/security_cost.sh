@@ -10,7 +10,7 @@
 #   2. realtime latency: `cefc run --mode realtime`, n = 2, SECONDS s, plain then secure,
 #      REPEATS times: plant.json pose_to_command p50 / p99 (pose published -> command taken),
 #      medians over the repeats.
-# Ratios secure / plain. Domains 219 (plain) and 220 (secure), outside the tests' ids and
+# Ratios secure / plain. Domains 219 (plain) and 224 (secure), outside the tests' ids and
 # Linux's ephemeral range. Prints "BENCH <key> <value>" lines (for bench/RESULTS.md).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -70,7 +70,7 @@ lockstep() {  # lockstep NAME SCENARIO
       if [ "$kind" = plain ]; then
         "$cefc" run "$sc" --out "$o" --mode lockstep --domain 219 --no-figures -q
       else
-        "$cefc" run "$sc" --out "$o" --mode lockstep --domain 220 --no-figures -q --secure "$dir/ks"
+        "$cefc" run "$sc" --out "$o" --mode lockstep --domain 224 --no-figures -q --secure "$dir/ks"
         cmp -s "$dir/$name-sim/trajectory.csv" "$o/trajectory.csv" || equal=NO
       fi
       steps=$(jq -r .steps "$o/plant.json")
@@ -99,7 +99,7 @@ while [ "$r" -lt "$reps" ]; do
     if [ "$kind" = plain ]; then
       "$cefc" run "$dir/rt.yaml" --out "$o" --mode realtime --domain 219 --no-figures -q
     else
-      "$cefc" run "$dir/rt.yaml" --out "$o" --mode realtime --domain 220 --no-figures -q --secure "$dir/ks"
+      "$cefc" run "$dir/rt.yaml" --out "$o" --mode realtime --domain 224 --no-figures -q --secure "$dir/ks"
     fi
     for k in p50 p99; do jq -r ".latency.pose_to_command.${k}_us" "$o/plant.json" >> "$dir/rt.$kind.$k"; done
   done
