@@ -138,6 +138,29 @@ TEST(SecureRun, WithoutSecurityTheProbeSeesAndBreaksTheRun) {
   expect_all_gone(sup);
 }
 
+// `--secure` without a value: a fresh temporary keystore, removed when the run ends.
+TEST(SecureRun, TemporaryKeystoreRunsAndIsRemoved) {
+  TempDir dir("secure_tmp");
+  runtime::ProcessSupervisor sup;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(1.0));
+  const fs::path out = dir.path() / "run";
+  const auto ex = run_to_end(sup, "run", {kCefc, "run", sc.string(), "--out", out.string(), "--domain", "100",
+                                          "--no-figures", "--quiet", "--timeout", "60", "--secure"},
+                             dir.path() / "run.log", milliseconds(90000));
+  ASSERT_TRUE(ex.ok()) << file_text(dir.path() / "run.log");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["extra"]["distributed"]["secure"], "temporary keystore");
+  EXPECT_EQ(s["steps"], 100);
+  const std::string xml = file_text(out / "dds" / "robot_2.xml");
+  const auto at = xml.find("<IdentityCA>file:");
+  ASSERT_NE(at, std::string::npos) << xml;
+  const fs::path ca = xml.substr(at + 17, xml.find('<', at + 17) - at - 17);
+  EXPECT_EQ(ca.filename(), "identity_ca.cert.pem");
+  EXPECT_FALSE(fs::exists(ca.parent_path().parent_path().parent_path())) << "temporary keystore left behind";
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
 // security_probe endpoint with enclave `name`'s config on domain 90: (exit, output).
 std::pair<int, std::string> probe_endpoint(runtime::ProcessSupervisor& sup, const fs::path& dir,
                                            const fs::path& ks, const std::string& name, const std::string& kind,
