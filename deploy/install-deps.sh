@@ -12,7 +12,9 @@ pkgs=(build-essential cmake make git pkg-config
       # netavark/aardvark-dns for podman networks, mmdebstrap for the local Debian base
       # image (no registry), podman-compose for compose.yaml.
       podman runc catatonit netavark aardvark-dns containernetworking-plugins
-      mmdebstrap podman-compose)
+      mmdebstrap podman-compose
+      # DDS Security keystores (cefc keys): libssl3 headers and the openssl CLI.
+      libssl-dev openssl)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

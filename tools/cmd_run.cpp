@@ -35,7 +35,11 @@
 // no multicast, peers = every robot's address). The children read the scenario WITHOUT
 // its network section (the packets carry the impairment). Teardown in every path:
 // children, then the router (SIGTERM: counters to DIR/router.json, namespaces removed),
-// then `cefc-netem down --run RUN`. summary.json network: the specs, "level": "packet",
+// then `cefc-netem down --run RUN`.
+//
+// --secure [KEYSTORE] (tools/secure_run.hpp, docs/security.md): every child gets its own
+// config with DDS Security, DIR/dds/<enclave>.xml (plant, robot_<i>; supervisor.xml for
+// cefc wait-ready), from KEYSTORE or a fresh temporary keystore. summary.json network: the specs, "level": "packet",
 // the router's per-link counters (every pair that exchanged packets) and its raw file.
 #include <unistd.h>
 
@@ -51,6 +55,7 @@
 
 #include "dds/config.hpp"
 #include "io/network_summary.hpp"
+#include "tools/secure_run.hpp"
 #include "io/results.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/options.hpp"
@@ -80,6 +85,8 @@ struct RunOptions {
   double stop_grace_s = 3.0;
   bool no_figures = false;
   bool quiet = false;
+  bool secure = false;          // --secure given
+  std::string keystore;         // its value; "" = a fresh temporary keystore
 };
 
 // Counts the rows of a growing CSV incrementally (newlines after the header).
@@ -207,6 +214,19 @@ int run_distributed(const RunOptions& o) {
   runtime::ProcessSupervisor net_sup;
   ChildLayout layout{std::vector<fs::path>(static_cast<size_t>(n) + 1, dds_xml),
                      std::vector<std::vector<std::string>>(static_cast<size_t>(n) + 1)};
+  // --secure: every process its own identity and permissions (tools/secure_run.hpp);
+  // `cefc wait-ready` reads as the supervisor.
+  std::optional<SecureRun> secure;
+  fs::path waiter_xml = dds_xml;
+  if (o.secure) {
+    if (packet) throw std::invalid_argument("--secure with --net packet (not supported yet: use the sample-level network)");
+    secure.emplace(o.keystore, n);
+    for (int r = 0; r <= n; ++r) {
+      layout.dds_config[static_cast<size_t>(r)] =
+          secure->write_config(cfg, SecureRun::enclave_of_robot(r), out / "dds");
+    }
+    waiter_xml = secure->write_config(cfg, "supervisor", out / "dds");
+  }
   if (packet) {
     pnet.start(sc, out, cfg, net_sup, layout.dds_config);
     const fs::path ip = run::find_ip();
@@ -244,7 +264,7 @@ int run_distributed(const RunOptions& o) {
   {  // readiness over DDS: `cefc wait-ready` where the plant is (robot 0's namespace)
     std::vector<std::string> argv = layout.prefix[0];
     argv.insert(argv.end(), {self_exe.string(), "wait-ready", "--domain", std::to_string(domain), "--robots",
-                             std::to_string(n), "--dds-config", layout.dds_config[0].string(), "--timeout",
+                             std::to_string(n), "--dds-config", (packet ? layout.dds_config[0] : waiter_xml).string(), "--timeout",
                              fmt(o.start_timeout_s, 6)});
     launcher.spawn_ready_waiter(argv, logs / "wait_ready.log");
   }
@@ -343,7 +363,10 @@ int run_distributed(const RunOptions& o) {
       {"mode", runtime::to_string(mode)},
       {"net", o.net},
       {"domain", domain},
-      {"dds_config", dds_xml.string()},
+      {"dds_config", secure ? (out / "dds").string() : dds_xml.string()},
+      {"secure", secure ? nlohmann::json(secure->temporary() ? "temporary keystore"
+                                                             : secure->keystore().string())
+                        : nlohmann::json(false)},
       {"processes", procs},
       {"readiness", "dds"},
       {"start_to_ready_s", st.ready_s >= 0 ? nlohmann::json(st.ready_s) : nlohmann::json(nullptr)},
@@ -410,7 +433,15 @@ Command add_run_command(CLI::App& app) {
                   "Seconds to wait until every agent has matched its neighbours (default 30)");
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
-  return {sub, [o] { return run_distributed(*o); }};
+  CLI::Option* secure = sub->add_option("--secure", o->keystore,
+                                        "DDS Security: each process its own identity and permissions from "
+                                        "KEYSTORE (cefc keys), or a fresh temporary keystore without a value "
+                                        "(docs/security.md)")
+                            ->expected(0, 1);
+  return {sub, [o, secure] {
+            o->secure = secure->count() > 0;
+            return run_distributed(*o);
+          }};
 }
 
 }  // namespace cefc::tools

@@ -43,4 +43,7 @@ Command add_wait_ready_command(CLI::App& app);
 /// `cefc study STUDY.yaml --out DIR [--jobs N] [--no-figures] [--quiet]` (cmd_study.cpp)
 Command add_study_command(CLI::App& app);
 
+/// `cefc keys init|robot|plant|supervisor|all|check ...` (cmd_keys.cpp, docs/security.md)
+Command add_keys_command(CLI::App& app);
+
 }  // namespace cefc::tools
