@@ -25,6 +25,9 @@ namespace cefc::agent {
 namespace {
 
 std::atomic<bool> g_stop{false};
+static_assert(exit_code(RunEnd::kDone) == kExitOk && exit_code(RunEnd::kTimeout) == kExitCommandTimeout &&
+              exit_code(RunEnd::kPlantSilent) == kExitError && exit_code(RunEnd::kPeerGone) == kExitError &&
+              exit_code(RunEnd::kSendFailed) == kExitError);
 using Steady = std::chrono::steady_clock;
 
 std::string fmt_ids(const std::vector<int>& ids) {
@@ -34,16 +37,6 @@ std::string fmt_ids(const std::vector<int>& ids) {
     s += std::to_string(id);
   }
   return s;
-}
-
-int exit_code(RunEnd end) {
-  switch (end) {
-    case RunEnd::kDone: return kExitOk;
-    case RunEnd::kTimeout: return kExitCommandTimeout;
-    case RunEnd::kPeerGone:
-    case RunEnd::kSendFailed: return kExitError;
-  }
-  return kExitError;
 }
 
 // Waits until DDS matched the neighbours' state writers (exactly), the neighbours'
@@ -64,8 +57,9 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
     if (m.state_writers > ew && progress) {
       log.error("state reader matched {} writers, expected {}", m.state_writers, ew);
     }
+    // The plant's tick writer is pinned here (its stop tick is the only one obeyed).
     if (m.state_writers == ew && m.state_readers >= er && m.pose_writers >= 1 &&
-        m.cmd_readers >= 1 && m.tick_writers >= 1) {
+        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_plant()) {
       ready_ids = t.matched_neighbour_ids();
       match_ms = std::chrono::duration<double, std::milli>(Steady::now() - start).count();
       if (!opt.ready_dir.empty()) {
@@ -112,6 +106,7 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
     ro.control_hz = opt.control_hz;
     ro.plant_hz = opt.plant_hz;
     ro.start_timeout = std::chrono::milliseconds(opt.step_timeout_ms);
+    if (opt.plant_silence_ms > 0) ro.plant_silence = std::chrono::milliseconds(opt.plant_silence_ms);
     realtime = std::make_unique<RealtimeLoop>(sc, i, transport, clock, sink, ro);
   } else {
     lockstep = std::make_unique<LockstepDriver>(sc, i, transport, sink);
@@ -121,8 +116,10 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
   double match_ms = 0.0;
   std::unique_ptr<dds::ReadyAnnouncement> announcement;
   const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms, announcement);
+  const auto silence = opt.plant_silence_ms > 0 ? std::chrono::milliseconds(opt.plant_silence_ms)
+                                                : LockstepDriver::kDefaultPlantSilence;
   const RunEnd end = rt ? realtime->run(g_stop)
-                        : lockstep->run(g_stop, std::chrono::milliseconds(opt.step_timeout_ms));
+                        : lockstep->run(g_stop, std::chrono::milliseconds(opt.step_timeout_ms), silence);
   if (end == RunEnd::kSendFailed) log->error("DDS write failed: {}", transport.last_error());
   const int rc = exit_code(end);
 
@@ -152,6 +149,10 @@ void AgentOptions::validate(const core::Scenario& sc) const {
   if (id < 1 || id > sc.n()) {
     throw std::invalid_argument("--id = " + std::to_string(id) + " (must be in [1, " +
                                 std::to_string(sc.n()) + "], the scenario's followers)");
+  }
+  if (plant_silence_ms < 0) {
+    throw std::invalid_argument("--plant-silence-ms = " + std::to_string(plant_silence_ms) +
+                                " (must be >= 0; 0 = the mode's default)");
   }
   validate_common();
 }

@@ -14,8 +14,23 @@
 // expected_neighbour_writers), which `cefc run` merges.
 // Inputs: the validated scenario (law, limits, formation, fallback, network, seed, dt,
 // record_every, realtime) and AgentOptions. Units: Hz, ms as named.
+// agent_<i>.json "events" (file_sink.cpp; every count 0 in a clean run), the keys:
+//   foreign_writer_samples  neighbour states from a second live writer (not the pinned
+//                           one, neighbour_tracker.hpp), dropped
+//   implausible_samples     neighbour states outside the scenario's StateBounds, dropped
+//   nonfinite_samples       neighbour states with a NaN/inf pose or velocity, dropped
+//   out_of_order_samples    neighbour states whose tick did not increase, dropped
+//   foreign_robot_samples   states of a robot that is not a neighbour, ignored
+//   writer_restarts         new neighbour writers pinned after the old one was lost
+//   writer_losses           neighbour writers lost (liveliness, disposed)
+//   rejected_stop_ticks     stop ticks not from the plant's tick writer, ignored
+//   nonfinite_poses         own pose measurements with a NaN/inf, dropped
+//   plant_silent            1 when the agent stopped its robot (zero command) because
+//                           the plant was silent past plant_silence_ms or gone; then
+//                           plant_silent_bound_ms (0: gone) and exit code 1.
 // Returns the exit code: 0 done, 4 lockstep timeout (no pose or neighbour state within
-// step_timeout_ms) or no first pose in realtime, 1 plant gone or a DDS write failed.
+// step_timeout_ms) or no first pose in realtime, 1 plant silent or gone (robot stopped)
+// or a DDS write failed.
 // Throws std::invalid_argument on bad options (exit 2 via runtime::run_guarded) and
 // std::runtime_error when DDS entities cannot be created.
 #pragma once
@@ -46,6 +61,10 @@ struct AgentOptions : dds::CommonOptions {
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].
   std::int64_t step_timeout_ms = 60000;
+  /// No pose for this long once the run started: the plant is silent, the robot is
+  /// stopped (zero command), exit 1 [ms]. 0 = the mode's default (lockstep 8000, above
+  /// the plant's 5 s command timeout; realtime 1000 = 200 plant periods at 200 Hz).
+  std::int64_t plant_silence_ms = 0;
   /// Throws std::invalid_argument naming the field when a value is out of range.
   void validate(const core::Scenario& sc) const;
 };

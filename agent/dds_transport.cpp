@@ -53,7 +53,10 @@ void DdsTransport::poll_states(Inbox& in) {
       const auto& d = buf[static_cast<std::size_t>(j)];
       const auto& info = infos[static_cast<std::size_t>(j)];
       if (!info.valid_data) {
-        if (info.instance_state != DDS_IST_ALIVE) in.on_writer_lost(d.robot_id, "its writer is gone");
+        if (info.instance_state != DDS_IST_ALIVE) {
+          in.on_writer_lost(d.robot_id, "its writer is gone",
+                            static_cast<std::uint64_t>(info.publication_handle));
+        }
         continue;
       }
       StateSample s;
@@ -79,7 +82,8 @@ void DdsTransport::check_liveliness(Inbox& in) {
   const auto info = state_reader_.matched_publication(st.last_publication_handle);
   if (!info) return;
   for (const auto& p : info->partitions) {
-    if (p.rfind("robot/", 0) == 0) in.on_writer_lost(std::stoi(p.substr(6)), "DDS liveliness lost");
+    if (p.rfind("robot/", 0) == 0) in.on_writer_lost(std::stoi(p.substr(6)), "DDS liveliness lost",
+                        static_cast<std::uint64_t>(st.last_publication_handle));
   }
 }
 
@@ -104,15 +108,16 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
   if (channels & kControl) {
     std::array<dds::TickData, dds::kMaxBatch> buf;
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
-    bool stop = false;
     for (;;) {
       const dds_return_t m = tick_reader_.take(buf, infos);
       if (m <= 0) break;
       for (int j = 0; j < m; ++j) {
-        if (infos[static_cast<std::size_t>(j)].valid_data && buf[static_cast<std::size_t>(j)].stop) stop = true;
+        const auto& info = infos[static_cast<std::size_t>(j)];
+        if (info.valid_data && buf[static_cast<std::size_t>(j)].stop) {
+          in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
+        }
       }
     }
-    if (stop) in.on_stop();
   }
 }
 
@@ -152,6 +157,29 @@ bool DdsTransport::send_state(const StateSample& s) {
 
 bool DdsTransport::peer_gone() const {
   return pose_reader_.subscription_matched().current_count == 0;
+}
+
+bool DdsTransport::pin_plant() {
+  std::vector<std::array<std::uint8_t, 16>> plants;
+  for (const auto ih : pose_reader_.matched_publications()) {
+    if (const auto info = pose_reader_.matched_publication(ih)) plants.push_back(info->participant_guid);
+  }
+  std::uint64_t found = 0;
+  int count = 0;
+  for (const auto ih : tick_reader_.matched_publications()) {
+    const auto info = tick_reader_.matched_publication(ih);
+    if (!info) continue;
+    for (const auto& g : plants) {
+      if (g == info->participant_guid) {
+        found = static_cast<std::uint64_t>(ih);
+        ++count;
+        break;
+      }
+    }
+  }
+  if (count != 1) return false;
+  plant_tick_writer_ = found;
+  return true;
 }
 
 DdsTransport::Matches DdsTransport::matches() const {

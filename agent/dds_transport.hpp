@@ -6,7 +6,10 @@
 // profiles (dds/daemon_options.hpp: lockstep reliable keep-last 16; realtime best
 // effort, state deadline one control period, MANUAL_BY_TOPIC liveliness).
 // StateSample::writer is the DDS publication handle; a disposed/unregistered instance
-// or a writer whose liveliness went not-alive is reported as on_writer_lost.
+// or a writer whose liveliness went not-alive is reported as on_writer_lost with that
+// writer's handle; a stop tick as on_stop with its writer's handle. pin_plant() (at
+// readiness) finds the plant's tick writer: the one whose participant also writes this
+// robot's poses (plant_tick_writer()).
 // Errors: the constructor throws std::runtime_error when DDS entities cannot be made.
 #pragma once
 
@@ -31,6 +34,10 @@ class DdsTransport final : public Transport {
   bool send_command(const CommandSample& c) override;
   bool send_state(const StateSample& s) override;
   bool peer_gone() const override;
+  std::uint64_t plant_tick_writer() const override { return plant_tick_writer_; }
+  /// Pins the plant's tick writer: exactly one matched tick writer shares a participant
+  /// with a matched pose writer. Returns whether it is pinned.
+  bool pin_plant();
 
   // Readiness and the JSON's DDS facts.
   struct Matches {
@@ -69,6 +76,7 @@ class DdsTransport final : public Transport {
   dds::ReadCondition rt_pose_cond_, rt_tick_cond_;
   dds::WaitSet pose_waitset_;  // poses and ticks only (the realtime pose trigger)
   std::string last_error_;
+  std::uint64_t plant_tick_writer_ = 0;
 };
 
 }  // namespace cefc::agent

@@ -24,6 +24,10 @@ struct NeighbourCounters {
   std::int64_t received = 0;              ///< state samples from it, finite or not
   std::int64_t dropped_nonfinite = 0;     ///< dropped: a non-finite pose or velocity
   std::int64_t dropped_out_of_order = 0;  ///< dropped: tick not increasing (per writer)
+  std::int64_t foreign_writer = 0;        ///< dropped: not the pinned writer of the robot
+  std::int64_t implausible = 0;           ///< dropped: outside the scenario's StateBounds
+  std::int64_t writer_restarts = 0;       ///< new writers pinned after the old one was lost
+  std::int64_t writer_losses = 0;         ///< times its pinned writer was lost
   std::int64_t stale_events = 0;          ///< times the robot entered hold/tail for it
   std::int64_t max_age_ns = 0;            ///< realtime: oldest held sample at use [ns]
 };
@@ -49,6 +53,11 @@ enum class EventKind : std::uint8_t {
   kTimeout,           ///< text = what was waited for, a = tick
   kPeerGone,          ///< text = what was waited for, a = tick
   kSendFailed,        ///< text = "state" | "command", a = tick
+  kForeignWriter,     ///< robot: a sample of a second live writer, dropped
+  kImplausible,       ///< robot: a sample outside the plausibility bounds, dropped
+  kWriterRestart,     ///< robot: a new writer pinned after the old one was lost
+  kStopRejected,      ///< a stop tick not from the plant's writer, ignored
+  kPlantSilent,       ///< a = silent for [ms], b = the bound [ms]; robot stopped
 };
 
 struct Event {
@@ -87,6 +96,11 @@ struct Summary {
   std::int64_t hold_periods = 0, tail_periods = 0, law_nonfinite = 0;
   std::int64_t pose_nonfinite = 0, foreign_samples = 0;
   std::int64_t missed_periods = 0, periods_without_pose = 0;
+  std::int64_t rejected_stop_ticks = 0;  ///< stop ticks from a writer not the plant's
+  /// The loop stopped its robot (zero command) because the plant was silent for longer
+  /// than the bound, or gone (kPeerGone); the bound [ms] that was exceeded (0: gone).
+  bool plant_silent = false;
+  std::int64_t plant_silent_ms = 0;
   // realtime only
   std::vector<std::int64_t> pose_age_ns;  ///< a new pose's age when the loop used it [ns]
   std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose

@@ -60,6 +60,26 @@ void FileSink::on_event(const Event& e) {
       log_->error("the plant disappeared while waiting for {} of tick {}", e.text, e.a);
       break;
     case EventKind::kSendFailed: log_->error("{} write of tick {} failed", e.text, e.a); break;
+    case EventKind::kForeignWriter:
+      if (allow_warning()) {
+        log_->warn("dropped a state of robot {} from a second live writer (not the pinned one)", e.robot);
+      }
+      break;
+    case EventKind::kImplausible:
+      if (allow_warning()) log_->warn("dropped an implausible state of robot {} (tick {})", e.robot, e.a);
+      break;
+    case EventKind::kWriterRestart: log_->info("robot {} restarted: its new writer is pinned", e.robot); break;
+    case EventKind::kStopRejected:
+      if (allow_warning()) log_->warn("ignored a stop tick not from the plant's writer (at tick {})", e.a);
+      break;
+    case EventKind::kPlantSilent:
+      if (e.b > 0) {
+        log_->error("the plant has been silent for {} ms (bound {} ms): robot stopped (zero command), exiting 1",
+                    e.a, e.b);
+      } else {
+        log_->error("the plant is gone: robot stopped (zero command), exiting 1");
+      }
+      break;
   }
 }
 
@@ -82,6 +102,28 @@ void FileSink::on_summary(const Summary& s) {
                    {"max_age_ms", 1e-6 * static_cast<double>(n.counters.max_age_ns)}});
   }
   j["neighbours"] = nbs;
+  NeighbourCounters sum;
+  std::int64_t restarts = 0, losses = 0;
+  for (const auto& n : s.neighbours) {
+    sum.foreign_writer += n.counters.foreign_writer;
+    sum.implausible += n.counters.implausible;
+    sum.dropped_nonfinite += n.counters.dropped_nonfinite;
+    sum.dropped_out_of_order += n.counters.dropped_out_of_order;
+    restarts += n.counters.writer_restarts;
+    losses += n.counters.writer_losses;
+  }
+  nlohmann::json ev = {{"foreign_writer_samples", sum.foreign_writer},
+                       {"implausible_samples", sum.implausible},
+                       {"nonfinite_samples", sum.dropped_nonfinite},
+                       {"out_of_order_samples", sum.dropped_out_of_order},
+                       {"foreign_robot_samples", s.foreign_samples},
+                       {"writer_restarts", restarts},
+                       {"writer_losses", losses},
+                       {"rejected_stop_ticks", s.rejected_stop_ticks},
+                       {"nonfinite_poses", s.pose_nonfinite},
+                       {"plant_silent", s.plant_silent ? 1 : 0}};
+  if (s.plant_silent) ev["plant_silent_bound_ms"] = s.plant_silent_ms;
+  j["events"] = ev;
   nlohmann::json links = nlohmann::json::object();
   for (const auto& l : s.links) {
     const auto& c = l.counters;

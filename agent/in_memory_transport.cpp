@@ -47,20 +47,20 @@ void InMemoryBus::publish_state(const StateSample& s) {
   cv_.notify_all();
 }
 
-void InMemoryBus::publish_stop() {
+void InMemoryBus::publish_stop(std::uint64_t writer) {
   {
     std::lock_guard lock(mu_);
-    for (Inbox& b : in_) b.stop = true;
+    for (Inbox& b : in_) b.stops.push_back(writer);
   }
   cv_.notify_all();
 }
 
-void InMemoryBus::lose_writer(int robot) {
+void InMemoryBus::lose_writer(int robot, std::uint64_t writer) {
   {
     std::lock_guard lock(mu_);
     for (const int to : {robot - 1, robot + 1}) {
       if (to >= 1 && to <= n_) {
-        in_[static_cast<std::size_t>(to)].lost.emplace_back(robot, "writer lost (in memory)");
+        in_[static_cast<std::size_t>(to)].lost.emplace_back(robot, writer);
       }
     }
   }
@@ -87,14 +87,14 @@ bool InMemoryTransport::ready_locked(unsigned channels) const {
   const auto& b = bus_->in_[static_cast<std::size_t>(robot_)];
   return ((channels & kPoses) && !b.poses.empty()) ||
          ((channels & kStates) && (!b.states.empty() || !b.lost.empty())) ||
-         ((channels & kControl) && b.stop);
+         ((channels & kControl) && !b.stops.empty());
 }
 
 void InMemoryTransport::poll(Inbox& in, unsigned channels) {
-  bool stop = false;
   poses_.clear();
   states_.clear();
   lost_.clear();
+  stops_.clear();
   {
     std::lock_guard lock(bus_->mu_);
     if (!current_locked()) return;
@@ -109,12 +109,15 @@ void InMemoryTransport::poll(Inbox& in, unsigned channels) {
       lost_.assign(b.lost.begin(), b.lost.end());
       b.lost.clear();
     }
-    if (channels & kControl) stop = b.stop;
+    if (channels & kControl) {
+      stops_.assign(b.stops.begin(), b.stops.end());
+      b.stops.clear();
+    }
   }
   for (const auto& s : states_) in.on_state(s);
-  for (const auto& [robot, why] : lost_) in.on_writer_lost(robot, why);
+  for (const auto& [robot, writer] : lost_) in.on_writer_lost(robot, "writer lost (in memory)", writer);
   for (const auto& p : poses_) in.on_pose(p);
-  if (stop) in.on_stop();
+  for (const std::uint64_t w : stops_) in.on_stop(w);
 }
 
 void InMemoryTransport::wait(std::chrono::nanoseconds timeout, unsigned channels) {

@@ -7,7 +7,9 @@
 // by the plant, goes to robot 1); a pose of robot i to robot i's endpoint; commands to
 // the plant's queue (take_commands). Writer identity: each connect() is a new
 // incarnation; states sent through an endpoint carry it as StateSample::writer (so a
-// robot reconnected after a restart is a new writer, as with DDS). Nothing is lost or
+// robot reconnected after a restart is a new writer, as with DDS); the plant's stop
+// signal carries kPlantWriter (plant_tick_writer()), a forged one any other id. Nothing
+// is lost or
 // reordered: impairments are the NeighbourTracker's sample-level network.
 #pragma once
 
@@ -43,9 +45,13 @@ class InMemoryBus {
   /// A state as sent by robot s.robot_id (0: the reference, from the plant). s.writer is
   /// kept as given (0 = the robot's first writer).
   void publish_state(const StateSample& s);
-  void publish_stop();
-  /// robot's state writer is gone (DDS: liveliness lost): its neighbours are told.
-  void lose_writer(int robot);
+  /// The stop signal from the tick writer `writer` (kPlantWriter: the plant's; any other
+  /// value plays a forger, whose stop the loops ignore).
+  void publish_stop(std::uint64_t writer = kPlantWriter);
+  /// robot's state writer `writer` is gone (DDS: liveliness lost; 0 = unknown which):
+  /// its neighbours are told.
+  void lose_writer(int robot, std::uint64_t writer = 0);
+  static constexpr std::uint64_t kPlantWriter = 0xC0FFEEULL;
   /// Appends the commands sent since the last call, in send order.
   void take_commands(std::vector<CommandSample>& out);
   /// Blocks until a command is waiting or `timeout` passed.
@@ -58,8 +64,8 @@ class InMemoryBus {
   struct Inbox {
     std::deque<PoseSample> poses;
     std::deque<StateSample> states;
-    std::deque<std::pair<int, const char*>> lost;
-    bool stop = false;
+    std::deque<std::pair<int, std::uint64_t>> lost;
+    std::deque<std::uint64_t> stops;  // stop signals by tick writer
     std::uint64_t incarnation = 0;  // of the endpoint connected now
   };
   void deliver_state_locked(const StateSample& s);
@@ -78,6 +84,7 @@ class InMemoryTransport final : public Transport {
   void wait(std::chrono::nanoseconds timeout, unsigned channels) override;
   bool send_command(const CommandSample& c) override;
   bool send_state(const StateSample& s) override;
+  std::uint64_t plant_tick_writer() const override { return InMemoryBus::kPlantWriter; }
   int robot() const { return robot_; }
   std::uint64_t writer() const { return incarnation_; }
 
@@ -93,7 +100,8 @@ class InMemoryTransport final : public Transport {
   // poll() hands messages over outside the lock (a handler may send).
   std::vector<PoseSample> poses_;
   std::vector<StateSample> states_;
-  std::vector<std::pair<int, const char*>> lost_;
+  std::vector<std::pair<int, std::uint64_t>> lost_;
+  std::vector<std::uint64_t> stops_;
 };
 
 }  // namespace cefc::agent

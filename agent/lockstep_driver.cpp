@@ -27,6 +27,28 @@ void LockstepDriver::on_pose(const PoseSample& p) {
   if (at == poses_.end() || at->tick != p.tick) poses_.insert(at, p);
 }
 
+void LockstepDriver::on_stop(std::uint64_t writer) {
+  const std::uint64_t plant = tr_.plant_tick_writer();
+  if (plant != 0 && writer != plant) {
+    ++rejected_stops_;
+    sink_.on_event({EventKind::kStopRejected, i_, k_});
+    return;
+  }
+  stop_signal_ = true;
+}
+
+void LockstepDriver::stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
+  CommandSample c;
+  c.robot_id = i_;
+  c.tick = k_;
+  c.stamp_ns = clock_.now_ns();
+  c.v_world = core::Vec2::Zero();
+  tr_.send_command(c);  // best effort: the plant may be gone
+  plant_silent_ = true;
+  plant_silent_ms_ = bound_ms;
+  sink_.on_event({EventKind::kPlantSilent, i_, silent_ms, bound_ms});
+}
+
 LockstepDriver::Progress LockstepDriver::advance() {
   for (;;) {
     tr_.poll(*this, kAll);
@@ -80,9 +102,11 @@ LockstepDriver::Progress LockstepDriver::advance() {
   }
 }
 
-RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout) {
+RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout,
+                           std::chrono::milliseconds plant_silence) {
   using Steady = std::chrono::steady_clock;
-  auto deadline = Steady::now() + step_timeout;
+  auto wait_start = Steady::now();
+  auto deadline = wait_start + step_timeout;
   std::int64_t k_seen = k_;
   bool pose_seen = have_pose_;
   for (;;) {
@@ -91,17 +115,26 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
     if (k_ != k_seen || have_pose_ != pose_seen) {  // a new wait starts
       k_seen = k_;
       pose_seen = have_pose_;
-      deadline = Steady::now() + step_timeout;
+      wait_start = Steady::now();
+      deadline = wait_start + step_timeout;
     }
     if (p == Progress::kStepped) continue;
     if (p == Progress::kStopped || stop.load(std::memory_order_relaxed)) return RunEnd::kDone;
     const char* what = have_pose_ ? "the neighbours' state" : "the pose";
-    if (Steady::now() > deadline) {
+    const auto now = Steady::now();
+    // The plant is silent: it owes us the pose of step k (k > 0: it has started).
+    if (!have_pose_ && k_ > 0 && now - wait_start > plant_silence) {
+      stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(),
+                 plant_silence.count());
+      return RunEnd::kPlantSilent;
+    }
+    if (now > deadline) {
       sink_.on_event({EventKind::kTimeout, i_, k_, 0, what});
       return RunEnd::kTimeout;
     }
     if (tr_.peer_gone()) {
       sink_.on_event({EventKind::kPeerGone, i_, k_, 0, what});
+      stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(), 0);
       return RunEnd::kPeerGone;
     }
     tr_.wait(std::chrono::milliseconds(50), kAll);
@@ -118,6 +151,9 @@ Summary LockstepDriver::summary() const {
   s.tail_periods = follower_.tail_steps();
   s.law_nonfinite = follower_.law_nonfinite();
   s.pose_nonfinite = pose_nonfinite_;
+  s.rejected_stop_ticks = rejected_stops_;
+  s.plant_silent = plant_silent_;
+  s.plant_silent_ms = plant_silent_ms_;
   return s;
 }
 

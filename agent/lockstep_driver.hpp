@@ -9,8 +9,16 @@
 //
 // advance() never blocks: it takes what arrived and steps as far as it can (a caller may
 // drive several robots from one thread); run() loops advance() and Transport::wait.
+// Stop tick: only from the plant's tick writer (Transport::plant_tick_writer); any
+// other is ignored and counted (rejected_stop_ticks, kStopRejected).
+// Plant silence: once the first pose arrived, a wait for the next pose longer than
+// plant_silence (default kDefaultPlantSilence, above the plant's 5 s command timeout so
+// the plant's own stop tick comes first) or the plant gone (Transport::peer_gone): the
+// robot is stopped (a zero command for the step) and run() ends with kPlantSilent
+// (Summary::plant_silent, kPlantSilent).
 // Errors: the constructor throws std::invalid_argument (bad robot index, scenario);
-// run() ends with RunEnd (timeout, plant gone, a send refused); nothing throws later.
+// run() ends with RunEnd (timeout, plant silent or gone, a send refused); nothing throws
+// later.
 #pragma once
 
 #include <atomic>
@@ -31,10 +39,26 @@ enum class RunEnd : std::uint8_t {
   kTimeout,     ///< lockstep: no pose or neighbour state within the step timeout
   kPeerGone,    ///< the plant disappeared while waiting
   kSendFailed,  ///< the transport refused a state or command
+  kPlantSilent, ///< no pose for the plant-silence bound: robot stopped (zero command)
 };
+
+/// The process exit code of a run's end (the daemon's contract, agent.hpp; agent.cpp
+/// checks these against runtime/options.hpp): kDone 0, kTimeout 4, kPeerGone,
+/// kPlantSilent and kSendFailed 1.
+constexpr int exit_code(RunEnd end) {
+  switch (end) {
+    case RunEnd::kDone: return 0;
+    case RunEnd::kTimeout: return 4;
+    case RunEnd::kPeerGone:
+    case RunEnd::kPlantSilent:
+    case RunEnd::kSendFailed: return 1;
+  }
+  return 1;
+}
 
 class LockstepDriver final : private Inbox {
  public:
+  static constexpr std::chrono::milliseconds kDefaultPlantSilence{8000};
   enum class Progress : std::uint8_t { kStepped, kWaiting, kStopped, kFailed };
 
   /// `transport` and `sink` must outlive the driver.
@@ -46,7 +70,8 @@ class LockstepDriver final : private Inbox {
   Progress advance();
   /// Runs until the stop signal, `stop`, a timeout (no progress for step_timeout) or the
   /// plant is gone; waits in slices of 50 ms so `stop` is seen.
-  RunEnd run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout);
+  RunEnd run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout,
+             std::chrono::milliseconds plant_silence = kDefaultPlantSilence);
 
   /// The step being worked on (= steps done).
   std::int64_t step() const { return k_; }
@@ -58,8 +83,12 @@ class LockstepDriver final : private Inbox {
  private:
   void on_pose(const PoseSample& p) override;
   void on_state(const StateSample& s) override { tracker_.on_sample(s); }
-  void on_writer_lost(int robot_id, const char* why) override { tracker_.on_writer_lost(robot_id, why); }
-  void on_stop() override { stop_signal_ = true; }
+  void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
+    tracker_.on_writer_lost(robot_id, why, writer);
+  }
+  void on_stop(std::uint64_t writer) override;
+  /// Zero command for the current step (the plant is silent or gone).
+  void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms);
 
   const core::Scenario& sc_;
   int i_;
@@ -76,6 +105,9 @@ class LockstepDriver final : private Inbox {
   core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
   core::LawOutput out_;                      // step k-1's law output
   std::int64_t pose_nonfinite_ = 0;
+  std::int64_t rejected_stops_ = 0;
+  bool plant_silent_ = false;
+  std::int64_t plant_silent_ms_ = 0;
 };
 
 }  // namespace cefc::agent

@@ -1,8 +1,10 @@
 // cefc-agent --scenario FILE --id I --out DIR [--mode lockstep|realtime] [--domain D]
 //            [--dds-config XML_FILE] [--set key=value ...] [--ready-dir DIR]
 //            [--control-hz HZ] [--plant-hz HZ]   (defaults: the scenario's `realtime`)
+//            [--step-timeout-ms MS] [--plant-silence-ms MS]
 // Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
-// 1 other errors.
+// 1 plant silent (robot stopped) and other errors.
+// Dies with its launcher: runtime::ProcessSupervisor sets PR_SET_PDEATHSIG (SIGTERM).
 #include <CLI/CLI.hpp>
 
 #include "agent/agent.hpp"
@@ -21,6 +23,7 @@ int main(int argc, char** argv) {
   cefc::dds::CommonArgs common;
   int id = 0;
   std::int64_t step_timeout_ms = 60000;
+  std::int64_t plant_silence_ms = 0;
   cefc::dds::add_common_options(
       app, common, "directory for robot_<I>.csv and agent_<I>.json",
       "directory for the readiness file agent_<I>",
@@ -29,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--id", id, "robot index I in [1, n]")->required();
   app.add_option("--step-timeout-ms", step_timeout_ms,
                  "lockstep: longest wait for a pose or a neighbour state [ms]");
+  app.add_option("--plant-silence-ms", plant_silence_ms,
+                 "no pose for this long: stop the robot and exit 1 [ms] (0: lockstep 8000, "
+                 "realtime 1000)");
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
   cefc::runtime::on_stop_signals(on_signal);
   return cefc::runtime::run_guarded("cefc-agent", [&] {
@@ -37,6 +43,7 @@ int main(int argc, char** argv) {
     cefc::dds::fill_common(common, sc, o);
     o.id = id;
     o.step_timeout_ms = step_timeout_ms;
+    o.plant_silence_ms = plant_silence_ms;
     return run_agent(sc, o);
   });
 }

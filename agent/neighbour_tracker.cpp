@@ -25,9 +25,28 @@ auto first_at_or_after(V& pending, std::int64_t k) {
 
 }  // namespace
 
+StateBounds state_bounds(const core::Scenario& sc) {
+  double ref = 0.0;
+  for (const auto& seg : sc.reference) ref = std::max({ref, std::abs(seg.v.x()), std::abs(seg.v.y())});
+  const double v = std::isfinite(sc.limits.v_max)
+                       ? StateBounds::kImplausibleFactor * std::max(sc.limits.v_max, ref)
+                       : std::max(StateBounds::kNoLimitCeiling, StateBounds::kImplausibleFactor * ref);
+  double extent = 0.0;
+  for (const auto& p : sc.robots) extent = std::max({extent, std::abs(p.x), std::abs(p.y)});
+  StateBounds b;
+  b.speed = v;
+  b.position = extent + sc.duration * v;
+  return b;
+}
+
+bool StateBounds::contains(const StateSample& s) const {
+  return std::abs(s.pose.x) <= position && std::abs(s.pose.y) <= position &&
+         std::abs(s.v.x()) <= speed && std::abs(s.v.y()) <= speed;
+}
+
 NeighbourTracker::NeighbourTracker(const core::Scenario& sc, int self, TimeMode mode,
                                    DiagnosticsSink* sink)
-    : self_(self), mode_(mode), fallback_(sc.fallback), sink_(sink) {
+    : self_(self), mode_(mode), fallback_(sc.fallback), bounds_(state_bounds(sc)), sink_(sink) {
   const int n = sc.n();
   if (self < 1 || self > n) {
     throw std::invalid_argument("robot = " + std::to_string(self) + " (must be in [1, " +
@@ -68,16 +87,35 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
     return Intake::kForeign;
   }
   ++nb->c.received;
+  // Only the pinned writer's samples are used while it is live.
+  if (nb->pinned && s.writer != nb->writer) {
+    ++nb->c.foreign_writer;
+    emit({EventKind::kForeignWriter, nb->id, static_cast<std::int64_t>(s.writer & 0x7fffffffffffffffULL)});
+    return Intake::kForeignWriter;
+  }
   if (!finite_state(s)) {
     ++nb->c.dropped_nonfinite;
     emit({EventKind::kDroppedNonFinite, nb->id});
     return Intake::kNonFinite;
   }
-  // A new writer (a restarted neighbour) starts its ticks again: ordering is per writer.
-  if (s.writer != nb->writer) {
+  if (!bounds_.contains(s)) {
+    ++nb->c.implausible;
+    emit({EventKind::kImplausible, nb->id, s.tick});
+    return Intake::kImplausible;
+  }
+  // The first good sample pins its writer; after a loss the next one is the restart,
+  // whose ticks start again: ordering is per writer.
+  if (!nb->pinned) {
+    const bool restart = nb->ever_pinned && s.writer != nb->writer;  // not the same one back
+    nb->pinned = true;
     nb->writer = s.writer;
     nb->last_tick = -1;
     ++nb->epoch;
+    if (restart) {
+      ++nb->c.writer_restarts;
+      emit({EventKind::kWriterRestart, nb->id});
+    }
+    nb->ever_pinned = true;
   }
   if (s.tick <= nb->last_tick) {
     ++nb->c.dropped_out_of_order;
@@ -109,16 +147,20 @@ void NeighbourTracker::hold(Slot& nb, const StateSample& s, std::int64_t now_per
 }
 
 void NeighbourTracker::mark_lost(Slot& nb, const char* why) {
+  nb.pinned = false;  // the next good sample's writer is the restart
   if (nb.lost) return;
   nb.lost = true;
+  ++nb.c.writer_losses;
   nb.held.tick = -1;  // silent at once (core::is_silent)
-  nb.writer = 0;
   nb.held_epoch = ++nb.epoch;  // copies still in the network from before are stale
   emit({EventKind::kWriterLost, nb.id, 0, 0, why});
 }
 
-void NeighbourTracker::on_writer_lost(int robot_id, const char* why) {
-  if (Slot* nb = find(robot_id)) mark_lost(*nb, why);
+void NeighbourTracker::on_writer_lost(int robot_id, const char* why, std::uint64_t writer) {
+  Slot* nb = find(robot_id);
+  if (nb == nullptr) return;
+  if (writer != 0 && nb->pinned && writer != nb->writer) return;  // a forger left
+  mark_lost(*nb, why);
 }
 
 bool NeighbourTracker::has_tick(std::int64_t k) const {

@@ -2,16 +2,24 @@
 // the last robot, i+1), and the single place that decides which neighbour sample the
 // control step may use. No DDS: a transport hands samples in (agent/transport.hpp).
 //
-// Decisions taken here, per neighbour:
+// Decisions taken here, per neighbour, in this order (on_sample):
 //   - intake: a sample of a robot that is not a neighbour is foreign (counted, ignored);
-//     a non-finite pose or velocity is dropped (dropped_nonfinite);
-//   - writer epochs: StateSample::writer identifies the sender's incarnation. A new
-//     writer (a restarted neighbour, whose ticks start again at 0) starts a new epoch and
-//     its samples are accepted at once; ordering is per writer: a tick not greater than
-//     the newest accepted one of the same writer is dropped (dropped_out_of_order);
+//   - writer pinning: StateSample::writer identifies the sender. The first writer whose
+//     sample passes the checks below is PINNED for that robot; a sample of any other
+//     writer while the pinned one is live is dropped and counted (foreign_writer,
+//     kForeignWriter): a second live writer for a robot (a forger on the domain) is
+//     never used and never resets the ordering. Only when the pinned writer is lost
+//     (on_writer_lost for it: DDS liveliness lost, instance disposed) is the next
+//     writer pinned: the documented restart (writer_restarts, kWriterRestart, unless it
+//     is the same writer back), a new epoch whose ticks start again at 0;
+//   - a non-finite pose or velocity is dropped (dropped_nonfinite); a pose or velocity
+//     outside the scenario's StateBounds (state_bounds()) is dropped (implausible);
+//   - ordering is per writer: a tick not greater than the newest accepted one of the
+//     pinned writer is dropped (dropped_out_of_order);
 //   - writer lost (on_writer_lost: DDS liveliness lost, instance disposed): the
 //     neighbour is silent at once; copies of the old epoch still in the sample-level
-//     network are stale; the next accepted sample brings it back;
+//     network are stale; the next accepted sample brings it back. A loss reported for
+//     a writer that is not the pinned one (a forger leaving) changes nothing;
 //   - staleness: core::is_silent (no new sample for fallback.silent_after periods) on the
 //     held sample, so the shared fallback of core/neighbours.hpp applies (ChainFollower:
 //     silent follower -> tail, silent predecessor -> hold). stale_events counts the
@@ -44,7 +52,27 @@ namespace cefc::agent {
 
 enum class Role : std::uint8_t { kPredecessor, kFollower };
 
-enum class Intake : std::uint8_t { kAccepted, kForeign, kNonFinite, kOutOfOrder };
+enum class Intake : std::uint8_t {
+  kAccepted, kForeign, kNonFinite, kOutOfOrder, kForeignWriter, kImplausible
+};
+
+/// Plausibility bounds of a neighbour's state, from the scenario (per world axis):
+///   v_ceiling = kImplausibleFactor x max(v_max, the reference's largest axis speed)
+///               (v_max infinite: kNoLimitCeiling), the plant's command_guard.hpp rule;
+///   |v_x|, |v_y| <= v_ceiling;
+///   |x|, |y| <= extent + duration x v_ceiling, extent = the largest |x| or |y| of the
+///               initial poses (robot 0 included).
+/// No robot of the scenario can get further (each moves at most v_max, the reference at
+/// its own speed; the factor 10 is the margin for a realtime run's overrun). Example:
+/// the paper's robots (extent 8 m), v_max 1 m/s, 80 s: |x|, |y| <= 808 m, |v| <= 10 m/s.
+struct StateBounds {
+  static constexpr double kImplausibleFactor = 10.0;
+  static constexpr double kNoLimitCeiling = 1e3;  ///< [m/s]
+  double position = 0.0;  ///< [m]
+  double speed = 0.0;     ///< [m/s] per axis
+  bool contains(const StateSample& s) const;
+};
+StateBounds state_bounds(const core::Scenario& sc);
 
 class NeighbourTracker {
  public:
@@ -59,8 +87,10 @@ class NeighbourTracker {
   /// One received state sample. now_period: realtime period index (lockstep: unused);
   /// net_now_s: realtime time of the sample-level network [s] (used with a network).
   Intake on_sample(const StateSample& s, std::int64_t now_period = 0, double net_now_s = 0.0);
-  /// The writer of robot_id's states is gone: silent at once (ignored for non-neighbours).
-  void on_writer_lost(int robot_id, const char* why);
+  /// The writer `writer` of robot_id's states is gone: silent at once when it is the
+  /// pinned writer or writer = 0 (unknown: the robot's writer); ignored for a writer
+  /// that is not the pinned one and for non-neighbours.
+  void on_writer_lost(int robot_id, const char* why, std::uint64_t writer = 0);
 
   // --- lockstep ---
   /// Both neighbours' samples of tick k arrived.
@@ -81,6 +111,7 @@ class NeighbourTracker {
   const core::HeldSample* follower() const { return foll_ ? &foll_->held : nullptr; }
   bool silent(Role r, std::int64_t now) const;
   const core::FallbackPolicy& fallback() const { return fallback_; }
+  const StateBounds& bounds() const { return bounds_; }
   /// Counts a stale event when the step's mode changes into hold (predecessor) or tail
   /// (follower), and reports the change to the sink.
   void note_mode(core::ViewMode mode);
@@ -108,7 +139,9 @@ class NeighbourTracker {
     std::uint64_t epoch = 0;                   // writer generation of new samples
     std::uint64_t held_epoch = 0;              // writer generation of `held`
     std::int64_t last_tick = -1;               // newest accepted tick of this writer
-    std::uint64_t writer = 0;                  // writer of the last sample
+    std::uint64_t writer = 0;                  // the pinned writer (when pinned)
+    bool pinned = false;                       // a writer is pinned and live
+    bool ever_pinned = false;                  // a later pin is a restart
     std::int64_t last_stamp_ns = 0;            // stamp of the held sample
     bool lost = false;
     NeighbourCounters c;
@@ -124,6 +157,7 @@ class NeighbourTracker {
   int self_;
   TimeMode mode_;
   core::FallbackPolicy fallback_;
+  StateBounds bounds_;
   DiagnosticsSink* sink_;
   std::unique_ptr<netem::Network> net_;  // nullptr: perfect delivery
   Slot pred_;

@@ -31,6 +31,10 @@ RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& trans
       follower_(FollowerConfig::from_scenario(sc, robot)) {
   stats_.robot = robot;
   stats_.mode = TimeMode::kRealtime;
+  if (opt.plant_silence.count() <= 0) {
+    throw std::invalid_argument("plant_silence = " + std::to_string(opt.plant_silence.count()) +
+                                " ms (must be > 0)");
+  }
 }
 
 void RealtimeLoop::on_pose(const PoseSample& p) {
@@ -39,7 +43,37 @@ void RealtimeLoop::on_pose(const PoseSample& p) {
     ++stats_.pose_nonfinite;
     return;
   }
-  if (!latest_pose_ || p.tick > latest_pose_->tick) latest_pose_ = p;
+  if (!latest_pose_ || p.tick > latest_pose_->tick) {
+    latest_pose_ = p;
+    last_pose_rx_ns_ = clock_.now_ns();
+  }
+}
+
+void RealtimeLoop::on_stop(std::uint64_t writer) {
+  const std::uint64_t plant = tr_.plant_tick_writer();
+  if (plant != 0 && writer != plant) {
+    ++stats_.rejected_stop_ticks;
+    sink_.on_event({EventKind::kStopRejected, i_, period_});
+    return;
+  }
+  stop_signal_ = true;
+}
+
+// The plant owes a pose every plant period: silent past the bound, the robot is stopped.
+bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
+  const std::int64_t bound_ns = std::chrono::nanoseconds(opt_.plant_silence).count();
+  const std::int64_t silent_ns = now_ns - last_pose_rx_ns_;
+  if (!latest_pose_ || silent_ns <= bound_ns) return false;
+  CommandSample c;
+  c.robot_id = i_;
+  c.tick = latest_pose_->tick;
+  c.stamp_ns = now_ns;
+  c.v_world = core::Vec2::Zero();
+  tr_.send_command(c);  // best effort: the plant may be gone
+  stats_.plant_silent = true;
+  stats_.plant_silent_ms = opt_.plant_silence.count();
+  sink_.on_event({EventKind::kPlantSilent, i_, silent_ns / 1000000, opt_.plant_silence.count()});
+  return true;
 }
 
 void RealtimeLoop::intake(unsigned channels) {
@@ -148,6 +182,7 @@ RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
     intake(kAll);
     if (stop_signal_) break;
     if (!wait_fresh_pose(next + period_ns_, stop)) break;
+    if (plant_silent(clock_.now_ns())) return RunEnd::kPlantSilent;
     intake(kStates);
     step_period(p);
     // Next period on the absolute grid; a late wake-up skips whole periods.

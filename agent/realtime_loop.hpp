@@ -14,7 +14,12 @@
 //      pose -> command path), the row (t = pose tick / plant_hz + the pose's age);
 //   4. the next period on the grid; a late wake-up skips whole periods and counts them
 //      (missed_periods, late_events).
-// The stop flag or the stop signal ends it (seen at the latest after the bounded wait).
+// The stop flag or the stop signal ends it (seen at the latest after the bounded wait);
+// a stop tick not from the plant's tick writer (Transport::plant_tick_writer) is
+// ignored and counted (rejected_stop_ticks, kStopRejected).
+// Plant silence (run() only): no new pose for plant_silence after the first one: the
+// robot is stopped (a zero command, tick = the newest pose's) and run() ends with
+// RunEnd::kPlantSilent (Summary::plant_silent, kPlantSilent).
 // update(p) alone is the embedding API: one period at the caller's time, no waiting
 // (examples/embed/embed_follower.cpp); call start() once before the first update.
 // Errors: the constructor throws std::invalid_argument (robot, rates, scenario);
@@ -40,6 +45,9 @@ struct RealtimeOptions {
   double plant_hz = 200.0;   ///< the pose rate; bounds the pose-trigger wait
   /// Longest wait for the plant's first pose.
   std::chrono::milliseconds start_timeout{60000};
+  /// No new pose for this long (after the first): the plant is silent, the robot is
+  /// stopped and run() ends. 200 plant periods at the default rates; > 0.
+  std::chrono::milliseconds plant_silence{1000};
 };
 
 class RealtimeLoop final : private Inbox {
@@ -65,8 +73,11 @@ class RealtimeLoop final : private Inbox {
  private:
   void on_pose(const PoseSample& p) override;
   void on_state(const StateSample& s) override { tracker_.on_sample(s, period_, net_now_s()); }
-  void on_writer_lost(int robot_id, const char* why) override { tracker_.on_writer_lost(robot_id, why); }
-  void on_stop() override { stop_signal_ = true; }
+  void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
+    tracker_.on_writer_lost(robot_id, why, writer);
+  }
+  void on_stop(std::uint64_t writer) override;
+  bool plant_silent(std::int64_t now_ns);
 
   double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
   void intake(unsigned channels);
@@ -89,6 +100,7 @@ class RealtimeLoop final : private Inbox {
   core::Vec2 v_prev_ = core::Vec2::Zero();
   core::LawOutput out_;
   std::int64_t last_used_pose_tick_ = -1;
+  std::int64_t last_pose_rx_ns_ = 0;  // when the newest pose arrived (loop clock)
   Summary stats_;  // the realtime counters
 };
 

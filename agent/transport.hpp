@@ -26,11 +26,13 @@ class Inbox {
   virtual ~Inbox() = default;
   virtual void on_pose(const PoseSample& p) = 0;
   virtual void on_state(const StateSample& s) = 0;
-  /// The writer of `robot_id`'s states is gone (DDS liveliness lost, instance disposed,
-  /// writer deleted): the neighbour is silent at once. `why` is a static string.
-  virtual void on_writer_lost(int robot_id, const char* why) = 0;
-  /// The run is over (the plant's stop tick).
-  virtual void on_stop() = 0;
+  /// The writer `writer` of `robot_id`'s states is gone (DDS liveliness lost, instance
+  /// disposed, writer deleted; 0 = unknown which): the neighbour is silent at once when
+  /// it is the pinned writer (NeighbourTracker). `why` is a static string.
+  virtual void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) = 0;
+  /// A stop tick from the tick writer `writer` (DDS: its publication handle). The loop
+  /// ends only when it is the plant's (Transport::plant_tick_writer).
+  virtual void on_stop(std::uint64_t writer) = 0;
 };
 
 /// What poll() and wait() look at.
@@ -53,6 +55,11 @@ class Transport {
   virtual bool send_state(const StateSample& s) = 0;
   /// True when the plant (the pose source) is known to be gone (lockstep gives up).
   virtual bool peer_gone() const { return false; }
+  /// Identity of the plant's tick writer, pinned at start-up (DDS: the tick writer of
+  /// the participant that writes this robot's poses, found at readiness); a stop tick
+  /// of any other writer is ignored and counted by the loops. 0 = unknown: every stop
+  /// tick is accepted (a transport that cannot tell writers apart).
+  virtual std::uint64_t plant_tick_writer() const { return 0; }
 };
 
 class Clock {

@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,37 +31,64 @@ ProcessSupervisor::~ProcessSupervisor() { stop_all(std::chrono::milliseconds(100
 size_t ProcessSupervisor::spawn(const std::string& name, const std::vector<std::string>& argv,
                                 const fs::path& log) {
   if (argv.empty()) throw std::invalid_argument("spawn " + name + ": empty argv");
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND,
-                                   0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  // The children stay in our process group: a terminal's Ctrl-C reaches them too, so
-  // they stop even if this process is killed before it can forward the stop.
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t def;
-  sigemptyset(&def);
-  sigaddset(&def, SIGINT);
-  sigaddset(&def, SIGTERM);
-  sigaddset(&def, SIGPIPE);
-  posix_spawnattr_setsigdefault(&attr, &def);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-
+  // Everything the child needs is prepared before fork: between fork and exec it calls
+  // only async-signal-safe functions (this process may have threads).
   std::vector<char*> cargv;
   cargv.reserve(argv.size() + 1);
   for (const auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
   cargv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, &attr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) {
-    throw std::runtime_error("cannot start " + name + " (" + argv[0] + "): " + std::strerror(rc));
+  const std::string log_path = log.string();
+  const pid_t parent = ::getpid();
+  int err_pipe[2];  // CLOEXEC: closed by a successful exec, else carries the errno
+  if (::pipe2(err_pipe, O_CLOEXEC) != 0) {
+    throw std::runtime_error("cannot start " + name + ": pipe: " + std::strerror(errno));
+  }
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int e = errno;
+    ::close(err_pipe[0]);
+    ::close(err_pipe[1]);
+    throw std::runtime_error("cannot start " + name + " (" + argv[0] + "): fork: " + std::strerror(e));
+  }
+  if (pid == 0) {
+    // The child dies with the thread that spawned it (kill -9 of `cefc run` included);
+    // a parent already gone before prctl took effect is caught by getppid.
+    int e = 0;
+    if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || ::getppid() != parent) e = ESRCH;
+    // The children stay in our process group: a terminal's Ctrl-C reaches them too.
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    for (const int sig : {SIGINT, SIGTERM, SIGPIPE}) ::sigaction(sig, &dfl, nullptr);
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    if (e == 0) {
+      const int in = ::open("/dev/null", O_RDONLY);
+      const int out = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND, 0644);
+      if (in < 0 || out < 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0) {
+        e = errno;
+      } else {
+        if (in > 2) ::close(in);
+        if (out > 2) ::close(out);
+        ::execve(cargv[0], cargv.data(), environ);
+        e = errno;
+      }
+    }
+    [[maybe_unused]] const ssize_t w = ::write(err_pipe[1], &e, sizeof e);
+    ::_exit(127);
+  }
+  ::close(err_pipe[1]);
+  int child_errno = 0;
+  ssize_t r = -1;
+  do {
+    r = ::read(err_pipe[0], &child_errno, sizeof child_errno);
+  } while (r < 0 && errno == EINTR);
+  ::close(err_pipe[0]);
+  if (r == static_cast<ssize_t>(sizeof child_errno)) {
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    throw std::runtime_error("cannot start " + name + " (" + argv[0] + "): " + std::strerror(child_errno));
   }
   Child c;
   c.name = name;

@@ -1,6 +1,11 @@
-// Child-process supervision for `cefc run`: spawn (posix_spawn) with stdout and stderr
+// Child-process supervision for `cefc run`: spawn (fork + execve) with stdout and stderr
 // redirected to a log file, non-blocking reaping, SIGTERM then SIGKILL after a grace
-// period. Only pids this object spawned are ever signalled, and only while they are
+// period. Children die with their parent: each sets PR_SET_PDEATHSIG = SIGTERM between
+// fork and exec (why not posix_spawn: it cannot) and exits at once if the parent was
+// already gone then (getppid() != the spawning pid). Linux sends it when the THREAD that
+// called spawn() ends, so spawn from a thread that lives as long as the children (the
+// main thread). So kill -9 of `cefc run` stops its plant and agents (SIGTERM: they stop
+// and write their files) instead of leaving them to run the scenario out. Only pids this object spawned are ever signalled, and only while they are
 // known to be unreaped (a reaped pid may already belong to someone else).
 #pragma once
 

@@ -73,9 +73,14 @@ add_dependencies(netem_dds_sample_test cefc-netem dds_sample_probe)
 gtest_discover_tests(netem_dds_sample_test PROPERTIES LABELS integration TIMEOUT 120
                      RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 
-# The hostile participant of the safety tests and the attack/fault tests (domains 40-43).
+# The hostile participant of the safety tests and the attack/fault tests (domains 40-43;
+# agent_safety_test below: 44-47).
 find_package(CLI11 REQUIRED)
 add_executable(cefc_hostile_peer hostile_peer.cpp)
 target_link_libraries(cefc_hostile_peer PRIVATE cefc_idl CLI11::CLI11 cefc_options)
 cefc_process_test(safety_test 180 SOURCES safety_test.cpp
+                  LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
+# The agents' side of the attack/fault tests: forged leader state, forged stop tick,
+# kill -9 of `cefc run`, kill -9 of the plant (domains 44-47).
+cefc_process_test(agent_safety_test 300 SOURCES agent_safety_test.cpp
                   LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)

@@ -85,6 +85,9 @@ TEST(RealtimeLoop, RunCountsMissedPeriodsAndEndsOnTheStopSignal) {
   RealtimeOptions opt;
   opt.control_hz = 50.0;
   opt.plant_hz = 200.0;
+  // One pose only, on a clock that runs ahead: the plant-silence rule must not end the
+  // run before the stop signal (safety_test.cpp checks that rule).
+  opt.plant_silence = std::chrono::hours(1);
   RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
   bus.publish_pose({1, 0, clock.t, sc.robots[1]});
   clock.per_read_ns = 1'000'000;

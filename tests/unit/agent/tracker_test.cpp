@@ -1,4 +1,4 @@
-// NeighbourTracker: per-writer epochs (a restarted neighbour), ordering, non-finite
+// NeighbourTracker: per-writer epochs (a neighbour restarted after its writer was lost), ordering, non-finite
 // samples, foreign samples, liveliness loss and staleness -> silent, stale events.
 #include <gtest/gtest.h>
 
@@ -35,11 +35,14 @@ TEST(NeighbourTracker, RestartedNeighbourWithTicksFromZeroIsAcceptedAtOnce) {
     for (std::int64_t k = 0; k <= 40; ++k) ASSERT_EQ(t.on_sample(sample(1, k, 7), k), Intake::kAccepted);
     // The same writer going back is out of order ...
     EXPECT_EQ(t.on_sample(sample(1, 0, 7), 41), Intake::kOutOfOrder);
-    // ... a new writer (the restarted robot 1) starting at tick 0 is accepted at once.
+    // ... once its liveliness is lost, a new writer (the restarted robot 1) starting at
+    // tick 0 is accepted at once.
+    t.on_writer_lost(1, "DDS liveliness lost", 7);
     EXPECT_EQ(t.on_sample(sample(1, 0, 8, 5.0), 41), Intake::kAccepted);
     EXPECT_EQ(t.on_sample(sample(1, 1, 8, 6.0), 42), Intake::kAccepted);
     EXPECT_EQ(t.counters(Role::kPredecessor).dropped_out_of_order, 1);
     EXPECT_EQ(t.counters(Role::kPredecessor).received, 44);
+    EXPECT_EQ(t.counters(Role::kPredecessor).writer_restarts, 1);
     if (mode == TimeMode::kRealtime) {
       EXPECT_EQ(t.predecessor().tick, 1);
       EXPECT_EQ(t.predecessor().received, 42);

@@ -1,0 +1,224 @@
+// Issue 9 on the agents' side, each on loopback: a hostile participant this test starts
+// (cefc_hostile_peer, the run's domain and dds.xml) forging robot 1's state or the stop
+// tick, and faults of the run's own processes (kill -9 of `cefc run`, kill -9 of the
+// plant). Each asserts what the robots did, what the agents' JSON counted ("events",
+// agent/agent.hpp) and that no process is left. Domains 44-47.
+#include <signal.h>
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/trajectory_csv.hpp"
+#include "run_test_support.hpp"
+#include "safety_support.hpp"
+
+namespace cefc::it {
+namespace {
+
+using std::chrono::milliseconds;
+using Steady = std::chrono::steady_clock;
+
+double seconds_since(Steady::time_point t0) {
+  return std::chrono::duration<double>(Steady::now() - t0).count();
+}
+
+// The run's child pids from logs/pids.txt (plant, agent_<i>).
+std::vector<pid_t> run_pids(const fs::path& out) {
+  std::vector<pid_t> pids;
+  std::ifstream in(out / "logs" / "pids.txt");
+  std::string name;
+  pid_t pid = -1;
+  while (in >> name >> pid) pids.push_back(pid);
+  return pids;
+}
+
+// A pid that is gone or a zombie waiting for its new parent (init) to reap it.
+bool pid_finished(pid_t pid) {
+  if (!pid_alive(pid)) return true;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return true;
+  const auto close = line.rfind(')');
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
+
+// Seconds until every pid finished, or -1 after `bound_s`.
+double wait_pids_finished(const std::vector<pid_t>& pids, double bound_s) {
+  const auto t0 = Steady::now();
+  for (;;) {
+    bool all = true;
+    for (const pid_t p : pids) all = all && pid_finished(p);
+    if (all) return seconds_since(t0);
+    if (seconds_since(t0) > bound_s) return -1.0;
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+}
+
+void wait_rows(const fs::path& csv, size_t rows) {
+  const auto t0 = Steady::now();
+  while (rows_so_far(csv) < rows) {
+    ASSERT_LT(seconds_since(t0), 60.0) << csv << " has no rows";
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+}
+
+// Lockstep: a forged RobotState of robot 1 at (100, 100), ticks from 0 (a new writer, as
+// in the observed attack), alternating with the real samples, then at +-1e300. Robot 2
+// uses only robot 1's pinned writer: its trajectory is bit-identical to `cefc sim`, and
+// agent_2.json counts the forged samples.
+TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
+  TempDir dir("agent_attack_state");
+  const int domain = 44;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
+  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
+                         dir.path() / "sim.log", milliseconds(60000)).ok());
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const std::vector<std::vector<std::string>> attacks = {
+      {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300"},
+      {"--kind", "state", "--robot", "1", "--x", "1e300", "--y", "-1e300", "--tick", "1000000", "--count", "100"}};
+  int k = 0;
+  for (const auto& a : attacks) {
+    const std::string name = "hostile" + std::to_string(k++);
+    const auto ex = run_to_end(sup, name, hostile(out, domain, "lockstep", a), dir.path() / (name + ".log"),
+                               milliseconds(20000));
+    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / (name + ".log"));
+  }
+  ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
+  ASSERT_TRUE(sup.child(run).exit.has_value());
+  EXPECT_TRUE(sup.child(run).exit->ok()) << file_text(dir.path() / "run.log");
+
+  const auto a2 = read_json(out / "agent_2.json");
+  const auto& ev = a2["events"];
+  std::printf("forged leader state: agent 2 foreign_writer_samples %lld (of 400 sent)\n",
+              static_cast<long long>(ev["foreign_writer_samples"].get<std::int64_t>()));
+  EXPECT_GE(ev["foreign_writer_samples"].get<std::int64_t>(), 300) << a2.dump(2);
+  EXPECT_EQ(ev["out_of_order_samples"].get<std::int64_t>(), 0) << a2.dump(2);
+  EXPECT_EQ(ev["writer_restarts"].get<std::int64_t>(), 0) << a2.dump(2);
+  EXPECT_EQ(a2["exit_code"].get<int>(), 0);
+  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
+  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(max_abs_difference(a, b), 0.0) << "the forged state moved a robot";
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// Lockstep: forged LockstepTick{stop: true} in the default partition early in the run.
+// Every agent ignores it (only the plant's tick writer may stop it), counts it, and the
+// run completes bit-identical to `cefc sim`.
+TEST(AgentAttack, ForgedStopTickIsIgnored) {
+  TempDir dir("agent_attack_stop");
+  const int domain = 45;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(200.0));
+  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
+                         dir.path() / "sim.log", milliseconds(60000)).ok());
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const auto ex = run_to_end(sup, "hostile", hostile(out, domain, "lockstep",
+                             {"--kind", "tick", "--stop", "--tick", "5", "--count", "20", "--period-us", "5000"}),
+                             dir.path() / "hostile.log", milliseconds(20000));
+  EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / "hostile.log");
+  ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
+  EXPECT_TRUE(sup.child(run).exit->ok()) << file_text(dir.path() / "run.log");
+  for (int i = 1; i <= 2; ++i) {
+    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    const auto rejected = j["events"]["rejected_stop_ticks"].get<std::int64_t>();
+    std::printf("forged stop tick: agent %d rejected_stop_ticks %lld (of 20 sent), steps %lld\n", i,
+                static_cast<long long>(rejected), static_cast<long long>(j["steps"].get<std::int64_t>()));
+    EXPECT_GT(rejected, 0) << j.dump(2);
+    EXPECT_EQ(j["steps"].get<std::int64_t>(), 20000) << "agent " << i << " stopped early";
+    EXPECT_EQ(j["exit_code"].get<int>(), 0);
+  }
+  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
+  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(max_abs_difference(a, b), 0.0);
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// kill -9 of `cefc run` while the robots move (realtime, 60 s scenario): its plant and
+// agents get SIGTERM from PR_SET_PDEATHSIG and are gone within 5 s; robot 1 moves no
+// further than those seconds allow (its rows end soon after the kill).
+TEST(AgentFault, KilledSupervisorTakesItsChildrenAlong) {
+  TempDir dir("agent_fault_run9");
+  const int domain = 46;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(60.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  wait_rows(out / "robot_1.csv", 50);
+  const auto pids = run_pids(out);
+  ASSERT_EQ(pids.size(), 3u);
+  const double t_kill_rows = io::read_trajectory_csv(out / "robot_1.csv").back().t;
+  ASSERT_EQ(::kill(sup.child(run).pid, SIGKILL), 0);
+  ASSERT_TRUE(sup.wait(run, milliseconds(5000)));
+  const double gone_s = wait_pids_finished(pids, 5.0);
+  std::printf("kill -9 of cefc run: every child gone after %.3f s\n", gone_s);
+  EXPECT_GE(gone_s, 0.0) << "a child of cefc run outlived it by more than 5 s";
+  // The agents stopped on the signal: their files were written, exit 0 (a stop asked for).
+  for (int i = 1; i <= 2; ++i) {
+    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    EXPECT_EQ(j["exit_code"].get<int>(), 0) << j.dump(2);
+  }
+  const auto rows = io::read_trajectory_csv(out / "robot_1.csv");
+  EXPECT_LT(rows.back().t, t_kill_rows + 6.0) << "robot 1 ran on after cefc run was killed";
+  EXPECT_LT(rows.back().t, 50.0);
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// kill -9 of the plant while `cefc run` is frozen (SIGSTOP: its own supervision cannot
+// react, as when it was killed first). Every agent stops its robot (a zero command) and
+// exits 1 within its plant-silence bound (realtime: 1 s) plus a loaded host's margin,
+// with events.plant_silent = 1.
+TEST(AgentFault, KilledPlantStopsTheAgents) {
+  TempDir dir("agent_fault_plant9");
+  const int domain = 47;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(60.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  wait_rows(out / "robot_1.csv", 50);
+  const pid_t plant = pid_of(out, "plant");
+  const std::vector<pid_t> agents = {pid_of(out, "agent_1"), pid_of(out, "agent_2")};
+  ASSERT_GT(plant, 0);
+  ASSERT_EQ(::kill(sup.child(run).pid, SIGSTOP), 0);
+  ASSERT_EQ(::kill(plant, SIGKILL), 0);
+  const double agents_s = wait_pids_finished(agents, 10.0);
+  ASSERT_EQ(::kill(sup.child(run).pid, SIGCONT), 0);
+  std::printf("kill -9 of the plant: agents exited after %.3f s (bound 1 s + margin)\n", agents_s);
+  EXPECT_GE(agents_s, 0.9);  // not before the bound: they waited for the plant
+  EXPECT_GE(agents_s, 0.0) << "the agents ran on without their plant";
+  EXPECT_LT(agents_s, 4.0);
+  ASSERT_TRUE(sup.wait(run, milliseconds(30000))) << "cefc run did not end";
+  for (int i = 1; i <= 2; ++i) {
+    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    EXPECT_EQ(j["exit_code"].get<int>(), 1) << j.dump(2);
+    EXPECT_EQ(j["events"]["plant_silent"].get<int>(), 1) << j.dump(2);
+    EXPECT_EQ(j["events"]["plant_silent_bound_ms"].get<int>(), 1000) << j.dump(2);
+    const std::string log = file_text(out / "logs" / ("agent_" + std::to_string(i) + ".log"));
+    EXPECT_NE(log.find("robot stopped (zero command)"), std::string::npos) << log;
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+}  // namespace
+}  // namespace cefc::it

@@ -1,0 +1,258 @@
+// Issue 9 on the agent side, DDS-free over the in-memory transport: writer pinning (a
+// second live writer's samples unused and counted; the restart after the pinned writer's
+// loss accepted), plausibility bounds from the scenario (implausible states dropped), the
+// stop tick only from the plant's writer, and plant silence (zero command, RunEnd
+// kPlantSilent, exit code 1) in lockstep and realtime.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <limits>
+#include <thread>
+
+#include "agent/in_memory_transport.hpp"
+#include "agent/lockstep_driver.hpp"
+#include "agent/neighbour_tracker.hpp"
+#include "agent/realtime_loop.hpp"
+
+namespace cefc::agent {
+namespace {
+
+using std::chrono::milliseconds;
+
+// Extent 9 m (robot 3 at x = -9), v_max 1 m/s, reference 0.5 m/s, 80 s:
+// speed bound 10 x max(1, 0.5) = 10 m/s per axis, position bound 9 + 80 x 10 = 809 m.
+core::Scenario three_robots() {
+  core::Scenario sc;
+  sc.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-9, 0, 0}};
+  sc.formation = {{1.0, 1.5707963267948966}, {1.0, 1.5707963267948966}};
+  sc.reference = {{std::numeric_limits<double>::infinity(), core::Vec2(0.5, 0.0)}};
+  sc.duration = 80.0;
+  sc.fallback.silent_after = 3;
+  return sc;
+}
+
+StateSample sample(int robot, std::int64_t tick, std::uint64_t writer, double x = 1.0,
+                   double vx = 0.5) {
+  StateSample s;
+  s.robot_id = robot;
+  s.tick = tick;
+  s.writer = writer;
+  s.stamp_ns = 1000 * tick;
+  s.pose = {x, 2.0, 0.0};
+  s.v = {vx, 0.0};
+  return s;
+}
+
+TEST(WriterPinning, ASecondLiveWritersSamplesAreUnusedAndCounted) {
+  const auto sc = three_robots();
+  for (const TimeMode mode : {TimeMode::kRealtime, TimeMode::kLockstep}) {
+    MemorySink sink;
+    NeighbourTracker t(sc, 2, mode, &sink);
+    // The real robot 1 (writer 7) and a forger (writer 99) alternate; the forger's
+    // samples at (100, 2) with ticks from 0 never reset the real writer's ordering.
+    for (std::int64_t k = 0; k < 10; ++k) {
+      ASSERT_EQ(t.on_sample(sample(1, k, 7, 1.0 + 0.1 * static_cast<double>(k)), k), Intake::kAccepted);
+      ASSERT_EQ(t.on_sample(sample(1, k, 99, 100.0), k), Intake::kForeignWriter);
+    }
+    const auto& c = t.counters(Role::kPredecessor);
+    EXPECT_EQ(c.received, 20);
+    EXPECT_EQ(c.foreign_writer, 10);
+    EXPECT_EQ(c.dropped_out_of_order, 0);
+    if (mode == TimeMode::kRealtime) {
+      EXPECT_EQ(t.predecessor().tick, 9);
+      EXPECT_DOUBLE_EQ(t.predecessor().p.x(), 1.9);
+    } else {
+      for (std::int64_t k = 0; k < 10; ++k) ASSERT_EQ(t.on_sample(sample(3, k, 5)), Intake::kAccepted);
+      ASSERT_TRUE(t.has_tick(9));
+      t.take_lockstep(9);
+      EXPECT_DOUBLE_EQ(t.predecessor().p.x(), 1.9);
+    }
+    // The forger leaving (its liveliness lost) does not make robot 1 silent.
+    t.on_writer_lost(1, "DDS liveliness lost", 99);
+    EXPECT_EQ(c.writer_losses, 0);
+    EXPECT_EQ(t.on_sample(sample(1, 10, 7), 10), Intake::kAccepted);
+    std::int64_t foreign_events = 0;
+    for (const auto& e : sink.events) foreign_events += e.kind == EventKind::kForeignWriter ? 1 : 0;
+    EXPECT_EQ(foreign_events, 10);
+  }
+}
+
+TEST(WriterPinning, RestartAfterLivelinessLossIsAcceptedAndTheOldWriterIsForeign) {
+  MemorySink sink;
+  NeighbourTracker t(three_robots(), 2, TimeMode::kRealtime, &sink);
+  for (std::int64_t k = 0; k < 5; ++k) ASSERT_EQ(t.on_sample(sample(3, k, 7), k), Intake::kAccepted);
+  // A new writer while 7 is live: not used.
+  EXPECT_EQ(t.on_sample(sample(3, 0, 8, 4.0), 5), Intake::kForeignWriter);
+  t.on_writer_lost(3, "DDS liveliness lost", 7);
+  ASSERT_NE(t.follower(), nullptr);
+  EXPECT_TRUE(t.silent(Role::kFollower, 5));
+  // The restart: writer 8 from tick 0 is pinned and used at once.
+  EXPECT_EQ(t.on_sample(sample(3, 0, 8, 4.0), 6), Intake::kAccepted);
+  EXPECT_EQ(t.follower()->tick, 0);
+  EXPECT_DOUBLE_EQ(t.follower()->p.x(), 4.0);
+  EXPECT_FALSE(t.silent(Role::kFollower, 6));
+  // A late sample of the old writer is now the foreign one.
+  EXPECT_EQ(t.on_sample(sample(3, 6, 7), 6), Intake::kForeignWriter);
+  const auto& c = t.counters(Role::kFollower);
+  EXPECT_EQ(c.writer_restarts, 1);
+  EXPECT_EQ(c.writer_losses, 1);
+  EXPECT_EQ(c.foreign_writer, 2);
+  bool restart_event = false;
+  for (const auto& e : sink.events) restart_event |= e.kind == EventKind::kWriterRestart && e.robot == 3;
+  EXPECT_TRUE(restart_event);
+}
+
+TEST(Plausibility, BoundsFollowFromTheScenarioAndImplausibleStatesAreDropped) {
+  const auto sc = three_robots();
+  const StateBounds b = state_bounds(sc);
+  EXPECT_DOUBLE_EQ(b.speed, 10.0);
+  EXPECT_DOUBLE_EQ(b.position, 809.0);
+  NeighbourTracker t(sc, 2, TimeMode::kRealtime);
+  EXPECT_EQ(t.on_sample(sample(1, 0, 7, 809.0, 10.0), 0), Intake::kAccepted);
+  EXPECT_EQ(t.on_sample(sample(1, 1, 7, 809.5), 1), Intake::kImplausible);
+  EXPECT_EQ(t.on_sample(sample(1, 2, 7, 1e300), 2), Intake::kImplausible);
+  EXPECT_EQ(t.on_sample(sample(1, 3, 7, -1e300), 3), Intake::kImplausible);
+  EXPECT_EQ(t.on_sample(sample(1, 4, 7, 1.0, 10.5), 4), Intake::kImplausible);
+  EXPECT_EQ(t.on_sample(sample(1, 5, 7, 1.0, -1e300), 5), Intake::kImplausible);
+  EXPECT_EQ(t.counters(Role::kPredecessor).implausible, 5);
+  EXPECT_EQ(t.predecessor().tick, 0);  // still the good one
+  // An implausible first sample of a new writer does not pin it.
+  NeighbourTracker u(sc, 2, TimeMode::kRealtime);
+  EXPECT_EQ(u.on_sample(sample(1, 0, 99, 1e300), 0), Intake::kImplausible);
+  EXPECT_EQ(u.on_sample(sample(1, 0, 7), 0), Intake::kAccepted);
+  EXPECT_EQ(u.on_sample(sample(1, 1, 99), 1), Intake::kForeignWriter);
+  // No limit: 1e3 m/s ceiling.
+  auto nolimit = sc;
+  nolimit.limits.v_max = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(state_bounds(nolimit).speed, 1e3);
+}
+
+TEST(StopTick, ForeignStopIsIgnoredInLockstepAndRealtime) {
+  const core::Scenario sc;  // 2 robots
+  {
+    InMemoryBus bus(sc.n());
+    auto end = bus.connect(1);
+    MemorySink sink;
+    LockstepDriver d(sc, 1, *end, sink);
+    std::atomic<bool> stop{false};
+    bus.publish_stop(12345);  // forged
+    EXPECT_EQ(d.run(stop, milliseconds(150)), RunEnd::kTimeout);
+    EXPECT_EQ(d.summary().rejected_stop_ticks, 1);
+    bus.publish_stop();  // the plant's
+    EXPECT_EQ(d.run(stop, milliseconds(60000)), RunEnd::kDone);
+    EXPECT_EQ(d.summary().rejected_stop_ticks, 1);
+  }
+  {
+    InMemoryBus bus(sc.n());
+    auto end = bus.connect(1);
+    MonotonicClock clock;
+    MemorySink sink;
+    RealtimeLoop r(sc, 1, *end, clock, sink, RealtimeOptions{});
+    r.start();
+    bus.publish_stop(12345);
+    EXPECT_TRUE(r.update(0));
+    bus.publish_stop(777);
+    EXPECT_TRUE(r.update(1));
+    EXPECT_EQ(r.summary().rejected_stop_ticks, 2);
+    bus.publish_stop();
+    EXPECT_FALSE(r.update(2));
+  }
+}
+
+// The plant serves robot 1 for a few steps, then falls silent.
+TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
+  const core::Scenario sc;  // 2 robots
+  InMemoryBus bus(sc.n());
+  auto e1 = bus.connect(1);
+  auto e2 = bus.connect(2);
+  MemorySink s1, s2;
+  LockstepDriver d1(sc, 1, *e1, s1);
+  LockstepDriver d2(sc, 2, *e2, s2);
+  for (std::int64_t k = 0; k < 3; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = sc.robots[0];
+    bus.publish_state(s0);
+    bus.publish_pose({1, k, 0, sc.robots[1]});
+    bus.publish_pose({2, k, 0, sc.robots[2]});
+    for (int j = 0; j < 4; ++j) {
+      d1.advance();
+      d2.advance();
+    }
+  }
+  ASSERT_EQ(d1.step(), 3);
+  std::vector<CommandSample> cmds;
+  bus.take_commands(cmds);
+  ASSERT_EQ(cmds.size(), 6u);
+  double moving = 0.0;  // robot 1 moves at first
+  for (const auto& c : cmds) moving = std::max(moving, c.robot_id == 1 ? c.v_world.norm() : 0.0);
+  EXPECT_GT(moving, 0.1);
+  std::atomic<bool> stop{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunEnd end = d1.run(stop, milliseconds(60000), milliseconds(200));
+  const auto took = std::chrono::steady_clock::now() - t0;
+  EXPECT_EQ(end, RunEnd::kPlantSilent);
+  EXPECT_EQ(exit_code(end), 1);
+  EXPECT_GE(took, milliseconds(200));
+  cmds.clear();
+  bus.take_commands(cmds);
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_EQ(cmds[0].robot_id, 1);
+  EXPECT_EQ(cmds[0].tick, 3);
+  EXPECT_EQ(cmds[0].v_world, core::Vec2::Zero());
+  const Summary s = d1.summary();
+  EXPECT_TRUE(s.plant_silent);
+  EXPECT_EQ(s.plant_silent_ms, 200);
+  ASSERT_FALSE(s1.events.empty());
+  EXPECT_EQ(s1.events.back().kind, EventKind::kPlantSilent);
+  EXPECT_EQ(s1.events.back().b, 200);
+}
+
+struct SteppingClock final : Clock {
+  mutable std::int64_t t = 1'000'000'000;
+  std::int64_t now_ns() const override { return t += 100'000; }  // 0.1 ms per reading
+  void sleep_until(std::int64_t t_ns) override { t = std::max(t, t_ns); }
+};
+
+TEST(PlantSilence, RealtimeAgentStopsItsRobotAndEndsNonZero) {
+  const core::Scenario sc;
+  InMemoryBus bus(sc.n());
+  auto end = bus.connect(1);
+  SteppingClock clock;
+  MemorySink sink;
+  RealtimeOptions opt;
+  opt.plant_silence = milliseconds(100);  // 5 control periods of 20 ms
+  RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
+  bus.publish_pose({1, 0, clock.t, sc.robots[1]});  // one pose, then nothing
+  std::atomic<bool> stop{false};
+  std::atomic<bool> done{false};
+  std::thread guard([&] {  // bounds the test if the rule fails
+    for (int j = 0; j < 200 && !done.load(); ++j) std::this_thread::sleep_for(milliseconds(50));
+    stop.store(true);
+  });
+  const RunEnd e = loop.run(stop);
+  done.store(true);
+  guard.join();
+  EXPECT_EQ(e, RunEnd::kPlantSilent);
+  EXPECT_EQ(exit_code(e), 1);
+  std::vector<CommandSample> cmds;
+  bus.take_commands(cmds);
+  const Summary s = loop.summary();
+  // One command per period stepped, then the stop command.
+  ASSERT_EQ(cmds.size(), static_cast<std::size_t>(s.steps) + 1);
+  EXPECT_EQ(cmds.back().v_world, core::Vec2::Zero());
+  EXPECT_EQ(cmds.back().tick, 0);
+  EXPECT_TRUE(s.plant_silent);
+  // Stopped after 100 ms of silence, within one more period: 5 or 6 periods stepped.
+  EXPECT_GE(s.steps, 5);
+  EXPECT_LE(s.steps, 7);
+  ASSERT_FALSE(sink.events.empty());
+  EXPECT_EQ(sink.events.back().kind, EventKind::kPlantSilent);
+  EXPECT_GT(sink.events.back().a, 100);
+}
+
+}  // namespace
+}  // namespace cefc::agent
