@@ -87,10 +87,42 @@ void DdsTransport::check_liveliness(Inbox& in) {
   }
 }
 
+// A state writer that is no longer matched (deleted, its participant's lease expired) is
+// lost, whatever liveliness changes were folded into one status read.
+void DdsTransport::check_unmatched(Inbox& in) {
+  // The count first (no allocation in the steady state).
+  const auto count = state_reader_.subscription_matched().current_count;
+  if (static_cast<std::size_t>(count) == state_writers_.size()) return;
+  const auto handles = state_reader_.matched_publications();
+  std::vector<std::pair<std::uint64_t, int>> now;
+  for (const auto ih : handles) {
+    const auto h = static_cast<std::uint64_t>(ih);
+    int robot = -1;
+    for (const auto& [kh, kr] : state_writers_) {
+      if (kh == h) robot = kr;
+    }
+    if (robot < 0) {
+      if (const auto info = state_reader_.matched_publication(ih)) {
+        for (const auto& p : info->partitions) {
+          if (p.rfind("robot/", 0) == 0) robot = std::stoi(p.substr(6));
+        }
+      }
+    }
+    now.emplace_back(h, robot);
+  }
+  for (const auto& [kh, kr] : state_writers_) {
+    bool still = false;
+    for (const auto& [h, r] : now) still = still || h == kh;
+    if (!still && kr >= 0) in.on_writer_lost(kr, "its writer is no longer matched", kh);
+  }
+  state_writers_ = std::move(now);
+}
+
 void DdsTransport::poll(Inbox& in, unsigned channels) {
   if (channels & kStates) {
     poll_states(in);
     check_liveliness(in);
+    check_unmatched(in);
   }
   if (channels & kPoses) {
     std::array<dds::PoseData, dds::kMaxBatch> buf;

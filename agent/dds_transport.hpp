@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/transport.hpp"
@@ -77,6 +78,9 @@ class DdsTransport final : public Transport {
   dds::WaitSet pose_waitset_;  // poses and ticks only (the realtime pose trigger)
   std::string last_error_;
   std::uint64_t plant_tick_writer_ = 0;
+  // Matched state writers (handle, robot): one that is no longer matched is lost too.
+  std::vector<std::pair<std::uint64_t, int>> state_writers_;
+  void check_unmatched(Inbox& in);
 };
 
 }  // namespace cefc::agent

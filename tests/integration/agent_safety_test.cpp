@@ -86,8 +86,8 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
   ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
   const std::vector<std::vector<std::string>> attacks = {
-      {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300"},
-      {"--kind", "state", "--robot", "1", "--x", "1e300", "--y", "-1e300", "--tick", "1000000", "--count", "100"}};
+      {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300", "--period-us", "3000"},
+      {"--kind", "state", "--robot", "1", "--x", "1e300", "--y", "-1e300", "--tick", "1000000", "--count", "100", "--period-us", "3000"}};
   int k = 0;
   for (const auto& a : attacks) {
     const std::string name = "hostile" + std::to_string(k++);

@@ -213,7 +213,7 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
 
 struct SteppingClock final : Clock {
   mutable std::int64_t t = 1'000'000'000;
-  std::int64_t now_ns() const override { return t += 100'000; }  // 0.1 ms per reading
+  std::int64_t now_ns() const override { return t += 1'000'000; }  // 1 ms per reading
   void sleep_until(std::int64_t t_ns) override { t = std::max(t, t_ns); }
 };
 
