@@ -57,9 +57,10 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
     if (m.state_writers > ew && progress) {
       log.error("state reader matched {} writers, expected {}", m.state_writers, ew);
     }
-    // The plant's tick writer is pinned here (its stop tick is the only one obeyed).
+    // The plant's tick writer and the neighbours' state writers are pinned here (the
+    // only stop tick obeyed, the only states used).
     if (m.state_writers == ew && m.state_readers >= er && m.pose_writers >= 1 &&
-        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_plant()) {
+        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_peers()) {
       ready_ids = t.matched_neighbour_ids();
       match_ms = std::chrono::duration<double, std::milli>(Steady::now() - start).count();
       if (!opt.ready_dir.empty()) {

@@ -191,7 +191,7 @@ bool DdsTransport::peer_gone() const {
   return pose_reader_.subscription_matched().current_count == 0;
 }
 
-bool DdsTransport::pin_plant() {
+bool DdsTransport::pin_peers() {
   std::vector<std::array<std::uint8_t, 16>> plants;
   for (const auto ih : pose_reader_.matched_publications()) {
     if (const auto info = pose_reader_.matched_publication(ih)) plants.push_back(info->participant_guid);
@@ -210,7 +210,17 @@ bool DdsTransport::pin_plant() {
     }
   }
   if (count != 1) return false;
+  const auto writers = state_reader_.matched_publications();
+  if (static_cast<int>(writers.size()) != expected_state_writers()) return false;  // a forger
   plant_tick_writer_ = found;
+  nb_writers_.clear();
+  for (const auto ih : writers) {
+    const auto info = state_reader_.matched_publication(ih);
+    if (!info) continue;
+    for (const auto& p : info->partitions) {
+      if (p.rfind("robot/", 0) == 0) nb_writers_.emplace_back(std::stoi(p.substr(6)), static_cast<std::uint64_t>(ih));
+    }
+  }
   return true;
 }
 

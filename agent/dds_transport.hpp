@@ -7,7 +7,7 @@
 // effort, state deadline one control period, MANUAL_BY_TOPIC liveliness).
 // StateSample::writer is the DDS publication handle; a disposed/unregistered instance
 // or a writer whose liveliness went not-alive is reported as on_writer_lost with that
-// writer's handle; a stop tick as on_stop with its writer's handle. pin_plant() (at
+// writer's handle; a stop tick as on_stop with its writer's handle. pin_peers() (at
 // readiness) finds the plant's tick writer: the one whose participant also writes this
 // robot's poses (plant_tick_writer()).
 // Errors: the constructor throws std::runtime_error when DDS entities cannot be made.
@@ -36,9 +36,11 @@ class DdsTransport final : public Transport {
   bool send_state(const StateSample& s) override;
   bool peer_gone() const override;
   std::uint64_t plant_tick_writer() const override { return plant_tick_writer_; }
-  /// Pins the plant's tick writer: exactly one matched tick writer shares a participant
-  /// with a matched pose writer. Returns whether it is pinned.
-  bool pin_plant();
+  std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const override { return nb_writers_; }
+  /// At readiness: pins the plant's tick writer (exactly one matched tick writer shares a
+  /// participant with a matched pose writer) and records the matched neighbour state
+  /// writers (neighbour_writers). Returns whether the plant's tick writer is pinned.
+  bool pin_peers();
 
   // Readiness and the JSON's DDS facts.
   struct Matches {
@@ -78,6 +80,7 @@ class DdsTransport final : public Transport {
   dds::WaitSet pose_waitset_;  // poses and ticks only (the realtime pose trigger)
   std::string last_error_;
   std::uint64_t plant_tick_writer_ = 0;
+  std::vector<std::pair<int, std::uint64_t>> nb_writers_;
   // Matched state writers (handle, robot): one that is no longer matched is lost too.
   std::vector<std::pair<std::uint64_t, int>> state_writers_;
   void check_unmatched(Inbox& in);

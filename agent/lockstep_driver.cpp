@@ -107,6 +107,7 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
   using Steady = std::chrono::steady_clock;
   auto wait_start = Steady::now();
   auto deadline = wait_start + step_timeout;
+  for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
   std::int64_t k_seen = k_;
   bool pose_seen = have_pose_;
   for (;;) {

@@ -156,6 +156,16 @@ void NeighbourTracker::mark_lost(Slot& nb, const char* why) {
   emit({EventKind::kWriterLost, nb.id, 0, 0, why});
 }
 
+void NeighbourTracker::pin_writer(int robot_id, std::uint64_t writer) {
+  Slot* nb = find(robot_id);
+  if (nb == nullptr || nb->pinned) return;
+  nb->pinned = true;
+  nb->ever_pinned = true;
+  nb->writer = writer;
+  nb->last_tick = -1;
+  ++nb->epoch;
+}
+
 void NeighbourTracker::on_writer_lost(int robot_id, const char* why, std::uint64_t writer) {
   Slot* nb = find(robot_id);
   if (nb == nullptr) return;

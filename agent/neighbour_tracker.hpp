@@ -4,8 +4,9 @@
 //
 // Decisions taken here, per neighbour, in this order (on_sample):
 //   - intake: a sample of a robot that is not a neighbour is foreign (counted, ignored);
-//   - writer pinning: StateSample::writer identifies the sender. The first writer whose
-//     sample passes the checks below is PINNED for that robot; a sample of any other
+//   - writer pinning: StateSample::writer identifies the sender. The writer matched at
+//     start-up (pin_writer; else the first writer whose sample passes the checks below)
+//     is PINNED for that robot; a sample of any other
 //     writer while the pinned one is live is dropped and counted (foreign_writer,
 //     kForeignWriter): a second live writer for a robot (a forger on the domain) is
 //     never used and never resets the ordering. Only when the pinned writer is lost
@@ -87,6 +88,9 @@ class NeighbourTracker {
   /// One received state sample. now_period: realtime period index (lockstep: unused);
   /// net_now_s: realtime time of the sample-level network [s] (used with a network).
   Intake on_sample(const StateSample& s, std::int64_t now_period = 0, double net_now_s = 0.0);
+  /// Pins `writer` as robot_id's (the writer matched at start-up) unless one is pinned
+  /// already; ignored for non-neighbours.
+  void pin_writer(int robot_id, std::uint64_t writer);
   /// The writer `writer` of robot_id's states is gone: silent at once when it is the
   /// pinned writer or writer = 0 (unknown: the robot's writer); ignored for a writer
   /// that is not the pinned one and for non-neighbours.

@@ -157,6 +157,7 @@ bool RealtimeLoop::update(std::int64_t p) {
 }
 
 RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
+  for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
   // The control loop starts with the plant: its first pose.
   const std::int64_t first_deadline =
       clock_.now_ns() + std::chrono::nanoseconds(opt_.start_timeout).count();

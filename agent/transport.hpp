@@ -15,6 +15,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "agent/samples.hpp"
 
@@ -60,6 +62,11 @@ class Transport {
   /// of any other writer is ignored and counted by the loops. 0 = unknown: every stop
   /// tick is accepted (a transport that cannot tell writers apart).
   virtual std::uint64_t plant_tick_writer() const { return 0; }
+  /// The neighbours' state writers matched at start-up, (robot, writer) (DDS: at
+  /// readiness, exactly one per neighbour); the loops pin them in the tracker when run()
+  /// starts, so a forger's samples queued before the run cannot pin themselves. Empty:
+  /// the first good sample of each neighbour pins its writer.
+  virtual std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const { return {}; }
 };
 
 class Clock {

@@ -85,6 +85,7 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
                          dir.path() / "sim.log", milliseconds(60000)).ok());
   const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
   ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  wait_rows(out / "robot_2.csv", 200);  // mid-run: the forged samples alternate with the real ones
   const std::vector<std::vector<std::string>> attacks = {
       {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300", "--period-us", "3000"},
       {"--kind", "state", "--robot", "1", "--x", "1e300", "--y", "-1e300", "--tick", "1000000", "--count", "100", "--period-us", "3000"}};
@@ -128,6 +129,7 @@ TEST(AgentAttack, ForgedStopTickIsIgnored) {
                          dir.path() / "sim.log", milliseconds(60000)).ok());
   const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
   ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  wait_rows(out / "robot_2.csv", 200);  // mid-run
   const auto ex = run_to_end(sup, "hostile", hostile(out, domain, "lockstep",
                              {"--kind", "tick", "--stop", "--tick", "5", "--count", "20", "--period-us", "5000"}),
                              dir.path() / "hostile.log", milliseconds(20000));

@@ -104,6 +104,18 @@ TEST(WriterPinning, RestartAfterLivelinessLossIsAcceptedAndTheOldWriterIsForeign
   EXPECT_TRUE(restart_event);
 }
 
+TEST(WriterPinning, TheWriterMatchedAtStartUpIsPinnedBeforeAnySample) {
+  NeighbourTracker t(three_robots(), 2, TimeMode::kLockstep);
+  t.pin_writer(1, 7);
+  t.pin_writer(1, 99);  // one is pinned already: no change
+  t.pin_writer(5, 99);  // not a neighbour
+  // A forger's samples that were waiting before the run: never pinned, never used.
+  EXPECT_EQ(t.on_sample(sample(1, 0, 99, 100.0)), Intake::kForeignWriter);
+  EXPECT_EQ(t.on_sample(sample(1, 0, 7)), Intake::kAccepted);
+  EXPECT_EQ(t.counters(Role::kPredecessor).foreign_writer, 1);
+  EXPECT_EQ(t.counters(Role::kPredecessor).writer_restarts, 0);
+}
+
 TEST(Plausibility, BoundsFollowFromTheScenarioAndImplausibleStatesAreDropped) {
   const auto sc = three_robots();
   const StateBounds b = state_bounds(sc);
