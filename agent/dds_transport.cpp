@@ -53,7 +53,10 @@ void DdsTransport::poll_states(Inbox& in) {
       const auto& d = buf[static_cast<std::size_t>(j)];
       const auto& info = infos[static_cast<std::size_t>(j)];
       if (!info.valid_data) {
-        if (info.instance_state != DDS_IST_ALIVE) in.on_writer_lost(d.robot_id, "its writer is gone");
+        if (info.instance_state != DDS_IST_ALIVE) {
+          in.on_writer_lost(d.robot_id, "its writer is gone",
+                            static_cast<std::uint64_t>(info.publication_handle));
+        }
         continue;
       }
       StateSample s;
@@ -79,14 +82,47 @@ void DdsTransport::check_liveliness(Inbox& in) {
   const auto info = state_reader_.matched_publication(st.last_publication_handle);
   if (!info) return;
   for (const auto& p : info->partitions) {
-    if (p.rfind("robot/", 0) == 0) in.on_writer_lost(std::stoi(p.substr(6)), "DDS liveliness lost");
+    if (p.rfind("robot/", 0) == 0) in.on_writer_lost(std::stoi(p.substr(6)), "DDS liveliness lost",
+                        static_cast<std::uint64_t>(st.last_publication_handle));
   }
+}
+
+// A state writer that is no longer matched (deleted, its participant's lease expired) is
+// lost, whatever liveliness changes were folded into one status read.
+void DdsTransport::check_unmatched(Inbox& in) {
+  // The count first (no allocation in the steady state).
+  const auto count = state_reader_.subscription_matched().current_count;
+  if (static_cast<std::size_t>(count) == state_writers_.size()) return;
+  const auto handles = state_reader_.matched_publications();
+  std::vector<std::pair<std::uint64_t, int>> now;
+  for (const auto ih : handles) {
+    const auto h = static_cast<std::uint64_t>(ih);
+    int robot = -1;
+    for (const auto& [kh, kr] : state_writers_) {
+      if (kh == h) robot = kr;
+    }
+    if (robot < 0) {
+      if (const auto info = state_reader_.matched_publication(ih)) {
+        for (const auto& p : info->partitions) {
+          if (p.rfind("robot/", 0) == 0) robot = std::stoi(p.substr(6));
+        }
+      }
+    }
+    now.emplace_back(h, robot);
+  }
+  for (const auto& [kh, kr] : state_writers_) {
+    bool still = false;
+    for (const auto& [h, r] : now) still = still || h == kh;
+    if (!still && kr >= 0) in.on_writer_lost(kr, "its writer is no longer matched", kh);
+  }
+  state_writers_ = std::move(now);
 }
 
 void DdsTransport::poll(Inbox& in, unsigned channels) {
   if (channels & kStates) {
     poll_states(in);
     check_liveliness(in);
+    check_unmatched(in);
   }
   if (channels & kPoses) {
     std::array<dds::PoseData, dds::kMaxBatch> buf;
@@ -104,15 +140,16 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
   if (channels & kControl) {
     std::array<dds::TickData, dds::kMaxBatch> buf;
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
-    bool stop = false;
     for (;;) {
       const dds_return_t m = tick_reader_.take(buf, infos);
       if (m <= 0) break;
       for (int j = 0; j < m; ++j) {
-        if (infos[static_cast<std::size_t>(j)].valid_data && buf[static_cast<std::size_t>(j)].stop) stop = true;
+        const auto& info = infos[static_cast<std::size_t>(j)];
+        if (info.valid_data && buf[static_cast<std::size_t>(j)].stop) {
+          in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
+        }
       }
     }
-    if (stop) in.on_stop();
   }
 }
 
@@ -152,6 +189,39 @@ bool DdsTransport::send_state(const StateSample& s) {
 
 bool DdsTransport::peer_gone() const {
   return pose_reader_.subscription_matched().current_count == 0;
+}
+
+bool DdsTransport::pin_peers() {
+  std::vector<std::array<std::uint8_t, 16>> plants;
+  for (const auto ih : pose_reader_.matched_publications()) {
+    if (const auto info = pose_reader_.matched_publication(ih)) plants.push_back(info->participant_guid);
+  }
+  std::uint64_t found = 0;
+  int count = 0;
+  for (const auto ih : tick_reader_.matched_publications()) {
+    const auto info = tick_reader_.matched_publication(ih);
+    if (!info) continue;
+    for (const auto& g : plants) {
+      if (g == info->participant_guid) {
+        found = static_cast<std::uint64_t>(ih);
+        ++count;
+        break;
+      }
+    }
+  }
+  if (count != 1) return false;
+  const auto writers = state_reader_.matched_publications();
+  if (static_cast<int>(writers.size()) != expected_state_writers()) return false;  // a forger
+  plant_tick_writer_ = found;
+  nb_writers_.clear();
+  for (const auto ih : writers) {
+    const auto info = state_reader_.matched_publication(ih);
+    if (!info) continue;
+    for (const auto& p : info->partitions) {
+      if (p.rfind("robot/", 0) == 0) nb_writers_.emplace_back(std::stoi(p.substr(6)), static_cast<std::uint64_t>(ih));
+    }
+  }
+  return true;
 }
 
 DdsTransport::Matches DdsTransport::matches() const {
