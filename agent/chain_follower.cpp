@@ -1,5 +1,6 @@
 #include "agent/chain_follower.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,18 @@ void FollowerConfig::validate() const {
     throw std::invalid_argument("fallback.silent_after = " +
                                 std::to_string(fallback.silent_after) + " (must be >= 0)");
   }
+  if (fallback.predict_horizon < 0) {
+    throw std::invalid_argument("fallback.predict_horizon = " +
+                                std::to_string(fallback.predict_horizon) +
+                                " (must be >= 0; 0 = no prediction)");
+  }
+  if (fallback.alive_lease < 0) {
+    throw std::invalid_argument("fallback.alive_lease = " + std::to_string(fallback.alive_lease) +
+                                " (must be >= 0)");
+  }
+  if (!(period_s > 0.0) || !std::isfinite(period_s)) {
+    throw std::invalid_argument("period_s = " + std::to_string(period_s) + " (must be > 0)");
+  }
   if (!core::is_finite(offset)) throw std::invalid_argument("offset: must be finite");
   if (has_follower && !core::is_finite(offset_follower)) {
     throw std::invalid_argument("offset_follower: must be finite");
@@ -35,6 +48,7 @@ FollowerConfig FollowerConfig::from_scenario(const core::Scenario& sc, int i) {
   c.law = sc.law;
   c.limits = sc.limits;
   c.fallback = sc.fallback;
+  c.period_s = sc.dt;
   c.offset = chain.offsets()[static_cast<std::size_t>(i)];
   c.has_follower = i < n;
   c.offset_follower =
@@ -49,7 +63,8 @@ const FollowerOutput& ChainFollower::step(const core::Vec2& p_self, const core::
                                           std::int64_t now) noexcept {
   const core::Vec2 off_f = cfg_.has_follower ? cfg_.offset_follower : core::Vec2::Zero();
   out_.mode = core::build_view(p_self, cfg_.offset, off_f, pred,
-                               cfg_.has_follower ? follower : nullptr, now, cfg_.fallback, view_);
+                               cfg_.has_follower ? follower : nullptr, now, cfg_.fallback,
+                               cfg_.period_s, view_);
   if (out_.mode == core::ViewMode::kHold) ++hold_;
   if (out_.mode == core::ViewMode::kTail) ++tail_;
   out_.status = core::control_step(cfg_.law, out_.mode, view_, out_.law);

@@ -7,8 +7,9 @@
 // and the step/period they arrived at; normally from a NeighbourTracker), and `now`
 // (step or period index). Output: the saturated world velocity v_i [m/s], the law's
 // diagnostics (e, E, q, V, unsaturated v), the mode and the law status.
-// The step is core::build_view (the fallback rule of core/neighbours.hpp: silent
-// predecessor -> hold + zero, silent follower -> tail, eq. 13) -> core::control_step
+// The step is core::build_view (the fallback rule of core/neighbours.hpp: a missing
+// sample of an alive neighbour bridged by the prediction, silent predecessor -> hold +
+// zero, silent follower -> tail, eq. 13) -> core::control_step
 // (eqs. 9-13, 19, 20) -> core::saturate, in that order, so every user gets the same bits.
 // A non-finite input gives status kNonFiniteInput and the law's zero output (counted).
 // Errors: the constructor throws std::invalid_argument naming the field; step never throws.
@@ -29,13 +30,15 @@ class NeighbourTracker;
 struct FollowerConfig {
   core::LawParams law;                          ///< baseline (eq. 19), coupled, adaptive (eq. 20)
   core::Limits limits;                          ///< saturation of the command
-  core::FallbackPolicy fallback;                ///< silent-neighbour rule
+  core::FallbackPolicy fallback;                ///< silent-neighbour rule and prediction
+  double period_s = 0.01;                       ///< one step/period [s] (the prediction's unit)
   core::Vec2 offset = core::Vec2::Zero();       ///< own link offset L_i, eq. (6) [m]
   bool has_follower = true;                     ///< false for the chain's last robot
   core::Vec2 offset_follower = core::Vec2::Zero();  ///< the follower's offset [m]
   /// Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;
-  /// Robot i (1..n) of a scenario: its law, limits, fallback and formation offsets.
+  /// Robot i (1..n) of a scenario: its law, limits, fallback and formation offsets;
+  /// period_s = the scenario's dt (a realtime loop sets its control period).
   static FollowerConfig from_scenario(const core::Scenario& sc, int i);
 };
 

@@ -2,7 +2,14 @@
 
 #include <array>
 
+#include "core/neighbours.hpp"
+
 namespace cefc::agent {
+
+// The DDS lease is the realtime agents' liveness bound (core/neighbours.hpp).
+static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
+              "the RobotState lease and the default fallback.alive_lease must agree");
+
 namespace {
 
 std::vector<std::string> neighbour_partitions(int i, int n) {

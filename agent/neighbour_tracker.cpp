@@ -100,7 +100,8 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
 }
 
 void NeighbourTracker::hold(Slot& nb, const StateSample& s, std::int64_t now_period) {
-  nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period};
+  const std::int64_t alive = nb.held.alive;
+  nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period, alive};
   nb.last_stamp_ns = s.stamp_ns;
   if (nb.lost) {
     nb.lost = false;
@@ -142,9 +143,14 @@ void NeighbourTracker::take_lockstep(std::int64_t k) {
 }
 
 void NeighbourTracker::release(std::int64_t now_period, double net_now_s) {
-  if (!net_) return;
   const auto rel = [&](Slot& nb) {
-    if (nb.queue.empty()) return;
+    // Liveness (core/neighbours.hpp): the writer is alive in this period unless DDS
+    // reported it lost or the sample-level network cuts the link (netem::is_cut, the
+    // lockstep receiver's heartbeat model).
+    if (!nb.lost && !(net_ && netem::is_cut(net_->spec_at(nb.id, self_, net_now_s)))) {
+      nb.held.alive = now_period;
+    }
+    if (!net_ || nb.queue.empty()) return;
     // A late, reordered or duplicate copy of an older tick never replaces a newer one
     // (the lockstep receiver's freshest rule); a copy of an older writer epoch is stale.
     for (Queued& q : nb.queue.pop_ready(net_now_s)) {

@@ -12,10 +12,15 @@
 //   - writer lost (on_writer_lost: DDS liveliness lost, instance disposed): the
 //     neighbour is silent at once; copies of the old epoch still in the sample-level
 //     network are stale; the next accepted sample brings it back;
-//   - staleness: core::is_silent (no new sample for fallback.silent_after periods) on the
-//     held sample, so the shared fallback of core/neighbours.hpp applies (ChainFollower:
-//     silent follower -> tail, silent predecessor -> hold). stale_events counts the
-//     entries into hold (predecessor) and tail (follower) (note_mode).
+//   - staleness and liveness: core::is_silent on the held sample (nothing held, no
+//     sign of life for fallback.alive_lease periods, or no new sample for
+//     fallback.silent_after periods), so the shared fallback of core/neighbours.hpp
+//     applies (ChainFollower: missing samples of an alive neighbour bridged by the
+//     prediction, silent follower -> tail, silent predecessor -> hold). stale_events
+//     counts the entries into hold (predecessor) and tail (follower) (note_mode).
+//     HeldSample::alive: lockstep, the link receiver's heartbeat model (with a network;
+//     netem/link_receiver.hpp); realtime, release() sets it to the period unless the
+//     writer was reported lost or the sample-level network cuts the link (netem::is_cut).
 //   - sample-level network (scenario `network`, seed; netem/README.md), links j -> i:
 //     lockstep: take_lockstep(k) passes s_j(k) through netem::LinkReceiver (the
 //     simulator's receive path, bit for bit); realtime: each accepted sample goes through
@@ -70,7 +75,8 @@ class NeighbourTracker {
   void take_lockstep(std::int64_t k);
 
   // --- realtime ---
-  /// With a network: feeds in every copy released by net_now_s as received at now_period.
+  /// Marks each neighbour alive at now_period (unless lost or cut at net_now_s) and, with
+  /// a network, feeds in every copy released by net_now_s as received at now_period.
   void release(std::int64_t now_period, double net_now_s);
   /// Max-age bookkeeping at period start: now_ns minus the held sample's stamp.
   void note_ages(std::int64_t now_ns);

@@ -15,6 +15,13 @@ std::int64_t period_ns_from_hz(double hz, const char* field) {
   return std::llround(1e9 / hz);
 }
 
+// The step's configuration with the control period as the prediction's unit.
+FollowerConfig realtime_config(const core::Scenario& sc, int robot, double control_hz) {
+  FollowerConfig c = FollowerConfig::from_scenario(sc, robot);
+  c.period_s = 1e-9 * static_cast<double>(period_ns_from_hz(control_hz, "control_hz"));
+  return c;
+}
+
 }  // namespace
 
 RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& transport, Clock& clock,
@@ -28,7 +35,7 @@ RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& trans
       period_ns_(period_ns_from_hz(opt.control_hz, "control_hz")),
       plant_period_ns_(period_ns_from_hz(opt.plant_hz, "plant_hz")),
       tracker_(sc, robot, TimeMode::kRealtime, &sink),
-      follower_(FollowerConfig::from_scenario(sc, robot)) {
+      follower_(realtime_config(sc, robot, opt.control_hz)) {
   stats_.robot = robot;
   stats_.mode = TimeMode::kRealtime;
 }

@@ -95,8 +95,17 @@ const std::vector<Param>& params() {
       {"metrics.threshold", kNumber, kPositive, 0, 0, nullptr, "m", kMethod, 0, nullptr,
        "formation completion: every follower within it from then on", CEFC_FIELD(s.threshold, num), nullptr},
       {"fallback.silent_after", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
-       "control periods without a new neighbour sample before it counts as silent (with a network)",
+       "control periods without a new sample before an alive neighbour counts as silent "
+       "(docs/fallback.md)",
        CEFC_INT_FIELD(s.fallback.silent_after, std::int64_t), nullptr},
+      {"fallback.predict_horizon", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
+       "missing samples of an alive neighbour are bridged by its last position advanced with its "
+       "last velocity for at most this many periods; 0 = no prediction (docs/fallback.md)",
+       CEFC_INT_FIELD(s.fallback.predict_horizon, std::int64_t), nullptr},
+      {"fallback.alive_lease", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
+       "periods without a sign of life (heartbeat / DDS liveliness, or a sample) before a neighbour "
+       "is gone and silent at once (docs/fallback.md)",
+       CEFC_INT_FIELD(s.fallback.alive_lease, std::int64_t), nullptr},
       {"record.every", kInteger, kRange, 0, kIntMax, nullptr, "steps", kRun, 0, nullptr,
        "a trajectory row every N steps; 0 = no trajectory (and no figures)",
        CEFC_INT_FIELD(s.record_every, int), nullptr},

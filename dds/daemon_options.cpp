@@ -36,7 +36,7 @@ std::string default_config_xml(int domain, int n) {
 Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period) {
   if (mode == runtime::Mode::kLockstep) return Qos::lockstep();
   Qos q = Qos::realtime(control_period);
-  q.liveliness(Liveliness::kManualByTopic, 3 * control_period);
+  q.liveliness(Liveliness::kManualByTopic, kStateLeasePeriods * control_period);
   return q;
 }
 

@@ -31,9 +31,16 @@ struct CommonOptions {
 /// participant indexes for n + 2 participants).
 std::string default_config_xml(int domain, int n);
 
+/// The realtime RobotState liveliness lease [control periods]: a killed writer is
+/// reported lost about this long after its last write. It must exceed the bursts of
+/// lost state datagrams a link is expected to have (under the packet-level router every
+/// write is the only liveliness assertion, so 10 lost in a row -- 1e-3 at 50 % random
+/// loss -- is a false "gone"); equal to core::FallbackPolicy's default alive_lease.
+constexpr int kStateLeasePeriods = 10;
+
 /// RobotState: lockstep reliable keep-last 16 (Qos::lockstep()); realtime
 /// best-effort keep-last 1 with a deadline of one control period and MANUAL_BY_TOPIC
-/// liveliness with a lease of 3 periods, asserted by every write (AUTOMATIC with so
+/// liveliness with a lease of kStateLeasePeriods periods, asserted by every write (AUTOMATIC with so
 /// short a lease makes Cyclone send a reliable ParticipantMessageData to every other
 /// participant every 80 % of it: N^2 datagrams, 2/3 of a 50-agent run's traffic).
 Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period);

@@ -24,6 +24,8 @@ json network_summary(const core::Scenario& sc,
           {"windows", windows},
           {"seed", sc.seed},
           {"fallback_silent_after", sc.fallback.silent_after},
+          {"fallback_predict_horizon", sc.fallback.predict_horizon},
+          {"fallback_alive_lease", sc.fallback.alive_lease},
           {"counters", links}};
 }
 

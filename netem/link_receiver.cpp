@@ -1,9 +1,14 @@
 #include "netem/link_receiver.hpp"
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
 namespace cefc::netem {
+
+bool is_cut(const Spec& spec) {
+  return spec.loss_model == LossModel::kRandom && spec.loss == UINT32_MAX && !spec.ecn;
+}
 
 NetworkConfig network_config(const core::Scenario& scenario) {
   NetworkConfig c;
@@ -26,6 +31,7 @@ LinkReceiver::LinkReceiver(Network& net, int from, int to, double dt, std::size_
 }
 
 const core::HeldSample& LinkReceiver::on_step(std::int64_t k, const core::HeldSample& published) {
+  if (!is_cut(net_->spec_at(from_, to_, core::step_time(k, dt_)))) alive_ = k;
   const std::int64_t before = rx_.held_step();
   const auto& held = rx_.step(*net_, k, dt_, published, bytes_);
   if (rx_.held_step() > before) {  // a fresher copy arrived in this step
@@ -33,6 +39,7 @@ const core::HeldSample& LinkReceiver::on_step(std::int64_t k, const core::HeldSa
     held_.tick = rx_.held_step();
     held_.received = k;
   }
+  held_.alive = alive_;
   return held_;
 }
 

@@ -12,6 +12,13 @@
 // freshest copy by publication step; `received` is the step that copy arrived (so the
 // fallback rule of core/neighbours.hpp sees how long a neighbour was silent). Scenario
 // windows are in scenario seconds [from, to), compared with t_k.
+//
+// Liveness (core/neighbours.hpp, docs/fallback.md): besides the samples, the link
+// carries the writer's heartbeat (DDS liveliness rides on Cyclone's own protocol
+// messages, which the sample-level model does not impair). It is modelled as delivered
+// at every step, undelayed, except while the spec in force at t_k is a cut (is_cut: 100 %
+// random loss, the scenario's way to kill a neighbour or a link). The HeldSample's
+// `alive` is the last step a heartbeat got through.
 #pragma once
 
 #include <cstddef>
@@ -29,6 +36,10 @@ namespace cefc::netem {
 /// RTPS/UDP/IP headers. Simulator and agent must pass the same value.
 constexpr std::size_t kStateSampleBytes = 160;
 
+/// True when `spec` drops every packet (random loss of 100 %, no ECN): a cut link, which
+/// stops the modelled heartbeat too.
+bool is_cut(const Spec& spec);
+
 /// The scenario's network section and seed as a netem configuration.
 NetworkConfig network_config(const core::Scenario& scenario);
 
@@ -42,7 +53,8 @@ class LinkReceiver {
 
   /// One call per step k (k = 0, 1, ... increasing) with the sample `from` published at
   /// k. Returns what the receiver holds at k: the freshest copy delivered by step k (tick
-  /// = its publication step, received = the step it arrived), or tick = -1 if none yet.
+  /// = its publication step, received = the step it arrived, alive = the last step the
+  /// heartbeat got through), or tick = -1 if none yet.
   const core::HeldSample& on_step(std::int64_t k, const core::HeldSample& published);
 
   const core::HeldSample& held() const { return held_; }
@@ -57,6 +69,7 @@ class LinkReceiver {
   std::size_t bytes_;
   LockstepReceiver<core::HeldSample> rx_;
   core::HeldSample held_;
+  std::int64_t alive_ = -1;
 };
 
 }  // namespace cefc::netem

@@ -5,18 +5,11 @@
 #
 #   cefc study studies/assumption1.yaml --out results/assumption1
 #
-# fallback.silent_after = 100 periods (1 s at dt = 10 ms): a neighbour counts as silent
-# only after 1 s without a *new* sample arriving. `received` is the arrival step, so a
-# constant delay alone never makes a neighbour silent once its first sample is in (only
-# the first ceil(d/dt) steps, before anything arrived, are spent holding); what does is
-# a run of losses. With the default of 3 periods, 50 % random loss would declare the
-# follower gone in 1/16 of the steps (4 losses in a row) and flip the law between
-# coupled and tail (baseline) all the time; 100 periods keeps the fallback for a
-# neighbour that is really gone (0.5^101 per step at 50 % loss) and measures the laws
-# on stale data, which is the question here.
+# The neighbour fallback is the default one (docs/fallback.md): missing samples of an
+# alive neighbour are bridged by the prediction for up to 50 periods; a neighbour is
+# silent only when gone (no heartbeat for 10 periods: the sample-level model cuts the
+# heartbeat only with loss 100%) or after 50 periods without a sample.
 base: ../scenarios/paper.yaml
-set:
-  fallback.silent_after: 100
 cases:
   scenario:
     - {name: paper}

@@ -17,6 +17,7 @@
 #include "io/results.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/simulator.hpp"
+#include "tools/loss_table.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -257,6 +258,10 @@ int run_reproduce(const ReproduceOptions& opt) {
       md << "\n";
     }
   }
+
+  // 3b. Beyond the paper: loss with the old and the new default neighbour fallback.
+  write_loss_table(md, doc);
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: loss table done\n");
 
   // 4. Figures equivalent to the paper's Figs. 5-8.
   if (opt.figures) {

@@ -605,7 +605,7 @@ TEST(DdsStatus, MatchedDeadlineAndLiveliness) {
   EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 0; }, 2s));
 }
 
-// The agents' realtime state QoS: liveliness MANUAL_BY_TOPIC with a lease of 3 control
+// The agents' realtime state QoS: liveliness MANUAL_BY_TOPIC with a lease of 10 control
 // periods, asserted by every write. (AUTOMATIC with that lease made every participant
 // send a reliable ParticipantMessageData to every other participant every 48 ms: N^2
 // datagrams, 2/3 of a 50-agent run's traffic.) Alive while written, not alive within
@@ -614,7 +614,7 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   constexpr int kDomain = 229;
   Participant p(kDomain, loopback_config(kDomain));
   StateTopic topic(p);
-  const Qos q = dds::state_qos(runtime::Mode::kRealtime, 20ms);  // lease 60 ms
+  const Qos q = dds::state_qos(runtime::Mode::kRealtime, 20ms);  // lease 200 ms
   StateReader r(p, topic, q);
   StateWriter w(p, topic, q);
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);
