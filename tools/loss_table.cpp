@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
 namespace cefc::tools {
@@ -96,7 +97,8 @@ void write_loss_table(std::ostream& md, json& doc) {
             s.fallback = fb.policy;
             s.network.default_spec = net;
             s.seed = seed;
-            const sim::RunResult r = sim::simulate(s);
+            const auto network = sim::make_sample_network(s);
+            const sim::RunResult r = sim::Simulator(s).run(nullptr, network.get());
             ++sp.runs;
             if (r.metrics.converged) ++sp.converged;
             if (!r.metrics.formation_time_s) {

@@ -145,10 +145,14 @@ TEST(TrackerLiveness, RealtimeCutLinkStopsTheHeartbeat) {
     t.on_sample(sample(1, p), p, now);
     t.release(p, now);
   }
-  // Last heartbeat: period 49; silent from 49 + 10 + 1 = 60 on.
+  // Last heartbeat: period 49. The last sample (tick 49, pushed at 0.98 s) is released
+  // by the queue in period 50, and an arrival is a sign of life too: silent from
+  // 50 + 10 + 1 = 61 on.
   EXPECT_EQ(t.predecessor().alive, 49);
-  EXPECT_FALSE(t.silent(Role::kPredecessor, 59));
-  EXPECT_TRUE(t.silent(Role::kPredecessor, 60));
+  EXPECT_EQ(t.predecessor().tick, 49);
+  EXPECT_EQ(t.predecessor().received, 50);
+  EXPECT_FALSE(t.silent(Role::kPredecessor, 60));
+  EXPECT_TRUE(t.silent(Role::kPredecessor, 61));
 }
 
 TEST(LinkReceiverHeartbeat, OnlyACutStopsIt) {
