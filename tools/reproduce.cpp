@@ -18,6 +18,7 @@
 #include "io/results.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/simulator.hpp"
+#include "tools/loss_table.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -297,8 +298,9 @@ int run_reproduce(const ReproduceOptions& opt) {
            {"final_leader_error", r.metrics.final_error[1]}});
     }
   }
-  md << "\n### Loss\n\n(Placeholder: the loss table for the neighbour fallback under loss is added by the\n"
-     << "agent-library work; no numbers here yet.)\n";
+  // Beyond the paper: loss with the old and the new default neighbour fallback.
+  write_loss_table(md, doc);
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: loss table done\n");
   doc["beyond"]["loss"] = nullptr;  // placeholder, see above
   if (!opt.quiet) std::fprintf(stderr, "reproduce: beyond the paper done\n");
 
