@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "io/build_info.hpp"
+#include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/supervisor.hpp"
 
@@ -109,14 +110,19 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
   j["interrupted"] = info.interrupted;
   j["n"] = sc.n();
   j["dt"] = sc.dt;
-  j["steps"] = info.steps_completed >= 0 ? info.steps_completed
-                                         : (metrics ? metrics->steps : sc.steps());
+  const std::int64_t steps = info.steps_completed >= 0 ? info.steps_completed : sc.steps();
+  const double period = info.control_period_s > 0 ? info.control_period_s : sc.dt;
+  j["steps"] = steps;
+  j["control_period_s"] = period;
+  j["simulated_time_s"] = static_cast<double>(steps) * period;
   const size_t n = static_cast<size_t>(sc.n());
-  if (metrics) {
+  const bool finite = metrics && metrics->finite && info.nonfinite_steps == 0;
+  const bool attacked = attack_events(info.events) > 0;
+  if (metrics && finite) {
     const core::Metrics& m = *metrics;
     j["formation_time_s"] = opt(m.formation_time_s);
-    j["converged"] = m.converged;
-    j["finite"] = m.finite;
+    j["converged"] = m.converged && !attacked;
+    j["finite"] = true;
     j["leader_iae"] = m.leader_iae;
     j["leader_rms"] = m.leader_rms;
     j["leader_max_error"] = m.max_error.size() > 1 ? json(m.max_error[1]) : json(nullptr);
@@ -133,8 +139,13 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
                           "string_amplification", "V_initial", "V_final", "V_max_increase"}) {
       j[k] = nullptr;
     }
+    if (metrics) {  // not finite: no number is meaningful, and the run did not converge
+      j["converged"] = false;
+      j["finite"] = false;
+    }
   }
   j["nonfinite_steps"] = info.nonfinite_steps;
+  j["events"] = json(info.events);
   j["network"] = json(info.network);
   j["scenario"] = scenario_to_json(sc);
   j["extra"] = info.extra.is_null() ? json::object() : json(info.extra);
@@ -178,7 +189,11 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   if (info.interrupted) {
     r << "**Interrupted** after " << info.steps_completed << " of " << sc.steps() << " steps.\n\n";
   }
-  if (metrics) {
+  const bool finite = metrics && metrics->finite && info.nonfinite_steps == 0;
+  if (metrics && !finite) {
+    r << "**Not finite**: " << info.nonfinite_steps
+      << " law call(s) rejected non-finite input; no metric is meaningful (summary.json has null).\n\n";
+  } else if (metrics) {
     const core::Metrics& m = *metrics;
     r << "| metric | value |\n|---|---|\n";
     r << "| formation completion time (all followers within " << num(sc.threshold) << " m) | "
@@ -194,7 +209,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
       << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
     r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
       << ", " << num(m.V_max_increase) << " m^2 |\n";
-    r << "| converged | " << (m.converged ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
+    r << "| converged | " << (m.converged && attack_events(info.events) == 0 ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
       << " |\n\n";
     if (sc.n() <= 20) {
       r << "| robot | max \\|e_i\\| [m] | final \\|e_i\\| [m] |\n|---|---|---|\n";
@@ -206,6 +221,13 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
     }
   } else {
     r << "No metrics (the run did not finish).\n\n";
+  }
+  if (info.events.is_object() && info.events.contains("totals")) {
+    const auto& t = info.events["totals"];
+    r << "Safety events: " << t.value("attack", std::int64_t{0}) << " of attack kinds, "
+      << t.value("fault", std::int64_t{0}) << " of fault kinds";
+    if (attack_events(info.events) > 0) r << " (**attack events: the run does not count as converged**)";
+    r << "; per process in summary.json `events`.\n\n";
   }
   r << "## Figures\n\n";
   bool any = false;

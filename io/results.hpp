@@ -8,15 +8,22 @@
 //
 // summary.json keys (arrays over robots 1..n are in robot order, robot i at [i-1]):
 //   tool, version, command, git_commit, created_utc, wall_time_s, interrupted,
-//   n, steps, dt, formation_time_s (null if never), converged, finite,
+//   n, dt, steps (control steps completed: law evaluations per robot, on the grid of
+//   control_period_s = dt in cefc sim and lockstep, 1/realtime.control_hz in realtime),
+//   control_period_s, simulated_time_s (steps * control_period_s),
+//   formation_time_s (null if never), converged (formation completed, finite, and no
+//   event of an attack kind), finite,
 //   leader_iae [m s], leader_rms [m], leader_max_error [m], max_error [m] (1..n),
 //   final_error [m] (1..n), string_ratio (max|e_{i+1}|/max|e_i|, i = 1..n-1),
 //   string_amplification (null for n = 1), V_initial, V_final, V_max_increase [m^2],
-//   nonfinite_steps, network (RunInfo::network: null without a network section, else
+//   nonfinite_steps, events (RunInfo::events: io/run_events.hpp, the safety events per
+//   process and their totals by class; null when the caller has none), network (RunInfo::network: null without a network section, else
 //   the specs and per directed link "from->to" the counters sent, delivered, dropped,
 //   duplicated, reordered, delayed; io/network_summary.hpp), scenario
 //   (scenario_to_json), extra (the caller's object).
-// Metric keys are null when no metrics are given (a run stopped before its end).
+// Metric keys are null when no metrics are given (a run stopped before its end) and
+// when the run was not finite (metrics.finite false or nonfinite_steps > 0): a
+// non-finite run reports null, never 0 (finite false, converged false).
 #pragma once
 
 #include <cstdint>
@@ -37,10 +44,13 @@ struct RunInfo {
   std::string command = "sim";        ///< which front end made the run ("sim", "run", ...)
   double wall_time_s = 0.0;           ///< wall-clock time of the run [s]
   bool interrupted = false;           ///< stopped early (SIGINT/SIGTERM)
-  std::int64_t steps_completed = -1;  ///< steps that ran; -1: all of them
+  std::int64_t steps_completed = -1;  ///< control steps that ran; -1: all of scenario.steps()
+  double control_period_s = 0.0;      ///< the steps' period [s]; 0: scenario.dt
   std::int64_t nonfinite_steps = 0;   ///< law calls that rejected their input
   /// summary.json's top-level "network" section (null: no network, perfect delivery).
   nlohmann::json network = nullptr;
+  /// summary.json's "events" section (io/run_events.hpp events_json; null: none known).
+  nlohmann::json events = nullptr;
   nlohmann::json extra = nlohmann::json::object();  ///< free-form (distributed details, ...)
 };
 

@@ -1,5 +1,9 @@
 // `cefc sim SCENARIO.yaml --out DIR`: the whole chain in this process (sim/), results
 // through the one writer (io/): DIR/trajectory.csv, summary.json, figures/, report.md.
+// A previous run in DIR is moved aside and restored if this one fails (io/results_dir.hpp); a trajectory
+// above io::kMaxTrajectoryBytes is refused before any work unless --force.
+// summary.json "events": process "sim" with hold_periods, tail_periods (neighbour
+// fallback, robot-steps) and law_nonfinite (io/run_events.hpp: all of fault kinds).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +15,8 @@
 #include "core/metrics.hpp"
 #include "io/network_summary.hpp"
 #include "io/results.hpp"
+#include "io/results_dir.hpp"
+#include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/netem_network.hpp"
@@ -31,6 +37,7 @@ struct SimOptions {
   std::vector<std::string> sets;
   bool no_figures = false;
   bool quiet = false;
+  bool force = false;
 };
 
 /// Thrown out of the simulator's loop by the sink when a stop was requested.
@@ -81,10 +88,11 @@ int run_sim(const SimOptions& o) {
   const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
   sim::Simulator simulator(sc);
   const auto network = sim::make_sample_network(sc);  // nullptr: no network section
-  const fs::path out(o.out);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw std::runtime_error("cannot create " + out.string() + ": " + ec.message());
+  if (sc.record_every > 0) {
+    io::check_output_size(static_cast<double>(sc.steps()) / sc.record_every, sc.n(), o.force);
+  }
+  io::ResultsDir results(o.out);
+  const fs::path out = results.path();
 
   runtime::install_stop_handlers();
   io::RunInfo info;
@@ -96,6 +104,8 @@ int run_sim(const SimOptions& o) {
       const sim::RunResult r = simulator.run(sc.record_every > 0 ? &sink : nullptr, network.get());
       metrics = r.metrics;
       info.nonfinite_steps = r.nonfinite_steps;
+      info.events = io::events_json(
+          {{"sim", {{"hold_periods", r.hold_steps}, {"tail_periods", r.tail_steps}, {"law_nonfinite", r.nonfinite_steps}}}});
     } catch (const Interrupted& stop) {
       info.interrupted = true;
       info.steps_completed = stop.k;
@@ -107,6 +117,7 @@ int run_sim(const SimOptions& o) {
   if (network) info.network = io::network_summary(sc, network->counters());
   const std::string figures = io::write_results(out, sc, metrics, info,
                                                 o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
+  results.commit();
 
   if (!o.quiet) {
     std::string p = "cefc sim: " + law_text(sc.law) + ", n = " + std::to_string(sc.n()) + ", " +
@@ -125,7 +136,7 @@ int run_sim(const SimOptions& o) {
            " m; converged: " + (m.converged ? "yes" : "no") + ".";
     }
     std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s).\n", p.c_str(),
-                out.string().c_str(), figures.c_str());
+                results.path().string().c_str(), figures.c_str());
   }
   return info.interrupted ? kExitInterrupted : kExitOk;
 }
@@ -144,6 +155,7 @@ Command add_sim_command(CLI::App& app) {
       ->take_all();
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
+  sub->add_flag("--force", o->force, "Write a trajectory larger than 4 GB (refused otherwise)");
   return {sub, [o] { return run_sim(*o); }};
 }
 

@@ -1,5 +1,5 @@
 cefc_add_test(NAME cefc_io_test
-  SOURCES scenario_io_test.cpp trajectory_csv_test.cpp results_test.cpp
+  SOURCES scenario_io_test.cpp trajectory_csv_test.cpp results_test.cpp results_dir_test.cpp
   LIBS cefc_io)
 target_compile_definitions(cefc_io_test PRIVATE
   CEFC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios" CEFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

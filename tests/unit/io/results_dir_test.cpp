@@ -1,0 +1,146 @@
+// ResultsDir (old or new, never mixed), check_output_size, the events section and
+// the non-finite rule of summary.json.
+#include "io/results_dir.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "io/results.hpp"
+#include "io/run_events.hpp"
+
+namespace cefc::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("cefc_results_dir_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write(const fs::path& f, const std::string& text) { std::ofstream(f) << text; }
+
+TEST(ResultsDir, ACommittedRunReplacesThePreviousWhole) {
+  const fs::path out = temp_dir("commit") / "out";
+  fs::create_directories(out);
+  write(out / "summary.json", "{\"old\": 1}");
+  write(out / "report.md", "old");
+  {
+    ResultsDir r(out);
+    EXPECT_TRUE(fs::is_empty(r.path()));  // nothing old beside the new files
+    write(r.path() / "summary.json", "{\"new\": 1}");
+    r.commit();
+  }
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  std::ifstream in(out / "summary.json");
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(s, "{\"new\": 1}");
+  for (const auto& e : fs::directory_iterator(out.parent_path())) EXPECT_EQ(e.path(), out);  // nothing aside
+}
+
+TEST(ResultsDir, AFailedRunLeavesThePreviousAsItWas) {
+  const fs::path out = temp_dir("fail") / "out";
+  fs::create_directories(out);
+  write(out / "summary.json", "old");
+  write(out / "report.md", "old");
+  try {
+    ResultsDir r(out);
+    write(r.path() / "trajectory.csv", "t,robot\n0,");  // a truncated CSV, then a full disk
+    throw std::runtime_error("disk full");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+}
+
+TEST(ResultsDir, RefusesADirectoryThatIsNotAResultsDirectory) {
+  const fs::path dir = temp_dir("foreign");
+  write(dir / "precious.txt", "keep");
+  EXPECT_THROW(ResultsDir{dir}, std::invalid_argument);
+  EXPECT_TRUE(fs::exists(dir / "precious.txt"));
+  write(dir / "file", "x");
+  EXPECT_THROW(ResultsDir{dir / "file"}, std::invalid_argument);
+}
+
+TEST(OutputSize, RefusedAboveTheLimitUnlessForced) {
+  // 1e9 recorded steps x 3 robots x 200 B = 600 GB > 4 GB.
+  EXPECT_THROW(check_output_size(1e9, 2, false), std::invalid_argument);
+  EXPECT_NO_THROW(check_output_size(1e9, 2, true));
+  // 8000 steps x 51 robots x 200 B = 81.6 MB: fine.
+  EXPECT_NO_THROW(check_output_size(8000, 50, false));
+  // 4e9 / (200 B x 3) = 6.67e6 steps is the edge.
+  EXPECT_NO_THROW(check_output_size(6.6e6, 2, false));
+  EXPECT_THROW(check_output_size(6.7e6, 2, false), std::invalid_argument);
+}
+
+TEST(Events, ClassifiedByKindAndTotalled) {
+  EXPECT_EQ(classify_event("foreign_commands"), EventClass::kAttack);
+  EXPECT_EQ(classify_event("foreign_writer_samples"), EventClass::kAttack);
+  EXPECT_EQ(classify_event("implausible_samples"), EventClass::kAttack);
+  EXPECT_EQ(classify_event("ticks_rejected"), EventClass::kAttack);
+  EXPECT_EQ(classify_event("rejected_stop_ticks"), EventClass::kAttack);
+  EXPECT_EQ(classify_event("watchdog_stops"), EventClass::kFault);
+  EXPECT_EQ(classify_event("clamped_commands"), EventClass::kFault);
+  EXPECT_EQ(classify_event("hold_periods"), EventClass::kFault);
+  EventCounts agent;
+  add_numeric_counters(nlohmann::json{{"foreign_writer_samples", 2}, {"plant_silent", 1}, {"note", "x"}}, agent);
+  add_numeric_counters(nlohmann::json{{"plant_silent", 4}}, agent);
+  const auto e = events_json({{"plant", {{"watchdog_stops", 3}, {"ticks_rejected", 5}}}, {"agent_1", agent}});
+  // attack: 5 rejected ticks + 2 foreign samples = 7; fault: 3 stops + 1 + 4 silent = 8.
+  EXPECT_EQ(e["totals"]["attack"].get<long>(), 7);
+  EXPECT_EQ(e["totals"]["fault"].get<long>(), 8);
+  EXPECT_EQ(e["processes"]["agent_1"]["plant_silent"].get<long>(), 5);
+  EXPECT_FALSE(e["processes"]["agent_1"].contains("note"));
+  EXPECT_EQ(attack_events(e), 7);
+  EXPECT_EQ(attack_events(nullptr), 0);
+}
+
+core::Metrics finite_metrics() {
+  core::Metrics m;
+  m.formation_time_s = 3.0;
+  m.max_error = {0.0, 0.0, 0.0};
+  m.final_error = {0.0, 0.0, 0.0};
+  m.converged = true;
+  return m;
+}
+
+TEST(Summary, ANonFiniteRunReportsNullNeverZero) {
+  RunInfo info;
+  info.nonfinite_steps = 8000;
+  const auto j = summary_json(core::Scenario{}, finite_metrics(), info);
+  for (const char* k : {"formation_time_s", "leader_iae", "max_error", "final_error", "V_final"}) {
+    EXPECT_TRUE(j[k].is_null()) << k;
+  }
+  EXPECT_FALSE(j["finite"].get<bool>());
+  EXPECT_FALSE(j["converged"].get<bool>());
+}
+
+TEST(Summary, AttackEventsMeanNotConverged) {
+  RunInfo info;
+  info.events = events_json({{"plant", {{"foreign_commands", 1}}}});
+  const auto j = summary_json(core::Scenario{}, finite_metrics(), info);
+  EXPECT_FALSE(j["converged"].get<bool>());
+  EXPECT_EQ(j["events"]["totals"]["attack"].get<long>(), 1);
+  info.events = events_json({{"plant", {{"watchdog_stops", 1}}}});
+  EXPECT_TRUE(summary_json(core::Scenario{}, finite_metrics(), info)["converged"].get<bool>());
+}
+
+TEST(Summary, StepsAreControlStepsCompleted) {
+  RunInfo info;
+  info.steps_completed = 150;
+  info.control_period_s = 0.02;
+  const auto j = summary_json(core::Scenario{}, finite_metrics(), info);
+  EXPECT_EQ(j["steps"].get<long>(), 150);
+  EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 3.0);  // 150 x 20 ms
+}
+
+}  // namespace
+}  // namespace cefc::io
