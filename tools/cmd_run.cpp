@@ -19,6 +19,15 @@
 // Metrics are on TRUE errors whenever a network is configured (a network section, or
 // --net packet): e_i recomputed from the merged rows' positions (core::with_true_error), as
 // `cefc sim` does, so lockstep `cefc run` and `cefc sim` give identical metrics.
+// Safety events (io/run_events.hpp): every process's counters (plant.json "safety"
+// "events"; agent_<i>.json hold_periods, tail_periods, law_nonfinite, pose_nonfinite,
+// foreign_samples, the neighbours' dropped_* and any "events" object, every numeric key)
+// go to summary.json "events" per process and in totals; a run with an event of an
+// attack kind is not converged and exits kExitAttack (tools/commands.hpp).
+// `steps`: control steps completed (lockstep: the plant's steps of dt; realtime: its
+// control ticks, period 1/realtime.control_hz). A previous run in DIR is moved aside
+// and restored if this one throws (io/results_dir.hpp); a trajectory estimated above
+// io::kMaxTrajectoryBytes is refused before any process starts unless --force.
 // summary.json "network" (io/results.hpp): with --net sample, network_summary of the
 // scenario and the union of the agents' agent_<i>.json "network" counters (the links
 // into each robot), the layout of `cefc sim`'s.
@@ -40,6 +49,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -52,6 +62,8 @@
 #include "dds/config.hpp"
 #include "io/network_summary.hpp"
 #include "io/results.hpp"
+#include "io/results_dir.hpp"
+#include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/options.hpp"
 #include "runtime/stop_signal.hpp"
@@ -74,12 +86,13 @@ struct RunOptions {
   std::string mode_name = "lockstep";  // parsed once into runtime::Mode
   std::string net = "sample";  // sample: the scenario's network in the agents; packet: cefc-netem
   std::vector<std::string> sets;
-  int domain = -1;
+  std::optional<int> domain;      // not given: a free one derived from the pid
   double timeout_s = 0.0;         // whole run, wall clock; 0 = none
   double start_timeout_s = 30.0;  // until every process announced readiness
   double stop_grace_s = 3.0;
   bool no_figures = false;
   bool quiet = false;
+  bool force = false;  // write a trajectory above io::kMaxTrajectoryBytes
 };
 
 // Counts the rows of a growing CSV incrementally (newlines after the header).
@@ -115,10 +128,25 @@ struct ChildLayout {
   std::vector<std::vector<std::string>> prefix;
 };
 
+// Cyclone's domain ids: 0..232 (the port mapping's limit).
+constexpr int kMaxDomainId = 232;
+
 // Checks everything that needs no process, so bad input exits 2 before anything starts.
 void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode mode, bool packet) {
-  if (!(o.start_timeout_s > 0)) {
-    throw std::invalid_argument("--start-timeout = " + fmt(o.start_timeout_s) + " (must be > 0)");
+  if (!(o.start_timeout_s > 0) || !std::isfinite(o.start_timeout_s)) {
+    throw std::invalid_argument("--start-timeout = " + fmt(o.start_timeout_s) + " (must be finite and > 0)");
+  }
+  if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s)) {
+    throw std::invalid_argument("--timeout = " + fmt(o.timeout_s) + " (must be finite and >= 0; 0: no limit)");
+  }
+  if (o.domain && (*o.domain < 0 || *o.domain > kMaxDomainId)) {
+    throw std::invalid_argument("--domain = " + std::to_string(*o.domain) + " (allowed: 0.." +
+                                std::to_string(kMaxDomainId) + ")");
+  }
+  if (sc.record_every > 0) {
+    // Rows on the control grid; each row is written twice (robot_<i>.csv, trajectory.csv).
+    const double period = mode == runtime::Mode::kRealtime ? 1.0 / sc.realtime.control_hz : sc.dt;
+    io::check_output_size(2.0 * std::ceil(sc.duration / period) / sc.record_every, sc.n(), o.force);
   }
   if (sc.reading == core::Reading::kExact) {
     throw std::invalid_argument("reading = \"exact\" is not supported by cefc run (allowed: delayed; the "
@@ -147,11 +175,33 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
   }
 }
 
-nlohmann::json process_json(const runtime::Child& ch) {
+nlohmann::json process_json(const runtime::Child& ch, const fs::path& out) {
   const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
   return {{"name", ch.name},         {"pid", ch.pid},           {"exit", ex.describe()},
           {"exit_code", ex.code},    {"signal", ex.signal},     {"stopped_by_run", ch.signalled_by_us},
-          {"log", ch.log.string()}};
+          {"log", ch.log.lexically_relative(out).string()}};
+}
+
+// One process's safety events from its counters file (io/run_events.hpp).
+io::EventCounts process_events(const nlohmann::json& j, bool is_plant) {
+  io::EventCounts c;
+  if (!j.is_object()) return c;
+  if (is_plant) {
+    if (j.contains("safety") && j["safety"].is_object()) io::add_numeric_counters(j["safety"].value("events", nlohmann::json::object()), c);
+    return c;
+  }
+  for (const char* k : {"hold_periods", "tail_periods", "law_nonfinite", "pose_nonfinite", "foreign_samples"}) {
+    if (j.contains(k) && j[k].is_number()) c[k] += j[k].get<std::int64_t>();
+  }
+  if (j.contains("neighbours") && j["neighbours"].is_array()) {
+    for (const auto& nb : j["neighbours"]) {
+      for (const char* k : {"dropped_nonfinite", "dropped_out_of_order"}) {
+        if (nb.is_object() && nb.contains(k) && nb[k].is_number()) c[std::string(k) + "_samples"] += nb[k].get<std::int64_t>();
+      }
+    }
+  }
+  if (j.contains("events")) io::add_numeric_counters(j["events"], c);
+  return c;
 }
 
 int run_distributed(const RunOptions& o) {
@@ -164,15 +214,12 @@ int run_distributed(const RunOptions& o) {
   check_options(o, sc, mode, packet);
   const int n = sc.n();
 
-  const fs::path out = fs::absolute(o.out);
+  io::ResultsDir results(o.out);  // an empty directory; a previous run is kept aside
+  const fs::path out = results.path();
   const fs::path logs = out / "logs";
   std::error_code ec;
   fs::create_directories(logs, ec);
   if (ec) throw std::runtime_error("cannot create " + logs.string() + ": " + ec.message());
-  fs::remove_all(out / "ready", ec);  // left by older versions
-  for (int i = 0; i <= n; ++i) fs::remove(out / ("robot_" + std::to_string(i) + ".csv"), ec);
-  fs::remove(out / "trajectory.csv", ec);
-  fs::remove(out / "router.json", ec);
 
   const fs::path agent_exe = run::find_executable("cefc-agent", "agent", "CEFC_AGENT");
   const fs::path plant_exe = run::find_executable("cefc-plant", "plant", "CEFC_PLANT");
@@ -189,7 +236,7 @@ int run_distributed(const RunOptions& o) {
     f << io::scenario_to_yaml(child_sc);
     if (!f) throw std::runtime_error("cannot write " + scenario_file.string());
   }
-  const int domain = run::pick_domain(o.domain);
+  const int domain = run::pick_domain(o.domain.value_or(-1));
   dds::ConfigOptions cfg;
   cfg.domain_id = domain;
   cfg.participants = std::min(n + 2, dds::kMaxParticipantIndex);  // plant + n agents + cefc wait-ready
@@ -280,13 +327,19 @@ int run_distributed(const RunOptions& o) {
 
   nlohmann::json procs = nlohmann::json::array();
   std::int64_t plant_steps = -1;
+  std::map<std::string, io::EventCounts> events;
+  std::int64_t law_nonfinite = 0;
   const runtime::ProcessSupervisor& sup = launcher.children();
   for (size_t c = 0; c < sup.children().size(); ++c) {
     const runtime::Child& ch = sup.child(c);
-    nlohmann::json p = process_json(ch);
+    nlohmann::json p = process_json(ch, out);
     const bool is_plant = c == run::Launcher::kPlant;
     const auto j = run::read_json(out / (is_plant ? std::string("plant.json") : ch.name + ".json"));
     p["counters"] = j ? *j : nlohmann::json(nullptr);
+    if (j && (is_plant || ch.name.rfind("agent_", 0) == 0)) {
+      events[ch.name] = process_events(*j, is_plant);
+      if (!is_plant) law_nonfinite += events[ch.name]["law_nonfinite"];
+    }
     if (is_plant && j && j->is_object()) {
       for (const char* key : {"steps", "steps_completed", "ticks"}) {
         if (j->contains(key) && (*j)[key].is_number_integer()) {
@@ -303,7 +356,7 @@ int run_distributed(const RunOptions& o) {
     }
     procs.push_back(std::move(p));
   }
-  for (const auto& ch : net_sup.children()) procs.push_back(process_json(ch));
+  for (const auto& ch : net_sup.children()) procs.push_back(process_json(ch, out));
   if (!merged.problems.empty() && !st.failed && !st.interrupted) {
     st.failed = true;
     st.error = "records incomplete: " + merged.problems.front();
@@ -314,8 +367,16 @@ int run_distributed(const RunOptions& o) {
   info.wall_time_s = seconds_since(t0);
   info.interrupted = st.interrupted;
   const std::int64_t steps_recorded = merged.recorded_steps * std::max(sc.record_every, 1);
-  if (st.interrupted || st.failed) info.steps_completed = plant_steps >= 0 ? plant_steps : steps_recorded;
-  if (metrics && !metrics->finite) info.nonfinite_steps = 1;
+  // The plant counts its own periods; in realtime they are 1/plant_hz, the control
+  // steps every plant_hz / control_hz of them.
+  const std::int64_t ratio =
+      realtime ? std::max<std::int64_t>(1, std::llround(sc.realtime.plant_hz / sc.realtime.control_hz)) : 1;
+  const std::int64_t control_steps = plant_steps >= 0 ? plant_steps / ratio : steps_recorded;
+  info.steps_completed = control_steps;
+  info.control_period_s = realtime ? 1.0 / sc.realtime.control_hz : sc.dt;
+  info.nonfinite_steps = law_nonfinite;
+  info.events = io::events_json(events);
+  const std::int64_t attacks = io::attack_events(info.events);
   const double steps_run = static_cast<double>(plant_steps >= 0 ? plant_steps : steps_recorded);
   if (packet) {
     // Packet level: the router's counters per directed link (packets in = sent; every
@@ -339,7 +400,7 @@ int run_distributed(const RunOptions& o) {
       {"mode", runtime::to_string(mode)},
       {"net", o.net},
       {"domain", domain},
-      {"dds_config", dds_xml.string()},
+      {"dds_config", dds_xml.lexically_relative(out).string()},
       {"processes", procs},
       {"readiness", "dds"},
       {"start_to_ready_s", st.ready_s >= 0 ? nlohmann::json(st.ready_s) : nlohmann::json(nullptr)},
@@ -375,8 +436,14 @@ int run_distributed(const RunOptions& o) {
     std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s, logs/).\n", p.c_str(),
                 out.string().c_str(), figs.c_str());
   }
+  results.commit();
+  if (attacks > 0) {
+    std::fprintf(stderr, "cefc run: %lld safety event(s) of attack kinds (summary.json events): not converged\n",
+                 static_cast<long long>(attacks));
+  }
   if (st.failed) return kExitRunFailed;
-  return st.interrupted ? kExitInterrupted : kExitOk;
+  if (st.interrupted) return kExitInterrupted;
+  return attacks > 0 ? kExitAttack : kExitOk;
 }
 
 }  // namespace
@@ -406,6 +473,7 @@ Command add_run_command(CLI::App& app) {
                   "Seconds to wait until every agent has matched its neighbours (default 30)");
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
+  sub->add_flag("--force", o->force, "Write a trajectory larger than 4 GB (refused otherwise)");
   return {sub, [o] { return run_distributed(*o); }};
 }
 

@@ -2,8 +2,10 @@
 // on the application; main() parses and runs the one chosen.
 //
 // Exit codes, for every subcommand: 0 success, 1 the run failed, 2 bad input (an
-// invalid scenario or option: std::invalid_argument), 130 stopped by SIGINT/SIGTERM
-// after writing what had run.
+// invalid scenario or option: std::invalid_argument), 3 `cefc wait-ready` timed out,
+// 5 `cefc run` completed and wrote its results but a process counted safety events of
+// an attack kind (io/run_events.hpp; summary.json events.totals.attack > 0), 130
+// stopped by SIGINT/SIGTERM after writing what had run.
 #pragma once
 
 #include <functional>
@@ -15,6 +17,7 @@ namespace cefc::tools {
 constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;
 constexpr int kExitBadInput = 2;
+constexpr int kExitAttack = 5;
 constexpr int kExitInterrupted = 130;
 
 /// What a subcommand does once its options are parsed; returns the exit code. May

@@ -121,6 +121,12 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   const auto& ev = plant["safety"]["events"];
   EXPECT_GT(ev["implausible_commands"].get<std::int64_t>(), 0) << plant.dump(2);
   EXPECT_GT(ev["ticks_rejected"].get<std::int64_t>(), 0) << plant.dump(2);
+  // The run tells: attack events in summary.json, not converged, exit 5.
+  EXPECT_EQ(sup.child(run).exit->code, 5) << sup.child(run).exit->describe();
+  const auto summary = read_json(out / "summary.json");
+  EXPECT_GT(summary["events"]["totals"]["attack"].get<std::int64_t>(), 0) << summary["events"].dump(2);
+  EXPECT_GT(summary["events"]["processes"]["plant"]["ticks_rejected"].get<std::int64_t>(), 0);
+  EXPECT_FALSE(summary["converged"].get<bool>());
   const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
   const auto b = io::read_trajectory_csv(out / "trajectory.csv");
   ASSERT_EQ(a.size(), b.size());
@@ -195,6 +201,11 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   const auto plant = read_json(out / "plant.json");
   const auto& r1 = plant["safety"]["robots"]["1"];
   EXPECT_GE(r1["watchdog_stops"].get<std::int64_t>(), 1) << plant.dump(2);
+  // A fault, not an attack: counted in summary.json events, the run exits 0.
+  const auto summary = read_json(out / "summary.json");
+  EXPECT_GE(summary["events"]["processes"]["plant"]["watchdog_stops"].get<std::int64_t>(), 1);
+  EXPECT_EQ(summary["events"]["totals"]["attack"].get<std::int64_t>(), 0) << summary["events"].dump(2);
+  EXPECT_EQ(sup.child(run).exit->code, 0) << sup.child(run).exit->describe();
   // Stopped for most of the 2 s: at least 1.5 s of 5 ms plant periods.
   EXPECT_GE(r1["watchdog_periods"].get<std::int64_t>(), 300) << plant.dump(2);
   // What robot 1 did while its agent was frozen: the largest gap between two of its rows
