@@ -5,6 +5,9 @@
 // 1 other errors.
 #include <CLI/CLI.hpp>
 
+#include <stdexcept>
+#include <string>
+
 #include "agent/agent.hpp"
 #include "dds/daemon_cli.hpp"
 #include "runtime/options.hpp"
@@ -32,6 +35,9 @@ int main(int argc, char** argv) {
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
   cefc::runtime::on_stop_signals(on_signal);
   return cefc::runtime::run_guarded("cefc-agent", [&] {
+    if (step_timeout_ms <= 0) {
+      throw std::invalid_argument("--step-timeout-ms = " + std::to_string(step_timeout_ms) + " (must be > 0)");
+    }
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     AgentOptions o;
     cefc::dds::fill_common(common, sc, o);

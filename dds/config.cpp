@@ -142,4 +142,30 @@ void write_config_file(const std::string& path, const ConfigOptions& o) {
   if (!f) throw std::runtime_error("cefc::dds: cannot write Cyclone config to " + path);
 }
 
+void check_config_xml(const std::string& xml, const std::string& what, const std::string& path) {
+  // Skip the XML declaration, comments and whitespace before the first element.
+  std::size_t i = 0;
+  for (;;) {
+    i = xml.find_first_not_of(" \t\r\n", i);
+    if (i == std::string::npos) break;
+    if (xml.compare(i, 5, "<?xml") == 0) {
+      i = xml.find("?>", i);
+      i = i == std::string::npos ? i : i + 2;
+    } else if (xml.compare(i, 4, "<!--") == 0) {
+      i = xml.find("-->", i);
+      i = i == std::string::npos ? i : i + 3;
+    } else {
+      break;
+    }
+    if (i == std::string::npos) break;
+  }
+  const bool ok = i != std::string::npos && xml.compare(i, 11, "<CycloneDDS") == 0 &&
+                  i + 11 < xml.size() && std::string(" \t\r\n>/").find(xml[i + 11]) != std::string::npos;
+  if (!ok) {
+    throw std::invalid_argument(what + " = " + path +
+                                ": not a Cyclone DDS configuration (its first element is not <CycloneDDS>; "
+                                "make one with cefc-dds-config)");
+  }
+}
+
 }  // namespace cefc::dds

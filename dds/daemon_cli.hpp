@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/scenario.hpp"
+#include "dds/config.hpp"
 #include "dds/daemon_options.hpp"
 #include "runtime/files.hpp"
 
@@ -35,7 +36,7 @@ inline void add_common_options(CLI::App& app, CommonArgs& a, const std::string& 
   app.add_option("--scenario", a.scenario, "scenario YAML")->required();
   app.add_option("--out", a.out, out_help)->required();
   app.add_option("--mode", a.mode, "lockstep | realtime");
-  app.add_option("--domain", a.domain, "DDS domain id (default 0)");
+  app.add_option("--domain", a.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", a.dds_config, "Cyclone XML made by make_config_xml");
   app.add_option("--set", a.sets, "scenario override key=value (repeatable)");
   app.add_option("--ready-dir", a.ready_dir, ready_help);
@@ -55,12 +56,15 @@ inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
 }
 
 /// The common fields of o from the arguments and the loaded scenario. Throws
-/// std::invalid_argument for a bad --mode or an unreadable --dds-config.
+/// std::invalid_argument for a bad --mode or an unreadable or non-Cyclone --dds-config.
 inline void fill_common(const CommonArgs& a, const core::Scenario& sc, CommonOptions& o) {
   o.out_dir = a.out;
   o.mode = runtime::mode_from_string(a.mode);
   o.domain = a.domain < 0 ? 0 : a.domain;
-  if (!a.dds_config.empty()) o.config_xml = runtime::read_text_file(a.dds_config, "--dds-config");
+  if (!a.dds_config.empty()) {
+    o.config_xml = runtime::read_text_file(a.dds_config, "--dds-config");
+    check_config_xml(o.config_xml, "--dds-config", a.dds_config);
+  }
   o.ready_dir = a.ready_dir;
   o.control_hz = a.control_hz_opt->count() > 0 ? a.control_hz : sc.realtime.control_hz;
   o.plant_hz = a.plant_hz_opt->count() > 0 ? a.plant_hz : sc.realtime.plant_hz;

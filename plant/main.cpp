@@ -6,6 +6,13 @@
 // timeout in lockstep, 1 other errors.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
 #include "io/scenario_io.hpp"
 #include "dds/daemon_cli.hpp"
 #include "runtime/options.hpp"
@@ -14,6 +21,17 @@
 
 namespace {
 void on_signal(int /*sig*/) { cefc::plant::request_stop(); }
+
+// `--robots 1,1`: a robot named twice is a typo, not a wish (parse_robot_list merges).
+void reject_repeated_robots(const std::string& list) {
+  std::set<std::string> seen;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!seen.insert(item).second) {
+      throw std::invalid_argument("--robots = \"" + list + "\": robot " + item + " is listed twice");
+    }
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,6 +54,15 @@ int main(int argc, char** argv) {
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
   cefc::runtime::on_stop_signals(on_signal);
   return cefc::runtime::run_guarded("cefc-plant", [&] {
+    for (const auto& [name, ms] : {std::pair{"--command-timeout-ms", command_timeout_ms},
+                                   std::pair{"--start-timeout-ms", start_timeout_ms}}) {
+      if (ms <= 0) throw std::invalid_argument(std::string(name) + " = " + std::to_string(ms) + " (must be > 0)");
+    }
+    if (!(watchdog_periods > 0) || !std::isfinite(watchdog_periods)) {
+      throw std::invalid_argument("--watchdog-periods = " + std::to_string(watchdog_periods) +
+                                  " (must be finite and > 0)");
+    }
+    reject_repeated_robots(robots);
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     PlantOptions o;
     cefc::dds::fill_common(common, sc, o);

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <fstream>
 #include <functional>
 #include <vector>
@@ -68,7 +69,8 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   sup.wait(i, std::chrono::milliseconds(static_cast<long>(1000 * (90 + 3 * sc.duration))));
   if (sup.child(i).running()) sup.stop(i, std::chrono::milliseconds(15000));
   const runtime::ChildExit ex = sup.child(i).exit.value_or(runtime::ChildExit{});
-  if (!ex.ok()) {
+  // Exit 5: the run completed, with attack events (not converged, as its summary says).
+  if (!ex.ok() && !(ex.signal == 0 && ex.code == kExitAttack)) {
     throw std::runtime_error("cefc run " + ex.describe() + " (" + (dir / "run.log").string() + "):\n" +
                              runtime::log_tail(dir / "run.log", 6));
   }
@@ -76,12 +78,17 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   const nlohmann::json s = nlohmann::json::parse(in);
   RunOutcome o;
   if (s["formation_time_s"].is_number()) o.formation_time_s = s["formation_time_s"].get<double>();
-  o.leader_iae = s.value("leader_iae", 0.0);
-  o.leader_rms = s.value("leader_rms", 0.0);
-  o.leader_max_error = s["leader_max_error"].is_number() ? s["leader_max_error"].get<double>() : 0.0;
+  // Null metrics (a non-finite run) read as NaN: never as 0.
+  const auto number = [&s](const char* k) {
+    return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
+  o.leader_iae = number("leader_iae");
+  o.leader_rms = number("leader_rms");
+  o.leader_max_error = number("leader_max_error");
   const auto& mx = s["max_error"];
   for (size_t r = 1; r < mx.size(); ++r) o.max_follower_error = std::max(o.max_follower_error, mx[r].get<double>());
   for (const auto& e : s["final_error"]) o.final_max_error = std::max(o.final_max_error, e.get<double>());
+  if (!s["max_error"].is_array()) o.max_follower_error = o.final_max_error = std::numeric_limits<double>::quiet_NaN();
   o.converged = s.value("converged", false);
   o.finite = s.value("finite", false);
   o.steps = s.value("steps", std::int64_t{0});
@@ -115,6 +122,10 @@ int run(const CliOptions& o) {
     };
   }
   const StudySummary s = run_study(so, runner);
+  if (so.check_only) {
+    if (!o.quiet) std::printf("cefc study: %zu runs, every scenario valid.\n", s.total);
+    return kExitOk;
+  }
   std::string figures = "heatmaps in figures/, report.md";
   if (!o.no_figures && !s.interrupted) {
     const io::Plotter p = plotter("plot_study.py");
@@ -151,6 +162,7 @@ Command add_study_command(CLI::App& app) {
       ->check(CLI::IsMember({"lockstep", "realtime", "packet"}));
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");
+  sub->add_flag("--check", o->study.check_only, "Load and check every run's scenario, run nothing");
   return {sub, [o] { return run(*o); }};
 }
 

@@ -48,6 +48,7 @@ int wait_ready(const WaitReadyOptions& o) {
   if (!(o.timeout_s > 0)) throw std::invalid_argument("--timeout = " + std::to_string(o.timeout_s) + " (must be > 0)");
   const std::string xml = o.dds_config.empty() ? dds::default_config_xml(o.domain, o.robots)
                                                : runtime::read_text_file(o.dds_config, "--dds-config");
+  if (!o.dds_config.empty()) dds::check_config_xml(xml, "--dds-config", o.dds_config);
   runtime::install_stop_handlers();
   const auto t0 = std::chrono::steady_clock::now();
   dds::Participant participant(o.domain, xml);

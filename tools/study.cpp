@@ -181,6 +181,20 @@ StudySpec load_study_string(const std::string& text, const fs::path& dir, const 
       fail(source, "cases: expected a list of {name, set} or a map of such lists");
     }
   }
+  for (const auto& d : s.dimensions) {
+    std::set<std::string> case_names;
+    for (const auto& c : d.cases) {
+      if (!case_names.insert(c.name).second) {
+        fail(source, "cases." + d.name + ": the name \"" + c.name + "\" is given twice (names make the run keys)");
+      }
+    }
+  }
+  for (const auto& a : s.grid) {
+    std::set<std::string> labels;
+    for (const auto& l : a.labels) {
+      if (!labels.insert(l).second) fail(source, "grid." + a.key + ": the value \"" + l + "\" is given twice");
+    }
+  }
   std::set<std::string> names;
   for (const auto& c : swept_columns(s)) {
     if (!names.insert(c).second) fail(source, "\"" + c + "\" is swept twice");
@@ -216,7 +230,15 @@ std::vector<StudyRun> expand(const StudySpec& spec) {
   for (const auto& a : spec.grid) radix.push_back(a.values.size());
   const auto cols = swept_columns(spec);
   size_t total = 1;
-  for (size_t r : radix) total *= r;
+  for (size_t r : radix) {
+    if (r > 0 && total > kMaxStudyRuns / r) total = kMaxStudyRuns + 1;  // no overflow
+    else total *= r;
+  }
+  if (total > kMaxStudyRuns) {
+    throw std::invalid_argument("study: the grid and cases make more than " + std::to_string(kMaxStudyRuns) +
+                                " runs (the product of the list lengths; allowed up to " +
+                                std::to_string(kMaxStudyRuns) + "): split the study");
+  }
   std::vector<StudyRun> runs;
   runs.reserve(total);
   std::vector<size_t> idx(radix.size(), 0);
@@ -413,6 +435,25 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   const auto t0 = std::chrono::steady_clock::now();
   const StudySpec spec = load_study(opt.study);
   const std::vector<StudyRun> runs = expand(spec);
+  // Base files are read once, before the threads start.
+  std::map<fs::path, std::string> texts;
+  for (const auto& r : runs) {
+    if (texts.count(r.base)) continue;
+    std::ifstream in(r.base);
+    if (!in) throw std::invalid_argument(opt.study.string() + ": base " + r.base.string() + ": cannot read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    texts[r.base] = ss.str();
+  }
+  const auto read = [&texts](const fs::path& p) -> const std::string& { return texts.at(p); };
+  // Every run's scenario (and its network specs) is checked before the first starts.
+  for (const StudyRun& r : runs) (void)sim::make_sample_network(run_scenario(r, read));
+  if (opt.check_only) {
+    StudySummary sum;
+    sum.total = runs.size();
+    return sum;
+  }
+
   std::error_code ec;
   fs::create_directories(opt.out, ec);
   if (ec) throw std::runtime_error("cannot create " + opt.out.string() + ": " + ec.message());
@@ -447,20 +488,6 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   for (const auto& r : runs) {
     if (!done.count(r.key)) todo.push_back(&r);
   }
-
-  // Base files are read once, before the threads start.
-  std::map<fs::path, std::string> texts;
-  for (const auto& r : runs) {
-    if (texts.count(r.base)) continue;
-    std::ifstream in(r.base);
-    if (!in) throw std::invalid_argument(opt.study.string() + ": base " + r.base.string() + ": cannot read");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    texts[r.base] = ss.str();
-  }
-  const auto read = [&texts](const fs::path& p) -> const std::string& { return texts.at(p); };
-  // Fail fast on a study whose first run does not load (a typo in a key).
-  if (!todo.empty()) (void)run_scenario(*todo.front(), read);
 
   std::FILE* out = std::fopen(csv.c_str(), "ab");
   if (out == nullptr) throw std::runtime_error("cannot write " + csv.string());

@@ -21,7 +21,10 @@
 //
 // A `chain.*` override makes the base drop its robots/formation (the chain generator
 // replaces both). Every run has a key (its case names and swept values); runs.csv keeps
-// it in its first column so a second invocation skips the runs already there.
+// it in its first column so a second invocation skips the runs already there. A case
+// name or grid value given twice in one list is rejected (two runs would share a key);
+// a study above kMaxStudyRuns runs is refused; run_study loads and checks every run's
+// scenario before the first run starts.
 #pragma once
 
 #include <cstdint>
@@ -78,7 +81,11 @@ StudySpec load_study(const std::filesystem::path& file);
 StudySpec load_study_string(const std::string& yaml, const std::filesystem::path& dir,
                             const std::string& source = "study");
 
+/// The most runs one study may have (the product of its lists' lengths).
+inline constexpr std::size_t kMaxStudyRuns = 100000;
+
 /// Every run, cases outermost (in order), then the grid with its last key fastest.
+/// Throws std::invalid_argument above kMaxStudyRuns runs.
 std::vector<StudyRun> expand(const StudySpec& spec);
 
 /// The swept columns' names: dimension names, then grid keys.
@@ -118,6 +125,7 @@ struct StudyOptions {
   int jobs = 0;              ///< 0: hardware concurrency
   bool progress = true;      ///< progress bar on stderr
   bool plots = true;         ///< tools/plot_study.py
+  bool check_only = false;   ///< load and check every run, run none (--check)
 };
 
 /// Runs one scenario and measures it (`cefc study --distributed`: a `cefc run` child).
