@@ -6,7 +6,7 @@
 add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp lockstep_driver.cpp
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_netem Threads::Threads PRIVATE cefc_options)
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)
 
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -14,6 +14,7 @@
 #include "core/laws.hpp"
 #include "core/types.hpp"
 #include "netem/link_model.hpp"
+#include "runtime/latency_histogram.hpp"
 
 namespace cefc::agent {
 
@@ -88,7 +89,7 @@ struct Summary {
   std::int64_t pose_nonfinite = 0, foreign_samples = 0;
   std::int64_t missed_periods = 0, periods_without_pose = 0;
   // realtime only
-  std::vector<std::int64_t> pose_age_ns;  ///< a new pose's age when the loop used it [ns]
+  runtime::LatencyHistogram pose_age_ns;  ///< a new pose's age when the loop used it [ns], bounded space
   std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose
   std::int64_t pose_wait_timeouts = 0;    ///< no fresh pose in time: the held one used
   std::vector<LateEvent> late_events;     ///< the first kMaxLateEvents misses

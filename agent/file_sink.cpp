@@ -100,7 +100,7 @@ void FileSink::on_summary(const Summary& s) {
   j["missed_periods"] = s.missed_periods;
   j["periods_without_pose"] = s.periods_without_pose;
   if (rt) {
-    j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns);
+    j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns.percentiles());
     j["pose_triggered_periods"] = s.pose_triggered;
     j["pose_wait_timeouts"] = s.pose_wait_timeouts;
     nlohmann::json late = nlohmann::json::array();

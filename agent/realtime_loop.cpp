@@ -91,7 +91,7 @@ void RealtimeLoop::step_period(std::int64_t p) {
   s.q = out_.q;
   const FollowerOutput& r = follower_.step(pose.pose.position(), tracker_, p);
   // Age of a new pose when the loop uses it (its wait for the period + transport).
-  if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.push_back(now_ns - pose.stamp_ns);
+  if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.add(now_ns - pose.stamp_ns);
   last_used_pose_tick_ = pose.tick;
   CommandSample c;
   c.robot_id = i_;
