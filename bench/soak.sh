@@ -1,0 +1,88 @@
+#!/bin/sh
+# Soak: `cefc run` realtime with n robots for SOAK_SECONDS of wall time, sampling every
+# process's resident set size (VmRSS, /proc/<pid>/status) every SOAK_SAMPLE_S seconds,
+# then the RSS slope per process [kB/min] (least squares over the samples after the
+# first SOAK_WARMUP_S seconds: start-up allocation and DDS discovery are not a leak)
+# and the size of every file the run wrote.
+#   bench/soak.sh [BUILD]          (default build)
+#   SOAK_SECONDS=600 SOAK_N=10 SOAK_SAMPLE_S=5 SOAK_WARMUP_S=30 SOAK_DOMAIN=217
+# Target: every slope flat within measurement noise, < 1 kB/min. The trajectory grows
+# with the run by design (SOAK_EVERY, default 50: one row per robot per second at 50 Hz).
+# Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set.
+set -eu
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+case $build in /*) ;; *) build=$root/$build ;; esac
+secs=${SOAK_SECONDS:-600}
+n=${SOAK_N:-10}
+sample=${SOAK_SAMPLE_S:-5}
+warm=${SOAK_WARMUP_S:-30}
+domain=${SOAK_DOMAIN:-217}
+every=${SOAK_EVERY:-50}
+cefc=$build/tools/cefc
+[ -x "$cefc" ] || { echo "soak.sh: build $cefc first" >&2; exit 1; }
+export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
+dir=$(mktemp -d)
+out=${SOAK_OUT:-$dir/run}
+run=
+cleanup() {
+  if [ -n "$run" ]; then kill "$run" 2> /dev/null || true; wait "$run" 2> /dev/null || true; fi
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# A chain of n robots, long enough for the soak; the run ends by --timeout.
+dur=$((secs + 120))
+{ grep -v '^robots:\|^formation:\|^record:\|^time:' "$root/scenarios/paper.yaml"
+  echo "chain: {n: $n}"; echo "time: {dt: 0.01, duration: $dur}"; echo "record: {every: $every}"; } > "$dir/soak.yaml"
+"$cefc" run "$dir/soak.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures --quiet \
+  --timeout "$((secs + 60))" \
+  > "$dir/run.log" 2>&1 &
+run=$!
+# Wait for the processes (logs/pids.txt), then sample.
+i=0
+while [ ! -s "$out/logs/pids.txt" ] || [ "$(wc -l < "$out/logs/pids.txt")" -lt "$((n + 1))" ]; do
+  sleep 0.5; i=$((i + 1))
+  [ $i -lt 120 ] || { echo "soak.sh: the run did not start: $(tail -5 "$dir/run.log")" >&2; exit 1; }
+done
+t0=$(date +%s)
+: > "$dir/rss.txt"
+while :; do
+  now=$(date +%s); el=$((now - t0))
+  [ $el -lt "$secs" ] || break
+  while read -r name pid; do
+    rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2> /dev/null || true)
+    [ -n "$rss" ] && echo "$el $name $rss" >> "$dir/rss.txt"
+  done < "$out/logs/pids.txt"
+  sleep "$sample"
+done
+kill -TERM "$run" 2> /dev/null || true
+wait "$run" 2> /dev/null || true
+run=
+/usr/bin/python3 - "$dir/rss.txt" "$warm" "$secs" "$n" <<'PY'
+import collections, sys
+rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
+warm, secs, n = float(sys.argv[2]), sys.argv[3], sys.argv[4]
+by = collections.defaultdict(list)
+for t, name, kb in rows:
+    by[name].append((float(t), float(kb)))
+print(f"BENCH soak_seconds {secs}")
+print(f"BENCH soak_n {n}")
+worst = 0.0
+for name in sorted(by, key=lambda s: (s != "plant", len(s), s)):
+    pts = [(t, kb) for t, kb in by[name] if t >= warm] or by[name]
+    if len(pts) < 2:
+        continue
+    mt = sum(t for t, _ in pts) / len(pts); mk = sum(k for _, k in pts) / len(pts)
+    var = sum((t - mt) ** 2 for t, _ in pts)
+    slope = 60.0 * sum((t - mt) * (k - mk) for t, k in pts) / var if var > 0 else 0.0  # kB/min
+    worst = max(worst, abs(slope))
+    print(f"BENCH rss_{name}_kB_start {by[name][0][1]:.0f}")
+    print(f"BENCH rss_{name}_kB_end {by[name][-1][1]:.0f}")
+    print(f"BENCH rss_{name}_slope_kB_per_min {slope:.2f}")
+print(f"BENCH rss_worst_abs_slope_kB_per_min {worst:.2f}")
+PY
+for f in "$out"/*.csv "$out"/*.json "$out"/logs/*.log; do
+  [ -f "$f" ] && echo "BENCH size_$(basename "$f") $(wc -c < "$f")"
+done
