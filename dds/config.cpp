@@ -1,4 +1,5 @@
 #include "dds/config.hpp"
+#include "dds/config_check.hpp"
 
 #include <arpa/inet.h>
 

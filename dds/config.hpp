@@ -55,9 +55,4 @@ std::string make_config_xml(const ConfigOptions& o);
 /// written.
 void write_config_file(const std::string& path, const ConfigOptions& o);
 
-/// Checks that `xml` (the text of the file `path`) is a Cyclone DDS configuration: its
-/// first element is <CycloneDDS ...>. Throws std::invalid_argument naming `what` and
-/// the path, never echoing the text (a wrong path must not print another file).
-void check_config_xml(const std::string& xml, const std::string& what, const std::string& path);
-
 }  // namespace cefc::dds

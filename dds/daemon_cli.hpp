@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/scenario.hpp"
-#include "dds/config.hpp"
+#include "dds/config_check.hpp"
 #include "dds/daemon_options.hpp"
 #include "runtime/files.hpp"
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "dds/config.hpp"
+#include "dds/config_check.hpp"
 #include "dds/daemon_options.hpp"
 #include "idl/ready.hpp"
 #include "runtime/files.hpp"
