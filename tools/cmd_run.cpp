@@ -86,7 +86,8 @@ struct RunOptions {
   std::string mode_name = "lockstep";  // parsed once into runtime::Mode
   std::string net = "sample";  // sample: the scenario's network in the agents; packet: cefc-netem
   std::vector<std::string> sets;
-  std::optional<int> domain;      // not given: a free one derived from the pid
+  int domain = -1;                // not given (domain_opt unset): a free one derived from the pid
+  CLI::Option* domain_opt = nullptr;
   double timeout_s = 0.0;         // whole run, wall clock; 0 = none
   double start_timeout_s = 30.0;  // until every process announced readiness
   double stop_grace_s = 3.0;
@@ -139,8 +140,8 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
   if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s)) {
     throw std::invalid_argument("--timeout = " + fmt(o.timeout_s) + " (must be finite and >= 0; 0: no limit)");
   }
-  if (o.domain && (*o.domain < 0 || *o.domain > kMaxDomainId)) {
-    throw std::invalid_argument("--domain = " + std::to_string(*o.domain) + " (allowed: 0.." +
+  if (o.domain_opt != nullptr && o.domain_opt->count() > 0 && (o.domain < 0 || o.domain > kMaxDomainId)) {
+    throw std::invalid_argument("--domain = " + std::to_string(o.domain) + " (allowed: 0.." +
                                 std::to_string(kMaxDomainId) + ")");
   }
   if (sc.record_every > 0) {
@@ -236,7 +237,7 @@ int run_distributed(const RunOptions& o) {
     f << io::scenario_to_yaml(child_sc);
     if (!f) throw std::runtime_error("cannot write " + scenario_file.string());
   }
-  const int domain = run::pick_domain(o.domain.value_or(-1));
+  const int domain = run::pick_domain(o.domain_opt != nullptr && o.domain_opt->count() > 0 ? o.domain : -1);
   dds::ConfigOptions cfg;
   cfg.domain_id = domain;
   cfg.participants = std::min(n + 2, dds::kMaxParticipantIndex);  // plant + n agents + cefc wait-ready
@@ -466,7 +467,7 @@ Command add_run_command(CLI::App& app) {
                   "Override one scenario value, key.path=value with a YAML value; repeatable")
       ->allow_extra_args(false)
       ->take_all();
-  sub->add_option("--domain", o->domain,
+  o->domain_opt = sub->add_option("--domain", o->domain,
                   "DDS domain id (default: a free one in 20..89 derived from the pid)");
   sub->add_option("--timeout", o->timeout_s, "Stop everything after S seconds of wall time (0: no limit)");
   sub->add_option("--start-timeout", o->start_timeout_s,
