@@ -42,7 +42,7 @@ struct CliOptions {
 };
 
 
-// One run as `cefc run` (this executable) in DIR/runs/<hash>/.
+// One run as `cefc run` (this executable) in DIR/runs/<hash>/, its scenario in DIR/runs/<hash>.yaml.
 RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, const core::Scenario& scenario,
                                const StudyRun& run) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -53,7 +53,8 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   fs::create_directories(dir, ec);
   core::Scenario sc = scenario;
   sc.record_every = 1;  // cefc run computes its metrics from the merged rows
-  const fs::path file = dir / "input.yaml";
+  // Beside the run's directory, not in it: `cefc run` replaces its --out whole.
+  const fs::path file = dir.string() + ".yaml";
   {
     std::ofstream f(file);
     f << "# " << run.key << "\n" << io::scenario_to_yaml(sc);
