@@ -29,6 +29,16 @@ bool holds_cwd(const fs::path& out) {
   }
   return true;
 }
+// <parent>/.<name>.previous-<pid> (appended piecewise: GCC 12's -Wrestrict misfires on
+// "." + std::string).
+fs::path previous_path(const fs::path& out) {
+  std::string name = ".";
+  name += out.filename().string();
+  name += ".previous-";
+  name += std::to_string(::getpid());
+  return out.parent_path() / name;
+}
+
 // What every cefc run writes first (cefc run: scenario.yaml; cefc sim: trajectory.csv).
 bool is_results_dir(const fs::path& dir) {
   std::error_code ec;
@@ -68,7 +78,7 @@ ResultsDir::ResultsDir(const fs::path& out) : out_(fs::absolute(out).lexically_n
                                   "directory, choose a new one)");
     }
     if (!fs::is_empty(out_, ec)) {
-      previous_ = out_.parent_path() / ("." + out_.filename().string() + ".previous-" + std::to_string(::getpid()));
+      previous_ = previous_path(out_);
       fs::remove_all(previous_, ec);
       fs::rename(out_, previous_, ec);
       if (ec) throw std::runtime_error("cannot move the previous " + out_.string() + " aside: " + ec.message());

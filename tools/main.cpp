@@ -3,10 +3,22 @@
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "io/build_info.hpp"
 #include "tools/commands.hpp"
+
+namespace {
+// The message on one line: a YAML value quoted in it may hold newlines.
+std::string one_line(const char* what) {
+  std::string s = what;
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace cefc::tools;
@@ -23,7 +35,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::fprintf(stderr, "cefc: %s (see cefc --help)\n", e.what());
+    std::fprintf(stderr, "cefc: %s (see cefc --help)\n", one_line(e.what()).c_str());
     return kExitBadInput;
   }
   try {
@@ -31,10 +43,10 @@ int main(int argc, char** argv) {
       if (c.app->parsed()) return c.run();
     }
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "cefc: %s\n", e.what());
+    std::fprintf(stderr, "cefc: %s\n", one_line(e.what()).c_str());
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "cefc: %s\n", e.what());
+    std::fprintf(stderr, "cefc: %s\n", one_line(e.what()).c_str());
     return kExitRunFailed;
   }
   return kExitBadInput;
