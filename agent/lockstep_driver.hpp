@@ -1,4 +1,4 @@
-// LockstepDriver: robot i's lockstep control loop over a Transport (DESIGN.md "Time").
+// LockstepDriver: robot i's lockstep control loop over a Transport (docs/design.md, "One lockstep step k").
 // On its pose of tick k the robot sends s_i(k) = (p_i(k), v_i(k-1)) with v_i(-1) = 0 and
 // the law diagnostics of step k-1, waits for s_{i-1}(k) and s_{i+1}(k) (later ticks are
 // buffered by the NeighbourTracker: a neighbour may be one step ahead), takes them

@@ -6,7 +6,7 @@
 //
 // With the wheels at fl (+L/2, +W/2), fr (+L/2, -W/2), rl (-L/2, +W/2), rr (-L/2, -W/2)
 // (L front-to-rear, W left-to-right) this is eqs. (1)-(3) with the roles of a and b
-// swapped, because the paper's letters assume y to the right (see PAPER.md):
+// swapped, because the paper's letters assume y to the right (see docs/paper.md):
 //
 //     a = v_y - omega L/2 (rear),  b = v_y + omega L/2 (front),
 //     c = v_x + omega W/2 (right), d = v_x - omega W/2 (left)

@@ -168,7 +168,7 @@ class Subscriber : public Entity {
 };
 
 /// Maps a sample type to its generated descriptor and default topic name. Specialized
-/// in idl/msg_traits.hpp (wire types) and idl/adapter.hpp (plain structs):
+/// in idl/wire.hpp (wire types) and idl/adapter.hpp (plain structs):
 ///   static const dds_topic_descriptor_t* descriptor();
 ///   static constexpr const char* kTopicName;
 template <class T>

@@ -8,7 +8,7 @@
 // (s_0(k) = (p_0(k), v_0(k-1)), v_0(-1) = 0, like any agent's state) and records its rows
 // in robot_0.csv. No separate process: robot 0 has no law to run.
 //
-// Lockstep step k (DESIGN.md "Time"): publish p_i(k) for every served robot, s_0(k) and
+// Lockstep step k (docs/design.md, "One lockstep step k"): publish p_i(k) for every served robot, s_0(k) and
 // Tick(k); wait for VelocityCommand(k) of every served robot i >= 1 (timeout: exit 4);
 // integrate exactly as sim/simulator.cpp's integrate() (p += dt v, or core::swerve_step);
 // k + 1. After the last step: Tick{stop}. Same arithmetic => the simulator's bits.

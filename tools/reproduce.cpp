@@ -99,7 +99,7 @@ std::string fmt(double v, int prec = 2) { return fmt(std::optional<double>(v), p
 // settles can still complete the formation, so speed compares formation times as such.
 double ft_or_inf(const Outcome& o) { return o.ft ? *o.ft : 1e300; }
 
-/// The four claims of PAPER.md, decided from the six runs of one setting.
+/// The four claims of docs/paper.md, decided from the six runs of one setting.
 struct Verdicts {
   bool c1 = false, c2_speed = false, c2_tracking = false, c3_speed = false, c3_tracking = false,
        c4 = false;
@@ -154,7 +154,7 @@ int run_reproduce(const ReproduceOptions& opt) {
   json doc;
   std::ostringstream md;
   md << "# The paper reproduced (`cefc reproduce`)\n\n"
-     << "Paper scenario (PAPER.md): n = 2, L = 1, psi = pi/2, |v| < 1 m/s per axis. Gains the\n"
+     << "Paper scenario (docs/paper.md): n = 2, L = 1, psi = pi/2, |v| < 1 m/s per axis. Gains the\n"
      << "paper does not give, chosen here: k = 1 1/s, dt = 0.01 s, 80 s, completion threshold\n"
      << "0.05 m, delayed reading (neighbour velocities one step old, as a network delivers).\n\n";
 

@@ -1,4 +1,4 @@
-// The paper's claims (PAPER.md, claims 1-4) as closed-loop tests on the paper's scenario
+// The paper's claims (docs/paper.md, claims 1-4) as closed-loop tests on the paper's scenario
 // at the gains the README documents: k = 1, dt = 0.01 s, 80 s, threshold 0.05 m,
 // saturation |v| <= 1 per axis, delayed reading. The README's verdict table states
 // which claims hold there; the tests below assert exactly those statements, including

@@ -1,4 +1,4 @@
-// core/ is the method itself: Eigen and the standard library only (STYLE.md). This test
+// core/ is the method itself: Eigen and the standard library only (docs/design.md, "Layers and the dependency rule"). This test
 // reads the source tree at test time and fails on any include of DDS, spdlog, yaml-cpp
 // or nlohmann/json, any include of another project folder, and any such link in core's
 // CMakeLists.
