@@ -166,13 +166,20 @@ TEST(AgentFault, KilledSupervisorTakesItsChildrenAlong) {
   ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
   wait_rows(out / "robot_1.csv", 50);
   const auto pids = run_pids(out);
-  ASSERT_EQ(pids.size(), 3u);
+  ASSERT_GE(pids.size(), 3u);  // plant, agent_1, agent_2 (and helpers such as the readiness waiter)
   const double t_kill_rows = io::read_trajectory_csv(out / "robot_1.csv").back().t;
   ASSERT_EQ(::kill(sup.child(run).pid, SIGKILL), 0);
   ASSERT_TRUE(sup.wait(run, milliseconds(5000)));
   const double gone_s = wait_pids_finished(pids, 5.0);
   std::printf("kill -9 of cefc run: every child gone after %.3f s\n", gone_s);
   EXPECT_GE(gone_s, 0.0) << "a child of cefc run outlived it by more than 5 s";
+  // Exited children are zombies until init (their new parent) reaps them: give it 5 s.
+  for (int j = 0; j < 500; ++j) {
+    bool reaped = true;
+    for (const pid_t p : pids) reaped = reaped && !pid_alive(p);
+    if (reaped) break;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
   // The agents stopped on the signal: their files were written, exit 0 (a stop asked for).
   for (int i = 1; i <= 2; ++i) {
     const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
