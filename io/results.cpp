@@ -137,14 +137,14 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
   }
   {  // core/bounds.hpp: both lower bounds and the run's formation time over each
     const core::FormationBounds b = core::formation_bounds(sc);
-    const bool conv = metrics && metrics->converged && metrics->finite;
+    const bool conv = finite && metrics->converged && !attacked;
     const std::optional<double> ft = metrics ? metrics->formation_time_s : std::nullopt;
     j["bounds"] = {{"leader_on_reference_s", opt(b.leader_on_reference_s)},
                    {"chain_free_s", b.chain_free_s},
                    {"ratio_leader_on_reference", opt(core::bound_ratio(conv, ft, b.leader_on_reference_s))},
                    {"ratio_chain_free", opt(core::bound_ratio(conv, ft, b.chain_free_s))}};
   }
-  if (!metrics) {
+  if (!finite) {
     for (const char* k : {"formation_time_s", "converged", "finite", "leader_iae", "leader_rms",
                           "leader_max_error", "max_error", "final_error", "string_ratio",
                           "string_amplification", "V_initial", "V_final", "V_max_increase"}) {

@@ -40,6 +40,8 @@ TEST(AgentLibraryDependencies, LibrarySourcesIncludeNoMiddleware) {
     std::string line;
     for (int no = 1; std::getline(in, line); ++no) {
       if (line.rfind("#include", 0) != 0) continue;
+      // The bounded latency histogram is plain C++ (no logging, no DDS).
+      if (line.find("runtime/latency_histogram.hpp") != std::string::npos) continue;
       for (const auto& w : forbidden) {
         EXPECT_EQ(line.find(w), std::string::npos) << f << ":" << no << ": " << line;
       }
