@@ -98,7 +98,8 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   }
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   ASSERT_TRUE(sup.child(run).exit.has_value());
-  EXPECT_TRUE(sup.child(run).exit->ok()) << file_text(dir.path() / "run.log");
+  // Attack events were counted: cefc run says so with its documented exit code 5.
+  EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
 
   const auto a2 = read_json(out / "agent_2.json");
   const auto& ev = a2["events"];
@@ -135,7 +136,8 @@ TEST(AgentAttack, ForgedStopTickIsIgnored) {
                              dir.path() / "hostile.log", milliseconds(20000));
   EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / "hostile.log");
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
-  EXPECT_TRUE(sup.child(run).exit->ok()) << file_text(dir.path() / "run.log");
+  // Attack events were counted: cefc run says so with its documented exit code 5.
+  EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
   for (int i = 1; i <= 2; ++i) {
     const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
     const auto rejected = j["events"]["rejected_stop_ticks"].get<std::int64_t>();
