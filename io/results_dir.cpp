@@ -1,6 +1,11 @@
 #include "io/results_dir.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdio>
 #include <stdexcept>
@@ -29,14 +34,40 @@ bool holds_cwd(const fs::path& out) {
   }
   return true;
 }
-// <parent>/.<name>.previous-<pid> (appended piecewise: GCC 12's -Wrestrict misfires on
+// <parent>/.<name>.<what>-<pid> (appended piecewise: GCC 12's -Wrestrict misfires on
 // "." + std::string).
-fs::path previous_path(const fs::path& out) {
+fs::path beside(const fs::path& out, const char* what, pid_t pid) {
   std::string name = ".";
   name += out.filename().string();
-  name += ".previous-";
-  name += std::to_string(::getpid());
+  name += '.';
+  name += what;
+  name += '-';
+  name += std::to_string(pid);
   return out.parent_path() / name;
+}
+
+// ".<name>.partial-": the temporary directories' prefix (piecewise, as above).
+std::string partial_prefix(const fs::path& out) {
+  std::string p = ".";
+  p += out.filename().string();
+  p += ".partial-";
+  return p;
+}
+
+// Temporary directories of earlier runs into `out` whose process is gone (killed -9).
+void remove_stale_partials(const fs::path& out) {
+  std::error_code ec;
+  const std::string prefix = partial_prefix(out);
+  for (const auto& e : fs::directory_iterator(out.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long p = std::stol(pid);
+    if (p == ::getpid() || ::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM) continue;  // still running
+    std::error_code rm;
+    fs::remove_all(e.path(), rm);
+  }
 }
 
 // What every cefc run writes first (cefc run: scenario.yaml; cefc sim: trajectory.csv).
@@ -61,6 +92,19 @@ void check_output_size(double recorded_steps, int n, bool force) {
 ResultsDir::ResultsDir(const fs::path& out) : out_(fs::absolute(out).lexically_normal()) {
   if (out_.filename().empty()) out_ = out_.parent_path();  // "dir/" -> "dir"
   std::error_code ec;
+  const auto lst = fs::symlink_status(out_, ec);
+  if (fs::is_symlink(lst)) {
+    // A link from a run that was killed before its commit: ours to replace, if it
+    // points at one of our temporary directories (else the user's: refuse).
+    fs::path target = fs::read_symlink(out_, ec);
+    if (target.is_relative()) target = out_.parent_path() / target;
+    const std::string prefix = partial_prefix(out_);
+    if (ec || target.parent_path() != out_.parent_path() || target.filename().string().rfind(prefix, 0) != 0) {
+      throw std::invalid_argument("--out = " + out_.string() + ": is a symbolic link (results replace the whole "
+                                  "directory; give the directory itself)");
+    }
+    fs::remove(out_, ec);
+  }
   const auto st = fs::status(out_, ec);
   if (fs::exists(st)) {
     if (!fs::is_directory(st)) {
@@ -77,28 +121,62 @@ ResultsDir::ResultsDir(const fs::path& out) : out_(fs::absolute(out).lexically_n
                                   "scenario.yaml (not a results directory; results replace the whole "
                                   "directory, choose a new one)");
     }
-    if (!fs::is_empty(out_, ec)) {
-      previous_ = previous_path(out_);
-      fs::remove_all(previous_, ec);
-      fs::rename(out_, previous_, ec);
-      if (ec) throw std::runtime_error("cannot move the previous " + out_.string() + " aside: " + ec.message());
-    }
   }
-  fs::create_directories(out_, ec);
-  if (ec) throw std::runtime_error("cannot create " + out_.string() + ": " + ec.message());
+  fs::create_directories(out_.parent_path(), ec);
+  if (ec) throw std::runtime_error("cannot create " + out_.parent_path().string() + ": " + ec.message());
+  remove_stale_partials(out_);
+  work_ = beside(out_, "partial", ::getpid());
+  fs::remove_all(work_, ec);
+  fs::create_directory(work_, ec);
+  if (ec) throw std::runtime_error("cannot create " + work_.string() + ": " + ec.message());
+  if (!fs::exists(out_, ec)) {
+    fs::create_directory_symlink(work_.filename(), out_, ec);  // relative: the directory may move
+    linked_ = !ec;
+  }
 }
 
 ResultsDir::~ResultsDir() {
   if (committed_) return;
   std::error_code ec;
-  fs::remove_all(out_, ec);
-  if (!previous_.empty()) fs::rename(previous_, out_, ec);
+  if (linked_) fs::remove(out_, ec);
+  fs::remove_all(work_, ec);
 }
 
 void ResultsDir::commit() {
-  committed_ = true;
   std::error_code ec;
-  if (!previous_.empty()) fs::remove_all(previous_, ec);
+  if (linked_) {
+    // A directory cannot be renamed onto a link: swap the two, then remove the link
+    // (now at work_); without RENAME_EXCHANGE, remove the link first.
+    if (::renameat2(AT_FDCWD, work_.c_str(), AT_FDCWD, out_.c_str(), RENAME_EXCHANGE) == 0) {
+      fs::remove(work_, ec);
+    } else {
+      fs::remove(out_, ec);
+      fs::rename(work_, out_, ec);
+      if (ec) throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
+    }
+  } else if (fs::exists(out_, ec)) {
+    // Swap in one step; the previous run is then in work_ and goes.
+    if (::renameat2(AT_FDCWD, work_.c_str(), AT_FDCWD, out_.c_str(), RENAME_EXCHANGE) != 0) {
+      const fs::path previous = beside(out_, "previous", ::getpid());
+      fs::remove_all(previous, ec);
+      fs::rename(out_, previous, ec);
+      if (ec) throw std::runtime_error("cannot move the previous " + out_.string() + " aside: " + ec.message());
+      fs::rename(work_, out_, ec);
+      if (ec) {
+        std::error_code back;
+        fs::rename(previous, out_, back);
+        throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
+      }
+      fs::remove_all(previous, ec);
+      committed_ = true;
+      return;
+    }
+    fs::remove_all(work_, ec);
+  } else {
+    fs::rename(work_, out_, ec);
+    if (ec) throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
+  }
+  committed_ = true;
 }
 
 }  // namespace cefc::io

@@ -1,13 +1,19 @@
 // A results directory written whole or not at all, and the size guard on its trajectory.
 //
-// ResultsDir(out): an existing `out` (a previous run) is first renamed aside to
-// <parent>/.<name>.previous-<pid>; the run then writes into a fresh, empty `out` (so
-// its files can be watched while it runs: logs/, pids.txt, robot_<i>.csv). commit()
-// removes the previous run; a run that throws before commit() (disk full, ...) has its
-// partial `out` removed and the previous run renamed back. So `out` holds the old run
-// or the new one, never a mix of both. Errors: std::invalid_argument when `out`
-// exists and is not a results directory (a file, a non-empty directory with none of
-// summary.json, trajectory.csv, scenario.yaml, the current directory or one of its parents); std::runtime_error on
+// ResultsDir(out): the run writes into a fresh temporary directory beside `out`,
+// <parent>/.<name>.partial-<pid> (path()), which commit() renames into `out` in one
+// step (an existing `out`, a previous run, is swapped out atomically with
+// renameat2(RENAME_EXCHANGE) where the filesystem has it, else renamed aside first, and
+// then removed). So `out` holds the previous run or the new one, never a mix, whatever
+// happens: a run that throws before commit() (disk full, ...) removes its temporary
+// directory and leaves `out` as it was; a run killed with -9 leaves `out` as it was
+// and its temporary directory, which the next ResultsDir for the same `out` removes
+// (its pid no longer runs). While a first run (no `out` yet) runs, `out` is a symbolic
+// link to the temporary directory, so its files can be watched there as they are
+// written (logs/, logs/pids.txt, robot_<i>.csv); commit() replaces the link by the
+// directory. Errors: std::invalid_argument when `out` exists and is not a results
+// directory (a file, a non-empty directory with none of summary.json, trajectory.csv,
+// scenario.yaml, the current directory or one of its parents); std::runtime_error on
 // I/O errors.
 //
 // check_output_size: the trajectory's size is estimated before any work as
@@ -30,19 +36,23 @@ void check_output_size(double recorded_steps, int n, bool force);
 
 class ResultsDir {
  public:
-  /// Checks `out` (see above), moves a previous run aside and creates `out`.
+  /// Checks `out` (see above) and creates the temporary directory.
   explicit ResultsDir(const std::filesystem::path& out);
   ~ResultsDir();
   ResultsDir(const ResultsDir&) = delete;
   ResultsDir& operator=(const ResultsDir&) = delete;
 
-  /// Where the run writes and the results stay (absolute).
-  const std::filesystem::path& path() const { return out_; }
-  /// The results are complete: the previous run is removed.
+  /// Where the run writes: the temporary directory (absolute).
+  const std::filesystem::path& path() const { return work_; }
+  /// Where the results are once committed (absolute).
+  const std::filesystem::path& final_path() const { return out_; }
+  /// The results are complete: the temporary directory becomes `out`; the previous run
+  /// is removed. Throws std::runtime_error when the rename fails (`out` then unchanged).
   void commit();
 
  private:
-  std::filesystem::path out_, previous_;
+  std::filesystem::path out_, work_;
+  bool linked_ = false;  ///< `out` is our symbolic link to work_
   bool committed_ = false;
 };
 

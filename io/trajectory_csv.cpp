@@ -70,11 +70,13 @@ void TrajectoryCsvWriter::flush() {
   }
 }
 
-std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file) {
+std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file, TornTail torn_tail) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot open " + file.string());
   std::string line;
-  if (!std::getline(in, line) || line != TrajectoryCsvWriter::kHeader) {
+  const bool got_header = static_cast<bool>(std::getline(in, line));
+  if (torn_tail == TornTail::kDrop && (!got_header || in.eof())) return {};  // killed before any row
+  if (!got_header || line != TrajectoryCsvWriter::kHeader) {
     throw std::runtime_error(file.string() + ":1: expected the header " +
                              TrajectoryCsvWriter::kHeader);
   }
@@ -82,6 +84,7 @@ std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file
   long lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
+    if (in.eof() && torn_tail == TornTail::kDrop) break;  // no newline: cut short by a kill
     double f[13];
     const char* p = line.c_str();
     int got = 0;

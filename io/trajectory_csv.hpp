@@ -71,6 +71,9 @@ struct TrajectoryRow {
 
 /// Reads a trajectory.csv back (exact doubles). Throws std::runtime_error naming the
 /// line when the file is missing, the header differs or a row is malformed.
-std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file);
+/// `torn_tail`: the file's writer was killed, so a last line without its newline is a
+/// row cut short and is dropped (not an error).
+enum class TornTail : bool { kError, kDrop };
+std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file, TornTail torn_tail = TornTail::kError);
 
 }  // namespace cefc::io

@@ -30,6 +30,32 @@ ProcessSupervisor::~ProcessSupervisor() { stop_all(std::chrono::milliseconds(100
 
 size_t ProcessSupervisor::spawn(const std::string& name, const std::vector<std::string>& argv,
                                 const fs::path& log) {
+  const pid_t pid = start(name, argv, log, /*truncate=*/true);
+  Child c;
+  c.name = name;
+  c.argv = argv;
+  c.log = log;
+  c.pid = pid;
+  children_.push_back(std::move(c));
+  return children_.size() - 1;
+}
+
+void ProcessSupervisor::respawn(size_t i, const std::string& why) {
+  Child& c = children_.at(i);
+  if (c.running()) throw std::logic_error("respawn " + c.name + ": still running (pid " + std::to_string(c.pid) + ")");
+  {
+    std::ofstream log(c.log, std::ios::app);
+    log << "--- " << why << " ---\n";
+  }
+  const pid_t pid = start(c.name, c.argv, c.log, /*truncate=*/false);
+  if (c.exit) c.earlier.push_back(*c.exit);
+  c.exit.reset();
+  c.pid = pid;
+  c.signalled_by_us = false;
+}
+
+pid_t ProcessSupervisor::start(const std::string& name, const std::vector<std::string>& argv, const fs::path& log,
+                               bool truncate) {
   if (argv.empty()) throw std::invalid_argument("spawn " + name + ": empty argv");
   // Everything the child needs is prepared before fork: between fork and exec it calls
   // only async-signal-safe functions (this process may have threads).
@@ -64,7 +90,7 @@ size_t ProcessSupervisor::spawn(const std::string& name, const std::vector<std::
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
     if (e == 0) {
       const int in = ::open("/dev/null", O_RDONLY);
-      const int out = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND, 0644);
+      const int out = ::open(log_path.c_str(), O_WRONLY | O_CREAT | (truncate ? O_TRUNC : 0) | O_APPEND, 0644);
       if (in < 0 || out < 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0) {
         e = errno;
       } else {
@@ -90,13 +116,7 @@ size_t ProcessSupervisor::spawn(const std::string& name, const std::vector<std::
     }
     throw std::runtime_error("cannot start " + name + " (" + argv[0] + "): " + std::strerror(child_errno));
   }
-  Child c;
-  c.name = name;
-  c.argv = argv;
-  c.log = log;
-  c.pid = pid;
-  children_.push_back(std::move(c));
-  return children_.size() - 1;
+  return pid;
 }
 
 void ProcessSupervisor::reap(size_t i, int status) {

@@ -35,6 +35,7 @@ struct Child {
   pid_t pid = -1;
   std::optional<ChildExit> exit;     ///< set once reaped
   bool signalled_by_us = false;      ///< we sent SIGTERM/SIGKILL (a stop we asked for)
+  std::vector<ChildExit> earlier;    ///< how each earlier incarnation ended (respawn)
   bool running() const { return pid > 0 && !exit.has_value(); }
 };
 
@@ -51,6 +52,11 @@ class ProcessSupervisor {
   /// std::runtime_error naming the executable and the errno text when it cannot start.
   size_t spawn(const std::string& name, const std::vector<std::string>& argv,
                const std::filesystem::path& log);
+
+  /// Starts child i again (it must have ended) with the same name and argv; its output
+  /// is appended to the same log after a line "--- <why> ---". The ended incarnation's
+  /// exit moves to `earlier`. Throws as spawn() does; std::logic_error if i still runs.
+  void respawn(size_t i, const std::string& why);
 
   /// Reaps every child that has ended, without blocking. Returns the indexes reaped.
   std::vector<size_t> poll();
@@ -70,6 +76,8 @@ class ProcessSupervisor {
   bool any_running() const;
 
  private:
+  pid_t start(const std::string& name, const std::vector<std::string>& argv, const std::filesystem::path& log,
+              bool truncate);
   void reap(size_t i, int status);
   void reap_blocking(size_t i);
   void signal(size_t i, int sig);

@@ -25,8 +25,9 @@
 // go to summary.json "events" per process and in totals; a run with an event of an
 // attack kind is not converged and exits kExitAttack (tools/commands.hpp).
 // `steps`: control steps completed (lockstep: the plant's steps of dt; realtime: its
-// control ticks, period 1/realtime.control_hz). A previous run in DIR is moved aside
-// and restored if this one throws (io/results_dir.hpp); a trajectory estimated above
+// control ticks, period 1/realtime.control_hz). The run is written into a temporary
+// directory beside DIR and renamed into DIR at the end (io/results_dir.hpp): DIR holds
+// the previous run or this one, never a mix; a trajectory estimated above
 // io::kMaxTrajectoryBytes is refused before any process starts unless --force.
 // summary.json "network" (io/results.hpp): with --net sample, network_summary of the
 // scenario and the union of the agents' agent_<i>.json "network" counters (the links
@@ -45,6 +46,12 @@
 // its network section (the packets carry the impairment). Teardown in every path:
 // children, then the router (SIGTERM: counters to DIR/router.json, namespaces removed),
 // then `cefc-netem down --run RUN`.
+//
+// --supervise restart (realtime; tools/run/launcher.hpp): an agent that dies mid-run is
+// started again (at most --max-restarts times, 0.5 s after it died); the dead
+// incarnation's robot_<i>.csv / agent_<i>.json become robot_<i>.run<k>.csv /
+// agent_<i>.run<k>.json and are merged; summary.json events count agent_restarts (a
+// fault) and its process entry lists the earlier incarnations' exits. Default abort.
 //
 // --secure [KEYSTORE] (tools/secure_run.hpp, docs/security.md): every child gets its own
 // config with DDS Security, DIR/dds/<enclave>.xml (plant, robot_<i>; supervisor.xml for
@@ -101,6 +108,8 @@ struct RunOptions {
   bool secure = false;          // --secure given
   std::string keystore;         // its value; "" = a fresh temporary keystore
   bool force = false;  // write a trajectory above io::kMaxTrajectoryBytes
+  std::string supervise = "abort";  // run::Supervision: abort | restart (realtime)
+  int max_restarts = 3;
 };
 
 // Counts the rows of a growing CSV incrementally (newlines after the header).
@@ -164,6 +173,14 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
   if (sc.law.kind == core::LawKind::kMeet) {  // the agents' samples carry no relays (yet)
     throw std::invalid_argument("law.name = meet (not supported by cefc run: the agents do not relay "
                                 "its chain sums; use cefc sim)");
+  }
+  if (run::supervision_from_string(o.supervise) == run::Supervision::kRestart && mode != runtime::Mode::kRealtime) {
+    throw std::invalid_argument("--supervise restart needs --mode realtime (in lockstep the plant waits for "
+                                "every robot's command each step, so a dead agent ends the run: a "
+                                "deterministic experiment is not ridden out)");
+  }
+  if (o.max_restarts < 0 || o.max_restarts > 100) {
+    throw std::invalid_argument("--max-restarts = " + std::to_string(o.max_restarts) + " (allowed: 0..100)");
   }
   if (o.net != "sample" && !packet) {
     throw std::invalid_argument("--net = \"" + o.net + "\" (allowed: sample, packet)");
@@ -297,6 +314,18 @@ int run_distributed(const RunOptions& o) {
   lo.progress = !o.quiet && (sc.record_every > 0 || realtime);
   lo.total_s = static_cast<double>(sc.steps()) * sc.dt;
   lo.t0 = t0;
+  lo.supervision = run::supervision_from_string(o.supervise);
+  lo.max_restarts = o.max_restarts;
+  // A restarted agent starts its files afresh: the dead incarnation's rows and counters
+  // move to robot_<i>.run<k>.csv / agent_<i>.run<k>.json (merged with the rest).
+  lo.before_restart = [&out](const runtime::Child& ch, int k) {
+    const std::string robot = ch.name.substr(ch.name.find('_') + 1);
+    for (const auto& [from, to] : {std::pair{"robot_" + robot + ".csv", "robot_" + robot + ".run" + std::to_string(k) + ".csv"},
+                                   std::pair{ch.name + ".json", ch.name + ".run" + std::to_string(k) + ".json"}}) {
+      std::error_code e;
+      if (fs::exists(out / from, e)) fs::rename(out / from, out / to, e);
+    }
+  };
   run::Launcher launcher(lo);
   {
     std::vector<std::string> argv = child_argv(0, plant_exe);
@@ -307,7 +336,8 @@ int run_distributed(const RunOptions& o) {
   for (int i = 1; i <= n; ++i) {
     std::vector<std::string> argv = child_argv(i, agent_exe);
     argv.insert(argv.end(), {"--id", std::to_string(i)});
-    launcher.spawn("agent_" + std::to_string(i), argv, logs / ("agent_" + std::to_string(i) + ".log"));
+    launcher.spawn("agent_" + std::to_string(i), argv, logs / ("agent_" + std::to_string(i) + ".log"),
+                   /*restartable=*/true);
   }
   {  // readiness over DDS: `cefc wait-ready` where the plant is (robot 0's namespace)
     std::vector<std::string> argv = layout.prefix[0];
@@ -363,8 +393,21 @@ int run_distributed(const RunOptions& o) {
     p["counters"] = j ? *j : nlohmann::json(nullptr);
     if (j && (is_plant || ch.name.rfind("agent_", 0) == 0)) {
       events[ch.name] = process_events(*j, is_plant);
-      if (!is_plant) law_nonfinite += events[ch.name]["law_nonfinite"];
     }
+    // A restarted agent: its earlier incarnations' counters (when they lived to write
+    // them) and the restarts themselves (a fault).
+    for (size_t k = 1; k <= ch.earlier.size(); ++k) {
+      if (const auto e = run::read_json(out / (ch.name + ".run" + std::to_string(k) + ".json"))) {
+        for (const auto& [kind, count] : process_events(*e, false)) events[ch.name][kind] += count;
+      }
+    }
+    if (!ch.earlier.empty()) {
+      events[ch.name]["agent_restarts"] = static_cast<std::int64_t>(ch.earlier.size());
+      nlohmann::json earlier = nlohmann::json::array();
+      for (const auto& x : ch.earlier) earlier.push_back(x.describe());
+      p["earlier_incarnations"] = earlier;
+    }
+    if (!is_plant && events.count(ch.name) > 0) law_nonfinite += events[ch.name]["law_nonfinite"];
     if (is_plant && j && j->is_object()) {
       for (const char* key : {"steps", "steps_completed", "ticks"}) {
         if (j->contains(key) && (*j)[key].is_number_integer()) {
@@ -385,6 +428,12 @@ int run_distributed(const RunOptions& o) {
   if (!merged.problems.empty() && !st.failed && !st.interrupted) {
     st.failed = true;
     st.error = "records incomplete: " + merged.problems.front();
+  }
+
+  // Paths in the error name where the files will be once committed.
+  for (size_t at = 0; (at = st.error.find(out.string(), at)) != std::string::npos;) {
+    st.error.replace(at, out.string().size(), results.final_path().string());
+    at += results.final_path().string().size();
   }
 
   io::RunInfo info;
@@ -431,6 +480,7 @@ int run_distributed(const RunOptions& o) {
                         : nlohmann::json(false)},
       {"processes", procs},
       {"readiness", "dds"},
+      {"supervise", run::to_string(lo.supervision)},
       {"start_to_ready_s", st.ready_s >= 0 ? nlohmann::json(st.ready_s) : nlohmann::json(nullptr)},
       {"run_s", st.run_s},
       {"steps_per_s", st.run_s > 0 ? steps_run / st.run_s : 0.0},
@@ -462,7 +512,7 @@ int run_distributed(const RunOptions& o) {
       p += "leader IAE " + fmt(m.leader_iae) + " m s; converged: " + (m.converged ? "yes" : "no") + ".";
     }
     std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s, logs/).\n", p.c_str(),
-                out.string().c_str(), figs.c_str());
+                results.final_path().string().c_str(), figs.c_str());
   }
   results.commit();
   if (attacks > 0) {
@@ -502,6 +552,11 @@ Command add_run_command(CLI::App& app) {
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
   sub->add_flag("--force", o->force, "Write a trajectory larger than 4 GB (refused otherwise)");
+  sub->add_option("--supervise", o->supervise,
+                  "abort (default): a failed process ends the run; restart (realtime): an agent that "
+                  "dies mid-run is started again, its neighbours fall back meanwhile")
+      ->check(CLI::IsMember({"abort", "restart"}));
+  sub->add_option("--max-restarts", o->max_restarts, "With --supervise restart: restarts per agent (default 3)");
   CLI::Option* secure = sub->add_option("--secure", o->keystore,
                                         "DDS Security: each process its own identity and permissions from "
                                         "KEYSTORE (cefc keys), or a fresh temporary keystore without a value "

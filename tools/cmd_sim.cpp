@@ -137,7 +137,7 @@ int run_sim(const SimOptions& o) {
            " m; converged: " + (m.converged ? "yes" : "no") + ".";
     }
     std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s).\n", p.c_str(),
-                results.path().string().c_str(), figures.c_str());
+                results.final_path().string().c_str(), figures.c_str());
   }
   return info.interrupted ? kExitInterrupted : kExitOk;
 }

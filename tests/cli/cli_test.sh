@@ -84,6 +84,8 @@ bad_input)
   expect_bad cefc '--domain = 300' "$cefc" run "$small" --out "$tmp/r1" --domain 300
   expect_bad cefc '--timeout = -5' "$cefc" run "$small" --out "$tmp/r1" --timeout -5
   expect_bad cefc '--timeout = nan' "$cefc" run "$small" --out "$tmp/r1" --timeout nan
+  expect_bad cefc '--supervise restart needs --mode realtime' "$cefc" run "$small" --out "$tmp/r1" --supervise restart
+  expect_bad cefc '--max-restarts = -1' "$cefc" run "$small" --out "$tmp/r1" --mode realtime --supervise restart --max-restarts -1
   expect_bad cefc 'pass --force' "$cefc" sim "$small" --out "$tmp/r1" --set time.duration=1e7 --set record.every=1
   expect_bad cefc 'pass --force' "$cefc" run "$small" --out "$tmp/r1" --set time.duration=1e7 --set record.every=1
   [[ ! -e $tmp/r1 ]] || fail "a rejected run created its output directory"

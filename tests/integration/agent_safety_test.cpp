@@ -1,11 +1,12 @@
 // Issue 9 on the agents' side, each on loopback: a hostile participant this test starts
 // (cefc_hostile_peer, the run's domain and dds.xml) forging robot 1's state or the stop
 // tick, and faults of the run's own processes (kill -9 of `cefc run`, kill -9 of the
-// plant). Each asserts what the robots did, what the agents' JSON counted ("events",
-// agent/agent.hpp) and that no process is left. Domains 44-47.
+// plant in realtime and lockstep, kill -9 of an agent under --supervise restart). Each asserts what the robots did, what the agents' JSON counted ("events",
+// agent/agent.hpp) and that no process is left. Domains 44-49.
 #include <signal.h>
 #include <sys/types.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -196,15 +197,15 @@ TEST(AgentFault, KilledSupervisorTakesItsChildrenAlong) {
 
 // kill -9 of the plant while `cefc run` is frozen (SIGSTOP: its own supervision cannot
 // react, as when it was killed first). Every agent stops its robot (a zero command) and
-// exits 1 within its plant-silence bound (realtime: 1 s) plus a loaded host's margin,
+// exits 1 within its plant-silence bound (realtime 1 s, lockstep 8 s: the plant waits
+// for every command, so a step may legitimately take long) plus a loaded host's margin,
 // with events.plant_silent = 1.
-TEST(AgentFault, KilledPlantStopsTheAgents) {
-  TempDir dir("agent_fault_plant9");
-  const int domain = 47;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(60.0));
+void killed_plant_stops_the_agents(const std::string& mode, int domain, int bound_ms) {
+  TempDir dir("agent_fault_plant_" + mode);
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(mode == "lockstep" ? 600.0 : 60.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, mode), dir.path() / "run.log");
   ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
   wait_rows(out / "robot_1.csv", 50);
   const pid_t plant = pid_of(out, "plant");
@@ -212,20 +213,88 @@ TEST(AgentFault, KilledPlantStopsTheAgents) {
   ASSERT_GT(plant, 0);
   ASSERT_EQ(::kill(sup.child(run).pid, SIGSTOP), 0);
   ASSERT_EQ(::kill(plant, SIGKILL), 0);
-  const double agents_s = wait_pids_finished(agents, 10.0);
+  const double bound_s = bound_ms / 1000.0;
+  const double agents_s = wait_pids_finished(agents, bound_s + 10.0);
   ASSERT_EQ(::kill(sup.child(run).pid, SIGCONT), 0);
-  std::printf("kill -9 of the plant: agents exited after %.3f s (bound 1 s + margin)\n", agents_s);
-  EXPECT_GE(agents_s, 0.9);  // not before the bound: they waited for the plant
+  std::printf("kill -9 of the plant (%s): agents exited after %.3f s (bound %.1f s + margin)\n", mode.c_str(),
+              agents_s, bound_s);
   EXPECT_GE(agents_s, 0.0) << "the agents ran on without their plant";
-  EXPECT_LT(agents_s, 4.0);
+  EXPECT_GE(agents_s, 0.9 * bound_s);  // not before the bound: they waited for the plant
+  EXPECT_LT(agents_s, bound_s + 3.0);
   ASSERT_TRUE(sup.wait(run, milliseconds(30000))) << "cefc run did not end";
   for (int i = 1; i <= 2; ++i) {
     const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
     EXPECT_EQ(j["exit_code"].get<int>(), 1) << j.dump(2);
     EXPECT_EQ(j["events"]["plant_silent"].get<int>(), 1) << j.dump(2);
-    EXPECT_EQ(j["events"]["plant_silent_bound_ms"].get<int>(), 1000) << j.dump(2);
+    EXPECT_EQ(j["events"]["plant_silent_bound_ms"].get<int>(), bound_ms) << j.dump(2);
     const std::string log = file_text(out / "logs" / ("agent_" + std::to_string(i) + ".log"));
     EXPECT_NE(log.find("robot stopped (zero command)"), std::string::npos) << log;
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+TEST(AgentFault, KilledPlantStopsTheAgents) { killed_plant_stops_the_agents("realtime", 47, 1000); }
+TEST(AgentFault, KilledPlantStopsTheAgentsInLockstep) { killed_plant_stops_the_agents("lockstep", 49, 8000); }
+
+// cefc run --supervise restart (realtime): kill -9 of agent 2 of 3 once the chain has
+// formed. cefc run starts it again (restart_delay 0.5 s); meanwhile robot 1 acts as the
+// tail and robot 3 holds; the new incarnation rejoins (its neighbours take the new writer
+// after the old one's liveliness lapsed: no foreign-writer event) and the formation
+// completes again. The run ends cleanly (exit 0: faults only), summary.json counts the
+// restart, the dead incarnation's rows are merged, and no process is left.
+TEST(AgentFault, SupervisorRestartsAKilledAgent) {
+  TempDir dir("agent_fault_restart");
+  const int domain = 48, n = 3;
+  const double duration = 24.0;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  std::vector<std::string> args = run_args(sc, out, domain, "realtime");
+  args.insert(args.end(), {"--supervise", "restart"});
+  const size_t run = sup.spawn("run", args, dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  wait_rows(out / "robot_2.csv", 300);  // 6 s at 50 Hz: formed
+  const pid_t first = pid_of(out, "agent_2");
+  ASSERT_GT(first, 0);
+  ASSERT_EQ(::kill(first, SIGKILL), 0);
+  const auto t_kill = Steady::now();
+  pid_t second = -1;
+  while (seconds_since(t_kill) < 10.0) {
+    second = pid_of(out, "agent_2");
+    if (second > 0 && second != first) break;
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  const double restarted_s = seconds_since(t_kill);
+  std::printf("agent_2 killed; restarted as pid %d after %.3f s\n", static_cast<int>(second), restarted_s);
+  ASSERT_NE(second, first) << "cefc run did not restart agent_2: " << file_text(dir.path() / "run.log");
+  ASSERT_TRUE(sup.wait(run, milliseconds(static_cast<long>((duration + 60.0) * 1000.0)))) << "cefc run did not end";
+  EXPECT_EQ(sup.child(run).exit->code, 0) << file_text(dir.path() / "run.log");
+
+  const auto s = read_json(out / "summary.json");
+  const auto& ev = s["events"]["processes"];
+  EXPECT_EQ(ev["agent_2"]["agent_restarts"].get<int>(), 1) << s["events"].dump(2);
+  EXPECT_GT(ev["agent_1"]["tail_periods"].get<int>(), 0) << "robot 1 never acted as the tail";
+  EXPECT_GT(ev["agent_3"]["hold_periods"].get<int>(), 0) << "robot 3 never held";
+  EXPECT_EQ(s["events"]["totals"]["attack"].get<int>(), 0) << s["events"].dump(2);
+  EXPECT_TRUE(fs::exists(out / "robot_2.run1.csv"));
+  // Robot 2's rows from both incarnations are in the merged trajectory, in time order.
+  const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
+  double first_t = -1, last_t = -1;
+  for (const auto& r : rows) {
+    if (r.robot != 2) continue;
+    if (first_t < 0) first_t = r.t;
+    last_t = r.t;
+  }
+  EXPECT_LT(first_t, 1.0);
+  EXPECT_GT(last_t, duration - 1.0);
+  // Formed again: over the last 2 s every follower within 5 cm.
+  for (int i = 1; i <= n; ++i) {
+    double worst = 0.0;
+    for (const auto& r : rows) {
+      if (r.robot == i && r.t > duration - 2.0) worst = std::max(worst, r.e.norm());
+    }
+    EXPECT_LT(worst, 0.05) << "robot " << i << " not back in formation";
   }
   expect_run_children_gone(out);
   expect_all_gone(sup);

@@ -23,6 +23,21 @@ using std::chrono::milliseconds;
 
 inline const std::string kCefc = CEFC_IT_CEFC;
 
+// Followers start 0.5 m off their slots behind a leader 1.1 m off robot 0's, which
+// moves at 0.3 m/s along x: by `cefc sim`, baseline reaches every follower within
+// 5 cm at t = 3.8 s (n = 3), 6.0 s (n = 6) and 8.8 s (n = 10) of the 20 s run.
+inline std::string near_chain_yaml(int n, double duration_s) {
+  return "chain: {n: " + std::to_string(n) +
+         ", leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
+         "reference: [{v: [0.3, 0.0]}]\n"
+         "law: {name: baseline, k: 1.0}\n"
+         "limits: {v_max: 1.0}\n"
+         "time: {dt: 0.01, duration: " + std::to_string(duration_s) + "}\n"
+         "metrics: {threshold: 0.05}\n"
+         "record: {every: 1}\n";
+}
+
+
 /// Every pid `cefc run` recorded in DIR/logs/pids.txt is gone.
 inline void expect_run_children_gone(const fs::path& out) {
   std::ifstream in(out / "logs" / "pids.txt");

@@ -91,8 +91,52 @@ fs::path find_executable(const std::string& name, const std::string& subdir, con
 
 
 
-size_t Launcher::spawn(const std::string& name, const std::vector<std::string>& argv, const fs::path& log) {
-  return sup_.spawn(name, argv, log);
+Supervision supervision_from_string(const std::string& s) {
+  if (s == "abort") return Supervision::kAbort;
+  if (s == "restart") return Supervision::kRestart;
+  throw std::invalid_argument("--supervise = \"" + s + "\" (allowed: abort, restart)");
+}
+
+const char* to_string(Supervision s) { return s == Supervision::kRestart ? "restart" : "abort"; }
+
+size_t Launcher::spawn(const std::string& name, const std::vector<std::string>& argv, const fs::path& log,
+                       bool restartable) {
+  const size_t i = sup_.spawn(name, argv, log);
+  restartable_.resize(i + 1, false);
+  restartable_[i] = restartable;
+  return i;
+}
+
+std::map<std::string, int> Launcher::restarts() const {
+  std::map<std::string, int> r;
+  for (const auto& c : sup_.children()) {
+    if (!c.earlier.empty()) r[c.name] = static_cast<int>(c.earlier.size());
+  }
+  return r;
+}
+
+bool Launcher::restart_later(size_t i, std::string& why_not) {
+  const runtime::Child& ch = sup_.child(i);
+  if (o_.supervision != Supervision::kRestart || i >= restartable_.size() || !restartable_[i]) return false;
+  if (static_cast<int>(ch.earlier.size()) >= o_.max_restarts) {
+    why_not = " (restarted " + std::to_string(ch.earlier.size()) + " times already: the limit)";
+    return false;
+  }
+  const auto now = Clock::now();
+  auto [it, fresh] = dead_since_.try_emplace(i, now);
+  if (fresh) {
+    std::fprintf(stderr, "cefc run: %s ended (%s) while the plant runs; restarting it in %s s (supervise: restart)\n",
+                 ch.name.c_str(), ch.exit->describe().c_str(), fmt(o_.restart_delay_s).c_str());
+  }
+  if (std::chrono::duration<double>(now - it->second).count() < o_.restart_delay_s) return true;
+  dead_since_.erase(it);
+  const int k = static_cast<int>(ch.earlier.size()) + 1;
+  if (o_.before_restart) o_.before_restart(ch, k);
+  sup_.respawn(i, "restart " + std::to_string(k) + " by cefc run after " + ch.exit->describe());
+  std::fprintf(stderr, "cefc run: %s restarted (restart %d of at most %d, pid %d)\n", sup_.child(i).name.c_str(), k,
+               o_.max_restarts, static_cast<int>(sup_.child(i).pid));
+  if (!pids_file_.empty()) write_pids(pids_file_);
+  return true;
 }
 
 void Launcher::spawn_ready_waiter(const std::vector<std::string>& argv, const fs::path& log) {
@@ -105,7 +149,8 @@ void Launcher::watch(runtime::ProcessSupervisor& sup, std::string what, fs::path
   helper_log_ = std::move(log);
 }
 
-void Launcher::write_pids(const fs::path& file) const {
+void Launcher::write_pids(const fs::path& file) {
+  pids_file_ = file;
   std::ofstream pids(file);
   for (const auto& c : sup_.children()) pids << c.name << ' ' << c.pid << '\n';
   for (const auto& c : waiter_.children()) pids << c.name << ' ' << c.pid << '\n';
@@ -116,13 +161,16 @@ void Launcher::write_pids(const fs::path& file) const {
 
 void Launcher::check(bool plant_may_end, LaunchOutcome& r) {
   sup_.poll();
-  for (const runtime::Child& ch : sup_.children()) {
+  for (size_t i = 0; i < sup_.children().size(); ++i) {
+    const runtime::Child& ch = sup_.child(i);
     if (ch.running() || ch.signalled_by_us) continue;
     // Once the plant may end, a clean exit is a normal end (the run is over).
     if (plant_may_end && ch.exit->ok()) continue;
+    std::string why;
+    if (plant_may_end && i != kPlant && sup_.child(kPlant).running() && restart_later(i, why)) continue;
     if (!r.failed) {
       r.failed = true;
-      r.error = ch.name + " ended early (" + ch.exit->describe() + "); its log " + ch.log.string() +
+      r.error = ch.name + " ended early (" + ch.exit->describe() + ")" + why + "; its log " + ch.log.string() +
                 " ends with:\n" + runtime::log_tail(ch.log, 8);
     }
   }

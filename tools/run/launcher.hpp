@@ -16,12 +16,21 @@
 // Failure: any child that ends before the plant may (non-zero, or at all before the
 // start), the helper ending, --timeout, the start timeout. The first failure is the
 // outcome's one-line error (with the failing child's log tail). Ctrl-C: interrupted.
+// Supervision (LaunchOptions::supervision): kAbort (the default) fails the run when a
+// child fails; kRestart starts a restartable child (spawn(..., true): the agents) that
+// ended not cleanly while the plant runs again with the same argv after restart_delay_s
+// (its log gets a "--- restart k ---" line and goes on), at most max_restarts times
+// per child; before_restart(child, k) runs first (cefc run moves the dead incarnation's
+// files aside). Its neighbours fall back meanwhile (agent/neighbour_tracker.hpp) and
+// take the new writer once the old one's liveliness was lost. A failure before the run
+// is ready is never restarted (a start failure is not a fault to ride out).
 // Units: seconds of wall time.
 #pragma once
 
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +52,11 @@ std::filesystem::path find_executable(const std::string& name, const std::string
 /// 20..89 whose first discovery port on 127.0.0.1 is free.
 int pick_domain(int requested);
 
+enum class Supervision { kAbort, kRestart };
+/// "abort" / "restart"; std::invalid_argument naming --supervise otherwise.
+Supervision supervision_from_string(const std::string& s);
+const char* to_string(Supervision s);
+
 struct LaunchOptions {
   double start_timeout_s = 30.0;  ///< until the waiter reports every process ready
   double timeout_s = 0.0;         ///< whole run from `t0`; 0 = none
@@ -50,6 +64,11 @@ struct LaunchOptions {
   bool progress = false;          ///< progress bar on stderr (terminal only)
   double total_s = 0.0;           ///< simulated time of the whole run (the bar's 100 %)
   Clock::time_point t0 = Clock::now();
+  Supervision supervision = Supervision::kAbort;
+  int max_restarts = 3;           ///< per restartable child (kRestart)
+  double restart_delay_s = 0.5;   ///< a dead child is restarted this long after it was reaped
+  /// Called before restart k (1, 2, ...) of a child, with the ended incarnation.
+  std::function<void(const runtime::Child&, int)> before_restart;
 };
 
 struct LaunchOutcome {
@@ -63,12 +82,16 @@ struct LaunchOutcome {
 class Launcher {
  public:
   explicit Launcher(LaunchOptions o) : o_(std::move(o)) {}
-  size_t spawn(const std::string& name, const std::vector<std::string>& argv, const std::filesystem::path& log);
+  /// `restartable`: kRestart may start it again when it fails mid-run (the agents).
+  size_t spawn(const std::string& name, const std::vector<std::string>& argv, const std::filesystem::path& log,
+               bool restartable = false);
   void spawn_ready_waiter(const std::vector<std::string>& argv, const std::filesystem::path& log);
   /// A helper that must keep running (child 0 of `sup`, e.g. the packet router).
   void watch(runtime::ProcessSupervisor& sup, std::string what, std::filesystem::path log);
-  /// Writes "name pid" per child (and the watched helper's).
-  void write_pids(const std::filesystem::path& file) const;
+  /// Writes "name pid" per child (and the watched helper's); written again after a restart.
+  void write_pids(const std::filesystem::path& file);
+  /// Restarts so far per child name (kRestart); children never restarted are absent.
+  std::map<std::string, int> restarts() const;
   /// Waits for readiness, then until the plant ends; `sim_time` gives the simulated time
   /// for the progress bar.
   LaunchOutcome run(const std::function<double(double run_wall_s)>& sim_time);
@@ -79,7 +102,13 @@ class Launcher {
 
  private:
   void check(bool plant_may_end, LaunchOutcome& r);
+  /// kRestart: whether child i (ended, not ok) is restarted now or later; false = a
+  /// failure (`why_not` then says why, when the restart limit was the reason).
+  bool restart_later(size_t i, std::string& why_not);
   LaunchOptions o_;
+  std::vector<bool> restartable_;
+  std::map<size_t, Clock::time_point> dead_since_;
+  std::filesystem::path pids_file_;
   runtime::ProcessSupervisor sup_;
   runtime::ProcessSupervisor waiter_;
   runtime::ProcessSupervisor* helper_ = nullptr;

@@ -20,10 +20,23 @@ std::optional<nlohmann::json> read_json(const fs::path& file) {
   }
 }
 
-// Every robot_<i>.csv, rows ordered by step then robot (the `cefc sim` order).
+// Every robot_<i>.csv, and the robot_<i>.run<k>.csv of a restarted agent's earlier
+// incarnations (killed: a torn last row is dropped), rows ordered by step then robot
+// (the `cefc sim` order).
 Merged merge_rows(const fs::path& out, int n) {
   Merged m;
   for (int i = 0; i <= n; ++i) {
+    for (int k = 1;; ++k) {
+      const fs::path f = out / ("robot_" + std::to_string(i) + ".run" + std::to_string(k) + ".csv");
+      std::error_code ec;
+      if (!fs::exists(f, ec)) break;
+      try {
+        auto rows = io::read_trajectory_csv(f, io::TornTail::kDrop);
+        m.rows.insert(m.rows.end(), rows.begin(), rows.end());
+      } catch (const std::exception& e) {
+        m.problems.push_back(e.what());
+      }
+    }
     const fs::path f = out / ("robot_" + std::to_string(i) + ".csv");
     std::error_code ec;
     if (!fs::exists(f, ec)) {

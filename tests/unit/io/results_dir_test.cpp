@@ -35,6 +35,7 @@ TEST(ResultsDir, ACommittedRunReplacesThePreviousWhole) {
   {
     ResultsDir r(out);
     EXPECT_TRUE(fs::is_empty(r.path()));  // nothing old beside the new files
+    EXPECT_TRUE(fs::exists(out / "report.md"));  // the previous run stays whole meanwhile
     write(r.path() / "summary.json", "{\"new\": 1}");
     r.commit();
   }
@@ -59,6 +60,61 @@ TEST(ResultsDir, AFailedRunLeavesThePreviousAsItWas) {
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+}
+
+// While a run writes, the previous run stays in `out` untouched: the new files are in
+// a temporary directory beside it, swapped in by commit().
+TEST(ResultsDir, ThePreviousRunStaysWholeWhileTheNewOneWrites) {
+  const fs::path out = temp_dir("during") / "out";
+  fs::create_directories(out);
+  write(out / "summary.json", "old");
+  ResultsDir r(out);
+  EXPECT_NE(r.path(), out);
+  EXPECT_EQ(r.path().parent_path(), out.parent_path());
+  EXPECT_EQ(r.final_path(), out);
+  write(r.path() / "trajectory.csv", "new");
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+  r.commit();
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(r.path()));
+}
+
+// A first run: `out` is a link to the temporary directory while it runs (its files can
+// be watched), a directory after commit(). A run killed -9 before its commit leaves the
+// link and its temporary directory; the next run into `out` removes both.
+TEST(ResultsDir, AFirstRunIsWatchableAndAKilledOneIsCleanedUpNextTime) {
+  const fs::path parent = temp_dir("first");
+  const fs::path out = parent / "out";
+  {
+    ResultsDir r(out);
+    ASSERT_TRUE(fs::is_symlink(out));
+    write(r.path() / "robot_1.csv", "rows");
+    EXPECT_TRUE(fs::exists(out / "robot_1.csv"));
+    r.commit();
+  }
+  EXPECT_FALSE(fs::is_symlink(out));
+  EXPECT_TRUE(fs::is_directory(out));
+  fs::remove_all(out);
+  // What kill -9 leaves: pid 2^22 + 1 is above Linux's pid_max limit, so never running.
+  const fs::path stale = parent / ".out.partial-4194305";
+  fs::create_directories(stale);
+  write(stale / "scenario.yaml", "partial");
+  fs::create_directory_symlink(stale.filename(), out);
+  {
+    ResultsDir r(out);
+    EXPECT_FALSE(fs::exists(stale));
+    write(r.path() / "summary.json", "new");
+    r.commit();
+  }
+  EXPECT_TRUE(fs::is_directory(out) && !fs::is_symlink(out));
+  EXPECT_FALSE(fs::exists(out / "scenario.yaml"));
+  for (const auto& e : fs::directory_iterator(parent)) EXPECT_EQ(e.path(), out);  // nothing left beside
+  // A link the user made is never replaced.
+  fs::create_directories(parent / "elsewhere");
+  fs::create_directory_symlink("elsewhere", parent / "link");
+  EXPECT_THROW(ResultsDir{parent / "link"}, std::invalid_argument);
 }
 
 TEST(ResultsDir, RefusesADirectoryThatIsNotAResultsDirectory) {

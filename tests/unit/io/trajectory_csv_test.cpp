@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -109,6 +110,30 @@ TEST(TrajectoryCsv, ManyRowsCrossTheBuffer) {
 TEST(TrajectoryCsv, ReaderRejectsAWrongHeader) {
   const fs::path f = temp_file("bad.csv");
   std::ofstream(f) << "t,x\n1,2\n";
+  EXPECT_THROW((void)read_trajectory_csv(f), std::runtime_error);
+}
+
+// A killed writer's file: the last row without its newline is dropped only when asked
+// (a restarted agent's earlier incarnation); otherwise it is an error naming the line.
+TEST(TrajectoryCsv, TornLastRowDroppedOnlyWhenAsked) {
+  const fs::path f = temp_file("torn.csv");
+  {
+    TrajectoryCsvWriter w(f.string());
+    w.write_row(0.5, 2, {1.0, 2.0, 0}, core::Vec2(0.25, 0), core::LawOutput{});
+    w.write_row(1.0, 2, {1.5, 2.0, 0}, core::Vec2(0.25, 0), core::LawOutput{});
+  }
+  std::string text;
+  {
+    std::ifstream in(f);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(f, std::ios::trunc) << text.substr(0, text.size() - 9);  // the second row cut short
+  EXPECT_THROW((void)read_trajectory_csv(f), std::runtime_error);
+  const auto rows = read_trajectory_csv(f, TornTail::kDrop);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].t, 0.5);
+  std::ofstream(f, std::ios::trunc) << "";  // killed before the header was flushed
+  EXPECT_TRUE(read_trajectory_csv(f, TornTail::kDrop).empty());
   EXPECT_THROW((void)read_trajectory_csv(f), std::runtime_error);
 }
 
