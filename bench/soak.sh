@@ -6,6 +6,10 @@
 # and the size of every file the run wrote.
 #   bench/soak.sh [BUILD]          (default build)
 #   SOAK_SECONDS=600 SOAK_N=10 SOAK_SAMPLE_S=5 SOAK_WARMUP_S=30 SOAK_DOMAIN=217
+#   SOAK_PRIORITY=0 (realtime.priority: > 0 runs the processes under SCHED_FIFO, so a
+#   loaded host cannot starve the plant into its agents' plant-silence stop)
+# Also prints, per process, the mappings whose resident size grew most between the end
+# of the warm-up and the end ([heap], a thread stack, a malloc arena, ...): where growth is.
 # Target: every slope flat within measurement noise, < 1 kB/min. The trajectory grows
 # with the run by design (SOAK_EVERY, default 50: one row per robot per second at 50 Hz).
 # Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set.
@@ -19,6 +23,7 @@ sample=${SOAK_SAMPLE_S:-5}
 warm=${SOAK_WARMUP_S:-30}
 domain=${SOAK_DOMAIN:-217}
 every=${SOAK_EVERY:-50}
+prio=${SOAK_PRIORITY:-0}
 cefc=$build/tools/cefc
 [ -x "$cefc" ] || { echo "soak.sh: build $cefc first" >&2; exit 1; }
 export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
@@ -35,7 +40,8 @@ trap 'exit 130' INT TERM
 # A chain of n robots, long enough for the soak; the run ends by --timeout.
 dur=$((secs + 120))
 { grep -v '^robots:\|^formation:\|^record:\|^time:' "$root/scenarios/paper.yaml"
-  echo "chain: {n: $n}"; echo "time: {dt: 0.01, duration: $dur}"; echo "record: {every: $every}"; } > "$dir/soak.yaml"
+  echo "chain: {n: $n}"; echo "time: {dt: 0.01, duration: $dur}"; echo "record: {every: $every}"
+  echo "realtime: {priority: $prio}"; } > "$dir/soak.yaml"
 "$cefc" run "$dir/soak.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures --quiet \
   --timeout "$((secs + 60))" \
   > "$dir/run.log" 2>&1 &
@@ -48,18 +54,36 @@ while [ ! -s "$out/logs/pids.txt" ] || [ "$(wc -l < "$out/logs/pids.txt")" -lt "
 done
 t0=$(date +%s)
 : > "$dir/rss.txt"
+# Resident kB per mapping of every process (anonymous ones named by their address range).
+maps() {
+  while read -r name pid; do
+    awk -v n="$name" '/^[0-9a-f]+-[0-9a-f]+ / { m = $6; if (m == "") m = "anon:" $1 }
+                      /^Rss:/ { r[m] += $2 } END { for (k in r) print n, k, r[k] }' "/proc/$pid/smaps" 2> /dev/null || true
+  done < "$out/logs/pids.txt"
+}
+snap=0
 while :; do
   now=$(date +%s); el=$((now - t0))
+  if [ $snap -eq 0 ] && [ $el -ge "$warm" ]; then maps > "$dir/maps0.txt"; snap=1; fi
   [ $el -lt "$secs" ] || break
+  if ! kill -0 "$run" 2> /dev/null; then
+    echo "soak.sh: the run ended after $el s, before the soak did: $(tail -3 "$dir/run.log")" >&2
+    echo "BENCH soak_ended_early_s $el"; break
+  fi
   while read -r name pid; do
     rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2> /dev/null || true)
     [ -n "$rss" ] && echo "$el $name $rss" >> "$dir/rss.txt"
   done < "$out/logs/pids.txt"
   sleep "$sample"
 done
+maps > "$dir/maps1.txt"
 kill -TERM "$run" 2> /dev/null || true
 wait "$run" 2> /dev/null || true
 run=
+[ -f "$dir/maps0.txt" ] || cp "$dir/maps1.txt" "$dir/maps0.txt"
+# The three mappings of each process that grew most (kB), after the warm-up.
+awk 'NR == FNR { a[$1 " " $2] = $3; next } { d = $3 - a[$1 " " $2]; if (d > 0) print $1, $2, d }' \
+  "$dir/maps0.txt" "$dir/maps1.txt" | sort -k1,1 -k3,3nr | awk '{ if (c[$1]++ < 3) print "BENCH grew_" $1 " " $2 " +" $3 "kB" }'
 /usr/bin/python3 - "$dir/rss.txt" "$warm" "$secs" "$n" <<'PY'
 import collections, sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
