@@ -38,7 +38,6 @@ RobotStateMsg to_msg(const RobotStateData& s) noexcept {
   m.coupled_ex = s.E.x();
   m.coupled_ey = s.E.y();
   m.q = s.q;
-  m.status = s.status;
   return m;
 }
 
@@ -63,14 +62,6 @@ CommandMsg to_msg(const CommandData& s) noexcept {
   m.vx = s.v_world.x();
   m.vy = s.v_world.y();
   m.omega = s.omega;
-  m.vx_body = s.twist_body.vx;
-  m.vy_body = s.twist_body.vy;
-  m.omega_body = s.twist_body.omega;
-  for (std::size_t w = 0; w < 4; ++w) {
-    m.wheel_speed[w] = s.wheels[w].speed;
-    m.wheel_angle[w] = s.wheels[w].angle;
-  }
-  m.flags = s.has_swerve ? kCommandHasSwerve : std::uint8_t{0};
   return m;
 }
 
@@ -95,7 +86,6 @@ RobotStateData from_msg(const RobotStateMsg& m) noexcept {
   s.e = {m.ex, m.ey};
   s.E = {m.coupled_ex, m.coupled_ey};
   s.q = m.q;
-  s.status = m.status;
   return s;
 }
 
@@ -116,9 +106,6 @@ CommandData from_msg(const CommandMsg& m) noexcept {
   s.stamp_ns = m.stamp_ns;
   s.v_world = {m.vx, m.vy};
   s.omega = m.omega;
-  s.has_swerve = (m.flags & kCommandHasSwerve) != 0;
-  s.twist_body = {m.vx_body, m.vy_body, m.omega_body};
-  for (std::size_t w = 0; w < 4; ++w) s.wheels[w] = {m.wheel_speed[w], m.wheel_angle[w]};
   return s;
 }
 

@@ -20,24 +20,14 @@
 #include <string>
 
 #include "core/laws.hpp"
-#include "core/swerve.hpp"
 #include "core/types.hpp"
 #include "dds/dds.hpp"
 
 namespace cefc::dds {
 
-/// RobotStateData::status bits (0 = nominal).
-inline constexpr std::uint8_t kStateLawFallback = 1u << 0;       ///< compute_law rejected its input
-inline constexpr std::uint8_t kStatePredecessorStale = 1u << 1;  ///< used an old s_{i-1}
-inline constexpr std::uint8_t kStateFollowerStale = 1u << 2;     ///< used an old s_{i+1}
-inline constexpr std::uint8_t kStateSaturated = 1u << 3;         ///< the command was saturated
-inline constexpr std::uint8_t kStateStopping = 1u << 7;          ///< the agent is shutting down
-/// VelocityCommand flags bit: body twist and wheel set-points are filled in.
-inline constexpr std::uint8_t kCommandHasSwerve = 1u << 0;
-
 /// Robot i's state after step k (RobotState). World frame.
 struct RobotStateData {
-  std::int32_t robot_id = 0;               ///< i, 0 = leader
+  std::int32_t robot_id = 0;               ///< i: 0 = the reference, 1 = the leader
   std::int64_t tick = 0;                   ///< step k
   std::int64_t stamp_ns = 0;               ///< CLOCK_MONOTONIC at publication [ns]
   core::Pose2 pose;                        ///< p_i(k), theta [m, rad]
@@ -45,7 +35,6 @@ struct RobotStateData {
   core::Vec2 e = core::Vec2::Zero();       ///< position error e_i, eq. (7) [m]
   core::Vec2 E = core::Vec2::Zero();       ///< coupled error E_i, eq. (9)/(11) [m]
   double q = 0.0;                          ///< coupling ratio used [-]
-  std::uint8_t status = 0;                 ///< kState* bits
 
   /// Copies the law's diagnostics e, E, q (law.v, the unsaturated command, is not sent).
   void set_law(const core::LawOutput& law) {
@@ -71,9 +60,6 @@ struct CommandData {
   std::int64_t stamp_ns = 0;               ///< [ns] CLOCK_MONOTONIC
   core::Vec2 v_world = core::Vec2::Zero(); ///< saturated world velocity command [m/s]
   double omega = 0.0;                      ///< yaw rate, CCW [rad/s]
-  bool has_swerve = false;                 ///< twist_body and wheels are meaningful
-  core::Twist twist_body;                  ///< body-frame twist [m/s, rad/s]
-  core::WheelSet wheels{};                 ///< set-points, core::Wheel order [m/s, rad]
 };
 
 /// The plant's lockstep clock (LockstepTick).

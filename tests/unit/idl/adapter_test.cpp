@@ -51,7 +51,6 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
     law.E = {awkward(s + 7), awkward(s + 8)};
     law.q = awkward(s + 9);
     in.set_law(law);
-    in.status = kStateSaturated | kStateStopping;
 
     const RobotStateMsg m = to_msg(in);
     EXPECT_EQ(bits(m.coupled_ex), bits(law.E.x()));
@@ -66,7 +65,6 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
     expect_same(out.e, law.e);
     expect_same(out.E, law.E);
     EXPECT_EQ(bits(out.q), bits(law.q));
-    EXPECT_EQ(out.status, in.status);
   }
 }
 
@@ -87,36 +85,21 @@ TEST(Adapter, PoseRoundTripIsBitExact) {
   expect_same(out.v, in.v);
 }
 
-TEST(Adapter, CommandRoundTripIsBitExactWithSwerveSetpoints) {
+TEST(Adapter, CommandRoundTripIsBitExact) {
   CommandData in;
   in.robot_id = 3;
   in.tick = 1000;
   in.stamp_ns = 5;
   in.v_world = {awkward(5), awkward(6)};
   in.omega = awkward(7);
-  in.has_swerve = true;
-  in.twist_body = {awkward(8), awkward(9), awkward(10)};
-  for (int w = 0; w < 4; ++w) in.wheels[static_cast<std::size_t>(w)] = {awkward(w), awkward(w + 4)};
   const CommandMsg m = to_msg(in);
-  EXPECT_EQ(m.flags, kCommandHasSwerve);
-  // Wheel order on the wire is core::Wheel's: fl, fr, rl, rr.
-  EXPECT_EQ(bits(m.wheel_speed[core::kRearLeft]), bits(in.wheels[core::kRearLeft].speed));
+  EXPECT_EQ(bits(m.vy), bits(in.v_world.y()));
   const CommandData out = from_msg(m);
   EXPECT_EQ(out.robot_id, 3);
   EXPECT_EQ(out.tick, 1000);
-  EXPECT_TRUE(out.has_swerve);
+  EXPECT_EQ(out.stamp_ns, 5);
   expect_same(out.v_world, in.v_world);
   EXPECT_EQ(bits(out.omega), bits(in.omega));
-  EXPECT_EQ(bits(out.twist_body.vx), bits(in.twist_body.vx));
-  EXPECT_EQ(bits(out.twist_body.vy), bits(in.twist_body.vy));
-  EXPECT_EQ(bits(out.twist_body.omega), bits(in.twist_body.omega));
-  for (std::size_t w = 0; w < 4; ++w) {
-    EXPECT_EQ(bits(out.wheels[w].speed), bits(in.wheels[w].speed));
-    EXPECT_EQ(bits(out.wheels[w].angle), bits(in.wheels[w].angle));
-  }
-  in.has_swerve = false;
-  EXPECT_EQ(to_msg(in).flags, 0);
-  EXPECT_FALSE(from_msg(to_msg(in)).has_swerve);
 }
 
 TEST(Adapter, TickRoundTripIsBitExact) {

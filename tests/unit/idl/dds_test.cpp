@@ -110,7 +110,6 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   s.e = {std::bit_cast<double>(0x7ff8000000000abcULL), 1e300};
   s.E = {-std::numeric_limits<double>::infinity(), 2.5};
   s.q = 5.000000000000001;
-  s.status = kStateFollowerStale;
   ASSERT_EQ(sw.write(s), DDS_RETCODE_OK);
   RobotStateData s2;
   ASSERT_TRUE(take_within(sr, s2));
@@ -127,7 +126,6 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   EXPECT_EQ(bits(s2.E.x()), bits(s.E.x()));
   EXPECT_EQ(bits(s2.E.y()), bits(s.E.y()));
   EXPECT_EQ(bits(s2.q), bits(s.q));
-  EXPECT_EQ(s2.status, s.status);
 
   PoseData p;
   p.robot_id = 2;
@@ -152,23 +150,12 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   c.stamp_ns = 12;
   c.v_world = {0.3, -0.4};
   c.omega = -0.05;
-  c.has_swerve = true;
-  c.twist_body = {0.31, -0.39, -0.05};
-  c.wheels = {{{1.1, 0.1}, {1.2, -0.2}, {1.3, 0.3}, {1.4, -0.4}}};
   ASSERT_EQ(cw.write(c), DDS_RETCODE_OK);
   CommandData c2;
   ASSERT_TRUE(take_within(cr, c2));
-  EXPECT_TRUE(c2.has_swerve);
   EXPECT_EQ(bits(c2.v_world.x()), bits(c.v_world.x()));
   EXPECT_EQ(bits(c2.v_world.y()), bits(c.v_world.y()));
   EXPECT_EQ(bits(c2.omega), bits(c.omega));
-  EXPECT_EQ(bits(c2.twist_body.vx), bits(c.twist_body.vx));
-  EXPECT_EQ(bits(c2.twist_body.vy), bits(c.twist_body.vy));
-  EXPECT_EQ(bits(c2.twist_body.omega), bits(c.twist_body.omega));
-  for (std::size_t w = 0; w < 4; ++w) {
-    EXPECT_EQ(bits(c2.wheels[w].speed), bits(c.wheels[w].speed));
-    EXPECT_EQ(bits(c2.wheels[w].angle), bits(c.wheels[w].angle));
-  }
 
   const TickData t{77, core::step_time(77, 0.02), 13, true};
   ASSERT_EQ(tw.write(t), DDS_RETCODE_OK);
