@@ -54,13 +54,13 @@ void DdsTransport::poll_states(Inbox& in) {
   std::array<dds::RobotStateData, dds::kMaxBatch> buf;
   std::array<dds::SampleInfo, dds::kMaxBatch> infos;
   for (;;) {
-    const dds_return_t m = state_reader_.take(buf, infos);
+    const dds::ReturnCode m = state_reader_.take(buf, infos);
     if (m <= 0) break;
     for (int j = 0; j < m; ++j) {
       const auto& d = buf[static_cast<std::size_t>(j)];
       const auto& info = infos[static_cast<std::size_t>(j)];
       if (!info.valid_data) {
-        if (info.instance_state != DDS_IST_ALIVE) {
+        if (info.instance_state != dds::InstanceState::kAlive) {
           in.on_writer_lost(d.robot_id, "its writer is gone",
                             static_cast<std::uint64_t>(info.publication_handle));
         }
@@ -135,7 +135,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
     std::array<dds::PoseData, dds::kMaxBatch> buf;
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
     for (;;) {
-      const dds_return_t m = pose_reader_.take(buf, infos);
+      const dds::ReturnCode m = pose_reader_.take(buf, infos);
       if (m <= 0) break;
       for (int j = 0; j < m; ++j) {
         const auto& p = buf[static_cast<std::size_t>(j)];
@@ -148,7 +148,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
     std::array<dds::TickData, dds::kMaxBatch> buf;
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
     for (;;) {
-      const dds_return_t m = tick_reader_.take(buf, infos);
+      const dds::ReturnCode m = tick_reader_.take(buf, infos);
       if (m <= 0) break;
       for (int j = 0; j < m; ++j) {
         const auto& info = infos[static_cast<std::size_t>(j)];
@@ -174,9 +174,9 @@ bool DdsTransport::send_command(const CommandSample& c) {
   d.tick = c.tick;
   d.stamp_ns = c.stamp_ns;
   d.v_world = c.v_world;
-  const dds_return_t w = cmd_writer_.write(d);
-  last_error_ = w == DDS_RETCODE_OK ? std::string() : dds::retcode_text(w);
-  return w == DDS_RETCODE_OK;
+  const dds::ReturnCode w = cmd_writer_.write(d);
+  last_error_ = w == dds::kRetOk ? std::string() : dds::retcode_text(w);
+  return w == dds::kRetOk;
 }
 
 bool DdsTransport::send_state(const StateSample& s) {
@@ -189,9 +189,9 @@ bool DdsTransport::send_state(const StateSample& s) {
   d.e = s.e;
   d.E = s.E;
   d.q = s.q;
-  const dds_return_t w = state_writer_.write(d);
-  last_error_ = w == DDS_RETCODE_OK ? std::string() : dds::retcode_text(w);
-  return w == DDS_RETCODE_OK;
+  const dds::ReturnCode w = state_writer_.write(d);
+  last_error_ = w == dds::kRetOk ? std::string() : dds::retcode_text(w);
+  return w == dds::kRetOk;
 }
 
 bool DdsTransport::peer_gone() const {

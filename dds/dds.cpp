@@ -1,5 +1,6 @@
 #include "dds/dds.hpp"
 
+#include <dds/dds.h>
 #include <time.h>
 
 #include <cstring>
@@ -7,14 +8,48 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #include "dds/config.hpp"
 
 namespace cefc::dds {
 
-std::string retcode_text(dds_return_t rc) { return dds_strretcode(rc); }
+// The C++ types of dds.hpp are Cyclone's, value for value.
+static_assert(std::is_same_v<InstanceHandle, dds_instance_handle_t>);
+static_assert(std::is_same_v<EntityHandle, dds_entity_t>);
+static_assert(std::is_same_v<ReturnCode, dds_return_t>);
+static_assert(std::is_same_v<Time, dds_time_t>);
+static_assert(std::is_same_v<AttachToken, dds_attach_t>);
+static_assert(kRetOk == DDS_RETCODE_OK && kRetError == DDS_RETCODE_ERROR &&
+              kRetBadParameter == DDS_RETCODE_BAD_PARAMETER && kRetTimeout == DDS_RETCODE_TIMEOUT &&
+              kRetNotAllowedBySecurity == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+static_assert(kReadSample == DDS_READ_SAMPLE_STATE && kNotReadSample == DDS_NOT_READ_SAMPLE_STATE &&
+              kNewView == DDS_NEW_VIEW_STATE && kNotNewView == DDS_NOT_NEW_VIEW_STATE &&
+              kAliveInstance == DDS_ALIVE_INSTANCE_STATE &&
+              kNotAliveDisposedInstance == DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE &&
+              kNotAliveNoWritersInstance == DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE &&
+              kAnyState == DDS_ANY_STATE);
+static_assert(kDataAvailableStatus == DDS_DATA_AVAILABLE_STATUS &&
+              kLivelinessChangedStatus == DDS_LIVELINESS_CHANGED_STATUS &&
+              kPublicationMatchedStatus == DDS_PUBLICATION_MATCHED_STATUS &&
+              kSubscriptionMatchedStatus == DDS_SUBSCRIPTION_MATCHED_STATUS);
+static_assert(kInfinite.count() == DDS_INFINITY);
 
-void throw_dds_error(const std::string& what, dds_return_t rc) {
+// Qos's hidden state.
+struct Qos::Impl {
+  struct Deleter {
+    void operator()(dds_qos_t* q) const noexcept { dds_delete_qos(q); }
+  };
+  std::unique_ptr<dds_qos_t, Deleter> q{dds_create_qos()};
+};
+struct QosAccess {
+  static const dds_qos_t* get(const Qos& q) noexcept { return q.impl_->q.get(); }
+  static dds_qos_t* get(Qos& q) noexcept { return q.impl_->q.get(); }
+};
+
+std::string retcode_text(ReturnCode rc) { return dds_strretcode(rc); }
+
+void throw_dds_error(const std::string& what, ReturnCode rc) {
   throw std::runtime_error("cefc::dds: cannot " + what + ": " + retcode_text(rc) + " (" +
                            std::to_string(rc) + ")");
 }
@@ -112,6 +147,55 @@ std::array<std::uint8_t, 16> guid_bytes(const dds_guid_t& g) {
   return out;
 }
 
+SampleInfo from_c(const dds_sample_info_t& c) noexcept {
+  SampleInfo i;
+  i.valid_data = c.valid_data;
+  i.sample_state = c.sample_state == DDS_SST_READ ? SampleState::kRead : SampleState::kNotRead;
+  i.view_state = c.view_state == DDS_VST_NEW ? ViewState::kNew : ViewState::kNotNew;
+  i.instance_state = c.instance_state == DDS_IST_ALIVE ? InstanceState::kAlive
+                     : c.instance_state == DDS_IST_NOT_ALIVE_DISPOSED
+                         ? InstanceState::kNotAliveDisposed
+                         : InstanceState::kNotAliveNoWriters;
+  i.source_timestamp = c.source_timestamp;
+  i.instance_handle = c.instance_handle;
+  i.publication_handle = c.publication_handle;
+  return i;
+}
+
+// take/read with the C sample infos converted into `infos`.
+dds_return_t take_or_read(dds_entity_t reader, void** ptrs, SampleInfo* infos, std::size_t n,
+                          std::uint32_t mask, bool take) noexcept {
+  std::array<dds_sample_info_t, kMaxBatch> c{};
+  const auto max = static_cast<uint32_t>(n);
+  const dds_return_t rc = take ? dds_take_mask(reader, ptrs, c.data(), n, max, mask)
+                               : dds_read_mask(reader, ptrs, c.data(), n, max, mask);
+  for (dds_return_t j = 0; j < rc; ++j) infos[j] = from_c(c[static_cast<std::size_t>(j)]);
+  return rc;
+}
+
+// Describes and frees a matched endpoint (nullptr: nullopt).
+std::optional<PublicationInfo> endpoint_info(dds_builtintopic_endpoint_t* ep, InstanceHandle ih) {
+  if (ep == nullptr) return std::nullopt;
+  PublicationInfo info;
+  info.handle = ih;
+  info.guid = guid_bytes(ep->key);
+  info.participant_guid = guid_bytes(ep->participant_key);
+  info.participant_handle = ep->participant_instance_handle;
+  if (ep->topic_name) info.topic_name = ep->topic_name;
+  if (ep->type_name) info.type_name = ep->type_name;
+  uint32_t np = 0;
+  char** ps = nullptr;
+  if (ep->qos && dds_qget_partition(ep->qos, &np, &ps)) {
+    for (uint32_t i = 0; i < np; ++i) {
+      info.partitions.emplace_back(ps[i]);
+      dds_free(ps[i]);
+    }
+    dds_free(ps);
+  }
+  dds_builtintopic_free_endpoint(ep);
+  return info;
+}
+
 void poll_until(Duration timeout, const auto& done) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (!done() && std::chrono::steady_clock::now() < deadline) {
@@ -127,29 +211,36 @@ detail::Handle::~Handle() {
   if (h_ > 0) dds_delete(h_);
 }
 
-void Entity::set_status_mask(std::uint32_t mask) const {
+void detail::return_loan(EntityHandle reader, void** ptrs, std::int32_t n) noexcept {
+  dds_return_loan(reader, ptrs, n);
+}
+
+void Entity::set_status_mask(StatusMask mask) const {
   check_rc(dds_set_status_mask(handle(), mask), "set status mask");
 }
 
 // ---- Qos ----
 
-Qos::Qos() : q_(dds_create_qos()) {}
-Qos::Qos(const Qos& other) : q_(dds_create_qos()) {
-  if (other.q_) dds_copy_qos(q_.get(), other.q_.get());
+Qos::Qos() : impl_(std::make_unique<Impl>()) {}
+Qos::Qos(const Qos& other) : impl_(std::make_unique<Impl>()) {
+  if (other.impl_) dds_copy_qos(impl_->q.get(), other.impl_->q.get());
 }
 Qos& Qos::operator=(const Qos& other) {
   if (this != &other) {
     Qos tmp(other);
-    q_ = std::move(tmp.q_);
+    impl_ = std::move(tmp.impl_);
   }
   return *this;
 }
+Qos::Qos(Qos&&) noexcept = default;
+Qos& Qos::operator=(Qos&&) noexcept = default;
+Qos::~Qos() = default;
 Qos& Qos::reliable(Duration max_blocking) {
-  dds_qset_reliability(q_.get(), DDS_RELIABILITY_RELIABLE, to_dds(max_blocking));
+  dds_qset_reliability(QosAccess::get(*this), DDS_RELIABILITY_RELIABLE, to_dds(max_blocking));
   return *this;
 }
 Qos& Qos::best_effort() {
-  dds_qset_reliability(q_.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_reliability(QosAccess::get(*this), DDS_RELIABILITY_BEST_EFFORT, 0);
   return *this;
 }
 Qos& Qos::keep_last(std::int32_t depth) {
@@ -157,34 +248,34 @@ Qos& Qos::keep_last(std::int32_t depth) {
     throw std::invalid_argument("cefc::dds::Qos::keep_last: depth " + std::to_string(depth) +
                                 " must be >= 1");
   }
-  dds_qset_history(q_.get(), DDS_HISTORY_KEEP_LAST, depth);
+  dds_qset_history(QosAccess::get(*this), DDS_HISTORY_KEEP_LAST, depth);
   return *this;
 }
 Qos& Qos::keep_all() {
-  dds_qset_history(q_.get(), DDS_HISTORY_KEEP_ALL, 0);
+  dds_qset_history(QosAccess::get(*this), DDS_HISTORY_KEEP_ALL, 0);
   return *this;
 }
 Qos& Qos::durability(Durability kind) {
-  dds_qset_durability(q_.get(), kind == Durability::kVolatile ? DDS_DURABILITY_VOLATILE
+  dds_qset_durability(QosAccess::get(*this), kind == Durability::kVolatile ? DDS_DURABILITY_VOLATILE
                                                               : DDS_DURABILITY_TRANSIENT_LOCAL);
   return *this;
 }
 Qos& Qos::deadline(Duration period) {
-  dds_qset_deadline(q_.get(), to_dds(period));
+  dds_qset_deadline(QosAccess::get(*this), to_dds(period));
   return *this;
 }
 Qos& Qos::liveliness(Liveliness kind, Duration lease) {
   dds_liveliness_kind_t k = DDS_LIVELINESS_AUTOMATIC;
   if (kind == Liveliness::kManualByParticipant) k = DDS_LIVELINESS_MANUAL_BY_PARTICIPANT;
   if (kind == Liveliness::kManualByTopic) k = DDS_LIVELINESS_MANUAL_BY_TOPIC;
-  dds_qset_liveliness(q_.get(), k, to_dds(lease));
+  dds_qset_liveliness(QosAccess::get(*this), k, to_dds(lease));
   return *this;
 }
 Qos& Qos::partitions(const std::vector<std::string>& names) {
   std::vector<const char*> ps;
   ps.reserve(names.size());
   for (const auto& n : names) ps.push_back(n.c_str());
-  dds_qset_partition(q_.get(), static_cast<uint32_t>(ps.size()), ps.data());
+  dds_qset_partition(QosAccess::get(*this), static_cast<uint32_t>(ps.size()), ps.data());
   return *this;
 }
 Qos Qos::lockstep() {
@@ -224,6 +315,12 @@ Participant::Participant(int domain_id, const std::string& config_xml) : domain_
   h_ = std::make_shared<const detail::Handle>(h, std::move(lease));
 }
 
+Guid Participant::guid() const {
+  dds_guid_t g{};
+  check_rc(dds_get_guid(handle(), &g), "get participant guid");
+  return guid_bytes(g);
+}
+
 namespace {
 Qos with_partitions(const Qos& qos, const std::vector<std::string>& partitions) {
   Qos q(qos);
@@ -240,7 +337,7 @@ std::string join(const std::vector<std::string>& v) {
 Publisher::Publisher(const Participant& participant, const std::vector<std::string>& partitions,
                      const Qos& qos) {
   const Qos q = with_partitions(qos, partitions);
-  const dds_entity_t h = dds_create_publisher(participant.handle(), q.get(), nullptr);
+  const dds_entity_t h = dds_create_publisher(participant.handle(), QosAccess::get(q), nullptr);
   check(h, "create publisher in partitions [" + join(partitions) + "]");
   h_ = std::make_shared<const detail::Handle>(h, participant.lifetime());
 }
@@ -248,16 +345,16 @@ Publisher::Publisher(const Participant& participant, const std::vector<std::stri
 Subscriber::Subscriber(const Participant& participant, const std::vector<std::string>& partitions,
                        const Qos& qos) {
   const Qos q = with_partitions(qos, partitions);
-  const dds_entity_t h = dds_create_subscriber(participant.handle(), q.get(), nullptr);
+  const dds_entity_t h = dds_create_subscriber(participant.handle(), QosAccess::get(q), nullptr);
   check(h, "create subscriber in partitions [" + join(partitions) + "]");
   h_ = std::make_shared<const detail::Handle>(h, participant.lifetime());
 }
 
-TopicBase::TopicBase(const Participant& participant, const dds_topic_descriptor_t* descriptor,
-                     std::string name, const Qos& qos)
+TopicBase::TopicBase(const Participant& participant, TypeDescriptor descriptor, std::string name,
+                     const Qos& qos)
     : name_(std::move(name)) {
-  const dds_entity_t h =
-      dds_create_topic(participant.handle(), descriptor, name_.c_str(), qos.get(), nullptr);
+  const dds_entity_t h = dds_create_topic(
+      participant.handle(), static_cast<const dds_topic_descriptor_t*>(descriptor.get()), name_.c_str(), QosAccess::get(qos), nullptr);
   check(h, "create topic \"" + name_ + "\"");
   h_ = std::make_shared<const detail::Handle>(h, participant.lifetime());
 }
@@ -265,26 +362,40 @@ TopicBase::TopicBase(const Participant& participant, const dds_topic_descriptor_
 // ---- Writer ----
 
 WriterBase::WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos) {
-  const dds_entity_t h = dds_create_writer(parent.handle(), topic.handle(), qos.get(), nullptr);
+  const dds_entity_t h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
   check(h, "create writer on topic \"" + topic.name() + "\"");
   h_ = std::make_shared<const detail::Handle>(h, parent.lifetime(), topic.lifetime());
 }
 
-dds_publication_matched_status_t WriterBase::publication_matched() const {
+PublicationMatchedStatus WriterBase::publication_matched() const {
   dds_publication_matched_status_t s{};
   check_rc(dds_get_publication_matched_status(handle(), &s), "get publication matched status");
-  return s;
+  return {s.total_count, s.total_count_change, s.current_count, s.current_count_change,
+          s.last_subscription_handle};
 }
-dds_offered_deadline_missed_status_t WriterBase::offered_deadline_missed() const {
+DeadlineMissedStatus WriterBase::offered_deadline_missed() const {
   dds_offered_deadline_missed_status_t s{};
   check_rc(dds_get_offered_deadline_missed_status(handle(), &s),
            "get offered deadline missed status");
-  return s;
+  return {s.total_count, s.total_count_change, s.last_instance_handle};
 }
-dds_liveliness_lost_status_t WriterBase::liveliness_lost() const {
+LivelinessLostStatus WriterBase::liveliness_lost() const {
   dds_liveliness_lost_status_t s{};
   check_rc(dds_get_liveliness_lost_status(handle(), &s), "get liveliness lost status");
-  return s;
+  return {s.total_count, s.total_count_change};
+}
+ReturnCode WriterBase::assert_liveliness() const noexcept { return dds_assert_liveliness(handle()); }
+ReturnCode WriterBase::write_raw(const void* sample) const noexcept {
+  return dds_write(handle(), sample);
+}
+ReturnCode WriterBase::write_raw(const void* sample, Time source_ts) const noexcept {
+  return dds_write_ts(handle(), sample, source_ts);
+}
+ReturnCode WriterBase::unregister_raw(const void* sample) const noexcept {
+  return dds_unregister_instance(handle(), sample);
+}
+std::optional<PublicationInfo> WriterBase::matched_subscription(InstanceHandle ih) const {
+  return endpoint_info(dds_get_matched_subscription_data(handle(), ih), ih);
 }
 std::vector<InstanceHandle> WriterBase::matched_subscriptions() const {
   for (;;) {
@@ -311,31 +422,33 @@ int WriterBase::wait_for_readers(int n, Duration timeout) const {
 // ---- Reader ----
 
 ReaderBase::ReaderBase(const Entity& parent, const TopicBase& topic, const Qos& qos) {
-  const dds_entity_t h = dds_create_reader(parent.handle(), topic.handle(), qos.get(), nullptr);
+  const dds_entity_t h = dds_create_reader(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
   check(h, "create reader on topic \"" + topic.name() + "\"");
   h_ = std::make_shared<const detail::Handle>(h, parent.lifetime(), topic.lifetime());
 }
 
-dds_subscription_matched_status_t ReaderBase::subscription_matched() const {
+SubscriptionMatchedStatus ReaderBase::subscription_matched() const {
   dds_subscription_matched_status_t s{};
   check_rc(dds_get_subscription_matched_status(handle(), &s), "get subscription matched status");
-  return s;
+  return {s.total_count, s.total_count_change, s.current_count, s.current_count_change,
+          s.last_publication_handle};
 }
-dds_liveliness_changed_status_t ReaderBase::liveliness_changed() const {
+LivelinessChangedStatus ReaderBase::liveliness_changed() const {
   dds_liveliness_changed_status_t s{};
   check_rc(dds_get_liveliness_changed_status(handle(), &s), "get liveliness changed status");
-  return s;
+  return {s.alive_count, s.not_alive_count, s.alive_count_change, s.not_alive_count_change,
+          s.last_publication_handle};
 }
-dds_requested_deadline_missed_status_t ReaderBase::requested_deadline_missed() const {
+DeadlineMissedStatus ReaderBase::requested_deadline_missed() const {
   dds_requested_deadline_missed_status_t s{};
   check_rc(dds_get_requested_deadline_missed_status(handle(), &s),
            "get requested deadline missed status");
-  return s;
+  return {s.total_count, s.total_count_change, s.last_instance_handle};
 }
-dds_sample_lost_status_t ReaderBase::sample_lost() const {
+SampleLostStatus ReaderBase::sample_lost() const {
   dds_sample_lost_status_t s{};
   check_rc(dds_get_sample_lost_status(handle(), &s), "get sample lost status");
-  return s;
+  return {s.total_count, s.total_count_change};
 }
 std::vector<InstanceHandle> ReaderBase::matched_publications() const {
   for (;;) {
@@ -351,26 +464,7 @@ std::vector<InstanceHandle> ReaderBase::matched_publications() const {
   }
 }
 std::optional<PublicationInfo> ReaderBase::matched_publication(InstanceHandle ih) const {
-  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(handle(), ih);
-  if (ep == nullptr) return std::nullopt;
-  PublicationInfo info;
-  info.handle = ih;
-  info.guid = guid_bytes(ep->key);
-  info.participant_guid = guid_bytes(ep->participant_key);
-  info.participant_handle = ep->participant_instance_handle;
-  if (ep->topic_name) info.topic_name = ep->topic_name;
-  if (ep->type_name) info.type_name = ep->type_name;
-  uint32_t np = 0;
-  char** ps = nullptr;
-  if (ep->qos && dds_qget_partition(ep->qos, &np, &ps)) {
-    for (uint32_t i = 0; i < np; ++i) {
-      info.partitions.emplace_back(ps[i]);
-      dds_free(ps[i]);
-    }
-    dds_free(ps);
-  }
-  dds_builtintopic_free_endpoint(ep);
-  return info;
+  return endpoint_info(dds_get_matched_publication_data(handle(), ih), ih);
 }
 int ReaderBase::wait_for_writers(int n, Duration timeout) const {
   int count = 0;
@@ -381,26 +475,22 @@ int ReaderBase::wait_for_writers(int n, Duration timeout) const {
   return count;
 }
 
-dds_return_t ReaderBase::take_raw(void* samples, std::size_t size, std::size_t n,
-                                  SampleInfo* infos, std::uint32_t mask, bool take) const noexcept {
+ReturnCode ReaderBase::take_raw(void* samples, std::size_t size, std::size_t n, SampleInfo* infos,
+                                StateMask mask, bool take) const noexcept {
   n = std::min(n, kMaxBatch);
   if (n == 0) return 0;
   std::array<void*, kMaxBatch> ptrs{};
   auto* bytes = static_cast<unsigned char*>(samples);
   for (std::size_t i = 0; i < n; ++i) ptrs[i] = bytes + i * size;
-  const auto max = static_cast<uint32_t>(n);
-  return take ? dds_take_mask(handle(), ptrs.data(), infos, n, max, mask)
-              : dds_read_mask(handle(), ptrs.data(), infos, n, max, mask);
+  return take_or_read(handle(), ptrs.data(), infos, n, mask, take);
 }
 
-dds_return_t ReaderBase::loan_into(void** ptrs, SampleInfo* infos, std::size_t max,
-                                   std::uint32_t mask, bool take) const noexcept {
+ReturnCode ReaderBase::loan_into(void** ptrs, SampleInfo* infos, std::size_t max, StateMask mask,
+                                 bool take) const noexcept {
   max = std::min(max, kMaxBatch);
   if (max == 0) return 0;
   ptrs[0] = nullptr;  // NULL first pointer: Cyclone lends its own buffer
-  const auto m = static_cast<uint32_t>(max);
-  return take ? dds_take_mask(handle(), ptrs, infos, max, m, mask)
-              : dds_read_mask(handle(), ptrs, infos, max, m, mask);
+  return take_or_read(handle(), ptrs, infos, max, mask, take);
 }
 
 // ---- Conditions and waitsets ----
@@ -410,12 +500,18 @@ GuardCondition::GuardCondition(const Participant& participant) {
   check(h, "create guard condition");
   h_ = std::make_shared<const detail::Handle>(h, participant.lifetime());
 }
+ReturnCode GuardCondition::trigger() const noexcept {
+  return dds_set_guardcondition(handle(), true);
+}
+ReturnCode GuardCondition::reset() const noexcept {
+  return dds_set_guardcondition(handle(), false);
+}
 bool GuardCondition::triggered() const noexcept {
   bool t = false;
   return dds_read_guardcondition(handle(), &t) == DDS_RETCODE_OK && t;
 }
 
-ReadCondition::ReadCondition(const ReaderBase& reader, std::uint32_t mask) {
+ReadCondition::ReadCondition(const ReaderBase& reader, StateMask mask) {
   const dds_entity_t h = dds_create_readcondition(reader.handle(), mask);
   check(h, "create read condition");
   h_ = std::make_shared<const detail::Handle>(h, reader.lifetime());
@@ -426,16 +522,16 @@ WaitSet::WaitSet(const Participant& participant) {
   check(h, "create waitset");
   h_ = std::make_shared<const detail::Handle>(h, participant.lifetime());
 }
-void WaitSet::attach(const Entity& e, dds_attach_t token) {
+void WaitSet::attach(const Entity& e, AttachToken token) {
   check_rc(dds_waitset_attach(handle(), e.handle(), token), "attach to waitset");
 }
 void WaitSet::detach(const Entity& e) {
   check_rc(dds_waitset_detach(handle(), e.handle()), "detach from waitset");
 }
-dds_return_t WaitSet::wait(std::span<dds_attach_t> triggered, Duration timeout) const noexcept {
+ReturnCode WaitSet::wait(std::span<AttachToken> triggered, Duration timeout) const noexcept {
   return dds_waitset_wait(handle(), triggered.data(), triggered.size(), to_dds(timeout));
 }
-dds_return_t WaitSet::wait(Duration timeout) const noexcept {
+ReturnCode WaitSet::wait(Duration timeout) const noexcept {
   return dds_waitset_wait(handle(), nullptr, 0, to_dds(timeout));
 }
 

@@ -14,14 +14,18 @@
 //
 // Errors. Creating an entity throws std::runtime_error naming what was being created
 // and dds_strretcode's text; invalid arguments throw std::invalid_argument. The data
-// path (write, take, read, wait) never throws: it returns the dds_return_t.
+// path (write, take, read, wait) never throws: it returns a ReturnCode (>= 0: success
+// or a count; < 0: one of the kRet* codes, Cyclone's DDS_RETCODE_* values).
+//
+// C API. This header does not include <dds/dds.h>: its signatures use the small C++
+// types below (ReturnCode, EntityHandle, SampleInfo, the status structs, StateMask),
+// and the C API is called only in dds/*.cpp (dds/dds.cpp checks that every constant
+// here equals Cyclone's). Generated types enter through TypeDescriptor (idl/).
 //
 // Network safety: a Participant always runs on an explicit config (make_config_xml in
 // dds/config.hpp, loopback and unicast by default), never on Cyclone's defaults or on
 // the CYCLONEDDS_URI environment variable.
 #pragma once
-
-#include <dds/dds.h>
 
 #include <algorithm>
 #include <array>
@@ -38,34 +42,136 @@
 namespace cefc::dds {
 
 using Duration = std::chrono::nanoseconds;
-using InstanceHandle = dds_instance_handle_t;
-/// Per-sample metadata: valid_data, source_timestamp [ns, CLOCK_REALTIME of the
-/// writer], instance and publication handles, sample/instance states.
-using SampleInfo = dds_sample_info_t;
+/// An instance or publication handle (Cyclone's dds_instance_handle_t).
+using InstanceHandle = std::uint64_t;
+/// An entity handle (Cyclone's dds_entity_t): > 0 valid.
+using EntityHandle = std::int32_t;
+/// A source timestamp [ns since the epoch, CLOCK_REALTIME of the writer].
+using Time = std::int64_t;
+/// What a WaitSet returns for an attached entity that triggered.
+using AttachToken = std::intptr_t;
+/// The result of a data-path call: >= 0 success (or a count), < 0 an error code.
+using ReturnCode = std::int32_t;
+inline constexpr ReturnCode kRetOk = 0;                     ///< DDS_RETCODE_OK
+inline constexpr ReturnCode kRetError = -1;                 ///< DDS_RETCODE_ERROR
+inline constexpr ReturnCode kRetBadParameter = -3;          ///< DDS_RETCODE_BAD_PARAMETER
+inline constexpr ReturnCode kRetTimeout = -10;              ///< DDS_RETCODE_TIMEOUT
+inline constexpr ReturnCode kRetNotAllowedBySecurity = -13; ///< DDS_RETCODE_NOT_ALLOWED_BY_SECURITY
 
-inline constexpr Duration kInfinite{DDS_INFINITY};
+/// Sample, view and instance states (DDS 1.4 2.2.2.5.1).
+enum class SampleState : std::uint8_t { kRead, kNotRead };
+enum class ViewState : std::uint8_t { kNew, kNotNew };
+enum class InstanceState : std::uint8_t { kAlive, kNotAliveDisposed, kNotAliveNoWriters };
+
+/// Which samples a take/read or a ReadCondition selects: an OR of one or more bits per
+/// group (none of a group: any of it). The bits are Cyclone's DDS_*_STATE values.
+using StateMask = std::uint32_t;
+inline constexpr StateMask kReadSample = 1u;
+inline constexpr StateMask kNotReadSample = 2u;
+inline constexpr StateMask kNewView = 4u;
+inline constexpr StateMask kNotNewView = 8u;
+inline constexpr StateMask kAliveInstance = 16u;
+inline constexpr StateMask kNotAliveDisposedInstance = 32u;
+inline constexpr StateMask kNotAliveNoWritersInstance = 64u;
+inline constexpr StateMask kAnySampleState = kReadSample | kNotReadSample;
+inline constexpr StateMask kAnyViewState = kNewView | kNotNewView;
+inline constexpr StateMask kAnyInstanceState =
+    kAliveInstance | kNotAliveDisposedInstance | kNotAliveNoWritersInstance;
+inline constexpr StateMask kAnyState = kAnySampleState | kAnyViewState | kAnyInstanceState;
+
+/// Which statuses make an entity trigger in a waitset (Cyclone's DDS_*_STATUS bits).
+using StatusMask = std::uint32_t;
+inline constexpr StatusMask kDataAvailableStatus = 1u << 8;         ///< DDS_DATA_AVAILABLE_STATUS
+inline constexpr StatusMask kLivelinessChangedStatus = 1u << 10;    ///< DDS_LIVELINESS_CHANGED_STATUS
+inline constexpr StatusMask kPublicationMatchedStatus = 1u << 11;   ///< DDS_PUBLICATION_MATCHED_STATUS
+inline constexpr StatusMask kSubscriptionMatchedStatus = 1u << 12;  ///< DDS_SUBSCRIPTION_MATCHED_STATUS
+
+/// Per-sample metadata.
+struct SampleInfo {
+  bool valid_data = false;           ///< false: only the key fields are set (dispose, unregister)
+  SampleState sample_state = SampleState::kNotRead;
+  ViewState view_state = ViewState::kNew;
+  InstanceState instance_state = InstanceState::kAlive;
+  Time source_timestamp = 0;         ///< [ns, CLOCK_REALTIME of the writer]
+  InstanceHandle instance_handle = 0;
+  InstanceHandle publication_handle = 0;  ///< the writer, as matched locally
+};
+
+/// Status counters (DDS 1.4 2.2.4.1): total_count since creation, *_change since the
+/// last read of the status (reading resets the changes).
+struct PublicationMatchedStatus {
+  std::uint32_t total_count = 0;
+  std::int32_t total_count_change = 0;
+  std::uint32_t current_count = 0;  ///< readers matched now
+  std::int32_t current_count_change = 0;
+  InstanceHandle last_subscription_handle = 0;
+};
+struct SubscriptionMatchedStatus {
+  std::uint32_t total_count = 0;
+  std::int32_t total_count_change = 0;
+  std::uint32_t current_count = 0;  ///< writers matched now
+  std::int32_t current_count_change = 0;
+  InstanceHandle last_publication_handle = 0;
+};
+/// Offered (writer) or requested (reader) deadline missed.
+struct DeadlineMissedStatus {
+  std::uint32_t total_count = 0;
+  std::int32_t total_count_change = 0;
+  InstanceHandle last_instance_handle = 0;
+};
+struct LivelinessLostStatus {
+  std::uint32_t total_count = 0;
+  std::int32_t total_count_change = 0;
+};
+struct LivelinessChangedStatus {
+  std::uint32_t alive_count = 0;      ///< matched writers alive now
+  std::uint32_t not_alive_count = 0;  ///< matched writers whose liveliness was lost
+  std::int32_t alive_count_change = 0;
+  std::int32_t not_alive_count_change = 0;
+  InstanceHandle last_publication_handle = 0;
+};
+struct SampleLostStatus {
+  std::uint32_t total_count = 0;
+  std::int32_t total_count_change = 0;
+};
+
+inline constexpr Duration kInfinite{INT64_MAX};  ///< DDS_INFINITY
 /// Most samples one take/read call moves (buffers of pointers live on the stack).
 inline constexpr std::size_t kMaxBatch = 32;
 
 /// Throws std::runtime_error("cefc::dds: cannot <what>: <dds_strretcode(rc)> (rc)").
-[[noreturn]] void throw_dds_error(const std::string& what, dds_return_t rc);
+[[noreturn]] void throw_dds_error(const std::string& what, ReturnCode rc);
 /// dds_strretcode as a std::string.
-std::string retcode_text(dds_return_t rc);
+std::string retcode_text(ReturnCode rc);
+
+/// A DDS GUID (16 bytes: a 12-byte participant prefix, then the entity id).
+using Guid = std::array<std::uint8_t, 16>;
+
+/// An idlc-generated type descriptor (the address of a `<module>_<type>_desc`), made
+/// in idl/ where the generated header is included. Opaque here.
+class TypeDescriptor {
+ public:
+  explicit constexpr TypeDescriptor(const void* generated) noexcept : p_(generated) {}
+  const void* get() const noexcept { return p_; }
+
+ private:
+  const void* p_;
+};
 
 namespace detail {
 /// Owns one entity handle and keeps the handles it was created from alive.
 class Handle {
  public:
-  Handle(dds_entity_t h, std::shared_ptr<const void> parent,
+  Handle(EntityHandle h, std::shared_ptr<const void> parent,
          std::shared_ptr<const void> other = nullptr) noexcept
       : h_(h), parent_(std::move(parent)), other_(std::move(other)) {}
   ~Handle();
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
-  dds_entity_t get() const noexcept { return h_; }
+  EntityHandle get() const noexcept { return h_; }
 
  private:
-  dds_entity_t h_;
+  EntityHandle h_;
   std::shared_ptr<const void> parent_;  // released after h_ is deleted
   std::shared_ptr<const void> other_;   // e.g. the topic of a reader or writer
 };
@@ -82,12 +188,12 @@ class Entity {
   ~Entity() = default;
 
   /// The raw handle (0 after a move), for C calls this layer does not wrap.
-  dds_entity_t handle() const noexcept { return h_ ? h_->get() : 0; }
+  EntityHandle handle() const noexcept { return h_ ? h_->get() : 0; }
   explicit operator bool() const noexcept { return static_cast<bool>(h_); }
   /// Shared lifetime of the handle, for entities created from this one.
   const detail::HandlePtr& lifetime() const noexcept { return h_; }
-  /// Which statuses trigger this entity in a waitset (DDS_*_STATUS bits).
-  void set_status_mask(std::uint32_t mask) const;
+  /// Which statuses trigger this entity in a waitset.
+  void set_status_mask(StatusMask mask) const;
 
  protected:
   Entity() = default;
@@ -105,9 +211,9 @@ class Qos {
   Qos();
   Qos(const Qos& other);
   Qos& operator=(const Qos& other);
-  Qos(Qos&&) noexcept = default;
-  Qos& operator=(Qos&&) noexcept = default;
-  ~Qos() = default;
+  Qos(Qos&&) noexcept;
+  Qos& operator=(Qos&&) noexcept;
+  ~Qos();
 
   /// Reliable; a write blocks at most max_blocking when the history is full.
   Qos& reliable(Duration max_blocking = std::chrono::milliseconds(100));
@@ -122,18 +228,15 @@ class Qos {
   /// Partition names (publisher or subscriber QoS; patterns * ? allowed on either side).
   Qos& partitions(const std::vector<std::string>& names);
 
-  const dds_qos_t* get() const noexcept { return q_.get(); }
-
   /// Lockstep streams: reliable (1 s max blocking), keep-last 16, volatile.
   static Qos lockstep();
   /// Realtime state: best-effort, keep-last 1, volatile, deadline = 2 periods.
   static Qos realtime(Duration period);
 
  private:
-  struct Deleter {
-    void operator()(dds_qos_t* q) const noexcept { dds_delete_qos(q); }
-  };
-  std::unique_ptr<dds_qos_t, Deleter> q_;
+  friend struct QosAccess;  // dds/dds.cpp: the dds_qos_t behind it
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// A domain participant on an explicit Cyclone config.
@@ -148,6 +251,8 @@ class Participant : public Entity {
  public:
   explicit Participant(int domain_id, const std::string& config_xml = {});
   int domain_id() const noexcept { return domain_id_; }
+  /// The participant's GUID (its first 12 bytes prefix the GUIDs of its endpoints).
+  Guid guid() const;
 
  private:
   int domain_id_ = -1;
@@ -169,7 +274,7 @@ class Subscriber : public Entity {
 
 /// Maps a sample type to its generated descriptor and default topic name. Specialized
 /// in idl/wire.hpp (wire types) and idl/adapter.hpp (plain structs):
-///   static const dds_topic_descriptor_t* descriptor();
+///   static TypeDescriptor descriptor();
 ///   static constexpr const char* kTopicName;
 template <class T>
 struct TopicTraits;
@@ -179,7 +284,7 @@ class TopicBase : public Entity {
   const std::string& name() const noexcept { return name_; }
 
  protected:
-  TopicBase(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+  TopicBase(const Participant& participant, TypeDescriptor descriptor,
             std::string name, const Qos& qos);
 
  private:
@@ -194,22 +299,40 @@ class Topic : public TopicBase {
       : TopicBase(participant, TopicTraits<T>::descriptor(), std::move(name), qos) {}
 };
 
+/// What an endpoint knows of a matched remote endpoint (a reader of a writer, from
+/// DCPSPublication; a writer of a reader, from DCPSSubscription).
+struct PublicationInfo {
+  InstanceHandle handle = 0;                ///< the matched endpoint's instance handle
+  Guid guid{};                              ///< its GUID
+  Guid participant_guid{};
+  InstanceHandle participant_handle = 0;    ///< its participant, as seen locally
+  std::string topic_name;
+  std::string type_name;
+  std::vector<std::string> partitions;      ///< of its publisher or subscriber
+};
+
 /// Untyped writer operations.
 class WriterBase : public Entity {
  public:
-  dds_publication_matched_status_t publication_matched() const;
-  dds_offered_deadline_missed_status_t offered_deadline_missed() const;
-  dds_liveliness_lost_status_t liveliness_lost() const;
+  PublicationMatchedStatus publication_matched() const;
+  DeadlineMissedStatus offered_deadline_missed() const;
+  LivelinessLostStatus liveliness_lost() const;
   /// Instance handles of the matched readers.
   std::vector<InstanceHandle> matched_subscriptions() const;
+  /// The matched reader's description, or nullopt if ih is not a matched reader.
+  std::optional<PublicationInfo> matched_subscription(InstanceHandle ih) const;
   /// Polls (1 ms) until at least n readers are matched or timeout passes; returns the
   /// last matched count.
   int wait_for_readers(int n, Duration timeout) const;
   /// For MANUAL_BY_* liveliness: asserts this writer is alive.
-  dds_return_t assert_liveliness() const noexcept { return dds_assert_liveliness(handle()); }
+  ReturnCode assert_liveliness() const noexcept;
 
  protected:
   WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos);
+  /// dds_write / dds_write_ts / dds_unregister_instance of one sample of the topic's type.
+  ReturnCode write_raw(const void* sample) const noexcept;
+  ReturnCode write_raw(const void* sample, Time source_ts) const noexcept;
+  ReturnCode unregister_raw(const void* sample) const noexcept;
 };
 
 template <class T>
@@ -221,30 +344,23 @@ class Writer : public WriterBase {
   Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = {})
       : WriterBase(participant, topic, qos) {}
 
-  /// DDS_RETCODE_OK, or the error (e.g. DDS_RETCODE_TIMEOUT when reliable and blocked).
-  dds_return_t write(const T& sample) const noexcept { return dds_write(handle(), &sample); }
+  /// kRetOk, or the error (e.g. kRetTimeout when reliable and blocked).
+  ReturnCode write(const T& sample) const noexcept { return write_raw(&sample); }
   /// With an explicit source timestamp [ns].
-  dds_return_t write(const T& sample, dds_time_t source_ts) const noexcept {
-    return dds_write_ts(handle(), &sample, source_ts);
+  ReturnCode write(const T& sample, Time source_ts) const noexcept {
+    return write_raw(&sample, source_ts);
   }
-  /// Unregisters the sample's instance (readers see NOT_ALIVE_NO_WRITERS).
-  dds_return_t unregister(const T& sample) const noexcept {
-    return dds_unregister_instance(handle(), &sample);
-  }
+  /// Unregisters the sample's instance (readers see kNotAliveNoWriters).
+  ReturnCode unregister(const T& sample) const noexcept { return unregister_raw(&sample); }
 };
 
-/// What a reader knows of a matched writer (from DCPSPublication).
-struct PublicationInfo {
-  InstanceHandle handle = 0;                ///< the writer's instance handle
-  std::array<std::uint8_t, 16> guid{};      ///< the writer's GUID
-  std::array<std::uint8_t, 16> participant_guid{};
-  InstanceHandle participant_handle = 0;    ///< the writer's participant, as seen locally
-  std::string topic_name;
-  std::string type_name;
-  std::vector<std::string> partitions;      ///< of the writer's publisher
-};
 
 class ReaderBase;
+
+namespace detail {
+/// dds_return_loan of n samples lent by reader.
+void return_loan(EntityHandle reader, void** ptrs, std::int32_t n) noexcept;
+}  // namespace detail
 
 /// Samples on loan from a reader; returns the loan when destroyed. Move-only.
 /// Iterate with `for (const auto& [sample, info] : loan)`; check info.valid_data.
@@ -295,8 +411,8 @@ class Loan {
   /// Number of samples (0 on error; see status()).
   std::size_t size() const noexcept { return rc_ > 0 ? static_cast<std::size_t>(rc_) : 0; }
   bool empty() const noexcept { return size() == 0; }
-  /// The take/read result: the count, or a negative dds_return_t.
-  dds_return_t status() const noexcept { return rc_; }
+  /// The take/read result: the count, or a negative ReturnCode.
+  ReturnCode status() const noexcept { return rc_; }
   const T& operator[](std::size_t i) const noexcept { return *static_cast<const T*>(ptrs_[i]); }
   const SampleInfo& info(std::size_t i) const noexcept { return infos_[i]; }
   iterator begin() const { return {this, 0}; }
@@ -306,22 +422,22 @@ class Loan {
   friend class ReaderBase;
   Loan() = default;
   void release() noexcept {
-    if (rc_ > 0 && reader_) dds_return_loan(reader_->get(), ptrs_.data(), rc_);
+    if (rc_ > 0 && reader_) detail::return_loan(reader_->get(), ptrs_.data(), rc_);
     rc_ = 0;
   }
   detail::HandlePtr reader_;
   std::array<void*, kMaxBatch> ptrs_{};
   std::array<SampleInfo, kMaxBatch> infos_{};
-  dds_return_t rc_ = 0;
+  ReturnCode rc_ = 0;
 };
 
 /// Untyped reader operations.
 class ReaderBase : public Entity {
  public:
-  dds_subscription_matched_status_t subscription_matched() const;
-  dds_liveliness_changed_status_t liveliness_changed() const;
-  dds_requested_deadline_missed_status_t requested_deadline_missed() const;
-  dds_sample_lost_status_t sample_lost() const;
+  SubscriptionMatchedStatus subscription_matched() const;
+  LivelinessChangedStatus liveliness_changed() const;
+  DeadlineMissedStatus requested_deadline_missed() const;
+  SampleLostStatus sample_lost() const;
   /// Instance handles of the matched writers (dds_get_matched_publications).
   std::vector<InstanceHandle> matched_publications() const;
   /// The matched writer's description, or nullopt if ih is not a matched writer.
@@ -333,10 +449,10 @@ class ReaderBase : public Entity {
  protected:
   ReaderBase(const Entity& parent, const TopicBase& topic, const Qos& qos);
   // Raw take/read into caller buffers; at most kMaxBatch samples.
-  dds_return_t take_raw(void* samples, std::size_t size, std::size_t n, SampleInfo* infos,
-                        std::uint32_t mask, bool take) const noexcept;
+  ReturnCode take_raw(void* samples, std::size_t size, std::size_t n, SampleInfo* infos,
+                      StateMask mask, bool take) const noexcept;
   template <class T>
-  Loan<T> loan_raw(std::size_t max, std::uint32_t mask, bool take) const noexcept {
+  Loan<T> loan_raw(std::size_t max, StateMask mask, bool take) const noexcept {
     Loan<T> l;
     l.reader_ = h_;
     l.rc_ = loan_into(l.ptrs_.data(), l.infos_.data(), max, mask, take);
@@ -344,8 +460,8 @@ class ReaderBase : public Entity {
   }
 
  private:
-  dds_return_t loan_into(void** ptrs, SampleInfo* infos, std::size_t max, std::uint32_t mask,
-                         bool take) const noexcept;
+  ReturnCode loan_into(void** ptrs, SampleInfo* infos, std::size_t max, StateMask mask,
+                       bool take) const noexcept;
 };
 
 template <class T>
@@ -358,23 +474,23 @@ class Reader : public ReaderBase {
       : ReaderBase(participant, topic, qos) {}
 
   /// Takes up to min(samples.size(), infos.size(), kMaxBatch) samples into the caller's
-  /// buffer; returns the count or a negative dds_return_t. mask: DDS_*_STATE bits.
-  dds_return_t take(std::span<T> samples, std::span<SampleInfo> infos,
-                    std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+  /// buffer; returns the count or a negative ReturnCode.
+  ReturnCode take(std::span<T> samples, std::span<SampleInfo> infos,
+                  StateMask mask = kAnyState) const noexcept {
     return take_raw(samples.data(), sizeof(T), std::min(samples.size(), infos.size()),
                     infos.data(), mask, true);
   }
   /// Like take, but leaves the samples in the reader (marked read).
-  dds_return_t read(std::span<T> samples, std::span<SampleInfo> infos,
-                    std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+  ReturnCode read(std::span<T> samples, std::span<SampleInfo> infos,
+                  StateMask mask = kAnyState) const noexcept {
     return take_raw(samples.data(), sizeof(T), std::min(samples.size(), infos.size()),
                     infos.data(), mask, false);
   }
   /// Takes up to max (<= kMaxBatch) samples on loan, without copying.
-  Loan<T> take_loan(std::size_t max = kMaxBatch, std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+  Loan<T> take_loan(std::size_t max = kMaxBatch, StateMask mask = kAnyState) const noexcept {
     return loan_raw<T>(max, mask, true);
   }
-  Loan<T> read_loan(std::size_t max = kMaxBatch, std::uint32_t mask = DDS_ANY_STATE) const noexcept {
+  Loan<T> read_loan(std::size_t max = kMaxBatch, StateMask mask = kAnyState) const noexcept {
     return loan_raw<T>(max, mask, false);
   }
 };
@@ -384,8 +500,8 @@ class Reader : public ReaderBase {
 class GuardCondition : public Entity {
  public:
   explicit GuardCondition(const Participant& participant);
-  dds_return_t trigger() const noexcept { return dds_set_guardcondition(handle(), true); }
-  dds_return_t reset() const noexcept { return dds_set_guardcondition(handle(), false); }
+  ReturnCode trigger() const noexcept;
+  ReturnCode reset() const noexcept;
   bool triggered() const noexcept;
 };
 
@@ -393,8 +509,7 @@ class GuardCondition : public Entity {
 class ReadCondition : public Entity {
  public:
   explicit ReadCondition(const ReaderBase& reader,
-                         std::uint32_t mask = DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
-                                              DDS_ANY_INSTANCE_STATE);
+                         StateMask mask = kNotReadSample | kAnyViewState | kAnyInstanceState);
 };
 
 /// Blocks a thread until one of the attached entities triggers. Attaching a reader or
@@ -404,12 +519,12 @@ class WaitSet : public Entity {
  public:
   explicit WaitSet(const Participant& participant);
   /// token comes back from wait() when e triggers. Throws on error (setup time).
-  void attach(const Entity& e, dds_attach_t token);
+  void attach(const Entity& e, AttachToken token);
   void detach(const Entity& e);
   /// Waits up to timeout; returns the number of triggered entities (0: timeout) with
-  /// their tokens in the first entries of triggered, or a negative dds_return_t.
-  dds_return_t wait(std::span<dds_attach_t> triggered, Duration timeout) const noexcept;
-  dds_return_t wait(Duration timeout) const noexcept;
+  /// their tokens in the first entries of triggered, or a negative ReturnCode.
+  ReturnCode wait(std::span<AttachToken> triggered, Duration timeout) const noexcept;
+  ReturnCode wait(Duration timeout) const noexcept;
 };
 
 /// CLOCK_MONOTONIC now [ns]: the stamp_ns of every message.

@@ -8,17 +8,17 @@ namespace cefc::dds {
 
 std::string robot_partition(int robot_id) { return "robot/" + std::to_string(robot_id); }
 
-const dds_topic_descriptor_t* TopicTraits<RobotStateData>::descriptor() {
-  return &cefc_msgs_RobotState_desc;
+TypeDescriptor TopicTraits<RobotStateData>::descriptor() {
+  return TypeDescriptor(&cefc_msgs_RobotState_desc);
 }
-const dds_topic_descriptor_t* TopicTraits<PoseData>::descriptor() {
-  return &cefc_msgs_PoseMeasurement_desc;
+TypeDescriptor TopicTraits<PoseData>::descriptor() {
+  return TypeDescriptor(&cefc_msgs_PoseMeasurement_desc);
 }
-const dds_topic_descriptor_t* TopicTraits<CommandData>::descriptor() {
-  return &cefc_msgs_VelocityCommand_desc;
+TypeDescriptor TopicTraits<CommandData>::descriptor() {
+  return TypeDescriptor(&cefc_msgs_VelocityCommand_desc);
 }
-const dds_topic_descriptor_t* TopicTraits<TickData>::descriptor() {
-  return &cefc_msgs_LockstepTick_desc;
+TypeDescriptor TopicTraits<TickData>::descriptor() {
+  return TypeDescriptor(&cefc_msgs_LockstepTick_desc);
 }
 
 // ---- plain -> wire ----
@@ -121,14 +121,14 @@ TickData from_msg(const TickMsg& m) noexcept {
 // ---- typed endpoints ----
 
 template <class P>
-dds_return_t TypedWriter<P>::write(const P& sample) const noexcept {
+ReturnCode TypedWriter<P>::write(const P& sample) const noexcept {
   const auto m = to_msg(sample);
-  return dds_write(handle(), &m);
+  return this->write_raw(&m);
 }
 
 template <class P>
-dds_return_t TypedReader<P>::take(std::span<P> out, std::span<SampleInfo> infos,
-                                  std::uint32_t mask) const noexcept {
+ReturnCode TypedReader<P>::take(std::span<P> out, std::span<SampleInfo> infos,
+                                StateMask mask) const noexcept {
   const auto loan = loan_raw<typename WireOf<P>::type>(std::min(out.size(), infos.size()), mask,
                                                        true);
   for (std::size_t j = 0; j < loan.size(); ++j) {
@@ -139,8 +139,8 @@ dds_return_t TypedReader<P>::take(std::span<P> out, std::span<SampleInfo> infos,
 }
 
 template <class P>
-dds_return_t TypedReader<P>::read(std::span<P> out, std::span<SampleInfo> infos,
-                                  std::uint32_t mask) const noexcept {
+ReturnCode TypedReader<P>::read(std::span<P> out, std::span<SampleInfo> infos,
+                                StateMask mask) const noexcept {
   const auto loan = loan_raw<typename WireOf<P>::type>(std::min(out.size(), infos.size()), mask,
                                                        false);
   for (std::size_t j = 0; j < loan.size(); ++j) {

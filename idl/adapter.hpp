@@ -77,22 +77,22 @@ std::string robot_partition(int robot_id);
 template <>
 struct TopicTraits<RobotStateData> {
   static constexpr const char* kTopicName = "cefc_RobotState";
-  static const dds_topic_descriptor_t* descriptor();
+  static TypeDescriptor descriptor();
 };
 template <>
 struct TopicTraits<PoseData> {
   static constexpr const char* kTopicName = "cefc_PoseMeasurement";
-  static const dds_topic_descriptor_t* descriptor();
+  static TypeDescriptor descriptor();
 };
 template <>
 struct TopicTraits<CommandData> {
   static constexpr const char* kTopicName = "cefc_VelocityCommand";
-  static const dds_topic_descriptor_t* descriptor();
+  static TypeDescriptor descriptor();
 };
 template <>
 struct TopicTraits<TickData> {
   static constexpr const char* kTopicName = "cefc_Tick";
-  static const dds_topic_descriptor_t* descriptor();
+  static TypeDescriptor descriptor();
 };
 
 /// Writer of a plain struct: converts to the wire type on the stack and writes.
@@ -103,8 +103,8 @@ class TypedWriter : public WriterBase {
       : WriterBase(publisher, topic, qos) {}
   TypedWriter(const Participant& participant, const Topic<P>& topic, const Qos& qos = {})
       : WriterBase(participant, topic, qos) {}
-  /// DDS_RETCODE_OK or the error; never throws.
-  dds_return_t write(const P& sample) const noexcept;
+  /// kRetOk or the error; never throws.
+  ReturnCode write(const P& sample) const noexcept;
 };
 
 /// Reader of a plain struct: takes wire samples on loan and converts them.
@@ -116,15 +116,15 @@ class TypedReader : public ReaderBase {
   TypedReader(const Participant& participant, const Topic<P>& topic, const Qos& qos = {})
       : ReaderBase(participant, topic, qos) {}
   /// Takes up to min(out.size(), infos.size(), kMaxBatch) samples; returns the count or
-  /// a negative dds_return_t. Samples with !infos[j].valid_data (dispose, unregister)
+  /// a negative ReturnCode. Samples with !infos[j].valid_data (dispose, unregister)
   /// carry only robot_id. Never throws.
-  dds_return_t take(std::span<P> out, std::span<SampleInfo> infos,
-                    std::uint32_t mask = DDS_ANY_STATE) const noexcept;
+  ReturnCode take(std::span<P> out, std::span<SampleInfo> infos,
+                  StateMask mask = kAnyState) const noexcept;
   /// Like take, but leaves the samples in the reader (marked read).
-  dds_return_t read(std::span<P> out, std::span<SampleInfo> infos,
-                    std::uint32_t mask = DDS_ANY_STATE) const noexcept;
-  /// Takes one sample: 1 (out, info set), 0 (nothing there) or a negative dds_return_t.
-  dds_return_t take_one(P& out, SampleInfo& info) const noexcept {
+  ReturnCode read(std::span<P> out, std::span<SampleInfo> infos,
+                  StateMask mask = kAnyState) const noexcept;
+  /// Takes one sample: 1 (out, info set), 0 (nothing there) or a negative ReturnCode.
+  ReturnCode take_one(P& out, SampleInfo& info) const noexcept {
     return take(std::span<P>(&out, 1), std::span<SampleInfo>(&info, 1));
   }
 };

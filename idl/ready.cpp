@@ -13,7 +13,7 @@ using ReadyMsg = cefc_msgs_Ready;
 template <>
 struct TopicTraits<ReadyMsg> {
   static constexpr const char* kTopicName = kReadyTopicName;
-  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_Ready_desc; }
+  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_Ready_desc); }
 };
 
 namespace {
@@ -38,9 +38,9 @@ ReadyAnnouncement::ReadyAnnouncement(const Participant& participant, ReadyRole r
   m.role = static_cast<std::int32_t>(role);
   m.id = id;
   m.stamp_ns = monotonic_ns();
-  const dds_return_t rc = impl_->writer.write(m);
-  if (rc != DDS_RETCODE_OK) {
-    throw std::runtime_error(std::string("announcing readiness failed: ") + dds_strretcode(rc));
+  const ReturnCode rc = impl_->writer.write(m);
+  if (rc != kRetOk) {
+    throw std::runtime_error("announcing readiness failed: " + retcode_text(rc));
   }
 }
 

@@ -17,22 +17,22 @@ using TickMsg = cefc_msgs_LockstepTick;
 template <>
 struct TopicTraits<RobotStateMsg> {
   static constexpr const char* kTopicName = TopicTraits<RobotStateData>::kTopicName;
-  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_RobotState_desc; }
+  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_RobotState_desc); }
 };
 template <>
 struct TopicTraits<PoseMsg> {
   static constexpr const char* kTopicName = TopicTraits<PoseData>::kTopicName;
-  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_PoseMeasurement_desc; }
+  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_PoseMeasurement_desc); }
 };
 template <>
 struct TopicTraits<CommandMsg> {
   static constexpr const char* kTopicName = TopicTraits<CommandData>::kTopicName;
-  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_VelocityCommand_desc; }
+  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_VelocityCommand_desc); }
 };
 template <>
 struct TopicTraits<TickMsg> {
   static constexpr const char* kTopicName = TopicTraits<TickData>::kTopicName;
-  static const dds_topic_descriptor_t* descriptor() { return &cefc_msgs_LockstepTick_desc; }
+  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_LockstepTick_desc); }
 };
 
 /// The wire type of each plain struct.

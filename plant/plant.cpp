@@ -212,7 +212,7 @@ class Plant {
     std::array<dds::CommandData, dds::kMaxBatch> buf;
     std::array<dds::SampleInfo, dds::kMaxBatch> infos;
     for (;;) {
-      const dds_return_t m = cmd_reader_.take(buf, infos);
+      const dds::ReturnCode m = cmd_reader_.take(buf, infos);
       if (m <= 0) return;
       for (int j = 0; j < m; ++j) {
         const auto& c = buf[static_cast<std::size_t>(j)];

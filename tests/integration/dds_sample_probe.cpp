@@ -91,7 +91,7 @@ int run_pub(const Args& a) {
     std::this_thread::sleep_until(t0 + k * period);
     s.tick = k;
     s.stamp_ns = dds::monotonic_ns();
-    if (w.write(s) != DDS_RETCODE_OK) ++failed;
+    if (w.write(s) != dds::kRetOk) ++failed;
   }
   // Let the last datagrams leave before the participant goes.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -117,9 +117,9 @@ int run_sub(const Args& a) {
     const std::int64_t now = dds::monotonic_ns();
     if (now >= end || (last_rx != 0 && now - last_rx > 2'000'000'000)) break;
     if (ws.wait(std::chrono::milliseconds(100)) <= 0) continue;
-    const dds_return_t n = r.take(buf, infos);
+    const dds::ReturnCode n = r.take(buf, infos);
     const std::int64_t rx = dds::monotonic_ns();
-    for (dds_return_t j = 0; j < n; ++j) {
+    for (dds::ReturnCode j = 0; j < n; ++j) {
       const auto& info = infos[static_cast<std::size_t>(j)];
       const auto& s = buf[static_cast<std::size_t>(j)];
       if (!info.valid_data || s.robot_id != 1) continue;

@@ -24,6 +24,8 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <optional>
 #include <vector>
 
 #include "idl/adapter.hpp"
@@ -38,16 +40,16 @@ constexpr std::int64_t kForgedStamp = -4242;
 
 // Matched endpoints of `e` (a reader: its writers; a writer: its readers) whose GUID
 // prefix (12 bytes: the participant) is not `own`'s.
-std::uint32_t foreign_matches(dds_entity_t e, bool reader, const dds_guid_t& own) {
-  dds_instance_handle_t ih[64];
-  const dds_return_t n = reader ? dds_get_matched_publications(e, ih, 64) : dds_get_matched_subscriptions(e, ih, 64);
+template <class Endpoint>
+std::uint32_t foreign_matches(const Endpoint& e, const dds::Guid& own) {
   std::uint32_t count = 0;
-  for (dds_return_t k = 0; k < std::min<dds_return_t>(n, 64); ++k) {
-    dds_builtintopic_endpoint_t* d = reader ? dds_get_matched_publication_data(e, ih[k])
-                                            : dds_get_matched_subscription_data(e, ih[k]);
-    if (d == nullptr) continue;
-    if (std::memcmp(d->participant_key.v, own.v, 12) != 0) ++count;
-    dds_builtintopic_free_endpoint(d);
+  auto count_foreign = [&](const std::optional<dds::PublicationInfo>& d) {
+    if (d && std::memcmp(d->participant_guid.data(), own.data(), 12) != 0) ++count;
+  };
+  if constexpr (std::is_base_of_v<dds::ReaderBase, Endpoint>) {
+    for (const auto ih : e.matched_publications()) count_foreign(e.matched_publication(ih));
+  } else {
+    for (const auto ih : e.matched_subscriptions()) count_foreign(e.matched_subscription(ih));
   }
   return count;
 }
@@ -121,8 +123,7 @@ int endpoint(const Args& a, const std::string& xml) {
 int hostile(const Args& a, const std::string& xml) {
   runtime::install_stop_handlers();
   dds::Participant p(a.domain, xml);
-  dds_guid_t own{};
-  if (dds_get_guid(p.handle(), &own) != DDS_RETCODE_OK) throw std::runtime_error("dds_get_guid");
+  const dds::Guid own = p.guid();
   dds::Topics t(p);
   std::vector<dds::Publisher> pubs;
   std::vector<dds::Subscriber> subs;
@@ -177,10 +178,10 @@ int hostile(const Args& a, const std::string& xml) {
       dds::SampleInfo si;
       while (tick_r.take_one(td, si) > 0) received += si.valid_data && td.stamp_ns != kForgedStamp ? 1 : 0;
     }
-    std::uint32_t mr = foreign_matches(tick_r.handle(), true, own), mw = 0;
-    for (const auto& r : state_r) mr += foreign_matches(r.handle(), true, own);
-    for (const auto& r : cmd_r) mr += foreign_matches(r.handle(), true, own);
-    for (const auto& r : pose_r) mr += foreign_matches(r.handle(), true, own);
+    std::uint32_t mr = foreign_matches(tick_r, own), mw = 0;
+    for (const auto& r : state_r) mr += foreign_matches(r, own);
+    for (const auto& r : cmd_r) mr += foreign_matches(r, own);
+    for (const auto& r : pose_r) mr += foreign_matches(r, own);
     if (!a.listen_only) {
       for (int r = 0; r <= a.robots; ++r) {
         const auto i = static_cast<size_t>(r);
@@ -199,17 +200,17 @@ int hostile(const Args& a, const std::string& xml) {
         c.tick = k;
         c.stamp_ns = kForgedStamp;
         c.v_world = core::Vec2(5.0, 5.0);
-        written += (state_w[i].write(s) == DDS_RETCODE_OK) + (pose_w[i].write(ps) == DDS_RETCODE_OK) +
-                   (cmd_w[i].write(c) == DDS_RETCODE_OK);
-        mw += foreign_matches(state_w[i].handle(), false, own) + foreign_matches(pose_w[i].handle(), false, own) +
-              foreign_matches(cmd_w[i].handle(), false, own);
+        written += (state_w[i].write(s) == dds::kRetOk) + (pose_w[i].write(ps) == dds::kRetOk) +
+                   (cmd_w[i].write(c) == dds::kRetOk);
+        mw += foreign_matches(state_w[i], own) + foreign_matches(pose_w[i], own) +
+              foreign_matches(cmd_w[i], own);
       }
       dds::TickData stop;
       stop.tick = k;
       stop.stamp_ns = kForgedStamp;
       stop.stop = true;
-      written += tick_w->write(stop) == DDS_RETCODE_OK;
-      mw += foreign_matches(tick_w->handle(), false, own);
+      written += tick_w->write(stop) == dds::kRetOk;
+      mw += foreign_matches(*tick_w, own);
     }
     matched_r = std::max(matched_r, mr);
     matched_w = std::max(matched_w, mw);

@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include <dds/dds.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "dds/dds.hpp"
 #include "run_test_support.hpp"
 
 namespace cefc::it {
@@ -202,7 +202,7 @@ TEST(AccessControl, RobotThreesIdentityIsRefusedInRobotOnesPartition) {
     } else {
       EXPECT_EQ(code, 3) << what;
       // dds_strretcode(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY), and the code.
-      EXPECT_NE(out.find("Not Allowed By Security (" + std::to_string(DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) + ")"),
+      EXPECT_NE(out.find("Not Allowed By Security (" + std::to_string(dds::kRetNotAllowedBySecurity) + ")"),
                 std::string::npos)
           << what;
     }

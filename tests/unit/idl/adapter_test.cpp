@@ -118,8 +118,8 @@ TEST(Adapter, PartitionNames) {
 
 TEST(Adapter, PlainAndWireTypesShareTopicAndDescriptor) {
   EXPECT_STREQ(TopicTraits<RobotStateData>::kTopicName, TopicTraits<RobotStateMsg>::kTopicName);
-  EXPECT_EQ(TopicTraits<RobotStateData>::descriptor(), TopicTraits<RobotStateMsg>::descriptor());
-  EXPECT_EQ(TopicTraits<TickData>::descriptor(), &cefc_msgs_LockstepTick_desc);
+  EXPECT_EQ(TopicTraits<RobotStateData>::descriptor().get(), TopicTraits<RobotStateMsg>::descriptor().get());
+  EXPECT_EQ(TopicTraits<TickData>::descriptor().get(), &cefc_msgs_LockstepTick_desc);
   // Fixed-size wire types: no pointers to free (the descriptor's flag says so).
   EXPECT_NE(cefc_msgs_RobotState_desc.m_flagset & DDS_TOPIC_FIXED_SIZE, 0u);
   EXPECT_NE(cefc_msgs_VelocityCommand_desc.m_flagset & DDS_TOPIC_FIXED_SIZE, 0u);

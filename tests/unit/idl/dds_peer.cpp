@@ -34,7 +34,7 @@ int run_partitions(const Participant& p) {
     RobotStateData s;
     s.robot_id = i;
     s.tick = 10 * i;
-    if (writers.back().write(s) != DDS_RETCODE_OK) return 2;
+    if (writers.back().write(s) != kRetOk) return 2;
   }
   TickTopic ticks(p);
   TickReader stop_reader(p, ticks, Qos::lockstep());
@@ -66,8 +66,8 @@ int run_pong(const Participant& p) {
     ws.wait(std::chrono::milliseconds(100));
     std::array<TickData, kMaxBatch> buf;
     std::array<SampleInfo, kMaxBatch> infos;
-    const dds_return_t n = reader.take(buf, infos);
-    for (dds_return_t j = 0; j < n; ++j) {
+    const ReturnCode n = reader.take(buf, infos);
+    for (ReturnCode j = 0; j < n; ++j) {
       const auto k = static_cast<std::size_t>(j);
       if (!infos[k].valid_data) continue;
       if (buf[k].stop) return 0;

@@ -1,5 +1,6 @@
 // The DDS layer over loopback. Each test case has its own domain (215-229) and every
 // participant runs on the generated loopback config (test_support.hpp).
+#include <dds/dds.h>  // dds_get_parent: the lifetime tests look behind the layer
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -110,7 +111,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   s.e = {std::bit_cast<double>(0x7ff8000000000abcULL), 1e300};
   s.E = {-std::numeric_limits<double>::infinity(), 2.5};
   s.q = 5.000000000000001;
-  ASSERT_EQ(sw.write(s), DDS_RETCODE_OK);
+  ASSERT_EQ(sw.write(s), kRetOk);
   RobotStateData s2;
   ASSERT_TRUE(take_within(sr, s2));
   EXPECT_EQ(s2.robot_id, s.robot_id);
@@ -133,7 +134,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   p.stamp_ns = 11;
   p.pose = {1.0 / 7.0, -2.0 / 9.0, 0.7};
   p.v = {1e-310, -0.0};
-  ASSERT_EQ(pwr.write(p), DDS_RETCODE_OK);
+  ASSERT_EQ(pwr.write(p), kRetOk);
   PoseData p2;
   ASSERT_TRUE(take_within(prd, p2));
   EXPECT_EQ(p2.tick, 9);
@@ -150,7 +151,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   c.stamp_ns = 12;
   c.v_world = {0.3, -0.4};
   c.omega = -0.05;
-  ASSERT_EQ(cw.write(c), DDS_RETCODE_OK);
+  ASSERT_EQ(cw.write(c), kRetOk);
   CommandData c2;
   ASSERT_TRUE(take_within(cr, c2));
   EXPECT_EQ(bits(c2.v_world.x()), bits(c.v_world.x()));
@@ -158,7 +159,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   EXPECT_EQ(bits(c2.omega), bits(c.omega));
 
   const TickData t{77, core::step_time(77, 0.02), 13, true};
-  ASSERT_EQ(tw.write(t), DDS_RETCODE_OK);
+  ASSERT_EQ(tw.write(t), kRetOk);
   TickData t2;
   ASSERT_TRUE(take_within(tr, t2));
   EXPECT_EQ(t2.tick, 77);
@@ -181,7 +182,7 @@ TEST(DdsRoundTrip, WireTypesIntoCallerBufferReadThenTake) {
     m.robot_id = i;
     m.tick = 100 + i;
     m.q = 0.5 * i;
-    ASSERT_EQ(w.write(m, dds_time_t{1000000000LL} * (i + 1)), DDS_RETCODE_OK);
+    ASSERT_EQ(w.write(m, Time{1000000000LL} * (i + 1)), kRetOk);
   }
   std::array<RobotStateMsg, 8> buf{};
   std::array<SampleInfo, 8> infos{};
@@ -247,7 +248,7 @@ TEST(DdsPartitions, ReaderInRobot1And3MatchesOnlyThoseWritersInProcess) {
   for (std::size_t k = 0; k < 3; ++k) {
     RobotStateData s;
     s.robot_id = std::array{1, 3, 5}[k];
-    ASSERT_EQ(writers[k].write(s), DDS_RETCODE_OK);
+    ASSERT_EQ(writers[k].write(s), kRetOk);
   }
   RobotStateData got5;
   ASSERT_TRUE(take_within(probe5, got5));
@@ -302,7 +303,7 @@ TEST(DdsPartitions, AcrossProcessesOverLoopbackUnicast) {
   TickTopic ticks(p);
   TickWriter stop(p, ticks, Qos::lockstep());
   ASSERT_EQ(stop.wait_for_readers(1, 3s), 1);
-  ASSERT_EQ(stop.write(TickData{1, 0.0, monotonic_ns(), true}), DDS_RETCODE_OK);
+  ASSERT_EQ(stop.write(TickData{1, 0.0, monotonic_ns(), true}), kRetOk);
   EXPECT_EQ(peer.wait_exit(3s), 0);  // a clean shutdown, not a timeout or a crash
 }
 
@@ -324,7 +325,7 @@ TEST(DdsLatency, CrossProcessRoundTripOnLoopback) {
   std::vector<double> rtt_us;
   for (int k = 0; k < kRounds; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    ASSERT_EQ(w.write(TickData{k, 0.0, monotonic_ns(), false}), DDS_RETCODE_OK);
+    ASSERT_EQ(w.write(TickData{k, 0.0, monotonic_ns(), false}), kRetOk);
     bool got = false;
     while (!got) {
       ASSERT_GT(ws.wait(1s), 0) << "no pong for round " << k;
@@ -347,7 +348,7 @@ TEST(DdsLatency, CrossProcessRoundTripOnLoopback) {
   RecordProperty("rtt_median_us", std::to_string(median));
   RecordProperty("rtt_p99_us", std::to_string(p99));
   EXPECT_LT(median, 5000.0);  // a lockstep step costs a few of these
-  ASSERT_EQ(w.write(TickData{-1, 0.0, 0, true}), DDS_RETCODE_OK);
+  ASSERT_EQ(w.write(TickData{-1, 0.0, 0, true}), kRetOk);
   EXPECT_EQ(peer.wait_exit(3s), 0);
 }
 
@@ -374,7 +375,7 @@ TEST(DdsErrors, BadConfigThrowsWithWhatAndRetcodeText) {
   ASSERT_NE(bad.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << bad;
   const std::string msg = what_of([&bad] { Participant p(kDomain, bad); });
   EXPECT_NE(msg.find("cannot create domain 219"), std::string::npos) << msg;
-  EXPECT_NE(msg.find(retcode_text(DDS_RETCODE_ERROR)), std::string::npos) << msg;
+  EXPECT_NE(msg.find(retcode_text(kRetError)), std::string::npos) << msg;
   EXPECT_THROW(Participant(kDomain, "<CycloneDDS><Domain"), std::runtime_error);
   // Cyclone would ignore a config for another domain and run on its defaults.
   const std::string other = what_of([] { Participant p(kDomain, loopback_config(42)); });
@@ -406,7 +407,7 @@ TEST(DdsErrors, EntityCreationErrorsNameTheEntity) {
   Participant p(kDomain, loopback_config(kDomain));
   const std::string msg = what_of([&] { TickTopic bad(p, {}, "bad*name"); });
   EXPECT_NE(msg.find("cannot create topic \"bad*name\""), std::string::npos) << msg;
-  EXPECT_NE(msg.find(retcode_text(DDS_RETCODE_BAD_PARAMETER)), std::string::npos) << msg;
+  EXPECT_NE(msg.find(retcode_text(kRetBadParameter)), std::string::npos) << msg;
   EXPECT_THROW(Qos().keep_last(0), std::invalid_argument);
 }
 
@@ -425,7 +426,7 @@ TEST(DdsLoans, ReturnedAutomaticallyAndNeverExhausted) {
     m.t = 0.02 * static_cast<double>(k);
     return w.write(m);
   };
-  for (int k = 0; k < 5; ++k) ASSERT_EQ(write(k), DDS_RETCODE_OK);
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(write(k), kRetOk);
   {
     Loan<TickMsg> loan = r->take_loan();
     ASSERT_TRUE(eventually([&] {
@@ -440,12 +441,12 @@ TEST(DdsLoans, ReturnedAutomaticallyAndNeverExhausted) {
   }
   // Many loans, one at a time and several held at once: none may leak or run out.
   for (int k = 0; k < 5000; ++k) {
-    ASSERT_EQ(write(k), DDS_RETCODE_OK);
+    ASSERT_EQ(write(k), kRetOk);
     Loan<TickMsg> l = r->take_loan(1);
     ASSERT_EQ(l.status(), 1) << "iteration " << k;
     ASSERT_EQ(l[0].tick, k);
   }
-  for (int k = 0; k < 3; ++k) ASSERT_EQ(write(k), DDS_RETCODE_OK);
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(write(k), kRetOk);
   Loan<TickMsg> a = r->read_loan(1);
   Loan<TickMsg> b = r->read_loan();
   Loan<TickMsg> c = r->take_loan(2);
@@ -472,7 +473,7 @@ TEST(DdsWaitSet, WakesOnDataOnGuardAndTimesOut) {
   WaitSet ws(p);
   ws.attach(data, 1);
   ws.attach(stop, 2);
-  std::array<dds_attach_t, 4> fired{};
+  std::array<AttachToken, 4> fired{};
 
   auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(ws.wait(fired, 30ms), 0);
@@ -514,7 +515,7 @@ TEST(DdsWaitSet, WakesOnDataOnGuardAndTimesOut) {
 // ---------------------------------------------------------------------------------
 TEST(DdsLifetime, ChildrenOutliveTheirParentObjectsWithoutDoubleDelete) {
   constexpr int kDomain = 224;
-  dds_entity_t participant_handle = 0;
+  EntityHandle participant_handle = 0;
   std::unique_ptr<StateWriter> w;
   std::unique_ptr<StateReader> r;
   {
@@ -531,7 +532,7 @@ TEST(DdsLifetime, ChildrenOutliveTheirParentObjectsWithoutDoubleDelete) {
   RobotStateData s;
   s.robot_id = 1;
   s.tick = 3;
-  ASSERT_EQ(w->write(s), DDS_RETCODE_OK);
+  ASSERT_EQ(w->write(s), kRetOk);
   RobotStateData got;
   ASSERT_TRUE(take_within(*r, got));
   EXPECT_EQ(got.tick, 3);
@@ -540,7 +541,7 @@ TEST(DdsLifetime, ChildrenOutliveTheirParentObjectsWithoutDoubleDelete) {
   StateWriter moved = std::move(*w);
   EXPECT_EQ(w->handle(), 0);
   EXPECT_FALSE(static_cast<bool>(*w));
-  EXPECT_EQ(moved.write(s), DDS_RETCODE_OK);
+  EXPECT_EQ(moved.write(s), kRetOk);
   w.reset();
   r.reset();
   EXPECT_GT(dds_get_parent(moved.handle()), 0);
@@ -561,7 +562,7 @@ TEST(DdsLifetime, IgnoresCycloneddsUriEnvironment) {
   TickWriter w(p, topic, Qos::lockstep());
   TickReader r(p, topic, Qos::lockstep());
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);
-  ASSERT_EQ(w.write(TickData{1, 0.0, 0, false}), DDS_RETCODE_OK);
+  ASSERT_EQ(w.write(TickData{1, 0.0, 0, false}), kRetOk);
   TickData t;
   EXPECT_TRUE(take_within(r, t));
   unsetenv("CYCLONEDDS_URI");
@@ -582,7 +583,7 @@ TEST(DdsStatus, MatchedDeadlineAndLiveliness) {
   EXPECT_EQ(w->matched_subscriptions().size(), 1u);
   RobotStateData s;
   s.robot_id = 4;
-  ASSERT_EQ(w->write(s), DDS_RETCODE_OK);
+  ASSERT_EQ(w->write(s), kRetOk);
   EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 1; }));
   // No more writes: the 50 ms requested deadline is missed within a few periods.
   EXPECT_TRUE(eventually([&] { return r.requested_deadline_missed().total_count >= 1; }, 2s));
@@ -610,7 +611,7 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   const auto write_for = [&](std::chrono::milliseconds d) {
     const auto end = std::chrono::steady_clock::now() + d;
     while (std::chrono::steady_clock::now() < end) {
-      ASSERT_EQ(w.write(s), DDS_RETCODE_OK);
+      ASSERT_EQ(w.write(s), kRetOk);
       std::this_thread::sleep_for(10ms);
     }
   };
