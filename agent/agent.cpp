@@ -19,12 +19,12 @@
 #include "runtime/json_blocks.hpp"
 #include "runtime/log.hpp"
 #include "runtime/scheduling.hpp"
+#include "runtime/stop_signal.hpp"
 #include "runtime/time_grid.hpp"
 
 namespace cefc::agent {
 namespace {
 
-std::atomic<bool> g_stop{false};
 static_assert(exit_code(RunEnd::kDone) == kExitOk && exit_code(RunEnd::kTimeout) == kExitCommandTimeout &&
               exit_code(RunEnd::kPlantSilent) == kExitError && exit_code(RunEnd::kPeerGone) == kExitError &&
               exit_code(RunEnd::kSendFailed) == kExitError);
@@ -50,7 +50,7 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
   auto last_progress = start;
   const int ew = t.expected_state_writers();
   const int er = t.expected_state_readers();
-  while (!g_stop.load(std::memory_order_relaxed)) {
+  while (!runtime::stop_requested()) {
     const auto m = t.matches();
     const bool progress = Steady::now() - last_progress >= std::chrono::seconds(5);
     if (progress) last_progress = Steady::now();
@@ -119,8 +119,8 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
   const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms, announcement);
   const auto silence = opt.plant_silence_ms > 0 ? std::chrono::milliseconds(opt.plant_silence_ms)
                                                 : LockstepDriver::kDefaultPlantSilence;
-  const RunEnd end = rt ? realtime->run(g_stop)
-                        : lockstep->run(g_stop, std::chrono::milliseconds(opt.step_timeout_ms), silence);
+  const RunEnd end = rt ? realtime->run(runtime::stop_flag())
+                        : lockstep->run(runtime::stop_flag(), std::chrono::milliseconds(opt.step_timeout_ms), silence);
   if (end == RunEnd::kSendFailed) log->error("DDS write failed: {}", transport.last_error());
   const int rc = exit_code(end);
 
@@ -158,6 +158,5 @@ void AgentOptions::validate(const core::Scenario& sc) const {
   validate_common();
 }
 
-void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
 
 }  // namespace cefc::agent

@@ -8,7 +8,7 @@
 // Cyclone's threads inherit it), waits until DDS matched exactly the neighbours' state
 // writers, the neighbours' readers and the plant (then writes <ready_dir>/agent_<i>),
 // runs the LockstepDriver or the RealtimeLoop until the plant's stop tick, a signal
-// (request_stop) or an error, and writes <out>/robot_<i>.csv (rows) and
+// (runtime::request_stop) or an error, and writes <out>/robot_<i>.csv (rows) and
 // <out>/agent_<i>.json (the loop's summary plus ready, wall_time_s, time_to_match_ms,
 // scheduling, deadline_misses, matched_neighbour_writers[_at_exit],
 // expected_neighbour_writers), which `cefc run` merges.
@@ -69,12 +69,10 @@ struct AgentOptions : dds::CommonOptions {
   void validate(const core::Scenario& sc) const;
 };
 
-/// Runs the agent until the plant's stop tick, a signal (request_stop) or an error.
+/// Runs the agent until the plant's stop tick, a stop request (runtime/stop_signal.hpp:
+/// a signal or runtime::request_stop()) or an error.
 /// Returns the process exit code. Throws std::invalid_argument on bad options and
 /// std::runtime_error when DDS entities cannot be created.
 int run_agent(const core::Scenario& sc, const AgentOptions& opt);
-
-/// Asks run_agent to stop (async-signal-safe).
-void request_stop() noexcept;
 
 }  // namespace cefc::agent

@@ -25,16 +25,6 @@ void FileSink::on_row(const Row& row) {
   }
 }
 
-bool FileSink::allow_warning() {
-  const auto now = std::chrono::steady_clock::now();
-  if (now - last_warn_ < std::chrono::seconds(1)) {
-    ++suppressed_;
-    return false;
-  }
-  last_warn_ = now;
-  return true;
-}
-
 void FileSink::on_event(const Event& e) {
   switch (e.kind) {
     case EventKind::kWriterLost: log_->warn("robot {} lost: {}", e.robot, e.text); break;

@@ -19,6 +19,7 @@
 
 #include "agent/diagnostics.hpp"
 #include "io/trajectory_csv.hpp"
+#include "runtime/rate_limit.hpp"
 
 namespace spdlog {
 class logger;
@@ -38,13 +39,13 @@ class FileSink final : public DiagnosticsSink {
   void flush() { csv_.flush(); }
 
  private:
-  bool allow_warning();
+  bool allow_warning() { return warn_limit_.allow(); }
   std::filesystem::path out_;
   int robot_;
   std::shared_ptr<spdlog::logger> log_;
   io::TrajectoryCsvWriter csv_;
-  std::chrono::steady_clock::time_point last_flush_, last_warn_{};
-  std::int64_t suppressed_ = 0;
+  std::chrono::steady_clock::time_point last_flush_;
+  runtime::RateLimiter warn_limit_;  // one warning line a second
 };
 
 }  // namespace cefc::agent

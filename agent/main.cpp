@@ -16,10 +16,6 @@
 #include "runtime/stop_signal.hpp"
 #include "io/scenario_io.hpp"
 
-namespace {
-void on_signal(int /*sig*/) { cefc::agent::request_stop(); }
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace cefc::agent;
   CLI::App app{"cefc-agent: robot I's control loop over Cyclone DDS"};
@@ -39,7 +35,7 @@ int main(int argc, char** argv) {
                  "no pose for this long: stop the robot and exit 1 [ms] (0: lockstep 8000, "
                  "realtime 1000)");
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
-  cefc::runtime::on_stop_signals(on_signal);
+  cefc::runtime::install_stop_handlers(cefc::runtime::SecondSignal::kStopAgain);
   return cefc::runtime::run_guarded("cefc-agent", [&] {
     if (step_timeout_ms <= 0) {
       throw std::invalid_argument("--step-timeout-ms = " + std::to_string(step_timeout_ms) + " (must be > 0)");

@@ -13,6 +13,9 @@
 
 #include "core/bounds.hpp"
 #include "io/build_info.hpp"
+#include "io/law_text.hpp"
+#include "runtime/files.hpp"
+#include "runtime/format.hpp"
 #include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/supervisor.hpp"
@@ -41,19 +44,6 @@ std::string utc_now() {
   return buf;
 }
 
-void write_file_atomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + ": " + ec.message());
-}
 
 void make_dir(const fs::path& dir) {
   std::error_code ec;
@@ -62,11 +52,7 @@ void make_dir(const fs::path& dir) {
 }
 
 std::string num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return std::isnan(v) ? "NaN" : (v > 0 ? "inf" : "-inf");
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
+  return std::isnan(v) ? "NaN" : runtime::format_g(v, precision);
 }
 
 std::string last_line(const fs::path& file) {
@@ -167,7 +153,7 @@ fs::path write_summary_json(const fs::path& dir, const core::Scenario& sc,
                             const std::optional<core::Metrics>& metrics, const RunInfo& info) {
   make_dir(dir);
   const fs::path file = dir / "summary.json";
-  write_file_atomically(file, summary_json(sc, metrics, info).dump(2) + "\n");
+  runtime::write_file_atomic(file, summary_json(sc, metrics, info).dump(2) + "\n");
   return file;
 }
 
@@ -176,10 +162,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   make_dir(dir);
   std::ostringstream r;
   const auto& law = sc.law;
-  std::string gains = "k = " + num(law.k);
-  if (law.kind == core::LawKind::kCoupled) gains = "q = " + num(law.q) + ", " + gains;
-  if (law.kind == core::LawKind::kAdaptive) gains = "k_d = " + num(law.kd) + ", " + gains;
-  if (law.kind == core::LawKind::kMeet) gains = "beta = " + num(law.beta) + ", v_track = " + num(law.vtrack) + ", " + gains;
+  const std::string gains = law_gains(law);
   r << "# cefc " << info.command << ": " << core::to_string(law.kind) << " law, n = " << sc.n()
     << "\n\n";
   r << "## Scenario\n\n";
@@ -268,7 +251,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   r << "---\ncefc " << tool_version() << ", commit " << git_commit() << ", wall time "
     << num(info.wall_time_s) << " s; data in `trajectory.csv` and `summary.json`.\n";
   const fs::path file = dir / "report.md";
-  write_file_atomically(file, r.str());
+  runtime::write_file_atomic(file, r.str());
   return file;
 }
 

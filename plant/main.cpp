@@ -20,8 +20,6 @@
 #include "plant/plant.hpp"
 
 namespace {
-void on_signal(int /*sig*/) { cefc::plant::request_stop(); }
-
 // `--robots 1,1`: a robot named twice is a typo, not a wish (parse_robot_list merges).
 void reject_repeated_robots(const std::string& list) {
   std::set<std::string> seen;
@@ -52,7 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--watchdog-periods", watchdog_periods,
                  "realtime: stop a robot whose command is older than this many control periods");
   if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
-  cefc::runtime::on_stop_signals(on_signal);
+  cefc::runtime::install_stop_handlers(cefc::runtime::SecondSignal::kStopAgain);
   return cefc::runtime::run_guarded("cefc-plant", [&] {
     for (const auto& [name, ms] : {std::pair{"--command-timeout-ms", command_timeout_ms},
                                    std::pair{"--start-timeout-ms", start_timeout_ms}}) {

@@ -69,6 +69,4 @@ std::vector<int> parse_robot_list(const std::string& list, int n);
 /// timeout, 1 error). Throws std::invalid_argument on bad options.
 int run_plant(const core::Scenario& sc, const PlantOptions& opt);
 
-void request_stop() noexcept;
-
 }  // namespace cefc::plant

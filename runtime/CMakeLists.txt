@@ -5,7 +5,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 add_library(cefc_runtime options.cpp time_grid.cpp scheduling.cpp percentiles.cpp latency_histogram.cpp
-            files.cpp stop_signal.cpp log.cpp supervisor.cpp progress.cpp)
+            files.cpp stop_signal.cpp log.cpp supervisor.cpp progress.cpp format.cpp)
 target_include_directories(cefc_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 # nlohmann::json: json_blocks.hpp is header-only and part of the API.
 target_link_libraries(cefc_runtime PUBLIC spdlog::spdlog nlohmann_json::nlohmann_json

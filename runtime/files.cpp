@@ -1,5 +1,7 @@
 #include "runtime/files.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -21,12 +23,14 @@ std::string read_text_file(const std::string& path, const std::string& option) {
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
   const auto tmp = path.string() + ".tmp";
   {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
     f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp);
+    if (!f.flush()) throw std::runtime_error("writing " + tmp + " failed");
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
 }
 
 }  // namespace cefc::runtime

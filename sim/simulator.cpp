@@ -2,16 +2,11 @@
 
 #include <atomic>
 
+#include "core/plant_step.hpp"
 #include "core/saturation.hpp"
 #include "sim/delayed_kernel.hpp"
 
 namespace cefc::sim {
-namespace {
-std::atomic<bool> g_stop{false};
-}  // namespace
-
-void Simulator::request_stop() { g_stop.store(true, std::memory_order_relaxed); }
-
 Simulator::Simulator(const core::Scenario& scenario)
     : sc_((scenario.validate(), scenario)),
       chain_(scenario.n(), scenario.formation),
@@ -84,16 +79,11 @@ void Simulator::step_exact(std::int64_t k, core::MetricsAccumulator& metrics) {
 
 void Simulator::integrate(std::int64_t /*k*/) {
   const double dt = sc_.dt;
-  // Robot 0 and the ideal plant: eq. (5), p(k+1) = p(k) + dt v(k). With the ideal plant
-  // the positions p_ are the state (theta stays as given); pose_ is synced for the sink.
-  p_[0] += dt * v_[0];
-  if (sc_.plant == core::PlantKind::kIdeal) {
-    for (int i = 1; i <= n_; ++i) p_[i] += dt * v_[i];
-    return;
-  }
-  for (int i = 1; i <= n_; ++i) {
-    core::swerve_step(sc_.swerve, v_[i], dt, swerve_[i]);
-    p_[i] = swerve_[i].pose.position();
+  // core/plant_step.hpp. With the ideal plant the positions p_ are the state (theta stays
+  // as given); pose_ is synced for the sink.
+  for (int i = 0; i <= n_; ++i) {
+    core::integrate_robot(i == 0 ? core::PlantKind::kIdeal : sc_.plant, sc_.swerve, v_[i], dt,
+                          p_[i], swerve_[i]);
   }
 }
 
@@ -160,7 +150,7 @@ void Simulator::run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std:
   const int every = sc_.record_every;
   const bool recording = sink != nullptr && every > 0;
   for (; k < steps; ++k) {
-    if (g_stop.load(std::memory_order_relaxed)) {
+    if (stop_.load(std::memory_order_relaxed)) {
       result_.interrupted = true;
       break;
     }
@@ -195,7 +185,7 @@ void Simulator::run_fast(StepSink* sink, core::MetricsAccumulator& metrics, std:
 }
 
 RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
-  g_stop.store(false, std::memory_order_relaxed);
+  stop_.store(false, std::memory_order_relaxed);
   const size_t m = static_cast<size_t>(n_) + 1;
   pose_ = sc_.robots;
   p_.resize(m);
@@ -221,7 +211,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   std::int64_t k = 0;
   if (fast_path_applies(network)) run_fast(sink, metrics, k);
   for (; k < steps && !result_.interrupted; ++k) {
-    if (g_stop.load(std::memory_order_relaxed)) {
+    if (stop_.load(std::memory_order_relaxed)) {
       result_.interrupted = true;
       break;
     }

@@ -11,6 +11,7 @@
 //      robot 0 moves with reference(t_k)
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -80,8 +81,10 @@ class Simulator {
 
   const core::Scenario& scenario() const { return sc_; }
 
-  /// Asks a running run() to stop after the current step (async-signal-safe flag).
-  static void request_stop();
+  /// Asks this simulator's running run() to stop after the current step (from its sink
+  /// or another thread; an atomic flag that run() clears when it starts). A signal
+  /// stop is the caller's (runtime/stop_signal.hpp), e.g. from its sink.
+  void request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
 
   /// The delayed reading with the ideal plant and no network runs on a vectorised
   /// structure-of-arrays kernel (delayed_kernel.hpp) that is bit-identical to the
@@ -119,6 +122,7 @@ class Simulator {
   std::vector<agent::ChainFollower> followers_;  // networked: robot i at [i - 1]
   RunResult result_;
   FastPath fast_path_ = FastPath::kAuto;
+  std::atomic<bool> stop_{false};
   // The fast path's state: p(k) and p(k+1), applied v(k-1) and v(k), offsets, V_i, and
   // the law diagnostics of recorded steps; each indexed 0..n.
   struct SoaState {

@@ -14,7 +14,9 @@
 
 #include "core/metrics.hpp"
 #include "io/network_summary.hpp"
+#include "io/law_text.hpp"
 #include "io/results.hpp"
+#include "runtime/format.hpp"
 #include "io/results_dir.hpp"
 #include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
@@ -69,19 +71,10 @@ class CsvSink final : public sim::StepSink {
   bool every_step_;
 };
 
-std::string fmt(double v, int precision = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-  return buf;
-}
+std::string fmt(double v, int precision = 4) { return runtime::format_g(v, precision); }
 
 std::string law_text(const core::LawParams& law) {
-  std::string s = core::to_string(law.kind);
-  s += " law (";
-  if (law.kind == core::LawKind::kCoupled) s += "q = " + fmt(law.q) + ", ";
-  if (law.kind == core::LawKind::kAdaptive) s += "k_d = " + fmt(law.kd) + ", ";
-  if (law.kind == core::LawKind::kMeet) s += "beta = " + fmt(law.beta) + ", v_track = " + fmt(law.vtrack) + ", ";
-  return s + "k = " + fmt(law.k) + ")";
+  return std::string(core::to_string(law.kind)) + " law (" + io::law_gains(law) + ")";
 }
 
 int run_sim(const SimOptions& o) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/format.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
@@ -33,11 +34,7 @@ struct Span {  // over the seeds
   bool never = false;
 };
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << v;
-  return s.str();
-}
+std::string fmt(double v) { return runtime::format_fixed(v, 2); }
 
 std::string cell(const Span& s, double nominal) {
   if (s.never || s.runs == 0) return "never (" + std::to_string(s.converged) + "/" + std::to_string(s.runs) + " conv.)";

@@ -16,6 +16,7 @@
 
 #include "core/bounds.hpp"
 #include "io/results.hpp"
+#include "runtime/format.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/simulator.hpp"
 #include "tools/loss_table.hpp"
@@ -89,10 +90,7 @@ Outcome run_case(core::Scenario s) {
 }
 
 std::string fmt(const std::optional<double>& v, int prec = 2) {
-  if (!v) return "never";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(prec) << *v;
-  return s.str();
+  return v ? runtime::format_fixed(*v, prec) : "never";
 }
 std::string fmt(double v, int prec = 2) { return fmt(std::optional<double>(v), prec); }
 // Formation completion concerns the followers only (README): a run whose leader never

@@ -5,7 +5,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(cefc_netem_router STATIC topology.cpp netns.cpp router.cpp)
 target_include_directories(cefc_netem_router PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_netem_router PUBLIC cefc_netem PRIVATE nlohmann_json::nlohmann_json
+target_link_libraries(cefc_netem_router PUBLIC cefc_netem PRIVATE cefc_runtime nlohmann_json::nlohmann_json
                       cefc_options)
 
 add_executable(cefc-netem main.cpp)

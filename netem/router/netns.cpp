@@ -1,4 +1,5 @@
 #include "netem/router/netns.hpp"
+#include "runtime/files.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -81,14 +82,7 @@ void write_state(const RunState& s) {
                       {"mtu", s.mtu},       {"subnet", s.subnet}, {"status", s.status},
                       {"netns", s.netns},   {"tuns", s.tuns},     {"addresses", s.addresses}};
   const std::string path = state_path(s.run);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << j.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  runtime::write_file_atomic(path, j.dump(2) + "\n");
 }
 
 RunState read_state(const std::string& path) {

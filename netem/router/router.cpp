@@ -1,4 +1,5 @@
 #include "netem/router/router.hpp"
+#include "runtime/files.hpp"
 
 #include <sys/epoll.h>
 #include <sys/signalfd.h>
@@ -281,13 +282,11 @@ std::string Router::counters_json() const {
 
 void Router::dump_counters() const {
   if (opt_.counters_path.empty()) return;
-  const std::string tmp = opt_.counters_path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << counters_json();
-    if (!f) return;
+  try {
+    runtime::write_file_atomic(opt_.counters_path, counters_json());
+  } catch (const std::exception&) {
+    // the next flush tries again; the run does not depend on this file
   }
-  std::rename(tmp.c_str(), opt_.counters_path.c_str());
 }
 
 }  // namespace cefc::netem::router

@@ -259,9 +259,10 @@ TEST(FastPath, NonFiniteLawOutputsAreZeroedAndCountedTheSameWay) {
 TEST(FastPath, InterruptedRunStopsAtTheSameStep) {
   // request_stop() from the sink: both paths stop after the same step.
   struct Stopper : StepSink {
+    Simulator* sim = nullptr;
     int seen = 0;
     void on_step(const StepView&) override {
-      if (++seen == 5) Simulator::request_stop();
+      if (++seen == 5) sim->request_stop();
     }
   };
   core::Scenario s = random_scenario(21, 9, core::LawKind::kCoupled, core::SaturationKind::kPerAxis, 0.4, 100);
@@ -270,6 +271,8 @@ TEST(FastPath, InterruptedRunStopsAtTheSameStep) {
   Simulator fast(s), slow(s);
   fast.set_fast_path(Simulator::FastPath::kAlways);
   slow.set_fast_path(Simulator::FastPath::kNever);
+  a.sim = &fast;
+  b.sim = &slow;
   const auto ra = fast.run(&a);
   const auto rb = slow.run(&b);
   EXPECT_TRUE(ra.interrupted);

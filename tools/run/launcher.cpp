@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "dds/config.hpp"
+#include "runtime/format.hpp"
 #include "runtime/progress.hpp"
 #include "runtime/stop_signal.hpp"
 
@@ -44,11 +45,7 @@ bool domain_port_free(int domain) {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string fmt(double v, int precision) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-  return buf;
-}
+std::string fmt(double v, int precision) { return runtime::format_g(v, precision); }
 
 int pick_domain(int requested) {
   if (requested >= 0) {

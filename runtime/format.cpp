@@ -1,0 +1,18 @@
+#include "runtime/format.hpp"
+
+#include <cstdio>
+
+namespace cefc::runtime {
+std::string format_g(double v, int significant) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
+}
+
+std::string format_fixed(double v, int decimals) {
+  char buf[384];  // DBL_MAX in %f is 309 digits
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+}  // namespace cefc::runtime
