@@ -82,6 +82,8 @@
 #include "tools/commands.hpp"
 #include "tools/run/launcher.hpp"
 #include "tools/run/merge.hpp"
+#include "tools/run/process_counters.hpp"
+#include "tools/run/run_options.hpp"
 #include "tools/run/packet_net.hpp"
 #include "tools/scripts.hpp"
 
@@ -91,26 +93,10 @@ namespace {
 namespace fs = std::filesystem;
 using run::fmt;
 using run::seconds_since;
-
-struct RunOptions {
-  std::string scenario;
-  std::string out;
-  std::string mode_name = "lockstep";  // parsed once into runtime::Mode
-  std::string net = "sample";  // sample: the scenario's network in the agents; packet: cefc-netem
-  std::vector<std::string> sets;
-  int domain = -1;                // not given (domain_opt unset): a free one derived from the pid
-  CLI::Option* domain_opt = nullptr;
-  double timeout_s = 0.0;         // whole run, wall clock; 0 = none
-  double start_timeout_s = 30.0;  // until every process announced readiness
-  double stop_grace_s = 3.0;
-  bool no_figures = false;
-  bool quiet = false;
-  bool secure = false;          // --secure given
-  std::string keystore;         // its value; "" = a fresh temporary keystore
-  bool force = false;  // write a trajectory above io::kMaxTrajectoryBytes
-  std::string supervise = "abort";  // run::Supervision: abort | restart (realtime)
-  int max_restarts = 3;
-};
+using run::RunOptions;
+using run::check_options;
+using run::process_json;
+using run::process_events;
 
 // Counts the rows of a growing CSV incrementally (newlines after the header).
 class RowCounter {
@@ -145,93 +131,9 @@ struct ChildLayout {
   std::vector<std::vector<std::string>> prefix;
 };
 
-// Cyclone's domain ids: 0..232 (the port mapping's limit).
-constexpr int kMaxDomainId = 232;
 
 // Checks everything that needs no process, so bad input exits 2 before anything starts.
-void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode mode, bool packet) {
-  if (!(o.start_timeout_s > 0) || !std::isfinite(o.start_timeout_s)) {
-    throw std::invalid_argument("--start-timeout = " + fmt(o.start_timeout_s) + " (must be finite and > 0)");
-  }
-  if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s)) {
-    throw std::invalid_argument("--timeout = " + fmt(o.timeout_s) + " (must be finite and >= 0; 0: no limit)");
-  }
-  if (o.domain_opt != nullptr && o.domain_opt->count() > 0 && (o.domain < 0 || o.domain > kMaxDomainId)) {
-    throw std::invalid_argument("--domain = " + std::to_string(o.domain) + " (allowed: 0.." +
-                                std::to_string(kMaxDomainId) + ")");
-  }
-  if (sc.record_every > 0) {
-    // Rows on the control grid; each row is written twice (robot_<i>.csv, trajectory.csv).
-    const double period = mode == runtime::Mode::kRealtime ? 1.0 / sc.realtime.control_hz : sc.dt;
-    io::check_output_size(2.0 * std::ceil(sc.duration / period) / sc.record_every, sc.n(), o.force);
-  }
-  if (sc.reading == core::Reading::kExact) {
-    throw std::invalid_argument("reading = \"exact\" is not supported by cefc run (allowed: delayed; the "
-                                "exact reading solves the whole chain at one instant, which no set of "
-                                "separate processes can; use cefc sim)");
-  }
-  if (sc.law.kind == core::LawKind::kMeet) {  // the agents' samples carry no relays (yet)
-    throw std::invalid_argument("law.name = meet (not supported by cefc run: the agents do not relay "
-                                "its chain sums; use cefc sim)");
-  }
-  if (run::supervision_from_string(o.supervise) == run::Supervision::kRestart && mode != runtime::Mode::kRealtime) {
-    throw std::invalid_argument("--supervise restart needs --mode realtime (in lockstep the plant waits for "
-                                "every robot's command each step, so a dead agent ends the run: a "
-                                "deterministic experiment is not ridden out)");
-  }
-  if (o.max_restarts < 0 || o.max_restarts > 100) {
-    throw std::invalid_argument("--max-restarts = " + std::to_string(o.max_restarts) + " (allowed: 0..100)");
-  }
-  if (o.net != "sample" && !packet) {
-    throw std::invalid_argument("--net = \"" + o.net + "\" (allowed: sample, packet)");
-  }
-  if (!packet) return;
-  if (mode != runtime::Mode::kRealtime) {
-    throw std::invalid_argument("--net packet needs --mode realtime (the router delays and drops real "
-                                "packets in wall time; lockstep has the sample-level model)");
-  }
-  if (!sc.network.windows.empty()) {
-    throw std::invalid_argument("--net packet: network.windows are not supported by the packet router "
-                                "(cefc-netem up has no window option); remove them or use --net sample");
-  }
-  if (::geteuid() != 0) {
-    throw std::runtime_error("--net packet needs root: cefc-netem creates network namespaces and TUN "
-                             "devices (run it with sudo)");
-  }
-  if (::access("/dev/net/tun", R_OK | W_OK) != 0) {
-    throw std::runtime_error("--net packet needs /dev/net/tun (load the tun module; in a container, "
-                             "pass the device through)");
-  }
-}
 
-nlohmann::json process_json(const runtime::Child& ch, const fs::path& out) {
-  const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
-  return {{"name", ch.name},         {"pid", ch.pid},           {"exit", ex.describe()},
-          {"exit_code", ex.code},    {"signal", ex.signal},     {"stopped_by_run", ch.signalled_by_us},
-          {"log", ch.log.lexically_relative(out).string()}};
-}
-
-// One process's safety events from its counters file (io/run_events.hpp).
-io::EventCounts process_events(const nlohmann::json& j, bool is_plant) {
-  io::EventCounts c;
-  if (!j.is_object()) return c;
-  if (is_plant) {
-    if (j.contains("safety") && j["safety"].is_object()) io::add_numeric_counters(j["safety"].value("events", nlohmann::json::object()), c);
-    return c;
-  }
-  for (const char* k : {"hold_periods", "tail_periods", "law_nonfinite", "pose_nonfinite", "foreign_samples"}) {
-    if (j.contains(k) && j[k].is_number()) c[k] += j[k].get<std::int64_t>();
-  }
-  if (j.contains("neighbours") && j["neighbours"].is_array()) {
-    for (const auto& nb : j["neighbours"]) {
-      for (const char* k : {"dropped_nonfinite", "dropped_out_of_order"}) {
-        if (nb.is_object() && nb.contains(k) && nb[k].is_number()) c[std::string(k) + "_samples"] += nb[k].get<std::int64_t>();
-      }
-    }
-  }
-  if (j.contains("events")) io::add_numeric_counters(j["events"], c);
-  return c;
-}
 
 int run_distributed(const RunOptions& o) {
   const auto t0 = run::Clock::now();

@@ -118,6 +118,8 @@ RunOutcome simulate_outcome(const core::Scenario& scenario);
 /// runs.csv: header and a row. Fields are quoted as RFC 4180 when needed.
 std::vector<std::string> csv_header(const StudySpec& spec);
 std::string csv_row(const StudyRun& run, const RunOutcome& outcome);
+/// One CSV field, quoted (RFC 4180) when it holds a comma, a quote or a newline.
+std::string csv_field(const std::string& s);
 /// Splits one CSV line (RFC 4180 quoting, no embedded newlines).
 std::vector<std::string> csv_split(const std::string& line);
 

@@ -1,0 +1,183 @@
+#include "plant/node.hpp"
+
+namespace cefc::plant::detail {
+
+std::string join(const std::vector<int>& v) {
+  std::string s;
+  for (int x : v) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(x);
+  }
+  return s;
+}
+
+Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
+    : sc_(sc),
+      opt_(opt),
+      n_(sc.n()),
+      log_(runtime::named_logger("plant")),
+      ref_(sc.reference),
+      // One above the agents: the plant does n agents' worth of writes per period.
+      sched_(opt.mode == Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
+      participant_(opt.domain, opt.config_xml),
+      topics_(participant_),
+      cmd_sub_(participant_, follower_partitions(opt.robots)),
+      cmd_reader_(cmd_sub_, topics_.cmd, stream_qos()),
+      tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()),
+      ready_watch_(participant_),
+      guard_(guard_config(sc, opt), sc.n() + 1) {
+  if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
+  for (int r : opt.robots) {
+    if (r == 0) {
+      serves0_ = true;
+      continue;
+    }
+    followers_.push_back(r);
+  }
+  const std::size_t m = static_cast<std::size_t>(n_) + 1;
+  p_.resize(m);
+  theta_.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    p_[i] = sc.robots[i].position();
+    theta_[i] = sc.robots[i].theta;
+  }
+  v_.assign(m, Vec2::Zero());
+  swerve_.assign(m, core::SwerveState{});
+  for (std::size_t i = 0; i < m; ++i) swerve_[i].pose = sc.robots[i];
+  command_counts_.assign(m, 0);
+  pose_pubs_.reserve(followers_.size());
+  pose_writers_.reserve(followers_.size());
+  for (int r : followers_) {
+    pose_pubs_.emplace_back(participant_, std::vector<std::string>{dds::robot_partition(r)});
+    pose_writers_.emplace_back(pose_pubs_.back(), topics_.pose, stream_qos());
+  }
+  if (serves0_) {
+    state0_pub_.emplace(participant_, std::vector<std::string>{dds::robot_partition(0)});
+    state0_writer_.emplace(*state0_pub_, topics_.state, state_qos());
+  }
+  cmd_cond_.emplace(cmd_reader_);
+  waitset_.emplace(participant_);
+  waitset_->attach(*cmd_cond_, 1);
+  std::filesystem::create_directories(opt.out_dir);
+  if (serves0_) csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir / "robot_0.csv");
+}
+
+int Plant::run() {
+  const auto t0 = Clock::now();
+  int rc = wait_start();
+  const auto t_start = Clock::now();
+  if (rc == kExitOk && !runtime::stop_requested()) {
+    rc = opt_.mode == Mode::kLockstep ? run_lockstep() : run_realtime();
+  }
+  const double run_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  // The stop tick also on errors, so agents exit rather than wait for their timeout.
+  dds::TickData stop;
+  stop.tick = steps_;
+  stop.t = core::step_time(steps_, sc_.dt);
+  stop.stamp_ns = dds::monotonic_ns();
+  stop.stop = true;
+  tick_writer_.write(stop);
+  if (csv_) csv_->flush();
+  write_json(rc, std::chrono::duration<double>(Clock::now() - t0).count(), run_s);
+  log_->info("exit {} after {} steps in {:.3f} s ({:.0f} steps/s)", rc, steps_, run_s,
+             run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0);
+  return rc;
+}
+
+int Plant::wait_start() {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.start_timeout_ms);
+  auto next_log = Clock::now() + std::chrono::seconds(5);
+  while (!runtime::stop_requested()) {
+    const auto missing = missing_agents();
+    const bool matched = writers_matched();
+    if (missing.empty() && matched) {
+      if (!opt_.ready_dir.empty()) {
+        std::filesystem::create_directories(opt_.ready_dir);
+        write_file_atomic(opt_.ready_dir / "plant", "ready\n");
+      }
+      ready_announcement_ = dds::announce_ready(participant_, dds::ReadyRole::kPlant, 0);
+      log_->info("ready: robots {} ({} agents matched), starting", join(opt_.robots),
+                 followers_.size());
+      return kExitOk;
+    }
+    const auto now = Clock::now();
+    if (now > deadline || now > next_log) {
+      const auto lvl = now > deadline ? spdlog::level::err : spdlog::level::info;
+      log_->log(lvl, "{}: agents not ready: [{}]; command writers matched {}/{}",
+                now > deadline ? "start timeout" : "waiting", join(missing),
+                cmd_reader_.subscription_matched().current_count, followers_.size());
+      if (now > deadline) return kExitStartTimeout;
+      next_log = now + std::chrono::seconds(5);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return kExitOk;
+}
+
+// Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
+void Plant::drain_commands() {
+  std::array<dds::CommandData, dds::kMaxBatch> buf;
+  std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+  for (;;) {
+    const dds::ReturnCode m = cmd_reader_.take(buf, infos);
+    if (m <= 0) return;
+    for (int j = 0; j < m; ++j) {
+      const auto& c = buf[static_cast<std::size_t>(j)];
+      if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
+      if (c.robot_id < 1 || c.robot_id > n_ ||
+          std::find(followers_.begin(), followers_.end(), c.robot_id) == followers_.end()) {
+        ++foreign_commands_;
+        continue;
+      }
+      const auto r = static_cast<std::size_t>(c.robot_id);
+      // Realtime: tick = the pose tick the command was computed from; an agent that saw
+      // no new pose sends a newer command for the same tick (command_guard.hpp).
+      const std::int64_t previous = guard_.last_tick(c.robot_id);
+      Vec2 v = c.v_world;
+      const CommandVerdict verdict =
+          guard_.check(c.robot_id, c.tick, v, expected_tick_, dds::monotonic_ns());
+      if (!applied(verdict)) {
+        warn_limited(fmt::format("dropped a command of robot {} (tick {}): {}", c.robot_id,
+                                 c.tick, to_string(verdict)));
+        continue;
+      }
+      if (verdict == CommandVerdict::kClamped) {
+        warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
+      }
+      if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
+      ++command_counts_[r];
+      if (opt_.mode == Mode::kLockstep) {
+        pending_[c.tick][c.robot_id] = v;
+      } else {
+        v_[r] = v;
+      }
+    }
+  }
+}
+
+void Plant::publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick) {
+  const std::int64_t now = dds::monotonic_ns();
+  pose_pub_ns_[static_cast<std::size_t>(k) % pose_pub_ns_.size()] = {k, now};
+  if (opt_.mode == Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
+  for (std::size_t j = 0; j < followers_.size(); ++j) {
+    const auto r = static_cast<std::size_t>(followers_[j]);
+    dds::PoseData pd;
+    pd.robot_id = followers_[j];
+    pd.tick = k;
+    pd.stamp_ns = now;
+    pd.pose = pose_of(r);
+    pd.v = v_[r];
+    pose_writers_[j].write(pd);
+  }
+  if (serves0_ && state_tick >= 0) {
+    dds::RobotStateData s;
+    s.robot_id = 0;
+    s.tick = state_tick;
+    s.stamp_ns = now;
+    s.pose = pose_of(0);
+    s.v = v0_prev;
+    state0_writer_->write(s);
+  }
+}
+
+}  // namespace cefc::plant::detail

@@ -1,0 +1,65 @@
+#include "plant/node.hpp"
+
+namespace cefc::plant::detail {
+
+nlohmann::json Plant::safety_json() const {
+  nlohmann::json robots = nlohmann::json::object();
+  CommandCounters total;
+  for (int r : followers_) {
+    const CommandCounters& c = guard_.counters(r);
+    robots[std::to_string(r)] = {{"accepted", c.accepted},         {"clamped", c.clamped},
+                                 {"nonfinite", c.nonfinite},       {"implausible", c.implausible},
+                                 {"tick_rejected", c.tick_rejected}, {"out_of_order", c.out_of_order},
+                                 {"watchdog_stops", c.watchdog_stops},
+                                 {"watchdog_periods", c.watchdog_periods},
+                                 {"max_command_age_s", c.max_command_age_s},
+                                 {"max_applied_speed", c.max_applied_speed}};
+    total.clamped += c.clamped;
+    total.nonfinite += c.nonfinite;
+    total.implausible += c.implausible;
+    total.tick_rejected += c.tick_rejected;
+    total.out_of_order += c.out_of_order;
+    total.watchdog_stops += c.watchdog_stops;
+  }
+  return {{"watchdog_bound_ms", 1e-6 * static_cast<double>(guard_.config().watchdog_ns)},
+          {"watchdog_active", opt_.mode == Mode::kRealtime},
+          {"implausible_factor", CommandGuard::kImplausibleFactor},
+          {"events", {{"clamped_commands", total.clamped},
+                      {"nonfinite_commands", total.nonfinite},
+                      {"implausible_commands", total.implausible},
+                      {"ticks_rejected", total.tick_rejected},
+                      {"out_of_order_commands", total.out_of_order},
+                      {"foreign_commands", foreign_commands_},
+                      {"watchdog_stops", total.watchdog_stops}}},
+          {"robots", robots}};
+}
+
+void Plant::write_json(int rc, double wall_s, double run_s) {
+  nlohmann::json j;
+  j["mode"] = runtime::to_string(opt_.mode);
+  j["robots"] = opt_.robots;
+  j["exit_code"] = rc;
+  j["steps"] = steps_;
+  j["command_timeouts"] = command_timeouts_;
+  j["scheduling"] = runtime::scheduling_json(sched_);
+  nlohmann::json counts = nlohmann::json::object();
+  for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
+  j["command_counts"] = counts;
+  j["safety"] = safety_json();
+  j["foreign_commands"] = foreign_commands_;
+  j["late_periods"] = late_periods_;
+  j["wall_time_s"] = wall_s;
+  j["run_time_s"] = run_s;
+  j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
+  j["rows"] = csv_ ? csv_->rows() : 0;
+  if (opt_.mode == Mode::kRealtime) {
+    nlohmann::json loop = runtime::percentiles_json(loop_latency_.percentiles());
+    const auto tail = loop_tail_.result();
+    loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
+    loop["per_second_p99_seconds"] = tail.seconds;
+    j["latency"] = {{"pose_to_command", loop}, {"command_one_way", runtime::percentiles_json(cmd_latency_.percentiles())}};
+  }
+  write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
+}
+
+}  // namespace cefc::plant::detail

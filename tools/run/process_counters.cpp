@@ -1,0 +1,38 @@
+#include "tools/run/process_counters.hpp"
+
+#include <string>
+
+namespace cefc::tools::run {
+
+namespace fs = std::filesystem;
+
+nlohmann::json process_json(const runtime::Child& ch, const fs::path& out) {
+  const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
+  return {{"name", ch.name},         {"pid", ch.pid},           {"exit", ex.describe()},
+          {"exit_code", ex.code},    {"signal", ex.signal},     {"stopped_by_run", ch.signalled_by_us},
+          {"log", ch.log.lexically_relative(out).string()}};
+}
+
+// One process's safety events from its counters file (io/run_events.hpp).
+io::EventCounts process_events(const nlohmann::json& j, bool is_plant) {
+  io::EventCounts c;
+  if (!j.is_object()) return c;
+  if (is_plant) {
+    if (j.contains("safety") && j["safety"].is_object()) io::add_numeric_counters(j["safety"].value("events", nlohmann::json::object()), c);
+    return c;
+  }
+  for (const char* k : {"hold_periods", "tail_periods", "law_nonfinite", "pose_nonfinite", "foreign_samples"}) {
+    if (j.contains(k) && j[k].is_number()) c[k] += j[k].get<std::int64_t>();
+  }
+  if (j.contains("neighbours") && j["neighbours"].is_array()) {
+    for (const auto& nb : j["neighbours"]) {
+      for (const char* k : {"dropped_nonfinite", "dropped_out_of_order"}) {
+        if (nb.is_object() && nb.contains(k) && nb[k].is_number()) c[std::string(k) + "_samples"] += nb[k].get<std::int64_t>();
+      }
+    }
+  }
+  if (j.contains("events")) io::add_numeric_counters(j["events"], c);
+  return c;
+}
+
+}  // namespace cefc::tools::run
