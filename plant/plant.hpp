@@ -10,7 +10,7 @@
 //
 // Lockstep step k (docs/design.md, "One lockstep step k"): publish p_i(k) for every served robot, s_0(k) and
 // Tick(k); wait for VelocityCommand(k) of every served robot i >= 1 (timeout: exit 4);
-// integrate exactly as sim/simulator.cpp's integrate() (p += dt v, or core::swerve_step);
+// integrate with core::integrate_robot (core/plant_step.hpp), as sim::Simulator does;
 // k + 1. After the last step: Tick{stop}. Same arithmetic => the simulator's bits.
 //
 // Realtime: a loop at plant_hz (dt = its own period) with zero-order hold of the newest
