@@ -12,7 +12,8 @@
 # of the warm-up and the end ([heap], a thread stack, a malloc arena, ...): where growth is.
 # Target: every slope flat within measurement noise, < 1 kB/min. The trajectory grows
 # with the run by design (SOAK_EVERY, default 50: one row per robot per second at 50 Hz).
-# Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set.
+# Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set, and the samples
+# (rss.txt: "seconds name kB"; maps0/1.txt: per-mapping kB) in SOAK_KEEP if set.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
@@ -81,6 +82,7 @@ kill -TERM "$run" 2> /dev/null || true
 wait "$run" 2> /dev/null || true
 run=
 [ -f "$dir/maps0.txt" ] || cp "$dir/maps1.txt" "$dir/maps0.txt"
+if [ -n "${SOAK_KEEP:-}" ]; then mkdir -p "$SOAK_KEEP" && cp "$dir/rss.txt" "$dir/maps0.txt" "$dir/maps1.txt" "$SOAK_KEEP/"; fi
 # The three mappings of each process that grew most (kB), after the warm-up.
 awk 'NR == FNR { a[$1 " " $2] = $3; next } { d = $3 - a[$1 " " $2]; if (d > 0) print $1, $2, d }' \
   "$dir/maps0.txt" "$dir/maps1.txt" | sort -k1,1 -k3,3nr | awk '{ if (c[$1]++ < 3) print "BENCH grew_" $1 " " $2 " +" $3 "kB" }'
@@ -104,6 +106,7 @@ for name in sorted(by, key=lambda s: (s != "plant", len(s), s)):
     worst = max(worst, abs(slope))
     print(f"BENCH rss_{name}_kB_start {by[name][0][1]:.0f}")
     print(f"BENCH rss_{name}_kB_end {by[name][-1][1]:.0f}")
+    print(f"BENCH rss_{name}_kB_range_after_warmup {min(k for _, k in pts):.0f}-{max(k for _, k in pts):.0f}")
     print(f"BENCH rss_{name}_slope_kB_per_min {slope:.2f}")
 print(f"BENCH rss_worst_abs_slope_kB_per_min {worst:.2f}")
 PY
