@@ -31,6 +31,10 @@ void FollowerConfig::validate() const {
   if (!(period_s > 0.0) || !std::isfinite(period_s)) {
     throw std::invalid_argument("period_s = " + std::to_string(period_s) + " (must be > 0)");
   }
+  if (robot < 1) {
+    throw std::invalid_argument("robot = " + std::to_string(robot) + " (must be >= 1)");
+  }
+  if (!reference.empty()) (void)core::ReferenceProfile(reference);  // throws naming the segment
   if (!core::is_finite(offset)) throw std::invalid_argument("offset: must be finite");
   if (has_follower && !core::is_finite(offset_follower)) {
     throw std::invalid_argument("offset_follower: must be finite");
@@ -49,6 +53,8 @@ FollowerConfig FollowerConfig::from_scenario(const core::Scenario& sc, int i) {
   c.limits = sc.limits;
   c.fallback = sc.fallback;
   c.period_s = sc.dt;
+  c.robot = i;
+  c.reference = sc.reference;
   c.offset = chain.offsets()[static_cast<std::size_t>(i)];
   c.has_follower = i < n;
   c.offset_follower =
@@ -56,7 +62,10 @@ FollowerConfig FollowerConfig::from_scenario(const core::Scenario& sc, int i) {
   return c;
 }
 
-ChainFollower::ChainFollower(const FollowerConfig& config) : cfg_(config) { cfg_.validate(); }
+ChainFollower::ChainFollower(const FollowerConfig& config) : cfg_(config) {
+  cfg_.validate();
+  if (!cfg_.reference.empty()) reference_.emplace(cfg_.reference);
+}
 
 const FollowerOutput& ChainFollower::step(const core::Vec2& p_self, const core::HeldSample& pred,
                                           const core::HeldSample* follower,
@@ -64,7 +73,8 @@ const FollowerOutput& ChainFollower::step(const core::Vec2& p_self, const core::
   const core::Vec2 off_f = cfg_.has_follower ? cfg_.offset_follower : core::Vec2::Zero();
   out_.mode = core::build_view(p_self, cfg_.offset, off_f, pred,
                                cfg_.has_follower ? follower : nullptr, now, cfg_.fallback,
-                               cfg_.period_s, view_);
+                               core::ViewContext{cfg_.robot, cfg_.period_s, reference_ ? &*reference_ : nullptr},
+                               view_);
   if (out_.mode == core::ViewMode::kHold) ++hold_;
   if (out_.mode == core::ViewMode::kTail) ++tail_;
   out_.status = core::control_step(cfg_.law, out_.mode, view_, out_.law);

@@ -6,16 +6,20 @@
 // holds (core::HeldSample: p_j, v_j of the step before, the tick they were published at
 // and the step/period they arrived at; normally from a NeighbourTracker), and `now`
 // (step or period index). Output: the saturated world velocity v_i [m/s], the law's
-// diagnostics (e, E, q, V, unsaturated v), the mode and the law status.
+// diagnostics (e, E, q, V, unsaturated v, the meet law's relay to publish with the next
+// sample), the mode and the law status.
 // The step is core::build_view (the fallback rule of core/neighbours.hpp: a missing
-// sample of an alive neighbour bridged by the prediction, silent predecessor -> hold +
-// zero, silent follower -> tail, eq. 13) -> core::control_step
+// sample of an alive neighbour bridged by the prediction, which knows robot 0's
+// reference profile when the config has one, silent predecessor -> hold + zero, silent
+// follower -> tail, eq. 13; the meet law's relays from the samples) -> core::control_step
 // (eqs. 9-13, 19, 20) -> core::saturate, in that order, so every user gets the same bits.
 // A non-finite input gives status kNonFiniteInput and the law's zero output (counted).
 // Errors: the constructor throws std::invalid_argument naming the field; step never throws.
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "core/laws.hpp"
 #include "core/neighbours.hpp"
@@ -35,6 +39,10 @@ struct FollowerConfig {
   core::Vec2 offset = core::Vec2::Zero();       ///< own link offset L_i, eq. (6) [m]
   bool has_follower = true;                     ///< false for the chain's last robot
   core::Vec2 offset_follower = core::Vec2::Zero();  ///< the follower's offset [m]
+  int robot = 1;                                ///< own index i in 1..n (meet: 1 = leader)
+  /// Robot 0's reference profile, for the prediction (core/neighbours.hpp); empty:
+  /// unknown, the constant-velocity prediction.
+  std::vector<core::ReferenceSegment> reference;
   /// Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;
   /// Robot i (1..n) of a scenario: its law, limits, fallback and formation offsets;
@@ -74,6 +82,7 @@ class ChainFollower {
   FollowerConfig cfg_;
   FollowerOutput out_;
   core::RobotView view_;
+  std::optional<core::ReferenceProfile> reference_;
   std::int64_t hold_ = 0, tail_ = 0, nonfinite_ = 0;
 };
 

@@ -74,6 +74,7 @@ void DdsTransport::poll_states(Inbox& in) {
       s.v = d.v;
       s.e = d.e;
       s.E = d.E;
+      s.relay = d.relay;
       s.q = d.q;
       s.writer = static_cast<std::uint64_t>(info.publication_handle);
       in.on_state(s);
@@ -188,6 +189,7 @@ bool DdsTransport::send_state(const StateSample& s) {
   d.v = s.v;
   d.e = s.e;
   d.E = s.E;
+  d.relay = s.relay;
   d.q = s.q;
   const dds_return_t w = state_writer_.write(d);
   last_error_ = w == DDS_RETCODE_OK ? std::string() : dds::retcode_text(w);

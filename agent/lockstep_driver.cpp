@@ -69,6 +69,7 @@ LockstepDriver::Progress LockstepDriver::advance() {
       s.v = v_prev_;
       s.e = out_.e;
       s.E = out_.E;
+      s.relay = out_.relay;  // the meet law's relay of step k-1, as v
       s.q = out_.q;
       if (!tr_.send_state(s)) {
         sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "state"});

@@ -139,7 +139,7 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
 
 void NeighbourTracker::hold(Slot& nb, const StateSample& s, std::int64_t now_period) {
   const std::int64_t alive = nb.held.alive;
-  nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period, alive};
+  nb.held = core::HeldSample{s.pose.position(), s.v, s.tick, now_period, alive, s.relay};
   nb.last_stamp_ns = s.stamp_ns;
   if (nb.lost) {
     nb.lost = false;
@@ -186,7 +186,7 @@ void NeighbourTracker::take_lockstep(std::int64_t k) {
   const auto take = [k](Slot& nb) {
     const auto at = first_at_or_after(nb.pending, k);
     if (at == nb.pending.end() || at->tick != k) return;  // caller broke has_tick(k)
-    const core::HeldSample h{at->pose.position(), at->v, k, k};
+    const core::HeldSample h{at->pose.position(), at->v, k, k, -1, at->relay};
     nb.pending.erase(nb.pending.begin(), at + 1);
     nb.held = nb.rx ? nb.rx->on_step(k, h) : h;
   };

@@ -129,6 +129,7 @@ void RealtimeLoop::step_period(std::int64_t p) {
   s.v = v_prev_;
   s.e = out_.e;
   s.E = out_.E;
+  s.relay = out_.relay;  // the meet law's relay of the previous step, as v
   s.q = out_.q;
   const FollowerOutput& r = follower_.step(pose.pose.position(), tracker_, p);
   // Age of a new pose when the loop uses it (its wait for the period + transport).

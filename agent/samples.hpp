@@ -20,6 +20,9 @@ struct StateSample {
   core::Vec2 e = core::Vec2::Zero();   ///< position error e_i, eq. (7) [m] (diagnostic)
   core::Vec2 E = core::Vec2::Zero();   ///< coupled error E_i [m] (diagnostic)
   double q = 0.0;                      ///< coupling ratio used [-] (diagnostic)
+  /// The meet law's relay of step k-1 (c, F, B; core::Relay): used by the neighbours'
+  /// meet law, zero for the other laws and for robot 0.
+  core::Relay relay{};
   /// Identity of the writer that sent it (DDS: the publication handle; in memory: the
   /// endpoint's incarnation). A new writer (a restarted robot) starts its ticks again.
   /// Set by the receiving transport; 0 = unknown (all samples from one writer).

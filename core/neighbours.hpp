@@ -8,24 +8,36 @@
 //     heartbeat of netem/link_receiver.hpp in lockstep; an arriving sample also counts);
 //   - a neighbour is SILENT when nothing was ever held, when it is not alive (gone), or
 //     when no new sample arrived within the last `silent_after` periods although alive;
-//   - otherwise the view uses the PREDICTION of the held sample: with age a = now -
-//     received periods without a new sample, p = p_held + v_held * min(a, predict_horizon)
-//     * period_s (a = 0, a sample of this period: p_held exactly, no arithmetic), v =
-//     v_held. It bridges missing samples, not delay: a delayed sample that arrives every
-//     period has a = 0. predict_horizon = 0 switches the prediction off (the held sample
-//     as is); beyond the horizon (silent_after > predict_horizon) the prediction of the
-//     horizon is held until the neighbour is silent;
+//   - otherwise the view uses the PREDICTION of the held sample (predict): with age
+//     a = min(now - received, predict_horizon) periods without a new sample, the held
+//     state of neighbour j (p = p_j(t), v = v_j(t-1), t = its tick) is advanced a periods,
+//     p += period_s * v_j(m) for m = t .. t + a - 1, with the velocity model
+//       kReference (default): v_j(m) = r(m - j) + (v_held - r(t - 1 - j)), r(m) robot 0's
+//         reference velocity at step_time(m, period_s) (0 for m < 0): the neighbour keeps
+//         its velocity relative to the reference, whose changes reach robot j of a formed
+//         chain j steps late (one step per hop in the delayed reading). Robot 0 (j = 0)
+//         is predicted exactly: the same additions its integration does, bit for bit;
+//       kConstant, or no reference known: v_j(m) = v_held;
+//     the view's velocity is v_j(t + a - 1). a = 0 (a sample of this period): the held
+//     sample exactly, no arithmetic. It bridges missing samples, not delay: a delayed
+//     sample that arrives every period has a = 0. predict_horizon = 0 switches the
+//     prediction off; beyond the horizon (silent_after > predict_horizon) the prediction
+//     of the horizon is held until the neighbour is silent. The meet law's relay
+//     (HeldSample::relay): its common velocity c with the same velocity model
+//     (kReference: c(t + a - 1) = r(t + a - 1 - j) + (c_held - r(t - 1 - j))), its
+//     chain sums F and B as held;
 //   - silent follower: the robot acts as the chain's tail (eq. 13);
 //   - silent predecessor: the robot holds its position and commands zero velocity.
 // A neighbour that stops (killed, link cut) is silent at most min(alive_lease,
 // silent_after) + 1 periods after its last heartbeat / sample.
-// Samples always carry the neighbour's position and applied velocity as published.
+// Samples always carry the neighbour's position, applied velocity and relay as published.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 
 #include "core/laws.hpp"
+#include "core/reference.hpp"
 
 namespace cefc::core {
 
@@ -38,7 +50,11 @@ struct HeldSample {
   /// Last step/period the neighbour's writer was known alive (heartbeat, liveliness);
   /// -1: no liveliness information, only the arrival (`received`) counts.
   std::int64_t alive = -1;
+  Relay relay{};                ///< the meet law's relay published with it (zero otherwise)
 };
+
+/// How a missing sample of an alive neighbour is predicted (file comment).
+enum class PredictModel : std::uint8_t { kReference, kConstant };
 
 struct FallbackPolicy {
   /// Periods without a new sample before an alive neighbour is silent.
@@ -48,6 +64,8 @@ struct FallbackPolicy {
   /// Periods without a sign of life (heartbeat, liveliness, sample) before the
   /// neighbour is gone (silent at once).
   std::int64_t alive_lease = 10;
+  /// Velocity model of the prediction.
+  PredictModel predict = PredictModel::kReference;
 };
 
 enum class ViewMode : std::uint8_t {
@@ -67,8 +85,8 @@ inline bool is_silent(const HeldSample& s, std::int64_t now, const FallbackPolic
   return s.tick < 0 || now - s.received > pol.silent_after || !is_alive(s, now, pol);
 }
 
-/// The neighbour's position the view uses at `now` (the file comment's prediction);
-/// period_s is the length of one step/period [s].
+/// The neighbour's position the view uses at `now` with the constant-velocity model
+/// (the file comment's prediction); period_s is the length of one step/period [s].
 inline Vec2 predicted_position(const HeldSample& s, std::int64_t now, const FallbackPolicy& pol,
                                double period_s) {
   const std::int64_t age = std::min(now - s.received, pol.predict_horizon);
@@ -76,25 +94,72 @@ inline Vec2 predicted_position(const HeldSample& s, std::int64_t now, const Fall
   return s.p + s.v * (static_cast<double>(age) * period_s);
 }
 
-/// Builds robot i's view at step `now` (period_s: one step/period [s], for the
-/// prediction). `follower` is nullptr for the chain's last robot. Returns the mode; in
-/// kHold the caller commands zero velocity.
+/// A neighbour's predicted position [m], velocity [m/s] and relay (the meet law's).
+struct Predicted {
+  Vec2 p = Vec2::Zero();
+  Vec2 v = Vec2::Zero();
+  Relay relay;
+};
+
+/// The prediction of neighbour j's held sample at `now` (file comment). `reference`:
+/// robot 0's profile, nullptr = unknown (constant velocity).
+inline Predicted predict(const HeldSample& s, int j, std::int64_t now, const FallbackPolicy& pol,
+                         double period_s, const ReferenceProfile* reference) {
+  const std::int64_t age = std::min(now - s.received, pol.predict_horizon);
+  if (age <= 0) return {s.p, s.v, s.relay};
+  if (reference == nullptr || pol.predict == PredictModel::kConstant) {
+    return {predicted_position(s, now, pol, period_s), s.v, s.relay};
+  }
+  const auto r = [&](std::int64_t m) {
+    return m < 0 ? Vec2(Vec2::Zero()) : reference->velocity(step_time(m, period_s));
+  };
+  const Vec2 r_held = r(s.tick - 1 - j);
+  const Vec2 dev = s.v - r_held;  // robot 0: exactly zero
+  Predicted out{s.p, s.v, s.relay};
+  for (std::int64_t m = s.tick; m < s.tick + age; ++m) {
+    out.v = r(m - j) + dev;
+    out.p += period_s * out.v;
+  }
+  // The meet law's common velocity c is a velocity relayed as v is: the same model.
+  out.relay.c = r(s.tick + age - 1 - j) + (s.relay.c - r_held);
+  return out;
+}
+
+/// What build_view needs to know about the robot: its index i (1..n; i = 1 is the
+/// meet law's leader, i -+ 1 the neighbours' hops for the prediction), the step length
+/// period_s [s] and robot 0's reference profile (nullptr: unknown).
+struct ViewContext {
+  int self = 1;
+  double period_s = 0.01;
+  const ReferenceProfile* reference = nullptr;
+};
+
+/// Builds robot i's view at step `now`. `follower` is nullptr for the chain's last
+/// robot. Returns the mode; in kHold the caller commands zero velocity.
 inline ViewMode build_view(const Vec2& p_self, const Vec2& offset, const Vec2& offset_follower,
                            const HeldSample& pred, const HeldSample* follower, std::int64_t now,
-                           const FallbackPolicy& pol, double period_s, RobotView& view) {
+                           const FallbackPolicy& pol, const ViewContext& ctx, RobotView& view) {
   view.p_self = p_self;
   view.offset = offset;
   view.offset_follower = offset_follower;
   view.p_pred = pred.p;
   view.v_pred = pred.v;
+  view.is_leader = ctx.self == 1;
+  view.pred_relay = pred.relay;
+  view.follower_relay = Relay{};
   view.has_follower = false;
   if (is_silent(pred, now, pol)) return ViewMode::kHold;
-  view.p_pred = predicted_position(pred, now, pol, period_s);
+  const Predicted pp = predict(pred, ctx.self - 1, now, pol, ctx.period_s, ctx.reference);
+  view.p_pred = pp.p;
+  view.v_pred = pp.v;
+  view.pred_relay = pp.relay;
   if (follower == nullptr) return ViewMode::kNormal;
   if (is_silent(*follower, now, pol)) return ViewMode::kTail;
+  const Predicted pf = predict(*follower, ctx.self + 1, now, pol, ctx.period_s, ctx.reference);
   view.has_follower = true;
-  view.p_follower = predicted_position(*follower, now, pol, period_s);
-  view.v_follower = follower->v;
+  view.p_follower = pf.p;
+  view.v_follower = pf.v;
+  view.follower_relay = pf.relay;
   return ViewMode::kNormal;
 }
 

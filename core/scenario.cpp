@@ -85,12 +85,6 @@ std::vector<ParamError> Scenario::check() const {
     if (duration < dt) add("time.duration", schema::number_text(duration), "must be >= time.dt");
     if (!(duration / dt <= 2e9)) add("time.duration", schema::number_text(duration), "at most 2e9 steps of time.dt");
   }
-  if (law.kind == LawKind::kMeet && !network.empty()) {
-    // The meet law relays chain sums hop by hop; the network samples (HeldSample) carry
-    // position and velocity only, so an impaired network would feed it zeros.
-    add("law.name", "meet", "needs a perfect network: its relayed chain sums are not carried by "
-                            "network samples; remove the network section");
-  }
   const int n = this->n();
   const std::string link_rule =
       "allowed: a directed link \"from->to\" between neighbours, to in 1.." + std::to_string(n);

@@ -104,9 +104,18 @@ const std::vector<Param>& params() {
        "(docs/fallback.md)",
        CEFC_INT_FIELD(s.fallback.silent_after, std::int64_t), nullptr},
       {"fallback.predict_horizon", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
-       "missing samples of an alive neighbour are bridged by its last position advanced with its "
-       "last velocity for at most this many periods; 0 = no prediction (docs/fallback.md)",
+       "missing samples of an alive neighbour are bridged by the prediction (fallback.predict) for "
+       "at most this many periods; 0 = no prediction (docs/fallback.md)",
        CEFC_INT_FIELD(s.fallback.predict_horizon, std::int64_t), nullptr},
+      {"fallback.predict", kChoice, kNone, 0, 0, "reference|constant", "-", kMethod, 0, nullptr,
+       "velocity model of the prediction: reference = the neighbour keeps its velocity relative to "
+       "robot 0's reference (robot 0 itself exactly), constant = its last velocity (docs/fallback.md)",
+       [](const Scenario& s, std::size_t) -> V {
+         return V(std::string(s.fallback.predict == PredictModel::kConstant ? "constant" : "reference"));
+       },
+       [](Scenario& s, std::size_t, const V& v) {
+         s.fallback.predict = str(v) == "constant" ? PredictModel::kConstant : PredictModel::kReference;
+       }, nullptr},
       {"fallback.alive_lease", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
        "periods without a sign of life (heartbeat / DDS liveliness, or a sample) before a neighbour "
        "is gone and silent at once (docs/fallback.md)",

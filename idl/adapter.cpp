@@ -37,6 +37,12 @@ RobotStateMsg to_msg(const RobotStateData& s) noexcept {
   m.ey = s.e.y();
   m.coupled_ex = s.E.x();
   m.coupled_ey = s.E.y();
+  m.relay_cx = s.relay.c.x();
+  m.relay_cy = s.relay.c.y();
+  m.relay_fx = s.relay.F.x();
+  m.relay_fy = s.relay.F.y();
+  m.relay_bx = s.relay.B.x();
+  m.relay_by = s.relay.B.y();
   m.q = s.q;
   m.status = s.status;
   return m;
@@ -94,6 +100,7 @@ RobotStateData from_msg(const RobotStateMsg& m) noexcept {
   s.v = {m.vx, m.vy};
   s.e = {m.ex, m.ey};
   s.E = {m.coupled_ex, m.coupled_ey};
+  s.relay = core::Relay{{m.relay_cx, m.relay_cy}, {m.relay_fx, m.relay_fy}, {m.relay_bx, m.relay_by}};
   s.q = m.q;
   s.status = m.status;
   return s;

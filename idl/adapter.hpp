@@ -44,13 +44,16 @@ struct RobotStateData {
   core::Vec2 v = core::Vec2::Zero();       ///< applied velocity v_i(k-1) [m/s]
   core::Vec2 e = core::Vec2::Zero();       ///< position error e_i, eq. (7) [m]
   core::Vec2 E = core::Vec2::Zero();       ///< coupled error E_i, eq. (9)/(11) [m]
+  core::Relay relay{};                     ///< the meet law's relay of step k-1 (c, F, B)
   double q = 0.0;                          ///< coupling ratio used [-]
   std::uint8_t status = 0;                 ///< kState* bits
 
-  /// Copies the law's diagnostics e, E, q (law.v, the unsaturated command, is not sent).
+  /// Copies the law's diagnostics e, E, q and its relay (law.v, the unsaturated command,
+  /// is not sent).
   void set_law(const core::LawOutput& law) {
     e = law.e;
     E = law.E;
+    relay = law.relay;
     q = law.q;
   }
 };

@@ -53,11 +53,11 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
   // Each robot's step is the agent's (agent::ChainFollower), on the samples it holds.
   const auto& off = chain_.offsets();
   for (int i = 1; i <= n_; ++i) {
-    const core::HeldSample pub_pred{p_[i - 1], v_prev_[i - 1], k, k};
+    const core::HeldSample pub_pred{p_[i - 1], v_prev_[i - 1], k, k, -1, relay_prev_[i - 1]};
     held_[2 * i] = net.deliver(i - 1, i, k, pub_pred);
     const core::HeldSample* follower = nullptr;
     if (i < n_) {
-      const core::HeldSample pub_f{p_[i + 1], v_prev_[i + 1], k, k};
+      const core::HeldSample pub_f{p_[i + 1], v_prev_[i + 1], k, k, -1, relay_prev_[i + 1]};
       held_[2 * i + 1] = net.deliver(i + 1, i, k, pub_f);
       follower = &held_[2 * i + 1];
     }
@@ -70,6 +70,7 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
     v_[i] = r.v_world;
     truth_[i] = core::with_true_error(out_[i], p_[i - 1], off[i], p_[i]);
   }
+  for (int i = 1; i <= n_; ++i) relay_prev_[i] = out_[i].relay;  // published with s_i(k+1)
 }
 
 void Simulator::step_exact(std::int64_t k, core::MetricsAccumulator& metrics) {

@@ -170,10 +170,6 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
                                 "exact reading solves the whole chain at one instant, which no set of "
                                 "separate processes can; use cefc sim)");
   }
-  if (sc.law.kind == core::LawKind::kMeet) {  // the agents' samples carry no relays (yet)
-    throw std::invalid_argument("law.name = meet (not supported by cefc run: the agents do not relay "
-                                "its chain sums; use cefc sim)");
-  }
   if (run::supervision_from_string(o.supervise) == run::Supervision::kRestart && mode != runtime::Mode::kRealtime) {
     throw std::invalid_argument("--supervise restart needs --mode realtime (in lockstep the plant waits for "
                                 "every robot's command each step, so a dead agent ends the run: a "

@@ -72,12 +72,15 @@ void write_loss_table(std::ostream& md, json& doc) {
   const LawCase laws[] = {{"baseline", core::LawKind::kBaseline, 0.0},
                           {"coupled q = 1", core::LawKind::kCoupled, 1.0},
                           {"coupled q = 5", core::LawKind::kCoupled, 5.0}};
+  core::FallbackPolicy constant;
+  constant.predict = core::PredictModel::kConstant;
   const Fallback fallbacks[] = {{"old default (silent_after 3, no prediction)", {3, 0, 10}},
-                                {"new default (prediction while alive)", core::FallbackPolicy{}}};
+                                {"constant-velocity prediction while alive", constant},
+                                {"default (reference-aware prediction while alive)", core::FallbackPolicy{}}};
   const char* nets[] = {"", "loss 50%", "loss gemodel 5% 20%"};
-  const std::uint64_t seeds[] = {1, 2, 3};
+  const std::uint64_t seeds[] = {1, 2, 3, 4, 5};
   md << "\n## Loss and the neighbour fallback (docs/fallback.md)\n\n"
-     << "Formation time [s] (seeds 1-3, min-max; in brackets the largest change against no loss; "
+     << "Formation time [s] (seeds 1-5, min-max; in brackets the largest change against no loss; "
         "\"conv.\": runs that converged), every directed link impaired alike, in process.\n\n"
      << "| scenario | law | fallback | no loss | loss 50% | loss gemodel 5% 20% |\n"
      << "|---|---|---|---|---|---|\n";

@@ -1,9 +1,10 @@
 // The loss table of `cefc reproduce` (docs/fallback.md, docs/assumption1.md): formation
-// time under sample loss with the old default fallback (silent_after 3, no prediction)
-// and the new one (core::FallbackPolicy's defaults: prediction while alive), on the
+// time under sample loss with the old default fallback (silent_after 3, no prediction),
+// the constant-velocity prediction while alive (fallback.predict: constant) and the
+// default (core::FallbackPolicy: the reference-aware prediction while alive), on the
 // paper's scenario and the 6-robot chain of scenarios/chain6.yaml, for the baseline and
 // coupled q = 1 and 5; networks: none, `loss 50%`, `loss gemodel 5% 20%` on every link;
-// seeds 1-3 (min-max). Output: a markdown section on `md`, the numbers in doc["loss"].
+// seeds 1-5 (min-max). Output: a markdown section on `md`, the numbers in doc["loss"].
 #pragma once
 
 #include <ostream>
@@ -17,7 +18,7 @@ namespace cefc::tools {
 /// scenarios/chain6.yaml as a struct (the reproduction does not depend on the cwd).
 core::Scenario chain6_scenario();
 
-/// Runs the grid (108 in-process runs, a few seconds) and writes the table.
+/// Runs the grid (198 in-process runs, a few seconds) and writes the table.
 void write_loss_table(std::ostream& md, nlohmann::json& doc);
 
 }  // namespace cefc::tools

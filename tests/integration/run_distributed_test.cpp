@@ -30,18 +30,22 @@ std::vector<std::string> run_args(const fs::path& scenario, const fs::path& out,
 // (a) The project's strongest test: lockstep over DDS equals the in-process simulator.
 // `same_metrics`: when every step is recorded, the metrics cefc run computes from the
 // merged rows are the simulator's, bit for bit (with record.every > 1 they are computed
-// on the recorded grid only).
+// on the recorded grid only). `set`: --set overrides given to both.
 void expect_lockstep_equals_sim(const fs::path& scenario, int domain, const std::string& name,
-                                bool same_metrics) {
+                                bool same_metrics, const std::vector<std::string>& set = {}) {
   TempDir dir(name);
   runtime::ProcessSupervisor sup;
   const fs::path sim_out = dir.path() / "sim", run_out = dir.path() / "run";
-  const auto sim_exit = run_to_end(sup, "sim", {kCefc, "sim", scenario.string(), "--out", sim_out.string(),
-                                                "--no-figures", "--quiet"},
-                                   dir.path() / "sim.log", milliseconds(60000));
+  std::vector<std::string> sim_args{kCefc, "sim", scenario.string(), "--out", sim_out.string(),
+                                    "--no-figures", "--quiet"};
+  auto lockstep_args = run_args(scenario, run_out, domain, "lockstep");
+  for (const std::string& s : set) {
+    sim_args.insert(sim_args.end(), {"--set", s});
+    lockstep_args.insert(lockstep_args.end(), {"--set", s});
+  }
+  const auto sim_exit = run_to_end(sup, "sim", sim_args, dir.path() / "sim.log", milliseconds(60000));
   ASSERT_TRUE(sim_exit.ok()) << sim_exit.describe() << "\n" << file_text(dir.path() / "sim.log");
-  const auto run_exit = run_to_end(sup, "run", run_args(scenario, run_out, domain, "lockstep"),
-                                   dir.path() / "run.log", milliseconds(100000));
+  const auto run_exit = run_to_end(sup, "run", lockstep_args, dir.path() / "run.log", milliseconds(100000));
   ASSERT_TRUE(run_exit.ok()) << run_exit.describe() << "\n" << file_text(dir.path() / "run.log");
 
   const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
@@ -69,6 +73,13 @@ TEST(RunLockstep, EqualsSimOnPaperScenario) {
 
 TEST(RunLockstep, EqualsSimOnChain6WithVariedOffsets) {
   expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 1, "chain6", false);  // record every 5
+}
+
+// The meet law's relays (c, F, B) travel in RobotState: the agents' chain is the
+// simulator's (which computes them in one process), bit for bit, every step recorded.
+TEST(RunLockstep, EqualsSimOnChain6WithTheMeetLaw) {
+  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 13, "chain6_meet", true,
+                             {"law.name=meet", "record.every=1", "time.duration=30"});
 }
 
 // (b) + (d): n robots as n + 1 processes converge, and each agent's state reader matched

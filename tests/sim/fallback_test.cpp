@@ -1,9 +1,11 @@
 // The default neighbour fallback under loss (issue 11, docs/fallback.md): with the
-// defaults (core::FallbackPolicy: silent_after 50, predict_horizon 50, alive_lease 10),
+// defaults (core::FallbackPolicy: silent_after 50, predict_horizon 50, alive_lease 10,
+// predict: reference),
 // on the paper scenario and the 6-robot chain of scenarios/chain6.yaml, for the
 // baseline and coupled q = 1 and 5, 50 % random loss and `loss gemodel 5% 20%` on every
-// link change the formation time by less than 10 % and every run that converges
-// without loss still converges; the old default (silent_after 3, no prediction) fails
+// link change the formation time by less than 10 % (seeds 1-5) and every run that
+// converges without loss still converges; the constant-velocity prediction misses a
+// burst at the reference turn (so the test can fail); the old default (silent_after 3, no prediction) fails
 // that (so the test can fail); a killed neighbour (a link cut for good) is silent
 // within alive_lease periods.
 #include <gtest/gtest.h>
@@ -74,23 +76,43 @@ TEST(DefaultFallback, LossChangesFormationTimeByLessThanTenPercent) {
   for (const Case& c : kCases) {
     const RunResult nominal = run(scenario(c), "");
     for (const char* spec : {"loss 50%", "loss gemodel 5% 20%"}) {
-      for (std::uint64_t seed : {1u, 2u}) {
+      for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         const RunResult r = run(scenario(c), spec, seed);
         const std::string what = std::string(c.name) + ", " + spec + ", seed " + std::to_string(seed);
         if (!nominal.metrics.converged) continue;  // chain6 q = 5: unstable without loss
         EXPECT_TRUE(r.metrics.converged) << what;
-        // Known exception (measured, docs/fallback.md): paper baseline, gemodel, seed 2
-        // forms at 20.81 s, not 13.06 s: a loss burst straddles the reference turn at
-        // 20 s while the error is near the threshold, so the prediction continues the old
-        // velocity; no sample-based rule knows the turn (silent_after 100 without
-        // prediction: 20.75 s). Asserted as it is, so a change shows.
-        const bool turn_burst = !c.chain && c.kind == core::LawKind::kBaseline &&
-                                std::string(spec) == "loss gemodel 5% 20%" && seed == 2;
-        const double bound = turn_burst ? 0.60 : 0.10;
-        EXPECT_LT(std::abs(ft(r) - ft(nominal)), bound * ft(nominal))
+        EXPECT_LT(std::abs(ft(r) - ft(nominal)), 0.10 * ft(nominal))
             << what << ": " << ft(r) << " s against " << ft(nominal) << " s";
       }
     }
+  }
+}
+
+TEST(DefaultFallback, TheConstantVelocityPredictionMissesTheTurn) {
+  // The previous default (fallback.predict: constant): a loss burst on link 1->2 straddles
+  // the reference turn at 20 s (paper baseline, gemodel, seed 2: 19 samples lost from
+  // step 2001), robot 2 continues robot 1's old velocity east and its error leaves the
+  // threshold: measured 20.81 s against 13.06 s. The reference model turns with it.
+  core::Scenario s = paper(core::LawKind::kBaseline, 0.0);
+  const double nominal = ft(run(s, ""));
+  s.fallback.predict = core::PredictModel::kConstant;
+  EXPECT_GT(ft(run(s, "loss gemodel 5% 20%", 2)), 1.5 * nominal);
+  s.fallback.predict = core::PredictModel::kReference;
+  EXPECT_LT(std::abs(ft(run(s, "loss gemodel 5% 20%", 2)) - nominal), 0.01 * nominal);
+}
+
+TEST(DefaultFallback, LossOnTheReferenceLinkIsBridgedExactly) {
+  // Robot 1's predecessor is robot 0, whose motion is the known reference: with loss on
+  // 0->1 only (and the prediction within its horizon) robot 1's view is what the
+  // samples would have said, so the run is bit for bit the run without loss.
+  for (const char* spec : {"loss 50%", "loss gemodel 5% 20%"}) {
+    core::Scenario a = paper(core::LawKind::kCoupled, 5.0), b = a;
+    a.network.links["0->1"] = "delay 0ms";
+    b.network.links["0->1"] = spec;
+    b.seed = 3;
+    const RunResult ra = net_sim(a), rb = net_sim(b);
+    EXPECT_EQ(ra.metrics.leader_iae, rb.metrics.leader_iae) << spec;
+    EXPECT_EQ(ra.metrics.formation_time_s, rb.metrics.formation_time_s) << spec;
   }
 }
 

@@ -5,7 +5,10 @@
 // and never faster than the lower bounds of core/bounds.hpp.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/bounds.hpp"
+#include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
 namespace cefc::sim {
@@ -72,10 +75,45 @@ TEST(MeetLaw, BoundedErrorsAndNormSaturation) {
   EXPECT_GT(*r.metrics.formation_time_s, ft_margin + 1.0);
 }
 
-TEST(MeetLaw, RejectedWithANetwork) {
-  auto s = chain(5, core::LawKind::kMeet);
+RunResult net_sim(const core::Scenario& s) {
+  const auto network = make_sample_network(s);
+  return Simulator(s).run(nullptr, network.get());
+}
+
+TEST(MeetLaw, RelaysThroughTheSampleNetworkAreTheInProcessOnes) {
+  // A network that delivers every sample at once: each robot's step is
+  // agent::ChainFollower on the samples it holds (relays in core::HeldSample), the
+  // result is the in-process chain's, bit for bit.
+  auto s = chain(10, core::LawKind::kMeet);
+  s.duration = 60.0;
+  const RunResult a = simulate(s);
+  s.network.default_spec = "delay 0ms";
+  const RunResult b = net_sim(s);
+  ASSERT_TRUE(a.metrics.formation_time_s);  // 21.34 s (the leader is still on its way back)
+  EXPECT_EQ(a.metrics.formation_time_s, b.metrics.formation_time_s);
+  EXPECT_EQ(a.metrics.leader_iae, b.metrics.leader_iae);
+  EXPECT_EQ(a.metrics.max_error, b.metrics.max_error);
+}
+
+TEST(MeetLaw, ConvergesOverDelayAndLoss) {
+  // n = 10, 400 s, every link impaired alike. Measured: nominal 21.34 s; delay 20 ms
+  // (2 steps per hop) 21.18 s; loss 50 % 21.32-21.37 s; gemodel 5 % 20 % 21.26-21.50 s
+  // (seeds 1-5, docs/long_chains.md). Delay 50 ms: not converged (the leader's lag).
+  auto s = chain(10, core::LawKind::kMeet);
+  const double nominal = *simulate(s).metrics.formation_time_s;
   s.network.default_spec = "delay 20ms";
-  EXPECT_THROW(Simulator{s}, std::invalid_argument);
+  const RunResult d = net_sim(s);
+  ASSERT_TRUE(d.metrics.converged);
+  EXPECT_LT(*d.metrics.formation_time_s, 1.10 * nominal);
+  for (const char* spec : {"loss 50%", "loss gemodel 5% 20%"}) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      s.network.default_spec = spec;
+      s.seed = seed;
+      const RunResult r = net_sim(s);
+      ASSERT_TRUE(r.metrics.converged) << spec << ", seed " << seed;
+      EXPECT_LT(std::abs(*r.metrics.formation_time_s - nominal), 0.10 * nominal) << spec << ", seed " << seed;
+    }
+  }
 }
 
 }  // namespace

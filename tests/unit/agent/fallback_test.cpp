@@ -33,6 +33,7 @@ TEST(FallbackRule, DefaultsAreDocumented) {
   EXPECT_EQ(pol.silent_after, 50);
   EXPECT_EQ(pol.predict_horizon, 50);
   EXPECT_EQ(pol.alive_lease, 10);
+  EXPECT_EQ(pol.predict, core::PredictModel::kReference);
 }
 
 TEST(FallbackRule, PredictionAdvancesTheHeldPositionByItsVelocity) {
@@ -54,6 +55,50 @@ TEST(FallbackRule, PredictionAdvancesTheHeldPositionByItsVelocity) {
   EXPECT_EQ(core::predicted_position(s, 14, FallbackPolicy{80, 0, 100}, 0.01), Vec2(1.0, 2.0));
   // The realtime period (20 ms at 50 Hz) is the unit there: 4 * 0.02 * 0.3 = 0.024.
   EXPECT_NEAR(core::predicted_position(s, 14, pol, 0.02).x(), 1.024, 1e-12);
+}
+
+TEST(FallbackRule, ReferencePredictionFollowsTheTurnAndIsExactForRobotZero) {
+  // Robot 0 moves with (0.3, 0) until 20 s, then (0, 0.3); dt = 0.01. Its sample of
+  // tick 1998 (p_0(1998), v_0(1997)) arrived at 1998 and nothing since: at step 2003 the
+  // prediction (age 5) must be what robot 0's own integration gives, bit for bit.
+  const core::ReferenceProfile ref({{20.0, Vec2(0.3, 0.0)}, {40.0, Vec2(0.0, 0.3)}});
+  const FallbackPolicy pol;  // kReference, horizon 50
+  EXPECT_EQ(pol.predict, core::PredictModel::kReference);
+  Vec2 p0(5.0, 2.0);
+  HeldSample s;
+  for (std::int64_t k = 0; k <= 2002; ++k) {  // the simulator's integration of robot 0
+    if (k == 1998) s = held(p0, ref.velocity(core::step_time(k - 1, 0.01)), k, k, k);
+    p0 += 0.01 * ref.velocity(core::step_time(k, 0.01));  // p0 = p_0(k + 1)
+  }
+  const core::Predicted r = core::predict(s, 0, 2003, pol, 0.01, &ref);
+  EXPECT_EQ(r.p, p0);                // p_0(2003), exactly
+  EXPECT_EQ(r.v, Vec2(0.0, 0.3));    // v_0(2002), after the turn at step 2000
+  // The constant model (and no reference) keeps going east: 5 * 0.01 * 0.3 = 0.015 m.
+  const core::Predicted c = core::predict(s, 0, 2003, pol, 0.01, nullptr);
+  EXPECT_EQ(c.v, Vec2(0.3, 0.0));
+  FallbackPolicy cpol;
+  cpol.predict = core::PredictModel::kConstant;
+  EXPECT_EQ(core::predict(s, 0, 2003, cpol, 0.01, &ref).p, c.p);
+  EXPECT_NEAR((c.p - r.p).x(), 0.009, 1e-12);  // 3 of the 5 steps went north
+  // Robot j = 2 keeps its velocity relative to the reference, the turn 2 steps late:
+  // held v_2(1997) = (0.35, 0.05) = r(1995) + (0.05, 0.05); v_2(2002) = r(2000) + dev.
+  const HeldSample s2 = held(Vec2(1.0, 1.0), Vec2(0.35, 0.05), 1998, 1998, 1998);
+  const core::Predicted r2 = core::predict(s2, 2, 2003, pol, 0.01, &ref);
+  EXPECT_NEAR(r2.v.x(), 0.05, 1e-12);
+  EXPECT_NEAR(r2.v.y(), 0.35, 1e-12);
+  // p: steps 1998, 1999, 2000, 2001 use r(1996..1999) = (0.3, 0) + dev, 2002 uses r(2000).
+  EXPECT_NEAR(r2.p.x(), 1.0 + 0.01 * (4 * 0.35 + 0.05), 1e-12);
+  EXPECT_NEAR(r2.p.y(), 1.0 + 0.01 * (4 * 0.05 + 0.35), 1e-12);
+  // The meet law's common velocity c moves with the reference the same way.
+  HeldSample s3 = s2;
+  s3.relay.c = Vec2(0.8, 0.1);
+  s3.relay.F = Vec2(1.0, 2.0);
+  const core::Predicted r3 = core::predict(s3, 2, 2003, pol, 0.01, &ref);
+  EXPECT_NEAR(r3.relay.c.x(), 0.5, 1e-12);
+  EXPECT_NEAR(r3.relay.c.y(), 0.4, 1e-12);
+  EXPECT_EQ(r3.relay.F, Vec2(1.0, 2.0));  // chain sums as held
+  // Age 0: the held sample as is, no arithmetic.
+  EXPECT_EQ(core::predict(s2, 2, 1998, pol, 0.01, &ref).p, Vec2(1.0, 1.0));
 }
 
 TEST(FallbackRule, AliveAndSilent) {
@@ -81,7 +126,7 @@ TEST(FallbackRule, TheViewUsesThePredictionOfBothNeighbours) {
   const HeldSample pred = held(Vec2(1.0, 2.0), Vec2(0.3, 0.0), 5, 5, 8);
   const HeldSample foll = held(Vec2(-1.0, 0.0), Vec2(0.0, 0.2), 6, 6, 8);
   core::RobotView view;
-  ASSERT_EQ(core::build_view(Vec2::Zero(), Vec2(0, 1), Vec2(1, 0), pred, &foll, 8, pol, 0.01, view),
+  ASSERT_EQ(core::build_view(Vec2::Zero(), Vec2(0, 1), Vec2(1, 0), pred, &foll, 8, pol, core::ViewContext{1, 0.01, nullptr}, view),
             core::ViewMode::kNormal);
   EXPECT_NEAR(view.p_pred.x(), 1.009, 1e-12);  // 3 periods: 1 + 0.3 * 0.03
   EXPECT_EQ(view.v_pred, Vec2(0.3, 0.0));

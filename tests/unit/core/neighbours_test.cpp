@@ -31,7 +31,7 @@ TEST(Neighbours, ModesAndTheViewTheyBuild) {
   const HeldSample foll = sample(Vec2(-1, 0), Vec2(0, 0.2), 5, 5);
   RobotView view;
   // Both fresh: normal, follower data copied.
-  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 6, pol, 0.01, view),
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 6, pol, ViewContext{1, 0.01, nullptr}, view),
             ViewMode::kNormal);
   EXPECT_TRUE(view.has_follower);
   EXPECT_EQ(view.p_pred, Vec2(1, 2));
@@ -41,16 +41,16 @@ TEST(Neighbours, ModesAndTheViewTheyBuild) {
   EXPECT_EQ(view.offset, Vec2(0, 1));
   EXPECT_EQ(view.offset_follower, Vec2(1, 0));
   // The chain's last robot has no follower: normal mode, the tail law.
-  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, nullptr, 6, pol, 0.01, view),
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, nullptr, 6, pol, ViewContext{1, 0.01, nullptr}, view),
             ViewMode::kNormal);
   EXPECT_FALSE(view.has_follower);
   // Follower silent (9 - 5 = 4 > 3): act as the tail.
   const HeldSample pred_fresh = sample(Vec2(1, 2), Vec2(0.3, 0), 9, 9);
-  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred_fresh, &foll, 9, pol, 0.01, view),
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred_fresh, &foll, 9, pol, ViewContext{1, 0.01, nullptr}, view),
             ViewMode::kTail);
   EXPECT_FALSE(view.has_follower);
   // Predecessor silent: hold.
-  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 9, pol, 0.01, view),
+  EXPECT_EQ(build_view(Vec2(0, 0), Vec2(0, 1), Vec2(1, 0), pred, &foll, 9, pol, ViewContext{1, 0.01, nullptr}, view),
             ViewMode::kHold);
 }
 

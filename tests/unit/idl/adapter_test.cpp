@@ -49,6 +49,8 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
     law.v = {1.0, 2.0};
     law.e = {awkward(s + 5), awkward(s + 6)};
     law.E = {awkward(s + 7), awkward(s + 8)};
+    law.relay = core::Relay{{awkward(s + 10), awkward(s + 11)}, {awkward(s + 12), awkward(s + 13)},
+                            {awkward(s + 14), awkward(s + 15)}};
     law.q = awkward(s + 9);
     in.set_law(law);
     in.status = kStateSaturated | kStateStopping;
@@ -65,6 +67,9 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
     expect_same(out.v, in.v);
     expect_same(out.e, law.e);
     expect_same(out.E, law.E);
+    expect_same(out.relay.c, law.relay.c);  // the meet law's relay (set_law copies it)
+    expect_same(out.relay.F, law.relay.F);
+    expect_same(out.relay.B, law.relay.B);
     EXPECT_EQ(bits(out.q), bits(law.q));
     EXPECT_EQ(out.status, in.status);
   }

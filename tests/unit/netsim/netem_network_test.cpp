@@ -120,7 +120,7 @@ TEST(LinkReceiver, HoldsTheFreshestAndStampsItsArrival) {
   LinkReceiver rx(net, 0, 1, 0.01);
   std::int64_t last_tick = -1, changes = 0;
   for (std::int64_t k = 0; k < 2000; ++k) {
-    const core::HeldSample& h = rx.on_step(k, core::HeldSample{{double(k), 0.0}, {}, k, k});
+    const core::HeldSample& h = rx.on_step(k, core::HeldSample{{double(k), 0.0}, {}, k, k, -1, {}});
     if (h.tick != last_tick) {
       ASSERT_GT(h.tick, last_tick);
       ASSERT_EQ(h.received, k);
