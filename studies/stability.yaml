@@ -5,8 +5,8 @@
 #
 #   cefc study studies/stability.yaml --out results/stability --jobs 2
 #
-# The meet law needs a perfect network (its relayed sums are not in the network
-# samples): its runs with a delay are rejected and show as failed.
+# The meet law's relays travel in the network samples (docs/long_chains.md), so its
+# runs with a delay run too.
 base: ../scenarios/paper.yaml
 set:
   chain.spacing: 1
