@@ -88,6 +88,9 @@ void validate(const ConfigOptions& o) {
   if (!o.verbosity.empty() && !is_plain_text(o.trace_file)) {
     invalid("trace_file", o.trace_file, "a path without < > & \" ' or control characters");
   }
+  if (o.receive_buffer_size != 0 && (o.receive_buffer_size < 262144 || o.receive_buffer_size > 16777216)) {
+    invalid("receive_buffer_size", std::to_string(o.receive_buffer_size), "0 (Cyclone's 1 MiB) or in [262144, 16777216]");
+  }
   if (o.max_message_size != 0 && (o.max_message_size < 1024 || o.max_message_size > 65000)) {
     invalid("max_message_size", std::to_string(o.max_message_size), "0 (default) or in [1024, 65000]");
   }
@@ -149,6 +152,9 @@ std::string make_config_xml(const ConfigOptions& o) {
   }
   if (!o.discovery_tag.empty()) x << "      <Tag>" << o.discovery_tag << "</Tag>\n";
   x << "    </Discovery>\n";
+  if (o.receive_buffer_size != 0) {
+    x << "    <Sizing><ReceiveBufferSize>" << o.receive_buffer_size << "B</ReceiveBufferSize></Sizing>\n";
+  }
   if (!o.security.empty()) {
     const auto e = security_elements(o.security);
     auto line = [&x](const std::pair<const char*, const std::string*>& el) {

@@ -62,6 +62,13 @@ struct ConfigOptions {
   std::string verbosity;
   std::string trace_file = "stderr";             ///< Tracing/OutputFile, used with verbosity
   int max_message_size = 0;                      ///< General/MaxMessageSize [B]; 0: default
+  /// Sizing/ReceiveBufferSize [B], [262144, 16777216]; 0: Cyclone's 1 MiB. Each receive
+  /// thread carves incoming messages from one such buffer and takes a fresh one when it is
+  /// full, so a process's resident memory rises by up to this much, then falls back: a
+  /// sawtooth whose period is this size over the bytes/s the thread receives (discovery
+  /// traffic, about 1.6 kB/s here: 1 MiB gives a 10-minute tooth that looks like a leak in
+  /// a soak; 256 KiB, the default, 2.5 minutes). Cyclone's 128 KiB message chunks fit.
+  int receive_buffer_size = 262144;
   std::string discovery_tag;                     ///< Discovery/Tag; "" = none; [A-Za-z0-9_.-]
   SecurityFiles security;                        ///< empty: no <Security>; else all six set
 };
