@@ -1,5 +1,9 @@
 #include "runtime/files.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -20,14 +24,23 @@ std::string read_text_file(const std::string& path, const std::string& option) {
   return s.str();
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
-    f << text;
-    if (!f.flush()) throw std::runtime_error("writing " + tmp + " failed");
+void write_file_atomic(const std::filesystem::path& path, const std::string& text, unsigned mode) {
+  const std::string tmp = path.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, static_cast<mode_t>(mode));
+  if (fd < 0) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error("writing " + tmp + " failed: " + std::strerror(e));
+    }
+    done += static_cast<std::size_t>(n);
   }
+  ::fchmod(fd, static_cast<mode_t>(mode));  // whatever the umask took away or an old file had
+  if (::close(fd) != 0) throw std::runtime_error("writing " + tmp + " failed: " + std::strerror(errno));
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());

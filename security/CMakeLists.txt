@@ -5,4 +5,4 @@ find_package(OpenSSL 3 REQUIRED)
 
 add_library(cefc_security pki.cpp policy.cpp keystore.cpp)
 target_include_directories(cefc_security PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_security PUBLIC cefc_dds PRIVATE OpenSSL::Crypto cefc_options)
+target_link_libraries(cefc_security PUBLIC cefc_dds PRIVATE OpenSSL::Crypto cefc_options cefc_runtime)

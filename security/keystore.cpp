@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "runtime/files.hpp"
 #include "security/pki.hpp"
 
 namespace cefc::security {
@@ -31,15 +32,11 @@ void mkdirs(const fs::path& p, fs::perms perms) {
 }
 
 void write_text(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << text;
-    if (!f) throw std::runtime_error("cefc keys: cannot write " + tmp.string());
+  try {
+    runtime::write_file_atomic(p, text);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("cefc keys: ") + e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);
-  if (ec) throw std::runtime_error("cefc keys: cannot write " + p.string() + ": " + ec.message());
 }
 
 void copy_in(const fs::path& from, const fs::path& to) {

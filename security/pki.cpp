@@ -19,6 +19,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "runtime/files.hpp"
+
 namespace cefc::security {
 namespace {
 
@@ -69,20 +71,11 @@ CertPtr read_cert(const std::string& path) {
 
 // Writes through a temporary file and renames, so a reader never sees half a file.
 void write_file(const std::string& path, const std::string& text, mode_t mode) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, mode);
-  if (fd < 0) fail("cannot create " + tmp);
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      fail("cannot write " + tmp);
-    }
-    done += static_cast<std::size_t>(n);
+  try {
+    runtime::write_file_atomic(path, text, mode);
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
   }
-  ::fchmod(fd, mode);
-  if (::close(fd) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot write " + path);
 }
 
 std::string bio_text(BIO* b) {
