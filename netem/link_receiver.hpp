@@ -31,9 +31,11 @@
 
 namespace cefc::netem {
 
-/// Size [bytes] given to the model for one state sample (matters only for `rate` and
-/// `limit`): the RobotState message's payload (about 12 doubles and a few ints) plus
-/// RTPS/UDP/IP headers. Simulator and agent must pass the same value.
+/// Size [bytes] the model charges for one state sample (matters only for `rate` and
+/// `limit`); simulator and agent must pass the same value. It was sized for the
+/// RobotState of 10 doubles and 3 ints plus RTPS/UDP/IP headers; the meet law's relay
+/// (6 more doubles) is not charged, so `rate` results stay comparable with earlier runs
+/// (an under-estimate of about 48 B per sample).
 constexpr std::size_t kStateSampleBytes = 160;
 
 /// True when `spec` drops every packet (random loss of 100 %, no ECN): a cut link, which
