@@ -1,6 +1,10 @@
 #include "agent/dds_transport.hpp"
 
+#include <algorithm>
 #include <array>
+#include <charconv>
+#include <system_error>
+#include <iterator>
 
 #include "core/neighbours.hpp"
 
@@ -16,6 +20,16 @@ std::vector<std::string> neighbour_partitions(int i, int n) {
   std::vector<std::string> p{dds::robot_partition(i - 1)};
   if (i < n) p.push_back(dds::robot_partition(i + 1));
   return p;
+}
+
+// j of a partition "robot/<j>"; -1 for any other name (a peer's partition names are
+// input: "robot/x" must not throw).
+int robot_of_partition(const std::string& p) {
+  if (p.rfind("robot/", 0) != 0) return -1;
+  int j = -1;
+  const char* end = p.data() + p.size();
+  const auto r = std::from_chars(p.data() + 6, end, j);
+  return r.ec == std::errc() && r.ptr == end && j >= 0 ? j : -1;
 }
 
 }  // namespace
@@ -77,9 +91,29 @@ void DdsTransport::poll_states(Inbox& in) {
       s.relay = d.relay;
       s.q = d.q;
       s.writer = static_cast<std::uint64_t>(info.publication_handle);
+      s.partition = partition_of(s.writer, s.robot_id);
       in.on_state(s);
     }
   }
+}
+
+int DdsTransport::partition_of(std::uint64_t writer, int claimed) {
+  auto it = std::find_if(writer_partitions_.begin(), writer_partitions_.end(),
+                         [&](const auto& w) { return w.first == writer; });
+  if (it == writer_partitions_.end()) {
+    const auto info = state_reader_.matched_publication(static_cast<dds_instance_handle_t>(writer));
+    if (!info) return StateSample::kNoRobotPartition;  // not matched (any more): not cached
+    std::vector<int> robots;
+    for (const auto& p : info->partitions) {
+      if (const int j = robot_of_partition(p); j >= 0) robots.push_back(j);
+    }
+    if (writer_partitions_.size() > 64) writer_partitions_.clear();  // bounded: writers come and go
+    writer_partitions_.emplace_back(writer, std::move(robots));
+    it = std::prev(writer_partitions_.end());
+  }
+  const std::vector<int>& robots = it->second;
+  if (robots.empty()) return StateSample::kNoRobotPartition;
+  return std::find(robots.begin(), robots.end(), claimed) != robots.end() ? claimed : robots.front();
 }
 
 // The writer whose liveliness changed last, if it went not-alive, is lost at once;
@@ -90,8 +124,9 @@ void DdsTransport::check_liveliness(Inbox& in) {
   const auto info = state_reader_.matched_publication(st.last_publication_handle);
   if (!info) return;
   for (const auto& p : info->partitions) {
-    if (p.rfind("robot/", 0) == 0) in.on_writer_lost(std::stoi(p.substr(6)), "DDS liveliness lost",
-                        static_cast<std::uint64_t>(st.last_publication_handle));
+    if (const int j = robot_of_partition(p); j >= 0) {
+      in.on_writer_lost(j, "DDS liveliness lost", static_cast<std::uint64_t>(st.last_publication_handle));
+    }
   }
 }
 
@@ -112,7 +147,7 @@ void DdsTransport::check_unmatched(Inbox& in) {
     if (robot < 0) {
       if (const auto info = state_reader_.matched_publication(ih)) {
         for (const auto& p : info->partitions) {
-          if (p.rfind("robot/", 0) == 0) robot = std::stoi(p.substr(6));
+          if (const int j = robot_of_partition(p); j >= 0) robot = j;
         }
       }
     }
@@ -227,7 +262,7 @@ bool DdsTransport::pin_peers() {
     const auto info = state_reader_.matched_publication(ih);
     if (!info) continue;
     for (const auto& p : info->partitions) {
-      if (p.rfind("robot/", 0) == 0) nb_writers_.emplace_back(std::stoi(p.substr(6)), static_cast<std::uint64_t>(ih));
+      if (const int j = robot_of_partition(p); j >= 0) nb_writers_.emplace_back(j, static_cast<std::uint64_t>(ih));
     }
   }
   return true;
@@ -249,7 +284,7 @@ std::vector<int> DdsTransport::matched_neighbour_ids() const {
     const auto info = state_reader_.matched_publication(ih);
     if (!info) continue;
     for (const auto& p : info->partitions) {
-      if (p.rfind("robot/", 0) == 0) ids.push_back(std::stoi(p.substr(6)));
+      if (const int j = robot_of_partition(p); j >= 0) ids.push_back(j);
     }
   }
   return ids;

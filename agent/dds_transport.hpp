@@ -7,7 +7,11 @@
 // effort, state deadline one control period, MANUAL_BY_TOPIC liveliness).
 // StateSample::writer is the DDS publication handle; a disposed/unregistered instance
 // or a writer whose liveliness went not-alive is reported as on_writer_lost with that
-// writer's handle; a stop tick as on_stop with its writer's handle. pin_peers() (at
+// writer's handle; a stop tick as on_stop with its writer's handle. StateSample::partition
+// is the robot of the writer's robot/<j> partition (the claimed robot_id when the writer
+// has several and that one among them; StateSample::kNoRobotPartition when it has
+// none), so the tracker drops a state that speaks for another robot than its
+// partition's. pin_peers() (at
 // readiness) finds the plant's tick writer: the one whose participant also writes this
 // robot's poses (plant_tick_writer()).
 // Errors: the constructor throws std::runtime_error when DDS entities cannot be made.
@@ -84,6 +88,10 @@ class DdsTransport final : public Transport {
   // Matched state writers (handle, robot): one that is no longer matched is lost too.
   std::vector<std::pair<std::uint64_t, int>> state_writers_;
   void check_unmatched(Inbox& in);
+  // The robot/<j> partitions of each state writer seen (publication handle -> robots),
+  // looked up once per writer (matched publication data).
+  std::vector<std::pair<std::uint64_t, std::vector<int>>> writer_partitions_;
+  int partition_of(std::uint64_t writer, int claimed);
 };
 
 }  // namespace cefc::agent

@@ -26,6 +26,7 @@ struct NeighbourCounters {
   std::int64_t dropped_nonfinite = 0;     ///< dropped: a non-finite pose or velocity
   std::int64_t dropped_out_of_order = 0;  ///< dropped: tick not increasing (per writer)
   std::int64_t foreign_writer = 0;        ///< dropped: not the pinned writer of the robot
+  std::int64_t wrong_partition = 0;       ///< dropped: read in another robot's partition
   std::int64_t implausible = 0;           ///< dropped: outside the scenario's StateBounds
   std::int64_t writer_restarts = 0;       ///< new writers pinned after the old one was lost
   std::int64_t writer_losses = 0;         ///< times its pinned writer was lost
@@ -56,6 +57,7 @@ enum class EventKind : std::uint8_t {
   kSendFailed,        ///< text = "state" | "command", a = tick
   kForeignWriter,     ///< robot: a sample of a second live writer, dropped
   kImplausible,       ///< robot: a sample outside the plausibility bounds, dropped
+  kWrongPartition,    ///< robot = the claimed one, a = the partition's robot: dropped
   kWriterRestart,     ///< robot: a new writer pinned after the old one was lost
   kStopRejected,      ///< a stop tick not from the plant's writer, ignored
   kPlantSilent,       ///< a = silent for [ms], b = the bound [ms]; robot stopped

@@ -58,6 +58,11 @@ void FileSink::on_event(const Event& e) {
     case EventKind::kImplausible:
       if (allow_warning()) log_->warn("dropped an implausible state of robot {} (tick {})", e.robot, e.a);
       break;
+    case EventKind::kWrongPartition:
+      if (allow_warning()) {
+        log_->warn("dropped a state claiming robot {} read in robot {}'s partition", e.robot, e.a);
+      }
+      break;
     case EventKind::kWriterRestart: log_->info("robot {} restarted: its new writer is pinned", e.robot); break;
     case EventKind::kStopRejected:
       if (allow_warning()) log_->warn("ignored a stop tick not from the plant's writer (at tick {})", e.a);
@@ -96,6 +101,7 @@ void FileSink::on_summary(const Summary& s) {
   std::int64_t restarts = 0, losses = 0;
   for (const auto& n : s.neighbours) {
     sum.foreign_writer += n.counters.foreign_writer;
+    sum.wrong_partition += n.counters.wrong_partition;
     sum.implausible += n.counters.implausible;
     sum.dropped_nonfinite += n.counters.dropped_nonfinite;
     sum.dropped_out_of_order += n.counters.dropped_out_of_order;
@@ -103,6 +109,7 @@ void FileSink::on_summary(const Summary& s) {
     losses += n.counters.writer_losses;
   }
   nlohmann::json ev = {{"foreign_writer_samples", sum.foreign_writer},
+                       {"foreign_partition_samples", sum.wrong_partition},
                        {"implausible_samples", sum.implausible},
                        {"nonfinite_samples", sum.dropped_nonfinite},
                        {"out_of_order_samples", sum.dropped_out_of_order},

@@ -87,6 +87,11 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
     return Intake::kForeign;
   }
   ++nb->c.received;
+  if (s.partition != StateSample::kAnyPartition && s.partition != s.robot_id) {
+    ++nb->c.wrong_partition;
+    emit({EventKind::kWrongPartition, nb->id, s.partition});
+    return Intake::kWrongPartition;
+  }
   // Only the pinned writer's samples are used while it is live.
   if (nb->pinned && s.writer != nb->writer) {
     ++nb->c.foreign_writer;

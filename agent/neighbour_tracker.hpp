@@ -4,6 +4,10 @@
 //
 // Decisions taken here, per neighbour, in this order (on_sample):
 //   - intake: a sample of a robot that is not a neighbour is foreign (counted, ignored);
+//   - partition: a sample read in another robot's partition than its robot_id's
+//     (StateSample::partition set and != robot_id: robot 3's identity publishing
+//     "robot 1" in robot/3) is dropped and counted (wrong_partition, kWrongPartition),
+//     before pinning, so such a writer is never pinned, not even after a loss;
 //   - writer pinning: StateSample::writer identifies the sender. The writer matched at
 //     start-up (pin_writer; else the first writer whose sample passes the checks below)
 //     is PINNED for that robot; a sample of any other
@@ -59,7 +63,7 @@ namespace cefc::agent {
 enum class Role : std::uint8_t { kPredecessor, kFollower };
 
 enum class Intake : std::uint8_t {
-  kAccepted, kForeign, kNonFinite, kOutOfOrder, kForeignWriter, kImplausible
+  kAccepted, kForeign, kNonFinite, kOutOfOrder, kForeignWriter, kImplausible, kWrongPartition
 };
 
 /// Plausibility bounds of a neighbour's state, from the scenario (per world axis):

@@ -27,6 +27,14 @@ struct StateSample {
   /// endpoint's incarnation). A new writer (a restarted robot) starts its ticks again.
   /// Set by the receiving transport; 0 = unknown (all samples from one writer).
   std::uint64_t writer = 0;
+  /// The robot whose partition (DDS: robot/<j> of the writer) or topic the sample was
+  /// read in, set by the receiving transport; kAnyPartition = the transport routes by
+  /// robot_id itself (in memory), not checked. A sample whose partition is not its
+  /// robot_id's is dropped (NeighbourTracker: kWrongPartition): robot j's identity may
+  /// publish in robot/<j> only, and must not speak for another robot there.
+  static constexpr int kAnyPartition = -1;
+  static constexpr int kNoRobotPartition = -2;  ///< the writer has no robot/<j> partition
+  int partition = kAnyPartition;
 };
 
 /// The plant's (or localisation's) measurement of robot i at its step `tick`.

@@ -55,8 +55,11 @@
 //
 // --secure [KEYSTORE] (tools/secure_run.hpp, docs/security.md): every child gets its own
 // config with DDS Security, DIR/dds/<enclave>.xml (plant, robot_<i>; supervisor.xml for
-// cefc wait-ready), from KEYSTORE or a fresh temporary keystore. summary.json network: the specs, "level": "packet",
-// the router's per-link counters (every pair that exchanged packets) and its raw file.
+// cefc wait-ready), from KEYSTORE or a fresh temporary keystore; with --net packet the
+// same files carry the namespace's address and peers (the router relays the encrypted
+// datagrams as any others). Packet mode's summary.json network: the specs, "level":
+// "packet", the router's per-link counters (every pair that exchanged packets) and its
+// raw file.
 #include <unistd.h>
 
 #include <algorithm>
@@ -182,25 +185,32 @@ int run_distributed(const RunOptions& o) {
   ChildLayout layout{std::vector<fs::path>(static_cast<size_t>(n) + 1, dds_xml),
                      std::vector<std::vector<std::string>>(static_cast<size_t>(n) + 1)};
   // --secure: every process its own identity and permissions (tools/secure_run.hpp);
-  // `cefc wait-ready` reads as the supervisor.
+  // `cefc wait-ready` reads as the supervisor. --net packet: each process its
+  // namespace's address and peers (plain DIR/dds/r<r>.xml, or secure, same options).
   std::optional<SecureRun> secure;
-  fs::path waiter_xml = dds_xml;
-  if (o.secure) {
-    if (packet) throw std::invalid_argument("--secure with --net packet (not supported yet: use the sample-level network)");
-    secure.emplace(o.keystore, n);
-    for (int r = 0; r <= n; ++r) {
-      layout.dds_config[static_cast<size_t>(r)] =
-          secure->write_config(cfg, SecureRun::enclave_of_robot(r), out / "dds");
-    }
-    waiter_xml = secure->write_config(cfg, "supervisor", out / "dds");
-  }
+  if (o.secure) secure.emplace(o.keystore, n);
   if (packet) {
-    pnet.start(sc, out, cfg, net_sup, layout.dds_config);
+    pnet.start(sc, out, net_sup);
     const fs::path ip = run::find_ip();
     for (int r = 0; r <= n; ++r) {
       layout.prefix[static_cast<size_t>(r)] = {ip.string(), "netns", "exec", pnet.netns[static_cast<size_t>(r)]};
     }
   }
+  auto config_of = [&](int r) { return packet ? pnet.child_config(cfg, r) : cfg; };
+  for (int r = 0; r <= n; ++r) {
+    fs::path& xml = layout.dds_config[static_cast<size_t>(r)];
+    if (secure) {
+      xml = secure->write_config(config_of(r), SecureRun::enclave_of_robot(r), out / "dds");
+    } else if (packet) {
+      fs::create_directories(out / "dds", ec);
+      std::string file = "r";  // (not "r" + to_string: GCC 12 -Wrestrict false positive)
+      file += std::to_string(r);
+      xml = out / "dds" / (file + ".xml");
+      dds::write_config_file(xml.string(), config_of(r));
+    }
+  }
+  const fs::path waiter_xml = secure ? secure->write_config(config_of(0), "supervisor", out / "dds")
+                                     : layout.dds_config[0];
   auto child_argv = [&](int robot, const fs::path& exe) {
     std::vector<std::string> argv = layout.prefix[static_cast<size_t>(robot)];
     argv.insert(argv.end(), {exe.string(), "--scenario", scenario_file.string(), "--out", out.string(), "--mode",
@@ -244,7 +254,7 @@ int run_distributed(const RunOptions& o) {
   {  // readiness over DDS: `cefc wait-ready` where the plant is (robot 0's namespace)
     std::vector<std::string> argv = layout.prefix[0];
     argv.insert(argv.end(), {self_exe.string(), "wait-ready", "--domain", std::to_string(domain), "--robots",
-                             std::to_string(n), "--dds-config", (packet ? layout.dds_config[0] : waiter_xml).string(), "--timeout",
+                             std::to_string(n), "--dds-config", waiter_xml.string(), "--timeout",
                              fmt(o.start_timeout_s, 6)});
     launcher.spawn_ready_waiter(argv, logs / "wait_ready.log");
   }

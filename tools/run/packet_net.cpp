@@ -102,11 +102,9 @@ std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::
   return links;
 }
 
-void PacketNet::start(const core::Scenario& sc, const fs::path& out, const dds::ConfigOptions& cfg,
-                      runtime::ProcessSupervisor& net_sup, std::vector<fs::path>& child_xml) {
+void PacketNet::start(const core::Scenario& sc, const fs::path& out, runtime::ProcessSupervisor& net_sup) {
   PacketNet& net = *this;
   const int n = sc.n();
-  std::error_code ec;
   logs = out / "logs";
   net.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
   net.run = pick_run_id();
@@ -145,22 +143,15 @@ void PacketNet::start(const core::Scenario& sc, const fs::path& out, const dds::
     }
     std::this_thread::sleep_for(milliseconds(20));
   }
-  // Each process its own Cyclone config: its namespace's address, unicast peers = every
-  // robot's address (the plant's is robot 0's).
-  const fs::path dds_dir = out / "dds";
-  fs::create_directories(dds_dir, ec);
-  for (int r = 0; r <= n; ++r) {
-    dds::ConfigOptions c = cfg;
-    c.interface_address = net.address[static_cast<size_t>(r)];
-    c.allow_multicast = false;
-    c.peers = net.address;
-    c.participants = 2;  // one process per namespace, plus a probe
-    std::string file = "r";  // (not "r" + to_string: GCC 12 -Wrestrict false positive)
-    file += std::to_string(r);
-    file += ".xml";
-    child_xml[static_cast<size_t>(r)] = dds_dir / file;
-    dds::write_config_file(child_xml[static_cast<size_t>(r)].string(), c);
-  }
+}
+
+dds::ConfigOptions PacketNet::child_config(const dds::ConfigOptions& base, int r) const {
+  dds::ConfigOptions c = base;
+  c.interface_address = address.at(static_cast<size_t>(r));
+  c.allow_multicast = false;
+  c.peers = address;
+  c.participants = 2;  // one process per namespace (robot 0's: the plant and cefc wait-ready)
+  return c;
 }
 
 }  // namespace cefc::tools::run

@@ -8,8 +8,10 @@
 // robot 1's poses.
 //
 // start(): `cefc-netem layout`, then `cefc-netem up` as net_sup's child 0 ("router"),
-// waits until its state file says "routing" (20 s), then writes each robot's Cyclone
-// XML (DIR/dds/r<r>.xml: its address, no multicast, peers = every robot). Throws
+// waits until its state file says "routing" (20 s). child_config(base, r): robot r's
+// Cyclone options (its address, no multicast, peers = every robot; the caller writes
+// them, plain as DIR/dds/r<r>.xml or with its enclave's <Security>: the router only
+// relays datagrams, so DDS Security works through it unchanged). Throws
 // std::runtime_error naming the step that failed (with the log's tail). Teardown:
 // down() (`cefc-netem down --run RUN`, idempotent) runs in every path once `up` was
 // started, from the destructor at the latest.
@@ -35,9 +37,10 @@ struct PacketNet {
   std::filesystem::path logs;                ///< DIR/logs
   std::vector<std::string> netns, address;   ///< by robot 0..n
   bool up = false;
-  /// Starts the router (see above); child_xml[r] becomes robot r's config file.
-  void start(const core::Scenario& sc, const std::filesystem::path& out, const dds::ConfigOptions& cfg,
-             runtime::ProcessSupervisor& net_sup, std::vector<std::filesystem::path>& child_xml);
+  /// Starts the router (see above).
+  void start(const core::Scenario& sc, const std::filesystem::path& out, runtime::ProcessSupervisor& net_sup);
+  /// Robot r's (0..n) options: `base` with its namespace's address and the peers.
+  dds::ConfigOptions child_config(const dds::ConfigOptions& base, int r) const;
   void down();
   ~PacketNet() { down(); }
 };
