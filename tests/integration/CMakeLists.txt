@@ -85,14 +85,15 @@ cefc_process_test(safety_test 180 SOURCES safety_test.cpp
 # DDS Security (docs/security.md): `cefc run --secure` lockstep equals `cefc sim` with a
 # hostile participant without a certificate on the same domain (0 samples either way, and
 # a plain run shows the probe does receive); robot 3's identity refused in robot/1; expired
-# permissions refused and the re-issue accepted. security_probe is the hostile or probing
-# participant. Domains 90, 99, 100.
+# permissions refused and the re-issue accepted; robot 3's identity claiming robot 1 in
+# robot/3 (cefc_hostile_peer) dropped. security_probe is the hostile or probing
+# participant. Domains 90, 99, 100, 101.
 add_executable(security_probe security_probe.cpp)
 target_link_libraries(security_probe PRIVATE cefc_idl cefc_options)
 cefc_process_test(security_test 180
                   SOURCES security_test.cpp
                   LIBS cefc_io cefc_idl cefc_security RUNS cefc cefc-agent cefc-plant security_probe
-                  cefc-dds-config)
+                  cefc-dds-config cefc_hostile_peer)
 
 # The agents' side of the attack/fault tests: forged leader state, forged stop tick,
 # kill -9 of `cefc run`, kill -9 of the plant (domains 44-47).

@@ -4,7 +4,9 @@
 // could without DDS Security:
 //
 //   --kind command  VelocityCommand{robot, tick, (vx, vy)} in partition robot/<robot>
-//   --kind state    RobotState{robot, tick, pose (x, y)} in partition robot/<robot>
+//   --kind state    RobotState{claim, tick, pose (x, y)} in partition robot/<robot>
+//                   (claim: --claim, default --robot; robot 3's identity claiming robot 1
+//                   in its own partition robot/3 is --robot 3 --claim 1)
 //   --kind tick     LockstepTick{tick, stop} in the default partition
 //
 // It waits up to --match-ms for a matching reader (exit 3 if none), writes --count
@@ -30,7 +32,7 @@ using namespace cefc;
 int main(int argc, char** argv) {
   CLI::App app{"cefc_hostile_peer: forged samples on a run's domain (tests only)"};
   std::string kind = "command", config, mode = "lockstep";
-  int domain = 0, robot = 1, count = 100, period_us = 1000, match_ms = 10000;
+  int domain = 0, robot = 1, claim = -1, count = 100, period_us = 1000, match_ms = 10000;
   double vx = 0.0, vy = 0.0, x = 0.0, y = 0.0;
   std::int64_t tick = 0;
   bool fixed_tick = false, stop = false;
@@ -38,7 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain)->required();
   app.add_option("--dds-config", config, "the run's dds.xml")->required();
   app.add_option("--mode", mode, "lockstep | realtime (the run's QoS)");
-  app.add_option("--robot", robot);
+  app.add_option("--robot", robot, "the partition robot/<robot> (and the robot_id by default)");
+  app.add_option("--claim", claim, "state: the robot_id written (default --robot)");
   app.add_option("--tick", tick);
   app.add_flag("--fixed-tick", fixed_tick, "every sample carries --tick");
   app.add_option("--vx", vx);
@@ -88,7 +91,7 @@ int main(int argc, char** argv) {
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
         dds::RobotStateData s;
-        s.robot_id = robot;
+        s.robot_id = claim >= 0 ? claim : robot;
         s.tick = fixed_tick ? tick : tick + j;
         s.stamp_ns = runtime::monotonic_now_ns();
         s.pose = core::Pose2{x, y, 0.0};

@@ -8,10 +8,15 @@
 //   reader there, or a tick writer (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY at creation), but can in
 //   robot/3;
 // - permissions with a window in the past refuse the participant; `cefc keys robot`
-//   re-issues them and the same participant is accepted.
-// Domains 90 (endpoint probes), 99 (secure run), 100 (plain run). No process outlives a
+//   re-issues them and the same participant is accepted;
+// - a process with robot 3's valid identity that publishes RobotState claiming robot 1
+//   in its own partition robot/3 (cefc_hostile_peer --robot 3 --claim 1), mid-run, has
+//   no effect: robot 2 drops every such sample (events.foreign_partition_samples), the
+//   trajectory equals `cefc sim`, the run ends with the attack exit code 5.
+// Domains 90 (endpoint probes), 99 (secure run), 100 (plain run), 101 (claimed robot). No process outlives a
 // test: every one is a child of a runtime::ProcessSupervisor the test owns.
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -20,6 +25,7 @@
 
 #include "dds/dds.hpp"
 #include "run_test_support.hpp"
+#include "safety_support.hpp"
 
 namespace cefc::it {
 namespace {
@@ -249,6 +255,59 @@ TEST(AccessControl, ExpiredPermissionsAreRefusedAndTheReissueIsAccepted) {
   const std::string log = file_text(dir.path() / "run.log");
   EXPECT_NE(log.find("enclave robot_2"), std::string::npos) << log;
   EXPECT_NE(log.find("cefc keys robot 2"), std::string::npos) << log;
+  expect_all_gone(sup);
+}
+
+TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEffect) {
+  TempDir dir("claim");
+  runtime::ProcessSupervisor sup;
+  const int domain = 101;
+  const fs::path ks = dir.path() / "keystore";
+  make_keystore(sup, ks, dir.path());
+  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(200.0));  // ~10 s: outlasts the hostile
+  const fs::path out = dir.path() / "run";
+  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
+                                      "--no-figures", "--quiet"},
+                         dir.path() / "sim.log", milliseconds(30000))
+                  .ok());
+  // The hostile's config: robot 3's enclave, valid (it may write states in robot/3).
+  const fs::path xml = dir.path() / "robot_3.xml";
+  ASSERT_TRUE(run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", std::to_string(domain), "--participants",
+                                         "8", "--keystore", ks.string(), "--enclave", "robot_3", "--output",
+                                         xml.string()},
+                         dir.path() / "config.log", milliseconds(10000))
+                  .ok())
+      << file_text(dir.path() / "config.log");
+  std::vector<std::string> argv = run_args(sc, out, domain, "lockstep");
+  argv.insert(argv.end(), {"--secure", ks.string()});
+  const size_t run = sup.spawn("run", argv, dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  for (auto t0 = std::chrono::steady_clock::now(); rows_so_far(out / "robot_2.csv") < 300;) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60)) << file_text(dir.path() / "run.log");
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  const fs::path hlog = dir.path() / "hostile.log";
+  const auto ex = run_to_end(sup, "hostile",
+                             {kHostile, "--domain", std::to_string(domain), "--dds-config", xml.string(), "--mode",
+                              "lockstep", "--kind", "state", "--robot", "3", "--claim", "1", "--x", "100", "--y",
+                              "100", "--count", "300", "--period-us", "3000"},
+                             hlog, milliseconds(30000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << " " << file_text(hlog);
+  // Allowed in robot/3, where robot 2's state reader is the only one (the plant reads none).
+  EXPECT_NE(file_text(hlog).find("matched 1"), std::string::npos) << file_text(hlog);
+  ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
+  EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
+  const auto a2 = read_json(out / "agent_2.json");
+  const auto& ev = a2["events"];
+  std::printf("robot 3 claiming robot 1 in robot/3: agent 2 foreign_partition_samples %lld (of 300 sent)\n",
+              static_cast<long long>(ev.value("foreign_partition_samples", -1)));
+  EXPECT_EQ(ev.value("foreign_partition_samples", -1), 300) << a2.dump(2);  // reliable: every one
+  EXPECT_EQ(ev.value("foreign_writer_samples", -1), 0) << a2.dump(2);       // dropped before pinning
+  EXPECT_EQ(ev.value("writer_restarts", -1), 0) << a2.dump(2);
+  EXPECT_EQ(file_text(dir.path() / "sim" / "trajectory.csv"), file_text(out / "trajectory.csv"));
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["events"]["totals"]["by_kind"].value("foreign_partition_samples", -1), 300) << s["events"].dump(2);
+  expect_run_children_gone(out);
   expect_all_gone(sup);
 }
 

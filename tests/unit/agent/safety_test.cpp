@@ -116,6 +116,42 @@ TEST(WriterPinning, TheWriterMatchedAtStartUpIsPinnedBeforeAnySample) {
   EXPECT_EQ(t.counters(Role::kPredecessor).writer_restarts, 0);
 }
 
+// Robot 3's identity (its writer may publish in robot/3 only) publishing a state that
+// claims robot 1: dropped before pinning, so it is not used even after robot 1's real
+// writer is lost, when the next good sample of "robot 1" would be pinned as its restart.
+TEST(Partition, AStateClaimingAnotherRobotThanItsPartitionsIsDroppedEvenAfterALoss) {
+  for (const TimeMode mode : {TimeMode::kRealtime, TimeMode::kLockstep}) {
+    MemorySink sink;
+    NeighbourTracker t(three_robots(), 2, mode, &sink);
+    auto in_partition = [](StateSample s, int partition) {
+      s.partition = partition;
+      return s;
+    };
+    t.pin_writer(1, 7);
+    EXPECT_EQ(t.on_sample(in_partition(sample(1, 0, 7), 1), 0), Intake::kAccepted);
+    EXPECT_EQ(t.on_sample(in_partition(sample(1, 0, 66, 100.0), 3), 0), Intake::kWrongPartition);
+    t.on_writer_lost(1, "DDS liveliness lost", 7);
+    // Without the partition check this would be pinned as robot 1's restart.
+    EXPECT_EQ(t.on_sample(in_partition(sample(1, 0, 66, 100.0), 3), 1), Intake::kWrongPartition);
+    EXPECT_EQ(t.on_sample(in_partition(sample(1, 1, 66, 100.0), StateSample::kNoRobotPartition), 1),
+              Intake::kWrongPartition);
+    const auto& c = t.counters(Role::kPredecessor);
+    EXPECT_EQ(c.wrong_partition, 3);
+    EXPECT_EQ(c.writer_restarts, 0);
+    if (mode == TimeMode::kRealtime) {
+      EXPECT_TRUE(t.silent(Role::kPredecessor, 1));
+    }
+    // Robot 1's real restart, in its own partition, is pinned; unset partitions
+    // (a transport that routes by robot_id) are not checked.
+    EXPECT_EQ(t.on_sample(in_partition(sample(1, 0, 8), 1), 2), Intake::kAccepted);
+    EXPECT_EQ(t.on_sample(sample(3, 0, 5), 2), Intake::kAccepted);
+    EXPECT_EQ(c.writer_restarts, 1);
+    std::int64_t events = 0;
+    for (const auto& e : sink.events) events += e.kind == EventKind::kWrongPartition && e.robot == 1 && e.a != 1;
+    EXPECT_EQ(events, 3);
+  }
+}
+
 TEST(Plausibility, BoundsFollowFromTheScenarioAndImplausibleStatesAreDropped) {
   const auto sc = three_robots();
   const StateBounds b = state_bounds(sc);
