@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -154,6 +156,74 @@ TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
     EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
   }
   EXPECT_FALSE(fs::exists("/run/cefc-netem/" + run + ".json"));
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
+// --secure with --net packet: each process in its namespace with its own enclave's
+// config carrying its namespace's address and the peers; the router relays the
+// (encrypted) datagrams. The run completes with the plain packet run's summary.
+TEST(RunNetPacket, SecureShortRealtimeRunThroughTheRouter) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root (network namespaces and TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) GTEST_SKIP() << "no usable /dev/net/tun";
+  TempDir dir("net_packet_secure");
+  const fs::path sc = write_file(dir.path() / "chain.yaml",
+                                 "chain: {n: 2, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
+                                 "reference: [{v: [0.3, 0.0]}]\n"
+                                 "law: {name: baseline, k: 1.0}\n"
+                                 "limits: {v_max: 1.0}\n"
+                                 "time: {dt: 0.01, duration: 9}\n"
+                                 "metrics: {threshold: 0.05}\n"
+                                 "record: {every: 1}\n"
+                                 "seed: 5\n"
+                                 "network: {default: \"delay 10ms loss 2%\"}\n");
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run",
+                             {kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime", "--net",
+                              "packet", "--secure", "--domain", "13", "--no-figures", "--quiet", "--timeout", "60"},
+                             dir.path() / "run.log", milliseconds(90000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["extra"]["distributed"]["secure"], "temporary keystore");
+  EXPECT_EQ(s["extra"]["distributed"]["net"], "packet");
+  EXPECT_TRUE(s["finite"].get<bool>()) << s.dump(1);
+  // Every control period of the 9 s ran (realtime.control_hz, the control grid).
+  EXPECT_EQ(s["steps"].get<long>(), std::lround(9.0 / s["control_period_s"].get<double>())) << s.dump(1);
+  EXPECT_EQ(s["events"]["totals"]["attack"], 0) << s["events"].dump(1);
+  const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
+  EXPECT_GT(rows.size(), 500u);
+  EXPECT_TRUE(rows_finite(rows));
+  for (const auto& e : s["max_error"]) EXPECT_LE(e.get<double>(), 1.3);
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.35);
+  std::printf("secure packet run: converged %s, formation time %s, final errors %s\n",
+              s["converged"].dump().c_str(), s["formation_time_s"].dump().c_str(),
+              s["final_error"].dump().c_str());
+  // Each process: its enclave, its namespace's address, every robot's address as a peer.
+  const auto& net = s["network"];
+  ASSERT_TRUE(net.is_object()) << s.dump(1);
+  EXPECT_EQ(net["level"], "packet");
+  const auto addr = net["addresses"].get<std::vector<std::string>>();
+  ASSERT_EQ(addr.size(), 3u);
+  const std::vector<std::pair<std::string, int>> files = {
+      {"plant", 0}, {"robot_1", 1}, {"robot_2", 2}, {"supervisor", 0}};
+  for (const auto& [name, r] : files) {
+    const std::string xml = file_text(out / "dds" / (name + ".xml"));
+    EXPECT_NE(xml.find("<Permissions>file:"), std::string::npos) << name;
+    EXPECT_NE(xml.find("enclaves/" + name + "/"), std::string::npos) << name << ": " << xml;
+    EXPECT_NE(xml.find("address=\"" + addr[static_cast<size_t>(r)] + "\""), std::string::npos) << name << ": " << xml;
+    for (const auto& a : addr) EXPECT_NE(xml.find("<Peer Address=\"" + a + "\""), std::string::npos) << name;
+  }
+  const auto& c = net["counters"];
+  for (const char* key : {"0->1", "1->2", "2->1", "1->0", "2->0"}) {  // secured DDS, relayed
+    ASSERT_TRUE(c.contains(key)) << key << " in " << c.dump();
+    EXPECT_GT(c[key]["sent"].get<long>(), 100) << key;
+  }
+  const std::string run = net["run"].get<std::string>();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/run/netns", ec)) {
+    EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
+  }
   expect_run_children_gone(out);
   expect_all_gone(sup);
 }
