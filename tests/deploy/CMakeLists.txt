@@ -25,9 +25,9 @@ set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;de
 # image build and the 2 cores.
 add_test(NAME deploy_container_image COMMAND ${_d}/container_image_test.sh)
 set_tests_properties(deploy_container_image PROPERTIES FIXTURES_SETUP cefc_image TIMEOUT 1800)
-# pod-secure (container_run_test.sh BUILD pod-secure) is not registered yet: it was written
-# against `cefc keys` before that landed and has not been run against it.
-foreach(_m pod net)
+# pod-secure: the pod run with DDS Security, a keystore from the host's `cefc keys`, each
+# container its own enclave mounted read-only.
+foreach(_m pod pod-secure net)
   add_test(NAME deploy_container_${_m}
            COMMAND ${_d}/container_run_test.sh ${CMAKE_BINARY_DIR} ${_m})
   set_tests_properties(deploy_container_${_m} PROPERTIES TIMEOUT 300)
@@ -35,7 +35,7 @@ endforeach()
 add_test(NAME deploy_container_compose
          COMMAND ${_d}/container_compose_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_container_compose PROPERTIES TIMEOUT 300)
-set(_ct deploy_container_pod deploy_container_net
+set(_ct deploy_container_pod deploy_container_pod-secure deploy_container_net
         deploy_container_compose)
 # The host's cefc (the reference `cefc sim`, `cefc keys`) and cefc-dds-config (configs).
 set_tests_properties(${_ct} PROPERTIES FIXTURES_REQUIRED cefc_image

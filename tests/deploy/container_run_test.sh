@@ -123,9 +123,18 @@ fi
 if [ "$mode" = pod-secure ]; then
   # Cyclone refuses to create a participant whose <Security> it cannot load (plugins,
   # certificates, signatures): exit 0 above with these configs means security was on.
-  for n in "${names[@]}"; do
+  for j in 0 1 2 3; do
+    n=${names[j]}
     grep -q "<Security>" "$tmp/dds/$n.xml" || { echo "FAIL: no <Security> in $n's config"; exit 1; }
+    # Its own enclave only, read-only; nothing else of the keystore (no private/, no CA key).
+    mounts=$(pm inspect --format '{{range .Mounts}}{{.Source}} {{.RW}};{{end}}' "$n")
+    echo "$mounts" | tr ';' '\n' | grep -qx "$ks/enclaves/${enclave[j]} false" \
+      || { echo "FAIL: $n: enclave not mounted read-only: $mounts"; exit 1; }
+    if echo "$mounts" | tr ';' '\n' | grep "^$ks" | grep -vq "^$ks/enclaves/${enclave[j]} "; then
+      echo "FAIL: $n: more of the keystore mounted: $mounts"; exit 1
+    fi
   done
+  echo "OK: each container had only its enclave of the cefc keys keystore, read-only"
 fi
 res=$tmp/results
 { head -1 "$res/plant/robot_0.csv"
