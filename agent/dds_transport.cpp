@@ -101,7 +101,7 @@ int DdsTransport::partition_of(std::uint64_t writer, int claimed) {
   auto it = std::find_if(writer_partitions_.begin(), writer_partitions_.end(),
                          [&](const auto& w) { return w.first == writer; });
   if (it == writer_partitions_.end()) {
-    const auto info = state_reader_.matched_publication(static_cast<dds_instance_handle_t>(writer));
+    const auto info = state_reader_.matched_publication(static_cast<dds::InstanceHandle>(writer));
     if (!info) return StateSample::kNoRobotPartition;  // not matched (any more): not cached
     std::vector<int> robots;
     for (const auto& p : info->partitions) {
