@@ -12,7 +12,7 @@
 # kept as cache under the tag localhost/cefc-build-deps:latest; the untagged image the
 # build stage ends with (the sources and the compiled tree, ~580 MB, useless for any
 # other tree) is removed with its source layers: only the ids this build printed.
-# Measured on 2 shared cores (load 5-8): 219 s cold (both apt layers), 297 s with the apt
+# Measured on 2 shared cores (load 5-8): 219 s cold (both apt layers), 232-297 s with the apt
 # layers cached (the compile only, at the higher load); plus base-image.sh's 82 s once.
 # Errors: exit 1 with `build-image.sh: ...` on stderr.
 set -euo pipefail
