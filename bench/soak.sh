@@ -10,13 +10,15 @@
 #   loaded host cannot starve the plant into its agents' plant-silence stop)
 # Also prints, per process, the mappings whose resident size grew most between the end
 # of the warm-up and the end ([heap], a thread stack, a malloc arena, ...): where growth is.
-# Target: every slope flat within measurement noise, < 1 kB/min. Resident memory is a
-# sawtooth by design: Cyclone carves received messages from a receive buffer
-# (dds::ConfigOptions::receive_buffer_size, 256 KiB) and takes a fresh one when it is
-# full, so RSS rises by up to that much and falls back. A leak is the TROUGHS rising:
-# rss_<name>_trough_slope_kB_per_min is the least-squares slope of the minimum of each
-# SOAK_WINDOW_S window (default 180 s, longer than one tooth) after the warm-up; the plain
-# slope over all samples is printed too (it sees the tooth's rise). The trajectory grows
+# Target: every slope flat within measurement noise, < 1 kB/min, after the warm-up
+# (SOAK_WARMUP_S, default half the soak). Why a warm-up that long: Cyclone carves
+# received messages from a receive buffer (dds::ConfigOptions::receive_buffer_size,
+# 256 KiB) and takes a fresh one when it is full; the first few come from mmap (RSS
+# rises, then falls when one is freed: a sawtooth), then glibc's dynamic mmap threshold
+# moves them into its arena, where freed buffers are reused. At the discovery thread's
+# ~1.6 kB/s that steady state is reached after about 5 minutes; from then on RSS is flat
+# (measured: bench/RESULTS.md). The slope over all samples after 30 s is printed too.
+The trajectory grows
 # with the run by design (SOAK_EVERY, default 50: one row per robot per second at 50 Hz).
 # Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set, and the samples
 # (rss.txt: "seconds name kB"; maps0/1.txt: per-mapping kB) in SOAK_KEEP if set.
@@ -27,7 +29,7 @@ case $build in /*) ;; *) build=$root/$build ;; esac
 secs=${SOAK_SECONDS:-600}
 n=${SOAK_N:-10}
 sample=${SOAK_SAMPLE_S:-5}
-warm=${SOAK_WARMUP_S:-30}
+warm=${SOAK_WARMUP_S:-$((secs / 2))}
 domain=${SOAK_DOMAIN:-217}
 every=${SOAK_EVERY:-50}
 prio=${SOAK_PRIORITY:-0}
@@ -92,10 +94,10 @@ if [ -n "${SOAK_KEEP:-}" ]; then mkdir -p "$SOAK_KEEP" && cp "$dir/rss.txt" "$di
 # The three mappings of each process that grew most (kB), after the warm-up.
 awk 'NR == FNR { a[$1 " " $2] = $3; next } { d = $3 - a[$1 " " $2]; if (d > 0) print $1, $2, d }' \
   "$dir/maps0.txt" "$dir/maps1.txt" | sort -k1,1 -k3,3nr | awk '{ if (c[$1]++ < 3) print "BENCH grew_" $1 " " $2 " +" $3 "kB" }'
-/usr/bin/python3 - "$dir/rss.txt" "$warm" "$secs" "$n" "${SOAK_WINDOW_S:-180}" <<'PY'
+/usr/bin/python3 - "$dir/rss.txt" "$warm" "$secs" "$n" <<'PY'
 import collections, sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
-warm, secs, n, window = float(sys.argv[2]), sys.argv[3], sys.argv[4], float(sys.argv[5])
+warm, secs, n = float(sys.argv[2]), sys.argv[3], sys.argv[4]
 def slope_per_min(pts):
     if len(pts) < 2:
         return 0.0
@@ -108,32 +110,20 @@ for t, name, kb in rows:
 print(f"BENCH soak_seconds {secs}")
 print(f"BENCH soak_n {n}")
 worst = 0.0
-worst_trough = 0.0
 for name in sorted(by, key=lambda s: (s != "plant", len(s), s)):
     pts = [(t, kb) for t, kb in by[name] if t >= warm] or by[name]
     if len(pts) < 2:
         continue
-    mt = sum(t for t, _ in pts) / len(pts); mk = sum(k for _, k in pts) / len(pts)
-    var = sum((t - mt) ** 2 for t, _ in pts)
-    slope = 60.0 * sum((t - mt) * (k - mk) for t, k in pts) / var if var > 0 else 0.0  # kB/min
+    slope = slope_per_min(pts)  # kB/min
     worst = max(worst, abs(slope))
     print(f"BENCH rss_{name}_kB_start {by[name][0][1]:.0f}")
     print(f"BENCH rss_{name}_kB_end {by[name][-1][1]:.0f}")
     print(f"BENCH rss_{name}_kB_range_after_warmup {min(k for _, k in pts):.0f}-{max(k for _, k in pts):.0f}")
     print(f"BENCH rss_{name}_slope_kB_per_min {slope:.2f}")
-    troughs = {}
-    for t, kb in pts:
-        w = int((t - pts[0][0]) // window)
-        troughs[w] = min(troughs.get(w, (t, kb)), (t, kb), key=lambda x: x[1])
-    # Only whole windows (the last partial one may miss its trough).
-    whole = [troughs[w] for w in sorted(troughs) if (w + 1) * window <= pts[-1][0] - pts[0][0] + 1e-9]
-    if len(whole) >= 2:
-        ts = slope_per_min(whole)
-        worst_trough = max(worst_trough, abs(ts))
-        print(f"BENCH rss_{name}_troughs_kB {' '.join(f'{k:.0f}' for _, k in whole)}")
-        print(f"BENCH rss_{name}_trough_slope_kB_per_min {ts:.2f}")
+    early = [(t, kb) for t, kb in by[name] if t >= 30] or by[name]
+    print(f"BENCH rss_{name}_slope_from_30s_kB_per_min {slope_per_min(early):.2f}")
+print(f"BENCH rss_warmup_s {warm:.0f}")
 print(f"BENCH rss_worst_abs_slope_kB_per_min {worst:.2f}")
-print(f"BENCH rss_worst_abs_trough_slope_kB_per_min {worst_trough:.2f}")
 PY
 for f in "$out"/*.csv "$out"/*.json "$out"/logs/*.log; do
   [ -f "$f" ] && echo "BENCH size_$(basename "$f") $(wc -c < "$f")"
