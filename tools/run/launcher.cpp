@@ -190,11 +190,12 @@ LaunchOutcome Launcher::run(const std::function<double(double)>& sim_time) {
       r.interrupted = true;
       break;
     }
-    // The plant steps only after every agent announced readiness: a plant that already
-    // ended cleanly (a short run, or a waiter slower than the run) means the run was ready.
+    // The plant steps only after every agent announced readiness, and an agent exits 0
+    // only at the plant's stop tick (or our SIGTERM): a process that already ended
+    // cleanly (a short run, or a waiter slower than the run) means the run was ready.
     sup_.poll();
     const bool plant_done = std::any_of(sup_.children().begin(), sup_.children().end(), [](const runtime::Child& c) {
-      return c.name == "plant" && !c.running() && c.exit && c.exit->ok();
+      return !c.running() && !c.signalled_by_us && c.exit && c.exit->ok();
     });
     if (plant_done) {
       r.ready_s = seconds_since(t_start);
