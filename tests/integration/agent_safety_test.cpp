@@ -64,14 +64,6 @@ double wait_pids_finished(const std::vector<pid_t>& pids, double bound_s) {
   }
 }
 
-void wait_rows(const fs::path& csv, size_t rows) {
-  const auto t0 = Steady::now();
-  while (rows_so_far(csv) < rows) {
-    ASSERT_LT(seconds_since(t0), 60.0) << csv << " has no rows";
-    std::this_thread::sleep_for(milliseconds(50));
-  }
-}
-
 // Lockstep: a forged RobotState of robot 1 at (100, 100), ticks from 0 (a new writer, as
 // in the observed attack), alternating with the real samples, then at +-1e300. Robot 2
 // uses only robot 1's pinned writer: its trajectory is bit-identical to `cefc sim`, and
@@ -80,12 +72,10 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   TempDir dir("agent_attack_state");
   const int domain = 44;
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
-  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
-                         dir.path() / "sim.log", milliseconds(60000)).ok());
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep");
   wait_rows(out / "robot_2.csv", 200);  // mid-run: the forged samples alternate with the real ones
   const std::vector<std::vector<std::string>> attacks = {
       {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300", "--period-us", "3000"},
@@ -102,7 +92,7 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   // Attack events were counted: cefc run says so with its documented exit code 5.
   EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
 
-  const auto a2 = read_json(out / "agent_2.json");
+  const auto a2 = agent_json(out, 2);
   const auto& ev = a2["events"];
   std::printf("forged leader state: agent 2 foreign_writer_samples %lld (of 400 sent)\n",
               static_cast<long long>(ev["foreign_writer_samples"].get<std::int64_t>()));
@@ -110,12 +100,8 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   EXPECT_EQ(ev["out_of_order_samples"].get<std::int64_t>(), 0) << a2.dump(2);
   EXPECT_EQ(ev["writer_restarts"].get<std::int64_t>(), 0) << a2.dump(2);
   EXPECT_EQ(a2["exit_code"].get<int>(), 0);
-  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
-  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(max_abs_difference(a, b), 0.0) << "the forged state moved a robot";
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_same_as_sim(sim_out, out, "the forged state moved a robot");
+  expect_nothing_left(out, sup);
 }
 
 // Lockstep: forged LockstepTick{stop: true} in the default partition early in the run.
@@ -125,12 +111,10 @@ TEST(AgentAttack, ForgedStopTickIsIgnored) {
   TempDir dir("agent_attack_stop");
   const int domain = 45;
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(200.0));
-  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
-                         dir.path() / "sim.log", milliseconds(60000)).ok());
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep");
   wait_rows(out / "robot_2.csv", 200);  // mid-run
   const auto ex = run_to_end(sup, "hostile", hostile(out, domain, "lockstep",
                              {"--kind", "tick", "--stop", "--tick", "5", "--count", "20", "--period-us", "5000"}),
@@ -140,7 +124,7 @@ TEST(AgentAttack, ForgedStopTickIsIgnored) {
   // Attack events were counted: cefc run says so with its documented exit code 5.
   EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
   for (int i = 1; i <= 2; ++i) {
-    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    const auto j = agent_json(out, i);
     const auto rejected = j["events"]["rejected_stop_ticks"].get<std::int64_t>();
     std::printf("forged stop tick: agent %d rejected_stop_ticks %lld (of 20 sent), steps %lld\n", i,
                 static_cast<long long>(rejected), static_cast<long long>(j["steps"].get<std::int64_t>()));
@@ -148,12 +132,8 @@ TEST(AgentAttack, ForgedStopTickIsIgnored) {
     EXPECT_EQ(j["steps"].get<std::int64_t>(), 20000) << "agent " << i << " stopped early";
     EXPECT_EQ(j["exit_code"].get<int>(), 0);
   }
-  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
-  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(max_abs_difference(a, b), 0.0);
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_same_as_sim(sim_out, out, "the forged stop tick changed the run");
+  expect_nothing_left(out, sup);
 }
 
 // kill -9 of `cefc run` while the robots move (realtime, 60 s scenario): its plant and
@@ -165,8 +145,7 @@ TEST(AgentFault, KilledSupervisorTakesItsChildrenAlong) {
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(60.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
   wait_rows(out / "robot_1.csv", 50);
   const auto pids = run_pids(out);
   ASSERT_GE(pids.size(), 3u);  // plant, agent_1, agent_2 (and helpers such as the readiness waiter)
@@ -185,14 +164,13 @@ TEST(AgentFault, KilledSupervisorTakesItsChildrenAlong) {
   }
   // The agents stopped on the signal: their files were written, exit 0 (a stop asked for).
   for (int i = 1; i <= 2; ++i) {
-    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    const auto j = agent_json(out, i);
     EXPECT_EQ(j["exit_code"].get<int>(), 0) << j.dump(2);
   }
   const auto rows = io::read_trajectory_csv(out / "robot_1.csv");
   EXPECT_LT(rows.back().t, t_kill_rows + 6.0) << "robot 1 ran on after cefc run was killed";
   EXPECT_LT(rows.back().t, 50.0);
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 // kill -9 of the plant while `cefc run` is frozen (SIGSTOP: its own supervision cannot
@@ -205,8 +183,7 @@ void killed_plant_stops_the_agents(const std::string& mode, int domain, int boun
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(mode == "lockstep" ? 600.0 : 60.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, mode), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, mode);
   wait_rows(out / "robot_1.csv", 50);
   const pid_t plant = pid_of(out, "plant");
   const std::vector<pid_t> agents = {pid_of(out, "agent_1"), pid_of(out, "agent_2")};
@@ -223,15 +200,14 @@ void killed_plant_stops_the_agents(const std::string& mode, int domain, int boun
   EXPECT_LT(agents_s, bound_s + 3.0);
   ASSERT_TRUE(sup.wait(run, milliseconds(30000))) << "cefc run did not end";
   for (int i = 1; i <= 2; ++i) {
-    const auto j = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    const auto j = agent_json(out, i);
     EXPECT_EQ(j["exit_code"].get<int>(), 1) << j.dump(2);
     EXPECT_EQ(j["events"]["plant_silent"].get<int>(), 1) << j.dump(2);
     EXPECT_EQ(j["events"]["plant_silent_bound_ms"].get<int>(), bound_ms) << j.dump(2);
     const std::string log = file_text(out / "logs" / ("agent_" + std::to_string(i) + ".log"));
     EXPECT_NE(log.find("robot stopped (zero command)"), std::string::npos) << log;
   }
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 TEST(AgentFault, KilledPlantStopsTheAgents) { killed_plant_stops_the_agents("realtime", 47, 1000); }
@@ -250,10 +226,7 @@ TEST(AgentFault, SupervisorRestartsAKilledAgent) {
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, duration));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  std::vector<std::string> args = run_args(sc, out, domain, "realtime");
-  args.insert(args.end(), {"--supervise", "restart"});
-  const size_t run = sup.spawn("run", args, dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime", {"--supervise", "restart"});
   wait_rows(out / "robot_2.csv", 300);  // 6 s at 50 Hz: formed
   const pid_t first = pid_of(out, "agent_2");
   ASSERT_GT(first, 0);
@@ -296,8 +269,7 @@ TEST(AgentFault, SupervisorRestartsAKilledAgent) {
     }
     EXPECT_LT(worst, 0.05) << "robot " << i << " not back in formation";
   }
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 }  // namespace

@@ -21,6 +21,43 @@ namespace {
 
 using std::chrono::milliseconds;
 
+// --net packet needs root (network namespaces) and a usable /dev/net/tun: the reason to
+// skip, empty when the test can run.
+std::string packet_skip_reason() {
+  if (::geteuid() != 0) return "needs root (network namespaces and TUN devices)";
+  if (::access("/dev/net/tun", R_OK | W_OK) != 0) return "no usable /dev/net/tun";
+  return {};
+}
+
+// No network namespace of router run `run` (cefc<run>_r<i>) is left.
+void expect_no_netns_of(const std::string& run) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/run/netns", ec)) {
+    EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
+  }
+}
+
+// Runs `cefc run` on near_chain_yaml(2, 9 s), seed 5, network.default `net_default`, in
+// realtime with --net packet (and `extra` arguments) into DIR/run; asserts it exited 0
+// and returns its summary.json (null when it failed).
+nlohmann::json packet_run(const TempDir& dir, const std::string& net_default, int domain,
+                          const std::vector<std::string>& extra) {
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(2, 9) + "seed: 5\n"
+                                 "network: {default: \"" + net_default + "\"}\n");
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  std::vector<std::string> argv{kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime",
+                                "--net", "packet"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  const std::vector<std::string> tail{"--domain", std::to_string(domain), "--no-figures", "--quiet",
+                                      "--timeout", "60"};
+  argv.insert(argv.end(), tail.begin(), tail.end());
+  const auto ex = run_to_end(sup, "run", argv, dir.path() / "run.log", milliseconds(90000));
+  EXPECT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+  expect_all_gone(sup);
+  return ex.ok() ? read_json(out / "summary.json") : nlohmann::json();
+}
+
 TEST(RunNetLockstep, EqualsSimWithDelayAndLossOnPaperScenario) {
   TempDir dir("net_lockstep");
   const fs::path scenario = kScenarios / "paper.yaml";
@@ -84,28 +121,11 @@ TEST(RunNetLockstep, EqualsSimWithDelayAndLossOnPaperScenario) {
 // --net packet: every robot in its own namespace behind cefc-netem; the impairment on
 // the real DDS packets, the agents' sample-level model off. Root and /dev/net/tun.
 TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root (network namespaces and TUN devices)";
-  if (::access("/dev/net/tun", R_OK | W_OK) != 0) GTEST_SKIP() << "no usable /dev/net/tun";
+  if (const std::string why = packet_skip_reason(); !why.empty()) GTEST_SKIP() << why;
   TempDir dir("net_packet");
-  const fs::path sc = write_file(dir.path() / "chain.yaml",
-                                 "chain: {n: 2, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
-                                 "reference: [{v: [0.3, 0.0]}]\n"
-                                 "law: {name: baseline, k: 1.0}\n"
-                                 "limits: {v_max: 1.0}\n"
-                                 "time: {dt: 0.01, duration: 9}\n"
-                                 "metrics: {threshold: 0.05}\n"
-                                 "record: {every: 1}\n"
-                                 "seed: 5\n"
-                                 "network: {default: \"delay 20ms loss 5%\"}\n");
   const fs::path out = dir.path() / "run";
-  runtime::ProcessSupervisor sup;
-  const auto ex = run_to_end(sup, "run",
-                             {kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime", "--net",
-                              "packet", "--domain", "12", "--no-figures", "--quiet", "--timeout", "60"},
-                             dir.path() / "run.log", milliseconds(90000));
-  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
-
-  const auto s = read_json(out / "summary.json");
+  const auto s = packet_run(dir, "delay 20ms loss 5%", 12, {});
+  ASSERT_FALSE(s.is_null());
   EXPECT_TRUE(s["finite"].get<bool>()) << s.dump(1);
   const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
   EXPECT_GT(rows.size(), 500u);
@@ -151,40 +171,20 @@ TEST(RunNetPacket, ShortRealtimeRunThroughTheRouter) {
   // Nothing left: no namespace of the run, no state file, no process.
   const std::string run = net["run"].get<std::string>();
   ASSERT_FALSE(run.empty());
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/run/netns", ec)) {
-    EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
-  }
+  expect_no_netns_of(run);
   EXPECT_FALSE(fs::exists("/run/cefc-netem/" + run + ".json"));
   expect_run_children_gone(out);
-  expect_all_gone(sup);
 }
 
 // --secure with --net packet: each process in its namespace with its own enclave's
 // config carrying its namespace's address and the peers; the router relays the
 // (encrypted) datagrams. The run completes with the plain packet run's summary.
 TEST(RunNetPacket, SecureShortRealtimeRunThroughTheRouter) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root (network namespaces and TUN devices)";
-  if (::access("/dev/net/tun", R_OK | W_OK) != 0) GTEST_SKIP() << "no usable /dev/net/tun";
+  if (const std::string why = packet_skip_reason(); !why.empty()) GTEST_SKIP() << why;
   TempDir dir("net_packet_secure");
-  const fs::path sc = write_file(dir.path() / "chain.yaml",
-                                 "chain: {n: 2, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
-                                 "reference: [{v: [0.3, 0.0]}]\n"
-                                 "law: {name: baseline, k: 1.0}\n"
-                                 "limits: {v_max: 1.0}\n"
-                                 "time: {dt: 0.01, duration: 9}\n"
-                                 "metrics: {threshold: 0.05}\n"
-                                 "record: {every: 1}\n"
-                                 "seed: 5\n"
-                                 "network: {default: \"delay 10ms loss 2%\"}\n");
   const fs::path out = dir.path() / "run";
-  runtime::ProcessSupervisor sup;
-  const auto ex = run_to_end(sup, "run",
-                             {kCefc, "run", sc.string(), "--out", out.string(), "--mode", "realtime", "--net",
-                              "packet", "--secure", "--domain", "13", "--no-figures", "--quiet", "--timeout", "60"},
-                             dir.path() / "run.log", milliseconds(90000));
-  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
-  const auto s = read_json(out / "summary.json");
+  const auto s = packet_run(dir, "delay 10ms loss 2%", 13, {"--secure"});
+  ASSERT_FALSE(s.is_null());
   EXPECT_EQ(s["extra"]["distributed"]["secure"], "temporary keystore");
   EXPECT_EQ(s["extra"]["distributed"]["net"], "packet");
   EXPECT_TRUE(s["finite"].get<bool>()) << s.dump(1);
@@ -220,12 +220,8 @@ TEST(RunNetPacket, SecureShortRealtimeRunThroughTheRouter) {
     EXPECT_GT(c[key]["sent"].get<long>(), 100) << key;
   }
   const std::string run = net["run"].get<std::string>();
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/run/netns", ec)) {
-    EXPECT_NE(e.path().filename().string().rfind("cefc" + run + "_", 0), 0u) << e.path() << " left behind";
-  }
+  expect_no_netns_of(run);
   expect_run_children_gone(out);
-  expect_all_gone(sup);
 }
 
 // Packet mode refuses what the router cannot do, before creating anything.

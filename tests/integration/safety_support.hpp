@@ -1,5 +1,8 @@
-// Helpers of the attack and fault tests (safety_test.cpp, agent_safety_test.cpp): the
-// paper scenario, `cefc run` arguments, the run's pids, the hostile participant's argv.
+// Helpers of the attack and fault tests (safety_test.cpp, agent_safety_test.cpp,
+// security_test.cpp): the paper scenario, `cefc run` arguments, starting a run and its
+// `cefc sim` reference, the run's pids, the hostile participant's argv, waiting for rows,
+// and the checks a test ends with (bit-identical to `cefc sim`, no process left).
+// Helpers that cannot go on throw std::runtime_error (gtest reports it as a failure).
 #pragma once
 
 #include <sys/types.h>
@@ -7,8 +10,12 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "io/trajectory_csv.hpp"
 #include "run_test_support.hpp"
@@ -37,6 +44,31 @@ inline bool wait_run_started(const fs::path& out, std::chrono::milliseconds time
   return wait_files({out / "dds.xml", out / "logs" / "pids.txt"}, timeout);
 }
 
+// Runs `cefc sim` on `sc` into dir/sim (log dir/sim.log, at most 60 s); throws unless it
+// exited 0. Returns dir/sim.
+inline fs::path run_sim_reference(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& sc) {
+  const fs::path sim_out = dir / "sim";
+  const auto ex = run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures",
+                                          "--quiet"},
+                             dir / "sim.log", milliseconds(60000));
+  if (!ex.ok()) throw std::runtime_error("cefc sim: " + ex.describe() + "\n" + file_text(dir / "sim.log"));
+  return sim_out;
+}
+
+// Starts `cefc run` (run_args, then `extra`) into `out`, log dir/run.log, and waits up to
+// 30 s for it to have started (wait_run_started); throws if it did not. Returns the
+// child's index in `sup`.
+inline size_t start_run(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& sc,
+                        const fs::path& out, int domain, const std::string& mode,
+                        const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = run_args(sc, out, domain, mode);
+  args.insert(args.end(), extra.begin(), extra.end());
+  const size_t run = sup.spawn("run", args, dir / "run.log");
+  if (!wait_run_started(out, milliseconds(30000)))
+    throw std::runtime_error("cefc run did not start:\n" + file_text(dir / "run.log"));
+  return run;
+}
+
 inline pid_t pid_of(const fs::path& out, const std::string& child) {
   std::ifstream in(out / "logs" / "pids.txt");
   std::string name;
@@ -62,6 +94,36 @@ inline size_t rows_so_far(const fs::path& csv) {
   } catch (const std::exception&) {
     return 0;
   }
+}
+
+// Waits until `csv` has at least `rows` rows; throws after `bound`.
+inline void wait_rows(const fs::path& csv, size_t rows, milliseconds bound = milliseconds(60000)) {
+  const auto end = std::chrono::steady_clock::now() + bound;
+  while (rows_so_far(csv) < rows) {
+    if (std::chrono::steady_clock::now() > end) throw std::runtime_error(csv.string() + " has no rows");
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+}
+
+// Agent i's closing JSON (DIR/agent_<i>.json).
+inline nlohmann::json agent_json(const fs::path& out, int i) {
+  return read_json(out / ("agent_" + std::to_string(i) + ".json"));
+}
+
+// The run's merged trajectory equals `cefc sim`'s, bit for bit (`what` names the cause
+// of a difference).
+inline void expect_same_as_sim(const fs::path& sim_out, const fs::path& out, const std::string& what) {
+  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
+  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(max_abs_difference(a, b), 0.0) << what;
+}
+
+// No process is left: neither a child `cefc run` recorded in out/logs/pids.txt nor any
+// child of `sup`.
+inline void expect_nothing_left(const fs::path& out, runtime::ProcessSupervisor& sup) {
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
 }
 
 }  // namespace cefc::it

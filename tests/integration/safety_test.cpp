@@ -50,12 +50,10 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   TempDir dir("attack_cmd_ls");
   const int domain = 40;
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
-  const fs::path sim_out = dir.path() / "sim", out = dir.path() / "run";
+  const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", sim_out.string(), "--no-figures", "--quiet"},
-                         dir.path() / "sim.log", milliseconds(60000)).ok());
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep");
   const std::vector<std::vector<std::string>> attacks = {
       {"--kind", "command", "--robot", "1", "--vx", "50", "--tick", "4000000000000000000", "--fixed-tick", "--count", "300"},
       {"--kind", "command", "--robot", "2", "--vx", "1e307", "--vy", "-1e307", "--count", "300"},
@@ -80,12 +78,8 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   EXPECT_GT(summary["events"]["totals"]["attack"].get<std::int64_t>(), 0) << summary["events"].dump(2);
   EXPECT_GT(summary["events"]["processes"]["plant"]["ticks_rejected"].get<std::int64_t>(), 0);
   EXPECT_FALSE(summary["converged"].get<bool>());
-  const auto a = io::read_trajectory_csv(sim_out / "trajectory.csv");
-  const auto b = io::read_trajectory_csv(out / "trajectory.csv");
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(max_abs_difference(a, b), 0.0) << "the forged commands moved a robot";
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_same_as_sim(sim_out, out, "the forged commands moved a robot");
+  expect_nothing_left(out, sup);
 }
 
 // Realtime: the same forgeries while the robots move at saturation. No robot is ever
@@ -96,8 +90,7 @@ TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(16.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
   const size_t h1 = sup.spawn("hostile1", hostile(out, domain, "realtime",
                               {"--kind", "command", "--robot", "1", "--vx", "50", "--tick",
                                "4000000000000000000", "--fixed-tick", "--count", "3000", "--period-us", "1000"}),
@@ -123,8 +116,7 @@ TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
         << "robot " << i;
     EXPECT_LT(rows.back().e.norm(), 0.05) << "robot " << i << " not in formation at the end";
   }
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 // Realtime: agent 1 frozen (SIGSTOP) for 2 s while its robot moves at saturation. The
@@ -136,16 +128,11 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(18.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
   const pid_t agent1 = pid_of(out, "agent_1");
   ASSERT_GT(agent1, 0);
   // Wait for the control loop to run (robot_1.csv has rows), then freeze the agent.
-  const auto t0 = std::chrono::steady_clock::now();
-  while (rows_so_far(out / "robot_1.csv") < 50) {
-    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
-    std::this_thread::sleep_for(milliseconds(50));
-  }
+  wait_rows(out / "robot_1.csv", 50, milliseconds(30000));
   ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
   std::this_thread::sleep_for(milliseconds(2000));
   ASSERT_EQ(::kill(agent1, SIGCONT), 0);
@@ -173,8 +160,7 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   EXPECT_LT(moved, 0.15) << "robot 1 ran on for " << moved << " m with its controller frozen";
   // The agent took control again: robot 1 in formation at the end.
   EXPECT_LT(rows.back().e.norm(), 0.05);
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 }  // namespace

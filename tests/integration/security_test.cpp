@@ -33,16 +33,6 @@ namespace {
 using std::chrono::milliseconds;
 const std::string kProbe = CEFC_IT_SECURITY_PROBE;
 
-std::string chain_yaml(double duration_s) {
-  return "chain: {n: 3, leader: [-1, 0.5, 0], step: [-0.5, 1.0]}\n"
-         "reference: [{v: [0.3, 0.0]}]\n"
-         "law: {name: baseline, k: 1.0}\n"
-         "limits: {v_max: 1.0}\n"
-         "time: {dt: 0.01, duration: " + std::to_string(duration_s) + "}\n"
-         "metrics: {threshold: 0.05}\n"
-         "record: {every: 1}\n";
-}
-
 void make_keystore(runtime::ProcessSupervisor& sup, const fs::path& ks, const fs::path& dir) {
   const auto ex = run_to_end(sup, "keys", {kCefc, "keys", "all", ks.string(), "3"}, dir / "keys.log",
                              milliseconds(30000));
@@ -91,13 +81,10 @@ RunResult run_beside_probe(runtime::ProcessSupervisor& sup, const fs::path& dir,
 TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNothing) {
   TempDir dir("secure_run");
   runtime::ProcessSupervisor sup;
-  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(4.0));
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 4.0));
   const fs::path ks = dir.path() / "keystore";
   make_keystore(sup, ks, dir.path());
-  const auto sim = run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
-                                           "--no-figures", "--quiet"},
-                              dir.path() / "sim.log", milliseconds(30000));
-  ASSERT_TRUE(sim.ok()) << file_text(dir.path() / "sim.log");
+  run_sim_reference(sup, dir.path(), sc);
 
   const RunResult r = run_beside_probe(sup, dir.path(), sc, 99, {"--secure", ks.string()}, false);
   ASSERT_TRUE(r.exit.ok()) << r.exit.describe() << "\n" << file_text(dir.path() / "run.log");
@@ -116,8 +103,7 @@ TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNoth
               std::string::npos)
         << name;
   }
-  expect_run_children_gone(dir.path() / "run");
-  expect_all_gone(sup);
+  expect_nothing_left(dir.path() / "run", sup);
 }
 
 // The control: without --secure the same probe receives the run's samples, and its
@@ -125,17 +111,14 @@ TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNoth
 TEST(SecureRun, WithoutSecurityTheProbeSeesAndBreaksTheRun) {
   TempDir dir("plain_run");
   runtime::ProcessSupervisor sup;
-  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(4.0));
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 4.0));
   {
     const RunResult r = run_beside_probe(sup, dir.path(), sc, 100, {}, true);
     ASSERT_TRUE(r.exit.ok()) << file_text(dir.path() / "run.log");
     EXPECT_GT(r.probe.value("received", 0), 100) << r.probe.dump();
     EXPECT_GT(r.probe.value("matched_readers", 0), 0) << r.probe.dump();
   }
-  const auto sim = run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
-                                           "--no-figures", "--quiet"},
-                              dir.path() / "sim.log", milliseconds(30000));
-  ASSERT_TRUE(sim.ok());
+  run_sim_reference(sup, dir.path(), sc);
   const RunResult w = run_beside_probe(sup, dir.path(), sc, 100, {}, false);
   EXPECT_GT(w.probe.value("matched_writers", 0), 0) << w.probe.dump();
   const bool broken = !w.exit.ok() || file_text(dir.path() / "sim" / "trajectory.csv") !=
@@ -148,7 +131,7 @@ TEST(SecureRun, WithoutSecurityTheProbeSeesAndBreaksTheRun) {
 TEST(SecureRun, TemporaryKeystoreRunsAndIsRemoved) {
   TempDir dir("secure_tmp");
   runtime::ProcessSupervisor sup;
-  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(1.0));
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 1.0));
   const fs::path out = dir.path() / "run";
   const auto ex = run_to_end(sup, "run", {kCefc, "run", sc.string(), "--out", out.string(), "--domain", "100",
                                           "--no-figures", "--quiet", "--timeout", "60", "--secure"},
@@ -163,8 +146,7 @@ TEST(SecureRun, TemporaryKeystoreRunsAndIsRemoved) {
   const fs::path ca = xml.substr(at + 17, xml.find('<', at + 17) - at - 17);
   EXPECT_EQ(ca.filename(), "identity_ca.cert.pem");
   EXPECT_FALSE(fs::exists(ca.parent_path().parent_path().parent_path())) << "temporary keystore left behind";
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 // security_probe endpoint with enclave `name`'s config on domain 90: (exit, output).
@@ -247,7 +229,7 @@ TEST(AccessControl, ExpiredPermissionsAreRefusedAndTheReissueIsAccepted) {
   ASSERT_TRUE(keys({"robot", ks.string(), "2", "--permissions-only", "--not-before", "2020-01-01T00:00:00Z",
                     "--not-after", "2020-01-02T00:00:00Z"})
                   .ok());
-  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(1.0));
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 1.0));
   const auto run = run_to_end(sup, "run", {kCefc, "run", sc.string(), "--out", (dir.path() / "run").string(),
                                            "--domain", "90", "--secure", ks.string(), "--no-figures", "--quiet"},
                               dir.path() / "run.log", milliseconds(30000));
@@ -264,12 +246,9 @@ TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEff
   const int domain = 101;
   const fs::path ks = dir.path() / "keystore";
   make_keystore(sup, ks, dir.path());
-  const fs::path sc = write_file(dir.path() / "chain.yaml", chain_yaml(200.0));  // ~10 s: outlasts the hostile
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 200.0));  // ~10 s: outlasts the hostile
   const fs::path out = dir.path() / "run";
-  ASSERT_TRUE(run_to_end(sup, "sim", {kCefc, "sim", sc.string(), "--out", (dir.path() / "sim").string(),
-                                      "--no-figures", "--quiet"},
-                         dir.path() / "sim.log", milliseconds(30000))
-                  .ok());
+  run_sim_reference(sup, dir.path(), sc);
   // The hostile's config: robot 3's enclave, valid (it may write states in robot/3).
   const fs::path xml = dir.path() / "robot_3.xml";
   ASSERT_TRUE(run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", std::to_string(domain), "--participants",
@@ -278,14 +257,8 @@ TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEff
                          dir.path() / "config.log", milliseconds(10000))
                   .ok())
       << file_text(dir.path() / "config.log");
-  std::vector<std::string> argv = run_args(sc, out, domain, "lockstep");
-  argv.insert(argv.end(), {"--secure", ks.string()});
-  const size_t run = sup.spawn("run", argv, dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
-  for (auto t0 = std::chrono::steady_clock::now(); rows_so_far(out / "robot_2.csv") < 300;) {
-    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60)) << file_text(dir.path() / "run.log");
-    std::this_thread::sleep_for(milliseconds(50));
-  }
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep", {"--secure", ks.string()});
+  wait_rows(out / "robot_2.csv", 300);
   const fs::path hlog = dir.path() / "hostile.log";
   const auto ex = run_to_end(sup, "hostile",
                              {kHostile, "--domain", std::to_string(domain), "--dds-config", xml.string(), "--mode",
@@ -297,7 +270,7 @@ TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEff
   EXPECT_NE(file_text(hlog).find("matched 1"), std::string::npos) << file_text(hlog);
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
-  const auto a2 = read_json(out / "agent_2.json");
+  const auto a2 = agent_json(out, 2);
   const auto& ev = a2["events"];
   std::printf("robot 3 claiming robot 1 in robot/3: agent 2 foreign_partition_samples %lld (of 300 sent)\n",
               static_cast<long long>(ev.value("foreign_partition_samples", -1)));
@@ -307,8 +280,7 @@ TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEff
   EXPECT_EQ(file_text(dir.path() / "sim" / "trajectory.csv"), file_text(out / "trajectory.csv"));
   const auto s = read_json(out / "summary.json");
   EXPECT_EQ(s["events"]["totals"]["by_kind"].value("foreign_partition_samples", -1), 300) << s["events"].dump(2);
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 }  // namespace
