@@ -35,16 +35,6 @@ json per_robot(const std::vector<double>& v, size_t first, size_t last) {
   return a;
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-
 void make_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -92,7 +82,7 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
   j["version"] = tool_version();
   j["command"] = info.command;
   j["git_commit"] = git_commit();
-  j["created_utc"] = utc_now();
+  j["created_utc"] = runtime::format_utc(std::time(nullptr));
   j["wall_time_s"] = info.wall_time_s;
   j["interrupted"] = info.interrupted;
   j["n"] = sc.n();

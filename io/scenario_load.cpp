@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/presets.hpp"
 #include "core/scenario_schema.hpp"
 #include "io/scenario_io.hpp"
 #include "io/scenario_yaml_util.hpp"
@@ -223,13 +224,7 @@ Scenario convert(const YAML::Node& root_in) {
                           std::get<double>(get("psi", schema::find_param("chain.psi")->fixed_default))};
     const auto leader = std::get<core::Pose2>(get("leader", schema::find_param("chain.leader")->fixed_default));
     const auto step = std::get<core::Vec2>(get("step", schema::find_param("chain.step")->fixed_default));
-    s.robots.assign(1, core::Pose2{});
-    s.robots.push_back(leader);
-    for (std::int64_t i = 2; i <= n; ++i) {
-      const core::Pose2& prev = s.robots.back();
-      s.robots.push_back({prev.x + step.x(), prev.y + step.y(), leader.theta});
-    }
-    s.formation.assign(static_cast<size_t>(n - 1), link);
+    core::generate_chain(s, static_cast<int>(n), leader, step, link);
   }
   return s;
 }

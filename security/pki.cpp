@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "runtime/files.hpp"
+#include "runtime/format.hpp"
 
 namespace cefc::security {
 namespace {
@@ -162,13 +163,7 @@ Validity Validity::days_from_now(double days) {
   return {now - 60, now + static_cast<std::time_t>(std::llround(days * 86400.0))};
 }
 
-std::string xml_datetime(std::time_t t) {
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string xml_datetime(std::time_t t) { return runtime::format_utc(t); }
 
 void write_new_key(const std::string& key_path) {
   KeyPtr k(EVP_EC_gen("P-256"));

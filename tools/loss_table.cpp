@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/presets.hpp"
 #include "runtime/format.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
@@ -51,20 +52,6 @@ std::string cell(const Span& s, double nominal) {
 
 }  // namespace
 
-core::Scenario chain6_scenario() {
-  core::Scenario s;
-  s.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-12, 2, 0}, {-16, 2, 0}, {-20, 2, 0}, {-24, 2, 0}};
-  s.formation = {{1.0, 1.5707963267948966},
-                 {1.5, 3.141592653589793},
-                 {1.0, -2.356194490192345},
-                 {2.0, 3.141592653589793},
-                 {1.2, 2.0943951023931953}};
-  s.law.kind = core::LawKind::kCoupled;
-  s.law.q = 1.0;
-  s.duration = 100.0;
-  return s;
-}
-
 void write_loss_table(std::ostream& md, json& doc) {
   const LawCase laws[] = {{"baseline", core::LawKind::kBaseline, 0.0},
                           {"coupled q = 1", core::LawKind::kCoupled, 1.0},
@@ -90,7 +77,7 @@ void write_loss_table(std::ostream& md, json& doc) {
         for (const char* net : nets) {
           Span sp;
           for (const std::uint64_t seed : seeds) {
-            core::Scenario s = chain ? chain6_scenario() : core::Scenario{};
+            core::Scenario s = chain ? core::chain6_scenario() : core::Scenario{};
             s.law.kind = law.kind;
             s.law.q = law.q;
             s.record_every = 0;

@@ -15,9 +15,6 @@
 
 namespace cefc::tools {
 
-/// scenarios/chain6.yaml as a struct (the reproduction does not depend on the cwd).
-core::Scenario chain6_scenario();
-
 /// Runs the grid (198 in-process runs, a few seconds) and writes the table.
 void write_loss_table(std::ostream& md, nlohmann::json& doc);
 

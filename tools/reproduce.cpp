@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/bounds.hpp"
+#include "core/presets.hpp"
 #include "io/results.hpp"
 #include "runtime/format.hpp"
 #include "io/trajectory_csv.hpp"
@@ -245,9 +246,7 @@ int run_reproduce(const ReproduceOptions& opt) {
       md << "| " << c.name << " (dt " << dt << ") |";
       for (int n : {2, 5, 10, 20}) {
         core::Scenario s = paper_case(c, 1.0, dt, core::Reading::kDelayed);
-        s.robots.assign(1, core::Pose2{});
-        for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2.0, 0.0});
-        s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+        core::paper_chain(s, n);
         s.duration = 200.0;
         const auto r = sim::simulate(s);
         md << " " << (r.metrics.converged ? fmt(r.metrics.formation_time_s) + " s" : "diverges / no") << " |";
@@ -270,9 +269,7 @@ int run_reproduce(const ReproduceOptions& opt) {
     std::optional<double> base_ft;
     for (const auto& c : {kCases[0], kCases[1], Case{"meet", LawKind::kMeet, 0.0}}) {
       core::Scenario s = paper_case(c, 1.0, 0.01, core::Reading::kDelayed);
-      s.robots.assign(1, core::Pose2{});
-      for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2.0, 0.0});
-      s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+      core::paper_chain(s, n);
       s.duration = 400.0;
       const auto r = sim::simulate(s);
       const auto b = core::formation_bounds(s);

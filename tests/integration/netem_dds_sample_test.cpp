@@ -122,14 +122,9 @@ void expect_no_namespaces_of(const std::string& run) {
     EXPECT_NE(n.rfind("cefc" + run + "_r", 0), 0u) << n << " left behind";
 }
 
-#define SKIP_UNLESS_POSSIBLE()             \
-  do {                                     \
-    const std::string why = cefc::it::netns_skip_reason(); \
-    if (!why.empty()) GTEST_SKIP() << why; \
-  } while (0)
 
 TEST(NetemDdsSample, Delay50msOneWaySampleLatencyWithin1msAtP50) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   std::string run;
   {
     RouterProcess r(2, {"--link", "0->1=delay 50ms"}, 'd');
@@ -154,7 +149,7 @@ TEST(NetemDdsSample, Delay50msOneWaySampleLatencyWithin1msAtP50) {
 }
 
 TEST(NetemDdsSample, Loss20PercentSampleLossWithinBinomialInterval) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   std::string run;
   {
     RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "5"}, 'd');

@@ -170,14 +170,20 @@ void expect_binomial(int n, double p, int observed, const char* what) {
                                            << ", expected " << mean << " +- " << 3.2905 * sd;
 }
 
-#define SKIP_UNLESS_POSSIBLE()                                   \
-  do {                                                           \
-    const std::string why = cefc::it::netns_skip_reason();                       \
-    if (!why.empty()) GTEST_SKIP() << why;                       \
-  } while (0)
+/// one_way() from robot 0's namespace (UDP port 9001) to robot 1's (port 9000) through
+/// router `r`: the one-way latencies [ms] of the datagrams received.
+std::vector<double> one_way_0_to_1(const RouterProcess& r, int count, std::size_t size, int period_us) {
+  const auto& L = r.layout();
+  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
+  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
+  auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), count, size, period_us);
+  ::close(rx);
+  ::close(tx);
+  return lat;
+}
 
 TEST(NetemRouter, UpAndDownLeaveNothingBehind) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   std::string run;
   {
     RouterProcess r(3, {});
@@ -197,7 +203,7 @@ TEST(NetemRouter, UpAndDownLeaveNothingBehind) {
 }
 
 TEST(NetemRouter, CrashLeavesStateThatDownRemoves) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   const Layout layout(cefc::it::unique_run('z'), 2);
   const pid_t pid = cefc::it::spawn_logged({CEFC_NETEM_EXE, "up", "--robots", "2", "--run", layout.run},
                           "/dev/null");
@@ -212,7 +218,7 @@ TEST(NetemRouter, CrashLeavesStateThatDownRemoves) {
 }
 
 TEST(NetemRouter, NoImpairmentAddsLittleLatency) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   RouterProcess r(2, {});
   ASSERT_TRUE(r.ready()) << r.log();
   const auto& L = r.layout();
@@ -239,15 +245,10 @@ TEST(NetemRouter, NoImpairmentAddsLittleLatency) {
 }
 
 TEST(NetemRouter, Delay50msOneWayWithin1msAtP50) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   RouterProcess r(2, {"--default", "delay 50ms"});
   ASSERT_TRUE(r.ready()) << r.log();
-  const auto& L = r.layout();
-  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
-  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
-  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), 300, 64, 5000);
-  ::close(rx);
-  ::close(tx);
+  const auto lat = one_way_0_to_1(r, 300, 64, 5000);
   ASSERT_EQ(lat.size(), 300u);
   const double p50 = percentile(lat, 0.5), p99 = percentile(lat, 0.99);
   std::printf("[ router ] delay 50ms: one-way min %.3f p50 %.3f p99 %.3f ms\n",
@@ -257,17 +258,12 @@ TEST(NetemRouter, Delay50msOneWayWithin1msAtP50) {
 }
 
 TEST(NetemRouter, Loss20PercentWithinBinomialInterval) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "7", "--log-packets",
                       "/tmp/cefc-netem-loss-packets.log"});
   ASSERT_TRUE(r.ready()) << r.log();
-  const auto& L = r.layout();
-  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
-  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
   constexpr int kN = 5000;
-  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), kN, 64, 100);
-  ::close(rx);
-  ::close(tx);
+  const auto lat = one_way_0_to_1(r, kN, 64, 100);
   EXPECT_EQ(r.stop(), 0);
   const int received = static_cast<int>(lat.size());
   std::printf("[ router ] loss 20%%: %d of %d lost (%.2f %%)\n", kN - received, kN,
@@ -296,17 +292,12 @@ TEST(NetemRouter, Loss20PercentWithinBinomialInterval) {
 }
 
 TEST(NetemRouter, Mtu1500LostFragmentLosesTheDatagram) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   RouterProcess r(2, {"--mtu", "1500", "--link", "0->1=loss 20%", "--seed", "11"});
   ASSERT_TRUE(r.ready()) << r.log();
-  const auto& L = r.layout();
-  const int rx = ns_udp_socket(L.netns(1), L.address(1), 9000);
-  const int tx = ns_udp_socket(L.netns(0), L.address(0), 9001);
   // 4000 B of UDP payload + 8 B header = 3 fragments at MTU 1500 (1480 + 1480 + 1048).
   constexpr int kN = 2000;
-  const auto lat = one_way(tx, rx, sock_addr(L.address(1), 9000), kN, 4000, 200);
-  ::close(rx);
-  ::close(tx);
+  const auto lat = one_way_0_to_1(r, kN, 4000, 200);
   EXPECT_EQ(r.stop(), 0);
   const int received = static_cast<int>(lat.size());
   std::printf("[ router ] mtu 1500, loss 20%% per packet, 3 fragments: %d of %d datagrams "
@@ -316,7 +307,7 @@ TEST(NetemRouter, Mtu1500LostFragmentLosesTheDatagram) {
 }
 
 TEST(NetemRouter, NonNeighbourPairsHaveTheirOwnLink) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   // 0 and 2 are not chain neighbours: the pair still gets a model, keyed "0->2".
   RouterProcess r(3, {"--link", "0->2=loss 100%"});
   ASSERT_TRUE(r.ready()) << r.log();
@@ -386,7 +377,7 @@ DdsPerf run_ddsperf(RouterProcess& r, int domain, const std::string& tag) {
 }
 
 TEST(NetemRouter, DdsPerfRoundTripsAndDelay50msAdds100ms) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   if (cefc::netem::router::run_command({"sh", "-c", "command -v ddsperf"}) != 0)
     GTEST_SKIP() << "ddsperf (cyclonedds-tools) is not installed";
   DdsPerf plain, delayed;
@@ -418,7 +409,7 @@ TEST(NetemRouter, DdsPerfRoundTripsAndDelay50msAdds100ms) {
 
 // Throughput and added latency for bench/router_bench.sh (not run by ctest).
 TEST(NetemRouter, DISABLED_Bench) {
-  SKIP_UNLESS_POSSIBLE();
+  CEFC_SKIP_UNLESS_NETNS();
   RouterProcess r(2, {});
   ASSERT_TRUE(r.ready()) << r.log();
   const auto& L = r.layout();

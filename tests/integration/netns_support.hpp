@@ -40,6 +40,13 @@ inline std::string netns_skip_reason() {
   return "";
 }
 
+/// Skips the calling test (GTEST_SKIP) when netns_skip_reason() gives a reason.
+#define CEFC_SKIP_UNLESS_NETNS()                                        \
+  do {                                                                  \
+    const std::string cefc_why = cefc::it::netns_skip_reason();         \
+    if (!cefc_why.empty()) GTEST_SKIP() << cefc_why;                    \
+  } while (0)
+
 /// A run id for cefc-netem: `prefix` and 5 random hex digits (names stay unique per run).
 inline std::string unique_run(char prefix) {
   std::random_device rd;

@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "core/presets.hpp"
 #include "sim/simulator.hpp"
 
 namespace cefc::sim {
@@ -132,9 +133,7 @@ TEST(ExactReading, ConstantQWithoutSaturationDecaysLikeTheorem2) {
 
 core::Scenario chain(core::LawKind kind, double q_or_kd, int n) {
   core::Scenario s = paper(kind, q_or_kd);  // the paper's spacing: 4 m behind, L = 1, psi = pi/2
-  s.robots.assign(1, core::Pose2{});
-  for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2, 0});
-  s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+  core::paper_chain(s, n);
   s.duration = 200.0;
   return s;
 }

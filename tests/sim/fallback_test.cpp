@@ -13,32 +13,25 @@
 #include <cmath>
 #include <string>
 
+#include "core/presets.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
 namespace cefc::sim {
 namespace {
 
-core::Scenario paper(core::LawKind kind, double q) {
-  core::Scenario s;
-  s.law.kind = kind;
-  s.law.q = q;
-  s.record_every = 0;
-  return s;
+// `base` with this law and no trajectory rows.
+core::Scenario with_law(core::Scenario base, core::LawKind kind, double q) {
+  base.law.kind = kind;
+  base.law.q = q;
+  base.record_every = 0;
+  return base;
 }
 
+core::Scenario paper(core::LawKind kind, double q) { return with_law(core::Scenario{}, kind, q); }
+
 // scenarios/chain6.yaml, written out (cefc_sim does not read YAML).
-core::Scenario chain6(core::LawKind kind, double q) {
-  core::Scenario s = paper(kind, q);
-  s.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-12, 2, 0}, {-16, 2, 0}, {-20, 2, 0}, {-24, 2, 0}};
-  s.formation = {{1.0, 1.5707963267948966},
-                 {1.5, 3.141592653589793},
-                 {1.0, -2.356194490192345},
-                 {2.0, 3.141592653589793},
-                 {1.2, 2.0943951023931953}};
-  s.duration = 100.0;
-  return s;
-}
+core::Scenario chain6(core::LawKind kind, double q) { return with_law(core::chain6_scenario(), kind, q); }
 
 // A run as `cefc sim` does it: the scenario's network section as the sample network.
 RunResult net_sim(const core::Scenario& s) {

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/bounds.hpp"
+#include "core/presets.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
@@ -19,9 +20,7 @@ core::Scenario chain(int n, core::LawKind kind, core::Reading reading = core::Re
   s.law.kind = kind;
   s.reading = reading;
   s.record_every = 0;
-  s.robots.assign(1, core::Pose2{});
-  for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2.0, 0.0});
-  s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+  core::paper_chain(s, n);
   s.duration = 400.0;
   return s;
 }

@@ -19,13 +19,7 @@ using core::HeldSample;
 using core::Vec2;
 
 HeldSample held(Vec2 p, Vec2 v, std::int64_t tick, std::int64_t received, std::int64_t alive = -1) {
-  HeldSample s;
-  s.p = p;
-  s.v = v;
-  s.tick = tick;
-  s.received = received;
-  s.alive = alive;
-  return s;
+  return HeldSample{p, v, tick, received, alive};
 }
 
 TEST(FallbackRule, DefaultsAreDocumented) {

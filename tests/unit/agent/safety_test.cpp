@@ -15,34 +15,22 @@
 #include "agent/lockstep_driver.hpp"
 #include "agent/neighbour_tracker.hpp"
 #include "agent/realtime_loop.hpp"
+#include "agent_test_support.hpp"
 
 namespace cefc::agent {
 namespace {
+
+using test::sample;
 
 using std::chrono::milliseconds;
 
 // Extent 9 m (robot 3 at x = -9), v_max 1 m/s, reference 0.5 m/s, 80 s:
 // speed bound 10 x max(1, 0.5) = 10 m/s per axis, position bound 9 + 80 x 10 = 809 m.
 core::Scenario three_robots() {
-  core::Scenario sc;
-  sc.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-9, 0, 0}};
-  sc.formation = {{1.0, 1.5707963267948966}, {1.0, 1.5707963267948966}};
+  core::Scenario sc = test::three_robots();
   sc.reference = {{std::numeric_limits<double>::infinity(), core::Vec2(0.5, 0.0)}};
   sc.duration = 80.0;
-  sc.fallback.silent_after = 3;
   return sc;
-}
-
-StateSample sample(int robot, std::int64_t tick, std::uint64_t writer, double x = 1.0,
-                   double vx = 0.5) {
-  StateSample s;
-  s.robot_id = robot;
-  s.tick = tick;
-  s.writer = writer;
-  s.stamp_ns = 1000 * tick;
-  s.pose = {x, 2.0, 0.0};
-  s.v = {vx, 0.0};
-  return s;
 }
 
 TEST(WriterPinning, ASecondLiveWritersSamplesAreUnusedAndCounted) {

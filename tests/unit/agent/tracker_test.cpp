@@ -5,28 +5,13 @@
 #include <limits>
 
 #include "agent/neighbour_tracker.hpp"
+#include "agent_test_support.hpp"
 
 namespace cefc::agent {
 namespace {
 
-core::Scenario three_robots() {
-  core::Scenario sc;
-  sc.robots = {{0, 0, 0}, {-4, 2, 0}, {-8, 2, 0}, {-9, 0, 0}};
-  sc.formation = {{1.0, 1.5707963267948966}, {1.0, 1.5707963267948966}};
-  sc.fallback.silent_after = 3;
-  return sc;
-}
-
-StateSample sample(int robot, std::int64_t tick, std::uint64_t writer, double x = 1.0) {
-  StateSample s;
-  s.robot_id = robot;
-  s.tick = tick;
-  s.writer = writer;
-  s.stamp_ns = 1000 * tick;
-  s.pose = {x, 2.0, 0.0};
-  s.v = {0.5, 0.0};
-  return s;
-}
+using test::sample;
+using test::three_robots;
 
 TEST(NeighbourTracker, RestartedNeighbourWithTicksFromZeroIsAcceptedAtOnce) {
   const auto sc = three_robots();

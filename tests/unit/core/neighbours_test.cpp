@@ -8,12 +8,7 @@ namespace cefc::core {
 namespace {
 
 HeldSample sample(Vec2 p, Vec2 v, std::int64_t tick, std::int64_t received) {
-  HeldSample s;
-  s.p = p;
-  s.v = v;
-  s.tick = tick;
-  s.received = received;
-  return s;
+  return HeldSample{p, v, tick, received};
 }
 
 TEST(Neighbours, SilentAfterMoreThanSilentAfterPeriods) {

@@ -1,6 +1,7 @@
 // The scenario loader: the example gives the paper's defaults, every rejection
 // is one line naming the key and the value, --set overrides, and the echo round-trips.
 #include "io/scenario_io.hpp"
+#include "core/presets.hpp"
 #include "core/scenario_schema.hpp"
 
 #include <gtest/gtest.h>
@@ -184,6 +185,10 @@ TEST(LoadScenario, ChainGenerator) {
   EXPECT_EQ(s.formation[2].psi, 3.14159);
   // With the defaults it is the paper's chain.
   expect_equal(load_scenario_string("chain: {}"), Scenario{});
+  // core::paper_chain is the generator with the key's defaults.
+  Scenario c;
+  core::paper_chain(c, 7);
+  expect_equal(load_scenario_string("chain: {n: 7}"), c);
   expect_rejected("chain: {n: 3}\nrobots: [[0, 0, 0], [1, 1, 0]]", "chain", "robots");
   expect_rejected("chain: {n: 0}", "chain.n", "0");
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "core/presets.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
 
@@ -18,10 +19,7 @@ core::Scenario scenario(core::LawKind kind, int n = 2) {
   s.duration = 40.0;
   s.record_every = 1;
   if (n != 2) {  // a straight chain of n followers on the paper's 4 m spacing
-    s.robots.clear();
-    s.robots.push_back({0, 0, 0});
-    for (int i = 1; i <= n; ++i) s.robots.push_back({-4.0 * i, 2, 0});
-    s.formation.assign(static_cast<size_t>(n - 1), core::Link{1.0, 1.5707963267948966});
+    core::paper_chain(s, n);
   }
   return s;
 }
