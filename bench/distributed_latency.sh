@@ -16,27 +16,15 @@
 # Prints "BENCH <key> <value>" lines for bench/run.sh.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build-bench}
-case $build in /*) ;; *) build=$root/$build ;; esac
+. "$root/bench/lib.sh"
+bench_init distributed_latency.sh "${1:-}"
 secs=${2:-20}
 prio=${CEFC_BENCH_RT_PRIORITY:-0}
 rt=
 [ "$prio" -gt 0 ] && rt="chrt -f $prio"
-cefc=$build/tools/cefc
 ddscfg=$build/dds/cefc-dds-config
-for x in "$cefc" "$ddscfg"; do
-  [ -x "$x" ] || { echo "distributed_latency.sh: build $x first" >&2; exit 1; }
-done
+[ -x "$ddscfg" ] || { echo "distributed_latency.sh: build $ddscfg first" >&2; exit 1; }
 command -v ddsperf > /dev/null || { echo "distributed_latency.sh: ddsperf missing (cyclonedds-tools)" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
-pong=
-cleanup() {
-  if [ -n "$pong" ]; then kill "$pong" 2> /dev/null || true; wait "$pong" 2> /dev/null || true; fi
-  rm -rf "$dir"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
 
 # ---- 1. ddsperf -------------------------------------------------------------------
 "$ddscfg" --domain 215 --participants 4 --output "$dir/dds.xml"
@@ -47,12 +35,10 @@ ddsperf_run() {
   label=$1
   # shellcheck disable=SC2086
   CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 pong $3 > "$dir/pong.out" 2>&1 &
-  pong=$!
+  bench_pid=$!
   sleep 0.5
   CYCLONEDDS_URI=file://$dir/dds.xml $rt ddsperf -i 215 -D "$4" ping $2 > "$dir/ping-$label.out" 2>&1 || true
-  kill "$pong" 2> /dev/null || true
-  wait "$pong" 2> /dev/null || true
-  pong=
+  bench_stop_pid
   # lines: "[pid] T  host:pid size 12 mean Xus min Xus 50% Xus 90% Xus 99% Xus max Xus cnt N";
   # per-second percentiles after the first second (matching), median over the seconds
   awk '/ 50% / && / cnt / { n++; if (n == 1) next
@@ -75,16 +61,7 @@ ddsperf_run free "" "" 6
 ddsperf_run 50hz "50Hz waitset" "waitset" $((secs + 1))
 
 # ---- 2. cefc run realtime, n = 2 ------------------------------------------------------
-cat > "$dir/rt.yaml" <<YAML
-chain: {n: 2}
-reference: [{v: [0.3, 0.0]}]
-law: {name: coupled, q: 1.0, k: 1.0}
-reading: delayed
-limits: {v_max: 1.0}
-time: {dt: 0.01, duration: $secs}
-metrics: {threshold: 0.05}
-record: {every: 1}
-YAML
+bench_chain_yaml 2 "{name: coupled, q: 1.0, k: 1.0}" "[{v: [0.3, 0.0]}]" "$secs" 1 > "$dir/rt.yaml"
 "$cefc" run "$dir/rt.yaml" --out "$dir/rt" --mode realtime --domain 216 --no-figures -q \
   --set "realtime.priority=$prio"
 echo "BENCH loop.rt_priority $prio"

@@ -10,13 +10,8 @@
 # Prints "BENCH <key> <value>" lines for bench/run.sh.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build-bench}
-case $build in /*) ;; *) build=$root/$build ;; esac
-cefc=$build/tools/cefc
-[ -x "$cefc" ] || { echo "distributed_lockstep.sh: build $cefc first" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+. "$root/bench/lib.sh"
+bench_init distributed_lockstep.sh "${1:-}"
 
 now() { date +%s.%N; }
 js() { jq -r "$2" "$1"; }
@@ -25,16 +20,8 @@ js() { jq -r "$2" "$1"; }
 # for every agent, wall_time_s - run_time_s)
 dist() { jq -r "(.distributed // .extra.distributed // {}) | $2 // \"null\"" "$1"; }
 
-cat > "$dir/chain10.yaml" <<YAML
-chain: {n: 10}
-reference: [{until: 20, v: [0.3, 0.0]}, {v: [0.0, 0.3]}]
-law: {name: coupled, q: 1.0, k: 1.0}
-reading: delayed
-limits: {v_max: 1.0}
-time: {dt: 0.01, duration: 20.0}
-metrics: {threshold: 0.05}
-record: {every: 1}
-YAML
+bench_chain_yaml 10 "{name: coupled, q: 1.0, k: 1.0}" "[{until: 20, v: [0.3, 0.0]}, {v: [0.0, 0.3]}]" 20.0 1 \
+  > "$dir/chain10.yaml"
 
 # bench NAME SCENARIO DOMAIN
 bench() {

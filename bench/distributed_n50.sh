@@ -17,52 +17,34 @@
 # <= 15 MB); threads per agent. Prints "BENCH <key> <value>" lines for bench/run.sh.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build-bench}
-case $build in /*) ;; *) build=$root/$build ;; esac
+. "$root/bench/lib.sh"
+bench_init distributed_n50.sh "${1:-}"
 n=${2:-50}
 secs=${3:-15}
 plant_hz=${4:-50}
 agent_nice=${CEFC_BENCH_AGENT_NICE:-0}
 rt_priority=${CEFC_BENCH_RT_PRIORITY:-0}
 domain=${CEFC_BENCH_DOMAIN:-220}
-cefc=$build/tools/cefc
-[ -x "$cefc" ] || { echo "distributed_n50.sh: build $cefc first" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
-run=
-cleanup() {
-  # only the cefc run we started (it stops its own children on SIGTERM)
-  if [ -n "$run" ] && kill -0 "$run" 2> /dev/null; then kill "$run" 2> /dev/null || true; wait "$run" 2> /dev/null || true; fi
+# bench_cleanup stops only the cefc run we started (it stops its own children on SIGTERM)
+bench_on_exit() {
   if [ -n "${CEFC_BENCH_KEEP:-}" ] && [ -d "$dir/out" ]; then
     rm -rf "$CEFC_BENCH_KEEP" && cp -r "$dir/out" "$CEFC_BENCH_KEEP"
   fi
-  rm -rf "$dir"
 }
-trap cleanup EXIT
-trap 'exit 130' INT TERM
 
-cat > "$dir/chain.yaml" <<YAML
-chain: {n: $n}
-reference: [{v: [0.3, 0.0]}]
-law: {name: baseline, k: 1.0}
-reading: delayed
-limits: {v_max: 1.0}
-time: {dt: 0.01, duration: $secs}
-metrics: {threshold: 0.05}
-record: {every: 5}
-YAML
+bench_chain_yaml "$n" "{name: baseline, k: 1.0}" "[{v: [0.3, 0.0]}]" "$secs" 5 > "$dir/chain.yaml"
 out=$dir/out
 hz=$(getconf CLK_TCK)
 t0=$(date +%s.%N)
 # --timeout bounds the run (start-up included) when the host cannot keep up
 "$cefc" run "$dir/chain.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures -q \
   --set "realtime.plant_hz=$plant_hz" --set "realtime.priority=$rt_priority" --start-timeout 60 --timeout $((secs + 75)) > "$dir/run.log" 2>&1 &
-run=$!
+bench_pid=$!
 
 # renice the agents as soon as they are listed (logs/pids.txt is written after spawning)
 if [ "$agent_nice" -gt 0 ]; then
   i=0
-  while [ ! -s "$out/logs/pids.txt" ] && kill -0 "$run" 2> /dev/null && [ $i -lt 600 ]; do
+  while [ ! -s "$out/logs/pids.txt" ] && kill -0 "$bench_pid" 2> /dev/null && [ $i -lt 600 ]; do
     sleep 0.05
     i=$((i + 1))
   done
@@ -71,7 +53,7 @@ if [ "$agent_nice" -gt 0 ]; then
 fi
 # wait for the plant to start (ready/plant), then sample in the middle of the run
 i=0
-while [ ! -e "$out/ready/plant" ] && kill -0 "$run" 2> /dev/null && [ $i -lt 1200 ]; do
+while [ ! -e "$out/ready/plant" ] && kill -0 "$bench_pid" 2> /dev/null && [ $i -lt 1200 ]; do
   sleep 0.05
   i=$((i + 1))
 done
@@ -109,8 +91,8 @@ rss=$(awk '/^VmRSS:/ { print $2 }' $status_files 2> /dev/null | sort -n)
 # shellcheck disable=SC2086
 threads=$(awk '/^Threads:/ { print $2 }' $status_files 2> /dev/null | sort -n | uniq -c | tr '\n' ' ')
 plant_rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$plant/status" 2> /dev/null || echo "?")
-wait "$run" || echo "BENCH n$n.cefc_run_exit $?"
-run=
+wait "$bench_pid" || echo "BENCH n$n.cefc_run_exit $?"
+bench_pid=
 t_end=$(date +%s.%N)
 
 el=$(echo "$tb - $ta" | bc -l)

@@ -14,43 +14,20 @@
 # Linux's ephemeral range. Prints "BENCH <key> <value>" lines (for bench/RESULTS.md).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build-bench}
-case $build in /*) ;; *) build=$root/$build ;; esac
+. "$root/bench/lib.sh"
+bench_init security_cost.sh "${1:-}"
 reps=${2:-3}
 secs=${3:-10}
 data=${CEFC_BENCH_DATA:-encrypt}
-cefc=$build/tools/cefc
-[ -x "$cefc" ] || { echo "security_cost.sh: build $cefc first" >&2; exit 1; }
 command -v jq > /dev/null || { echo "security_cost.sh: jq missing" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-trap 'exit 130' INT TERM
 
 "$cefc" keys init "$dir/ks" --data "$data" > /dev/null
 "$cefc" keys all "$dir/ks" 6 > /dev/null
 echo "BENCH security.data_protection $data"
 
-cat > "$dir/chain6.yaml" <<YAML
-chain: {n: 6}
-reference: [{until: 10, v: [0.3, 0.0]}, {v: [0.0, 0.3]}]
-law: {name: coupled, q: 1.0, k: 1.0}
-reading: delayed
-limits: {v_max: 1.0}
-time: {dt: 0.01, duration: 20.0}
-metrics: {threshold: 0.05}
-record: {every: 1}
-YAML
-cat > "$dir/rt.yaml" <<YAML
-chain: {n: 2}
-reference: [{v: [0.3, 0.0]}]
-law: {name: coupled, q: 1.0, k: 1.0}
-reading: delayed
-limits: {v_max: 1.0}
-time: {dt: 0.01, duration: $secs}
-metrics: {threshold: 0.05}
-record: {every: 1}
-YAML
+coupled="{name: coupled, q: 1.0, k: 1.0}"
+bench_chain_yaml 6 "$coupled" "[{until: 10, v: [0.3, 0.0]}, {v: [0.0, 0.3]}]" 20.0 1 > "$dir/chain6.yaml"
+bench_chain_yaml 2 "$coupled" "[{v: [0.3, 0.0]}]" "$secs" 1 > "$dir/rt.yaml"
 
 median() { sort -g | awk '{ a[NR] = $1 } END { if (NR == 0) print "null"; else if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
 ratio() { echo "$1 $2" | awk '{ if ($2 > 0) printf "%.3f", $1 / $2; else print "?" }'; }

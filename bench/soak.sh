@@ -24,8 +24,8 @@ The trajectory grows
 # (rss.txt: "seconds name kB"; maps0/1.txt: per-mapping kB) in SOAK_KEEP if set.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build}
-case $build in /*) ;; *) build=$root/$build ;; esac
+. "$root/bench/lib.sh"
+bench_init soak.sh "${1:-}" "$root/build"
 secs=${SOAK_SECONDS:-600}
 n=${SOAK_N:-10}
 sample=${SOAK_SAMPLE_S:-5}
@@ -33,18 +33,7 @@ warm=${SOAK_WARMUP_S:-$((secs / 2))}
 domain=${SOAK_DOMAIN:-217}
 every=${SOAK_EVERY:-50}
 prio=${SOAK_PRIORITY:-0}
-cefc=$build/tools/cefc
-[ -x "$cefc" ] || { echo "soak.sh: build $cefc first" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
 out=${SOAK_OUT:-$dir/run}
-run=
-cleanup() {
-  if [ -n "$run" ]; then kill "$run" 2> /dev/null || true; wait "$run" 2> /dev/null || true; fi
-  rm -rf "$dir"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
 
 # A chain of n robots, long enough for the soak; the run ends by --timeout.
 dur=$((secs + 120))
@@ -54,7 +43,7 @@ dur=$((secs + 120))
 "$cefc" run "$dir/soak.yaml" --out "$out" --mode realtime --domain "$domain" --no-figures --quiet \
   --timeout "$((secs + 60))" \
   > "$dir/run.log" 2>&1 &
-run=$!
+bench_pid=$!
 # Wait for the processes (logs/pids.txt), then sample.
 i=0
 while [ ! -s "$out/logs/pids.txt" ] || [ "$(wc -l < "$out/logs/pids.txt")" -lt "$((n + 1))" ]; do
@@ -75,7 +64,7 @@ while :; do
   now=$(date +%s); el=$((now - t0))
   if [ $snap -eq 0 ] && [ $el -ge "$warm" ]; then maps > "$dir/maps0.txt"; snap=1; fi
   [ $el -lt "$secs" ] || break
-  if ! kill -0 "$run" 2> /dev/null; then
+  if ! kill -0 "$bench_pid" 2> /dev/null; then
     echo "soak.sh: the run ended after $el s, before the soak did: $(tail -3 "$dir/run.log")" >&2
     echo "BENCH soak_ended_early_s $el"; break
   fi
@@ -86,9 +75,7 @@ while :; do
   sleep "$sample"
 done
 maps > "$dir/maps1.txt"
-kill -TERM "$run" 2> /dev/null || true
-wait "$run" 2> /dev/null || true
-run=
+bench_stop_pid
 [ -f "$dir/maps0.txt" ] || cp "$dir/maps1.txt" "$dir/maps0.txt"
 if [ -n "${SOAK_KEEP:-}" ]; then mkdir -p "$SOAK_KEEP" && cp "$dir/rss.txt" "$dir/maps0.txt" "$dir/maps1.txt" "$SOAK_KEEP/"; fi
 # The three mappings of each process that grew most (kB), after the warm-up.
