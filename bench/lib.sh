@@ -1,3 +1,4 @@
+# shellcheck shell=sh
 # Shared set-up of the bench scripts, sourced (POSIX sh) after `root` is set to the
 # repository:   . "$root/bench/lib.sh"
 #   bench_init PROG [BUILD] [DEFAULT_BUILD]

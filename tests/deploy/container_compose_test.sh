@@ -11,6 +11,7 @@ set -euo pipefail
 build=$(cd "$1" && pwd)
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 . "$repo/deploy/container/podman.sh"
+. "$repo/tests/deploy/container_support.sh"
 command -v podman > /dev/null || { echo "SKIP: podman is not installed (deploy/install-deps.sh installs it)"; exit 77; }
 command -v podman-compose > /dev/null || { echo "SKIP: podman-compose is not installed (deploy/install-deps.sh)"; exit 77; }
 err=$(pm info 2>&1 > /dev/null) || { echo "SKIP: podman cannot run here: $(echo "$err" | tail -1)"; exit 77; }
@@ -45,29 +46,10 @@ if [ "$codes" != "0 0 0 0 " ]; then
   tail -n 40 "$tmp/up.log"
   echo "FAIL: exit codes (plant, agent1..3): $codes"; exit 1
 fi
-res=$tmp/results
-{ head -1 "$res/plant/robot_0.csv"
-  { tail -n +2 "$res/plant/robot_0.csv"
-    for i in 1 2 3; do tail -n +2 "$res/agent$i/robot_$i.csv"; done; } | sort -s -t, -k1,1g -k2,2n
-} > "$tmp/trajectory.csv"
+merge_container_rows "$tmp/results" "$tmp/trajectory.csv"
 "$build/tools/cefc" sim "$tmp/scenario.yaml" --out "$tmp/sim" --no-figures > /dev/null
-/usr/bin/python3 - "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" <<'PY'
-import sys
-dist, sim = (open(p).read().splitlines() for p in sys.argv[1:3])
-assert dist[0] == sim[0], (dist[0], sim[0])
-if len(dist) != len(sim):
-    sys.exit(f"FAIL: rows: compose {len(dist) - 1}, sim {len(sim) - 1}")
-for j, (a, b) in enumerate(zip(dist, sim)):
-    if a != b:
-        sys.exit(f"FAIL: row {j} differs:\n  compose {a}\n  sim     {b}")
-wall = float(sys.argv[4]) - float(sys.argv[3])
-print(f"OK: podman-compose up: {len(sim) - 1} rows (4 robots x {(len(sim) - 1) // 4} steps) equal "
-      f"to cefc sim, bit for bit; {wall:.1f} s wall")
-PY
+/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
+  4 compose "OK: podman-compose up" ""
 cleanup
 trap - EXIT
-left=$(pm ps -a --format '{{.Names}}' | grep "$proj" || true)
-left+=$(pm pod ps --format '{{.Name}}' | grep "$proj" || true)
-left+=$(pm network ls --format '{{.Name}}' | grep "$proj" || true)
-[ -z "$left" ] || { echo "FAIL: left behind: $left"; exit 1; }
-echo "OK: no container, pod or network of project $proj left"
+expect_no_podman_leftovers "$proj" "project $proj"

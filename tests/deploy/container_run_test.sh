@@ -22,6 +22,7 @@ mode=$2
 duration=${3:-20}
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 . "$repo/deploy/container/podman.sh"
+. "$repo/tests/deploy/container_support.sh"
 case $mode in pod|pod-secure|net) ;; *) echo "usage: $0 BUILD_DIR pod|pod-secure|net [DURATION_S]" >&2; exit 2 ;; esac
 command -v podman > /dev/null || { echo "SKIP: podman is not installed (deploy/install-deps.sh installs it)"; exit 77; }
 err=$(pm info 2>&1 > /dev/null) || { echo "SKIP: podman cannot run here: $(echo "$err" | tail -1)"; exit 77; }
@@ -136,30 +137,11 @@ if [ "$mode" = pod-secure ]; then
   done
   echo "OK: each container had only its enclave of the cefc keys keystore, read-only"
 fi
-res=$tmp/results
-{ head -1 "$res/plant/robot_0.csv"
-  { tail -n +2 "$res/plant/robot_0.csv"
-    for i in 1 2 3; do tail -n +2 "$res/agent$i/robot_$i.csv"; done; } | sort -s -t, -k1,1g -k2,2n
-} > "$tmp/trajectory.csv"
+merge_container_rows "$tmp/results" "$tmp/trajectory.csv"
 "$cefc" sim "$tmp/scenario.yaml" --set time.duration="$duration" --out "$tmp/sim" --no-figures > /dev/null
-/usr/bin/python3 - "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" "$mode" <<'PY'
-import sys
-dist, sim = (open(p).read().splitlines() for p in sys.argv[1:3])
-assert dist[0] == sim[0], (dist[0], sim[0])
-if len(dist) != len(sim):
-    sys.exit(f"FAIL: rows: containers {len(dist) - 1}, sim {len(sim) - 1}")
-for j, (a, b) in enumerate(zip(dist, sim)):
-    if a != b:
-        sys.exit(f"FAIL: row {j} differs:\n  containers {a}\n  sim        {b}")
-wall = float(sys.argv[4]) - float(sys.argv[3])
-print(f"OK ({sys.argv[5]}): {len(sim) - 1} rows (4 robots x {(len(sim) - 1) // 4} steps) equal to "
-      f"cefc sim, bit for bit; plant + 3 agent containers, {wall:.1f} s wall")
-PY
+/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
+  4 containers "OK ($mode)" "plant + 3 agent containers, "
 # No leftovers: everything named here is gone after the trap; check it now explicitly.
 cleanup
 trap - EXIT
-left=$(pm ps -a --format '{{.Names}}' | grep "^$id-" || true)
-left+=$(pm pod ps --format '{{.Name}}' | grep "^$id-" || true)
-left+=$(pm network ls --format '{{.Name}}' | grep "^$id-" || true)
-[ -z "$left" ] || { echo "FAIL: left behind: $left"; exit 1; }
-echo "OK: no container, pod or network of $id left"
+expect_no_podman_leftovers "^$id-" "$id"

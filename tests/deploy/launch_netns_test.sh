@@ -41,15 +41,5 @@ fi
 cat "$tmp/run/exit_codes.csv"
 "$build/tools/cefc" sim "$repo/scenarios/paper.yaml" --set time.duration="$duration" \
   --out "$tmp/sim" --no-figures > /dev/null
-/usr/bin/python3 - "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" <<'PY'
-import sys
-dist, sim = (open(p).read().splitlines() for p in sys.argv[1:3])
-assert dist[0] == sim[0], (dist[0], sim[0])
-assert len(dist) == len(sim), f"rows: distributed {len(dist) - 1}, sim {len(sim) - 1}"
-for j, (a, b) in enumerate(zip(dist, sim)):
-    if a != b:
-        sys.exit(f"FAIL: row {j} differs:\n  distributed {a}\n  sim         {b}")
-wall = float(sys.argv[4]) - float(sys.argv[3])
-print(f"OK: {len(sim) - 1} rows (3 robots x {(len(sim) - 1) // 3} steps) equal to cefc sim, "
-      f"bit for bit; 3 namespaced hosts, {wall:.1f} s wall")
-PY
+/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
+  3 distributed OK "3 namespaced hosts, "
