@@ -51,14 +51,16 @@ if [ "$agent_nice" -gt 0 ]; then
   # shellcheck disable=SC2046
   renice -n "$agent_nice" -p $(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt") > /dev/null 2>&1 || true
 fi
-# wait for the plant to start (ready/plant), then sample in the middle of the run
+# wait for the plant to start (its first recorded row: the run is ready), then sample in
+# the middle of the run
+plant_started() { [ "$(head -2 "$out/robot_0.csv" 2> /dev/null | wc -l)" -ge 2 ]; }
 i=0
-while [ ! -e "$out/ready/plant" ] && kill -0 "$bench_pid" 2> /dev/null && [ $i -lt 1200 ]; do
+while ! plant_started && kill -0 "$bench_pid" 2> /dev/null && [ $i -lt 1200 ]; do
   sleep 0.05
   i=$((i + 1))
 done
 t_ready=$(date +%s.%N)
-[ -e "$out/ready/plant" ] || { echo "BENCH n$n.error plant never started"; cat "$dir/run.log"; exit 1; }
+plant_started || { echo "BENCH n$n.error plant never started"; cat "$dir/run.log"; exit 1; }
 pids=$(awk '{ print $2 }' "$out/logs/pids.txt")
 agents=$(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt")
 plant=$(awk '$1 == "plant" { print $2 }' "$out/logs/pids.txt")

@@ -129,6 +129,8 @@ ResultsDir::ResultsDir(const fs::path& out) : out_(fs::absolute(out).lexically_n
   fs::remove_all(work_, ec);
   fs::create_directory(work_, ec);
   if (ec) throw std::runtime_error("cannot create " + work_.string() + ": " + ec.message());
+  // An empty `out` (made by the caller) holds nothing to keep: it becomes the link too.
+  if (fs::is_directory(out_, ec) && fs::is_empty(out_, ec)) fs::remove(out_, ec);
   if (!fs::exists(out_, ec)) {
     fs::create_directory_symlink(work_.filename(), out_, ec);  // relative: the directory may move
     linked_ = !ec;

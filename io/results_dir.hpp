@@ -8,7 +8,7 @@
 // happens: a run that throws before commit() (disk full, ...) removes its temporary
 // directory and leaves `out` as it was; a run killed with -9 leaves `out` as it was
 // and its temporary directory, which the next ResultsDir for the same `out` removes
-// (its pid no longer runs). While a first run (no `out` yet) runs, `out` is a symbolic
+// (its pid no longer runs). While a first run (no `out` yet, or an empty one) runs, `out` is a symbolic
 // link to the temporary directory, so its files can be watched there as they are
 // written (logs/, logs/pids.txt, robot_<i>.csv); commit() replaces the link by the
 // directory. Errors: std::invalid_argument when `out` exists and is not a results

@@ -97,6 +97,12 @@ TEST(ResultsDir, AFirstRunIsWatchableAndAKilledOneIsCleanedUpNextTime) {
   EXPECT_FALSE(fs::is_symlink(out));
   EXPECT_TRUE(fs::is_directory(out));
   fs::remove_all(out);
+  fs::create_directories(out);  // an empty directory the caller made: watchable the same way
+  {
+    ResultsDir r(out);
+    EXPECT_TRUE(fs::is_symlink(out));
+  }
+  EXPECT_FALSE(fs::exists(out));  // not committed: nothing left, not even the link
   // What kill -9 leaves: pid 2^22 + 1 is above Linux's pid_max limit, so never running.
   const fs::path stale = parent / ".out.partial-4194305";
   fs::create_directories(stale);
