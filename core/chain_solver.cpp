@@ -82,7 +82,8 @@ LawStatus solve_baseline(const LawParams& law, const Vec2* p, const Vec2* offset
 LawStatus solve_meet(const LawParams& law, const Vec2* p, const Vec2* offsets, const Vec2& v0,
                      LawOutput* out, int n) {
   for (int i = 1; i <= n; ++i) out[i].e = position_error(p[i - 1], offsets[i], p[i]);
-  const Vec2 c = meet_common(law, v0, out[1].e);
+  const Vec2 c = meet_common(law, v0, out[1].e);  // relayed as is, applied capped
+  const Vec2 c_cap = meet_cap(law, c);
   Vec2 F = Vec2::Zero();
   for (int i = 1; i <= n; ++i) {
     if (i > 1) F = F + out[i].e;
@@ -96,7 +97,7 @@ LawStatus solve_meet(const LawParams& law, const Vec2* p, const Vec2* offsets, c
     o.relay.B = B;
     o.E = 0.5 * (o.relay.F - B);
     o.q = 0.0;
-    o.v = c + law.k * o.E;
+    o.v = c_cap + law.k * o.E;
     o.V = 0.5 * o.e.squaredNorm();
     finite &= is_finite(o.v);
     B = B + o.e;

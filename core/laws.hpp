@@ -7,9 +7,11 @@
 //             eqs. (11), (13): E_n = e_n,  v_n = v_{n-1} + k e_n                 (tail)
 //   adaptive, eq. (20):  the coupled law with q_i = k_d |e_{i+1}|
 //   meet (docs/long_chains.md): E_i = (F_i - B_i) / 2, F_i = sum_{j=2..i} e_j,
-//             B_i = sum_{j>i} e_j, v_i = c + k E_i, c = clamp_{v_track}(v_0 + k beta e_1)
-//             (per axis). F, B and c are relayed hop by hop (RobotView::pred_relay,
-//             follower_relay); the leader computes c, every robot passes it on.
+//             B_i = sum_{j>i} e_j, v_i = clamp_{v_track}(c) + k E_i (per axis), with the
+//             common velocity c = v_0 + k beta e_1. F, B and c are relayed hop by hop
+//             (RobotView::pred_relay, follower_relay); the leader computes c, every robot
+//             passes it on unclamped (so a lost c can be predicted from the reference's
+//             change, core/neighbours.hpp) and applies the cap itself.
 //
 // with e_i = p_{i-1} + offset_i - p_i (eq. 7). Where the neighbour velocities come from
 // (one step old over a network, or solved at one instant) is the caller's reading; see
@@ -47,7 +49,8 @@ LawKind law_kind_from_string(const char* name);
 /// The chain sums of the meet law that a robot passes to its neighbours (zero for the
 /// other laws): c goes down the chain, F down, B up.
 struct Relay {
-  Vec2 c = Vec2::Zero();  ///< common velocity, computed by the leader [m/s]
+  Vec2 c = Vec2::Zero();  ///< common velocity v_0 + k beta e_1, computed by the leader,
+                          ///< before the cap (meet_cap) [m/s]
   Vec2 F = Vec2::Zero();  ///< F_i = sum_{j=2..i} e_j [m]
   Vec2 B = Vec2::Zero();  ///< B_i = sum_{j>i} e_j [m]
 };
@@ -93,9 +96,13 @@ inline double coupling_ratio(const LawParams& law, bool has_follower, const Vec2
   return 0.0;
 }
 
-/// The meet law's common velocity: v_0 + k beta e_1 clamped per axis to +-v_track.
+/// The meet law's common velocity as relayed: v_0 + k beta e_1 (not capped).
 inline Vec2 meet_common(const LawParams& law, const Vec2& v0, const Vec2& e1) {
-  const Vec2 c = v0 + law.k * law.beta * e1;
+  return v0 + law.k * law.beta * e1;
+}
+
+/// The common velocity a meet robot applies: c clamped per axis to +-v_track.
+inline Vec2 meet_cap(const LawParams& law, const Vec2& c) {
   return {std::clamp(c.x(), -law.vtrack, law.vtrack), std::clamp(c.y(), -law.vtrack, law.vtrack)};
 }
 
@@ -112,7 +119,7 @@ inline LawStatus compute_law(const LawParams& law, const RobotView& in, LawOutpu
               : Vec2::Zero();
     out.E = 0.5 * (r.F - r.B);
     out.q = 0.0;
-    out.v = r.c + law.k * out.E;
+    out.v = meet_cap(law, r.c) + law.k * out.E;
     out.V = 0.5 * out.e.squaredNorm();
   } else if (law.kind == LawKind::kBaseline || !in.has_follower) {
     // eq. (19), or the tail eqs. (11), (13): E_n = e_n, v_n = v_{n-1} + k e_n.

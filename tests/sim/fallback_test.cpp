@@ -2,7 +2,7 @@
 // defaults (core::FallbackPolicy: silent_after 50, predict_horizon 50, alive_lease 10,
 // predict: reference),
 // on the paper scenario and the 6-robot chain of scenarios/chain6.yaml, for the
-// baseline and coupled q = 1 and 5, 50 % random loss and `loss gemodel 5% 20%` on every
+// baseline, coupled q = 1 and 5 and the meet law, 50 % random loss and `loss gemodel 5% 20%` on every
 // link change the formation time by less than 10 % (seeds 1-5) and every run that
 // converges without loss still converges; the constant-velocity prediction misses a
 // burst at the reference turn (so the test can fail); the old default (silent_after 3, no prediction) fails
@@ -59,6 +59,12 @@ constexpr Case kCases[] = {
     {"chain6 baseline", true, core::LawKind::kBaseline, 0.0},
     {"chain6 coupled q=1", true, core::LawKind::kCoupled, 1.0},
     {"chain6 coupled q=5", true, core::LawKind::kCoupled, 5.0},
+    // The meet law relays its common velocity c before the cap: a lost c is predicted
+    // through the reference's change. With the capped c relayed, chain6 under gemodel,
+    // seed 2, formed at 20.37 s (+86 %): a burst on 1->2 at the turn, the leader 7 m off
+    // the reference, c_x at the cap, so robot 2 predicted c_x 0.3 m/s too low.
+    {"paper meet", false, core::LawKind::kMeet, 0.0},
+    {"chain6 meet", true, core::LawKind::kMeet, 0.0},
 };
 
 core::Scenario scenario(const Case& c) { return c.chain ? chain6(c.kind, c.q) : paper(c.kind, c.q); }

@@ -30,7 +30,8 @@ void expect_vec(const Vec2& a, double x, double y) {
 
 TEST(MeetLaw, LeaderByHand) {
   // Leader at (-4, 2), robot 0 at the origin moving (0.3, 0): e_1 = (4, -2);
-  // c = clamp((0.3, 0) + 1 * 1 * (4, -2), 0.8) = (0.8, -0.8). Follower at (-8, 2) with
+  // c = (0.3, 0) + 1 * 1 * (4, -2) = (4.3, -2), relayed as is, applied capped:
+  // clamp(c, 0.8) = (0.8, -0.8). Follower at (-8, 2) with
   // offset (0, 1): e_2 = (4, 1); its relayed B_2 = (4, 1), so B_1 = (8, 2), F_1 = 0,
   // E_1 = (0 - (8, 2)) / 2 = (-4, -1), v_1 = c + E_1 = (-3.2, -1.8).
   RobotView in;
@@ -44,7 +45,7 @@ TEST(MeetLaw, LeaderByHand) {
   LawOutput out;
   ASSERT_EQ(compute_law(meet(), in, out), LawStatus::kOk);
   expect_vec(out.e, 4, -2);
-  expect_vec(out.relay.c, 0.8, -0.8);
+  expect_vec(out.relay.c, 4.3, -2.0);
   expect_vec(out.relay.F, 0, 0);
   expect_vec(out.relay.B, 8, 2);
   expect_vec(out.E, -4, -1);
@@ -59,17 +60,19 @@ TEST(MeetLaw, LeaderByHand) {
 }
 
 TEST(MeetLaw, TailAndMiddleByHand) {
-  // The tail (no follower) with the predecessor's c = (0.8, -0.8), F = (4, 1), e = (4, 1):
-  // F = (8, 2), B = 0, E = (4, 1), v = (4.8, 0.2). It ignores the velocity it is given.
+  // The tail (no follower) with the predecessor's c = (4.3, -2), F = (4, 1), e = (4, 1):
+  // F = (8, 2), B = 0, E = (4, 1), v = clamp(c, 0.8) + E = (4.8, 0.2). It passes c on
+  // unclamped and ignores the velocity it is given.
   RobotView in;
   in.p_self = Vec2(-12, 2);
   in.p_pred = Vec2(-8, 2);
   in.v_pred = Vec2(123, 456);
   in.offset = Vec2(0, 1);
-  in.pred_relay.c = Vec2(0.8, -0.8);
+  in.pred_relay.c = Vec2(4.3, -2.0);
   in.pred_relay.F = Vec2(4, 1);
   LawOutput out;
   ASSERT_EQ(compute_law(meet(), in, out), LawStatus::kOk);
+  expect_vec(out.relay.c, 4.3, -2.0);
   expect_vec(out.relay.F, 8, 2);
   expect_vec(out.relay.B, 0, 0);
   expect_vec(out.v, 4.8, 0.2);
@@ -86,7 +89,7 @@ TEST(MeetLaw, TailAndMiddleByHand) {
 TEST(MeetLaw, ExactReadingByHandAndEqualToTheRelayedLaw) {
   // Robots 0..3 at (0, 0), (-4, 2), (-8, 2), (-12, 2); offsets (0, 1); v_0 = (0.3, 0).
   // e = (4, -2), (4, 1), (4, 1); F = 0, (4, 1), (8, 2); B = (8, 2), (4, 1), 0;
-  // E = (-4, -1), 0, (4, 1); v = c + E with c = (0.8, -0.8).
+  // E = (-4, -1), 0, (4, 1); v = clamp(c, 0.8) + E with c = (4.3, -2), relayed as is.
   const std::vector<Vec2> p{{0, 0}, {-4, 2}, {-8, 2}, {-12, 2}};
   const std::vector<Vec2> off{{0, 0}, {0, 0}, {0, 1}, {0, 1}};
   std::vector<LawOutput> out(4);
@@ -95,6 +98,7 @@ TEST(MeetLaw, ExactReadingByHandAndEqualToTheRelayedLaw) {
   expect_vec(out[1].v, -3.2, -1.8);
   expect_vec(out[2].v, 0.8, -0.8);
   expect_vec(out[3].v, 4.8, 0.2);
+  for (int i = 1; i <= 3; ++i) expect_vec(out[i].relay.c, 4.3, -2.0);
   // Each robot's own law fed with the exact relays gives the same numbers.
   for (int i = 1; i <= 3; ++i) {
     RobotView in;
