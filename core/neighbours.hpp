@@ -23,9 +23,10 @@
 //     sample that arrives every period has a = 0. predict_horizon = 0 switches the
 //     prediction off; beyond the horizon (silent_after > predict_horizon) the prediction
 //     of the horizon is held until the neighbour is silent. The meet law's relay
-//     (HeldSample::relay): its common velocity c with the same velocity model
-//     (kReference: c(t + a - 1) = r(t + a - 1 - j) + (c_held - r(t - 1 - j))), its
-//     chain sums F and B as held;
+//     (HeldSample::relay): its common velocity c (relayed before the cap, so it changes
+//     by the reference's change) with the same velocity model (kReference:
+//     c(t + a - 1) = r(t + a - 1 - j) + (c_held - r(t - 1 - j))), its chain sums F and
+//     B as held;
 //   - silent follower: the robot acts as the chain's tail (eq. 13);
 //   - silent predecessor: the robot holds its position and commands zero velocity.
 // A neighbour that stops (killed, link cut) is silent at most min(alive_lease,

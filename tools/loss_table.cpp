@@ -55,7 +55,8 @@ std::string cell(const Span& s, double nominal) {
 void write_loss_table(std::ostream& md, json& doc) {
   const LawCase laws[] = {{"baseline", core::LawKind::kBaseline, 0.0},
                           {"coupled q = 1", core::LawKind::kCoupled, 1.0},
-                          {"coupled q = 5", core::LawKind::kCoupled, 5.0}};
+                          {"coupled q = 5", core::LawKind::kCoupled, 5.0},
+                          {"meet", core::LawKind::kMeet, 0.0}};
   core::FallbackPolicy constant;
   constant.predict = core::PredictModel::kConstant;
   const Fallback fallbacks[] = {{"old default (silent_after 3, no prediction)", {3, 0, 10}},
