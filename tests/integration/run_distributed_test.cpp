@@ -1,6 +1,6 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (0-9; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9, 13, 20; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 #include <unistd.h>
@@ -161,6 +161,81 @@ void expect_realtime_run_converges(int domain, int priority) {
 }
 TEST(RunRealtime, ShortRunConverges) { expect_realtime_run_converges(5, 0); }
 TEST(RunRealtime, ShortRunUnderFifoSchedulingConverges) { expect_realtime_run_converges(6, 5); }
+
+// The row of `rows` (sorted by t) at or just after t (the last one beyond the end).
+const io::TrajectoryRow& row_at(const std::vector<io::TrajectoryRow>& rows, double t) {
+  auto it = std::lower_bound(rows.begin(), rows.end(), t, [](const auto& r, double x) { return r.t < x; });
+  return it == rows.end() ? rows.back() : *it;
+}
+
+// (c') Realtime with the meet law (docs/long_chains.md): free-running 50 Hz agents pass
+// c, F and B in RobotState. n = 4 on the near chain (every e_i = (0.5, 0) at the start),
+// 12 s. Bounded, converges (the leader included). The relays reach the neighbours, read
+// off each robot's rows (its own view): robot 1's E_1 = -B_1 / 2 = -(e_2 + e_3 + e_4) / 2
+// needs B_2 from robot 2 (which needs B_3 from robot 3); robot 4's E_4 = F_4 / 2 =
+// (e_2 + e_3 + e_4) / 2 needs F_3; without the relays they would be -e_2 / 2 and e_4 / 2
+// (measured at t in [0.1, 1.5] s: E_1x within 0.05 m of the relayed value, 0.45 m from
+// the other). c: every follower applies clamp(c) + k E with the leader's c, so once
+// formed v_i - k E_i = c ~ (0.3, 0) at every robot (a follower without c would stop).
+TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
+  TempDir dir("realtime_meet");
+  const int n = 4, domain = 20;  // domain 20: no other test uses it
+  std::string yaml = near_chain_yaml(n, 12.0);
+  const std::string law = "law: {name: baseline, k: 1.0}";
+  yaml.replace(yaml.find(law), law.size(), "law: {name: meet, k: 1.0}");
+  const fs::path sc = write_file(dir.path() / "chain.yaml", yaml);
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log",
+                             milliseconds(60000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["extra"]["distributed"]["mode"], "realtime");
+  EXPECT_EQ(s["scenario"]["law"]["name"], "meet") << s["scenario"].dump();
+  EXPECT_TRUE(s["finite"].get<bool>());
+  EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
+  ASSERT_TRUE(s["formation_time_s"].is_number());
+  EXPECT_LT(s["formation_time_s"].get<double>(), 8.0);  // measured 3.1 s (sim: 3.21 s)
+  for (const auto& e : s["max_error"]) EXPECT_LE(e.get<double>(), 1.2);  // the start: 1.12, 0.5
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05);
+
+  std::vector<std::vector<io::TrajectoryRow>> rows(n + 1);
+  for (int i = 1; i <= n; ++i) {
+    rows[i] = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
+    ASSERT_GT(rows[i].size(), 100u) << "robot " << i;
+    EXPECT_TRUE(rows_finite(rows[i])) << "robot " << i;
+    const auto a = read_json(out / ("agent_" + std::to_string(i) + ".json"));
+    EXPECT_EQ(a["law_nonfinite"].get<std::int64_t>(), 0) << "agent " << i;
+  }
+  double relay1 = 0, other1 = 0, relay4 = 0, other4 = 0;
+  int count = 0;
+  for (const auto& r : rows[1]) {
+    if (r.t < 0.1 || r.t > 1.5) continue;
+    double S = 0.0;
+    for (int i = 2; i <= n; ++i) S += row_at(rows[i], r.t).e.x();
+    const auto& r4 = row_at(rows[n], r.t);
+    relay1 += std::abs(r.E.x() + 0.5 * S);
+    other1 += std::abs(r.E.x() + 0.5 * row_at(rows[2], r.t).e.x());
+    relay4 += std::abs(r4.E.x() - 0.5 * S);
+    other4 += std::abs(r4.E.x() - 0.5 * r4.e.x());
+    ++count;
+  }
+  ASSERT_GT(count, 20);
+  relay1 /= count, other1 /= count, relay4 /= count, other4 /= count;
+  EXPECT_LT(relay1, 0.15) << "robot 1's E does not sum the chain behind it (B relay); without: " << other1;
+  EXPECT_GT(other1, 2.0 * relay1);
+  EXPECT_LT(relay4, 0.15) << "robot 4's E does not sum the chain ahead of it (F relay); without: " << other4;
+  EXPECT_GT(other4, 2.0 * relay4);
+  for (int i = 1; i <= n; ++i) {  // formed: v_i - k E_i is the common c ~ the reference
+    for (const auto& r : rows[i]) {
+      if (r.t < 10.0) continue;
+      EXPECT_NEAR((r.v - r.E).x(), 0.3, 0.05) << "robot " << i << " at " << r.t;
+      EXPECT_NEAR((r.v - r.E).y(), 0.0, 0.05) << "robot " << i << " at " << r.t;
+    }
+  }
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
 
 // Rows of robot_<i>.csv recorded at plant time >= t0.
 std::vector<io::TrajectoryRow> rows_after(const fs::path& f, double t0) {
