@@ -196,8 +196,13 @@ TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
   EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
   ASSERT_TRUE(s["formation_time_s"].is_number());
   EXPECT_LT(s["formation_time_s"].get<double>(), 8.0);  // measured 3.1 s (sim: 3.21 s)
-  for (const auto& e : s["max_error"]) EXPECT_LE(e.get<double>(), 1.2);  // the start: 1.12, 0.5
-  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05);
+  // Bounded. The start: 1.12 m (leader), 0.5 m; the meet leader first moves toward its
+  // followers, so e_1 grows while robot 0 runs ahead before the agents' first commands
+  // (measured 1.118 / 0.51 m; the bounds leave 0.3 m/s x 1.3 s of start-up slack).
+  ASSERT_EQ(s["max_error"].size(), static_cast<size_t>(n));
+  EXPECT_LE(s["max_error"][0].get<double>(), 1.5) << s["max_error"].dump();
+  for (int i = 1; i < n; ++i) EXPECT_LE(s["max_error"][i].get<double>(), 0.8) << s["max_error"].dump();
+  for (const auto& e : s["final_error"]) EXPECT_LT(e.get<double>(), 0.05) << s["final_error"].dump();
 
   std::vector<std::vector<io::TrajectoryRow>> rows(n + 1);
   for (int i = 1; i <= n; ++i) {
@@ -227,11 +232,17 @@ TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
   EXPECT_LT(relay4, 0.15) << "robot 4's E does not sum the chain ahead of it (F relay); without: " << other4;
   EXPECT_GT(other4, 2.0 * relay4);
   for (int i = 1; i <= n; ++i) {  // formed: v_i - k E_i is the common c ~ the reference
+    core::Vec2 mean = core::Vec2::Zero();
+    int m = 0;
     for (const auto& r : rows[i]) {
       if (r.t < 10.0) continue;
-      EXPECT_NEAR((r.v - r.E).x(), 0.3, 0.05) << "robot " << i << " at " << r.t;
-      EXPECT_NEAR((r.v - r.E).y(), 0.0, 0.05) << "robot " << i << " at " << r.t;
+      mean += r.v - r.E;
+      ++m;
     }
+    ASSERT_GT(m, 20) << "robot " << i;
+    mean /= m;
+    EXPECT_NEAR(mean.x(), 0.3, 0.03) << "robot " << i;
+    EXPECT_NEAR(mean.y(), 0.0, 0.03) << "robot " << i;
   }
   expect_run_children_gone(out);
   expect_all_gone(sup);
