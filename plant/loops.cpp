@@ -10,6 +10,8 @@ int Plant::run_lockstep() {
     if (runtime::stop_requested()) return kExitOk;
     const double t = core::step_time(k, sc_.dt);
     // (1) poses, s_0(k) and Tick(k)
+    const std::int64_t t0 = dds::monotonic_ns();
+    prof_.last_stamp = prof_.last_take = 0;
     publish(k, v0_prev, k);
     v_[0] = ref_.velocity(t);
     dds::TickData tick;
@@ -17,6 +19,7 @@ int Plant::run_lockstep() {
     tick.t = t;
     tick.stamp_ns = dds::monotonic_ns();
     tick_writer_.write(tick);
+    prof_.publish.add(dds::monotonic_ns() - t0);
     // (3) every served agent's command of tick k
     expected_tick_ = k;
     const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
@@ -36,6 +39,11 @@ int Plant::run_lockstep() {
         return kExitCommandTimeout;
       }
       waitset_->wait(std::chrono::milliseconds(50));
+      ++prof_.waits;
+    }
+    if (prof_.last_stamp > 0) {
+      prof_.agents.add(prof_.last_stamp - t0);
+      prof_.command.add(prof_.last_take - prof_.last_stamp);
     }
     for (const auto& [r, v] : pending_.at(k)) v_[static_cast<std::size_t>(r)] = v;
     pending_.erase(pending_.begin(), pending_.upper_bound(k));
@@ -44,6 +52,7 @@ int Plant::run_lockstep() {
     integrate(sc_.dt);
     v0_prev = v_[0];
     steps_ = k + 1;
+    prof_.step.add(dds::monotonic_ns() - t0);
   }
   return kExitOk;
 }

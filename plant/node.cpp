@@ -147,6 +147,10 @@ void Plant::drain_commands() {
       if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
       ++command_counts_[r];
       if (opt_.mode == Mode::kLockstep) {
+        if (c.tick == expected_tick_) {
+          prof_.last_stamp = std::max(prof_.last_stamp, c.stamp_ns);
+          prof_.last_take = dds::monotonic_ns();
+        }
         pending_[c.tick][c.robot_id] = v;
       } else {
         v_[r] = v;

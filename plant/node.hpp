@@ -212,6 +212,16 @@ class Plant {
   runtime::LatencyHistogram loop_latency_;
   runtime::PerSecondTailHistogram loop_tail_;
   runtime::LatencyHistogram cmd_latency_;
+  // Lockstep profile of one step (plant.json lockstep_profile): t0 = the step's first
+  // write; the newest agent stamp and the plant's take time of step k's commands.
+  struct StepProfile {
+    runtime::LatencyHistogram publish;     // t0 -> poses, state 0 (and tick) written
+    runtime::LatencyHistogram agents;      // t0 -> the last command's agent stamp
+    runtime::LatencyHistogram command;     // that stamp -> taken by the plant
+    runtime::LatencyHistogram step;        // t0 -> integrated, next step may start
+    std::int64_t waits = 0;                // waitset waits (plant wake-ups) in all steps
+    std::int64_t last_stamp = 0, last_take = 0;
+  } prof_;
 };
 
 }  // namespace cefc::plant::detail

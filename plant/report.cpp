@@ -52,6 +52,14 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
   j["run_time_s"] = run_s;
   j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
   j["rows"] = csv_ ? csv_->rows() : 0;
+  if (opt_.mode == Mode::kLockstep) {
+    j["lockstep_profile"] = {
+        {"publish", runtime::percentiles_json(prof_.publish.percentiles())},
+        {"pose_to_last_command_stamp", runtime::percentiles_json(prof_.agents.percentiles())},
+        {"last_command_to_taken", runtime::percentiles_json(prof_.command.percentiles())},
+        {"step", runtime::percentiles_json(prof_.step.percentiles())},
+        {"plant_waits_per_step", steps_ > 0 ? static_cast<double>(prof_.waits) / static_cast<double>(steps_) : 0.0}};
+  }
   if (opt_.mode == Mode::kRealtime) {
     nlohmann::json loop = runtime::percentiles_json(loop_latency_.percentiles());
     const auto tail = loop_tail_.result();
