@@ -9,16 +9,13 @@ int Plant::run_lockstep() {
   for (std::int64_t k = 0; k < steps; ++k) {
     if (runtime::stop_requested()) return kExitOk;
     const double t = core::step_time(k, sc_.dt);
-    // (1) poses, s_0(k) and Tick(k)
+    // (1) poses and s_0(k). No per-step tick: the pose carries k (a reliable tick to
+    // every agent each step cost a datagram, an ACKNACK and a wake-up per agent); the
+    // tick writer sends only the stop tick (run()).
     const std::int64_t t0 = dds::monotonic_ns();
     prof_.last_stamp = prof_.last_take = 0;
     publish(k, v0_prev, k);
     v_[0] = ref_.velocity(t);
-    dds::TickData tick;
-    tick.tick = k;
-    tick.t = t;
-    tick.stamp_ns = dds::monotonic_ns();
-    tick_writer_.write(tick);
     prof_.publish.add(dds::monotonic_ns() - t0);
     // (3) every served agent's command of tick k
     expected_tick_ = k;
