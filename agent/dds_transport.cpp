@@ -204,6 +204,15 @@ void DdsTransport::wait(std::chrono::nanoseconds timeout, unsigned channels) {
   }
 }
 
+bool DdsTransport::set_data_callback(std::function<void()> on_data, unsigned channels) {
+  listeners_.clear();  // each destructor waits for its callback in progress
+  if (!on_data) return true;
+  if (channels & kStates) listeners_.push_back(std::make_unique<dds::DataListener>(state_reader_, on_data));
+  if (channels & kPoses) listeners_.push_back(std::make_unique<dds::DataListener>(pose_reader_, on_data));
+  if (channels & kControl) listeners_.push_back(std::make_unique<dds::DataListener>(tick_reader_, on_data));
+  return true;
+}
+
 bool DdsTransport::send_command(const CommandSample& c) {
   dds::CommandData d;
   d.robot_id = c.robot_id;

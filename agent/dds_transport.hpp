@@ -18,6 +18,7 @@
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "agent/transport.hpp"
 #include "dds/daemon_options.hpp"
 #include "dds/dds.hpp"
+#include "dds/listener.hpp"
 #include "idl/adapter.hpp"
 
 namespace cefc::agent {
@@ -41,6 +43,9 @@ class DdsTransport final : public Transport {
   bool peer_gone() const override;
   std::uint64_t plant_tick_writer() const override { return plant_tick_writer_; }
   std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const override { return nb_writers_; }
+  /// DATA_AVAILABLE listeners on the readers of `channels`, run on Cyclone's receive
+  /// thread (dds/listener.hpp).
+  bool set_data_callback(std::function<void()> on_data, unsigned channels) override;
   /// At readiness: pins the plant's tick writer (exactly one matched tick writer shares a
   /// participant with a matched pose writer) and records the matched neighbour state
   /// writers (neighbour_writers). Returns whether the plant's tick writer is pinned.
@@ -92,6 +97,7 @@ class DdsTransport final : public Transport {
   // looked up once per writer (matched publication data).
   std::vector<std::pair<std::uint64_t, std::vector<int>>> writer_partitions_;
   int partition_of(std::uint64_t writer, int claimed);
+  std::vector<std::unique_ptr<dds::DataListener>> listeners_;  // set_data_callback
 };
 
 }  // namespace cefc::agent

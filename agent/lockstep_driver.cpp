@@ -103,17 +103,50 @@ LockstepDriver::Progress LockstepDriver::advance() {
   }
 }
 
+void LockstepDriver::on_data() {
+  const std::lock_guard<std::mutex> lock(mu_);
+  if (!driven_) return;
+  Progress p;
+  do {
+    p = advance();
+  } while (p == Progress::kStepped);
+  if (p == Progress::kFailed) failed_ = true;
+  if (p == Progress::kFailed || p == Progress::kStopped) cv_.notify_one();
+}
+
 RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout,
                            std::chrono::milliseconds plant_silence) {
   using Steady = std::chrono::steady_clock;
+  std::unique_lock<std::mutex> lock(mu_);
   auto wait_start = Steady::now();
   auto deadline = wait_start + step_timeout;
   for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
+  // The callback may start at once: it waits for mu_, held until the first wait below.
+  driven_ = true;
+  failed_ = false;
+  lock.unlock();
+  const bool callback = tr_.set_data_callback([this] { on_data(); }, kAll);
+  lock.lock();
+  driven_ = callback;
+  // Removes the callback (without mu_: the transport waits for a callback in progress,
+  // which may be waiting for mu_) on every way out.
+  struct Unhook {
+    LockstepDriver& d;
+    std::unique_lock<std::mutex>& lock;
+    bool on;
+    ~Unhook() {
+      if (!on) return;
+      d.driven_ = false;
+      lock.unlock();
+      d.tr_.set_data_callback({}, kAll);
+      lock.lock();
+    }
+  } unhook{*this, lock, callback};
   std::int64_t k_seen = k_;
   bool pose_seen = have_pose_;
   for (;;) {
     const Progress p = advance();
-    if (p == Progress::kFailed) return RunEnd::kSendFailed;
+    if (p == Progress::kFailed || failed_) return RunEnd::kSendFailed;
     if (k_ != k_seen || have_pose_ != pose_seen) {  // a new wait starts
       k_seen = k_;
       pose_seen = have_pose_;
@@ -139,7 +172,13 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
       stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(), 0);
       return RunEnd::kPeerGone;
     }
-    tr_.wait(std::chrono::milliseconds(50), kAll);
+    if (callback) {
+      cv_.wait_for(lock, std::chrono::milliseconds(50));
+    } else {
+      lock.unlock();
+      tr_.wait(std::chrono::milliseconds(50), kAll);
+      lock.lock();
+    }
   }
 }
 

@@ -8,7 +8,13 @@
 // `cefc sim`'s bit for bit.
 //
 // advance() never blocks: it takes what arrived and steps as far as it can (a caller may
-// drive several robots from one thread); run() loops advance() and Transport::wait.
+// drive several robots from one thread). run() steps on the transport's receive thread
+// when the transport offers a data callback (Transport::set_data_callback; DDS: a
+// DATA_AVAILABLE listener, so a step costs no wake-up of the loop's thread): the callback
+// runs advance() under the driver's mutex; run()'s thread wakes every 50 ms (or on a
+// stop or failure) for the stop flag, the timeouts and plant silence, and removes the
+// callback before it returns. Without a callback, run() loops advance() and
+// Transport::wait (50 ms slices).
 // Stop tick: only from the plant's tick writer (Transport::plant_tick_writer); any
 // other is ignored and counted (rejected_stop_ticks, kStopRejected).
 // Plant silence: once the first pose arrived, a wait for the next pose longer than
@@ -23,7 +29,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 #include "agent/chain_follower.hpp"
@@ -89,6 +97,8 @@ class LockstepDriver final : private Inbox {
   void on_stop(std::uint64_t writer) override;
   /// Zero command for the current step (the plant is silent or gone).
   void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms);
+  /// The transport's data callback (receive thread): advance() as far as it goes.
+  void on_data();
 
   const core::Scenario& sc_;
   int i_;
@@ -108,6 +118,12 @@ class LockstepDriver final : private Inbox {
   std::int64_t rejected_stops_ = 0;
   bool plant_silent_ = false;
   std::int64_t plant_silent_ms_ = 0;
+  // run() with a data callback: mu_ guards every member above between run()'s thread and
+  // the callback; cv_ wakes run() on a stop or a failure.
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool driven_ = false;  // the callback may step
+  bool failed_ = false;  // a send failed in the callback
 };
 
 }  // namespace cefc::agent

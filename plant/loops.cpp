@@ -2,56 +2,89 @@
 
 namespace cefc::plant::detail {
 
-int Plant::run_lockstep() {
-  const std::int64_t steps = sc_.steps();
+// Step k starts: poses and s_0(k). No per-step tick: the pose carries k (a reliable tick
+// to every agent each step cost a datagram, an ACKNACK and a wake-up per agent); the tick
+// writer sends only the stop tick (run()).
+void Plant::begin_step() {
+  ls_.t0 = dds::monotonic_ns();
+  prof_.last_stamp = prof_.last_take = 0;
+  expected_tick_ = ls_.k;
+  publish(ls_.k, ls_.v0_prev, ls_.k);
+  v_[0] = ref_.velocity(core::step_time(ls_.k, sc_.dt));
+  prof_.publish.add(dds::monotonic_ns() - ls_.t0);
+  ls_.deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
+}
+
+// Takes the commands; while every served agent's command of step k is in: apply them,
+// record, integrate, and begin step k + 1 (or end the run after the last step).
+void Plant::advance_lockstep() {
+  drain_commands();
   const int every = sc_.record_every;
-  Vec2 v0_prev = Vec2::Zero();  // v_0(-1) = 0
-  for (std::int64_t k = 0; k < steps; ++k) {
-    if (runtime::stop_requested()) return kExitOk;
-    const double t = core::step_time(k, sc_.dt);
-    // (1) poses and s_0(k). No per-step tick: the pose carries k (a reliable tick to
-    // every agent each step cost a datagram, an ACKNACK and a wake-up per agent); the
-    // tick writer sends only the stop tick (run()).
-    const std::int64_t t0 = dds::monotonic_ns();
-    prof_.last_stamp = prof_.last_take = 0;
-    publish(k, v0_prev, k);
-    v_[0] = ref_.velocity(t);
-    prof_.publish.add(dds::monotonic_ns() - t0);
-    // (3) every served agent's command of tick k
-    expected_tick_ = k;
-    const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
-    for (;;) {
-      drain_commands();
-      const auto it = pending_.find(k);
-      if (it != pending_.end() && it->second.size() == followers_.size()) break;
-      if (runtime::stop_requested()) return kExitOk;
-      if (Clock::now() > deadline) {
-        ++command_timeouts_;
-        std::vector<int> missing;
-        for (int r : followers_) {
-          if (it == pending_.end() || it->second.count(r) == 0) missing.push_back(r);
-        }
-        log_->error("command timeout at tick {}: no command from robots [{}] within {} ms", k,
-                    join(missing), opt_.command_timeout_ms);
-        return kExitCommandTimeout;
-      }
-      waitset_->wait(std::chrono::milliseconds(50));
-      ++prof_.waits;
-    }
+  while (!ls_.done) {
+    const auto it = pending_.find(ls_.k);
+    if (it == pending_.end() || it->second.size() != followers_.size()) return;
     if (prof_.last_stamp > 0) {
-      prof_.agents.add(prof_.last_stamp - t0);
+      prof_.agents.add(prof_.last_stamp - ls_.t0);
       prof_.command.add(prof_.last_take - prof_.last_stamp);
     }
-    for (const auto& [r, v] : pending_.at(k)) v_[static_cast<std::size_t>(r)] = v;
-    pending_.erase(pending_.begin(), pending_.upper_bound(k));
-    if (csv_ && every > 0 && k % every == 0) record0(t);
-    // (4) integrate, next step
+    for (const auto& [r, v] : it->second) v_[static_cast<std::size_t>(r)] = v;
+    pending_.erase(pending_.begin(), pending_.upper_bound(ls_.k));
+    if (csv_ && every > 0 && ls_.k % every == 0) record0(core::step_time(ls_.k, sc_.dt));
     integrate(sc_.dt);
-    v0_prev = v_[0];
-    steps_ = k + 1;
-    prof_.step.add(dds::monotonic_ns() - t0);
+    ls_.v0_prev = v_[0];
+    steps_ = ls_.k + 1;
+    prof_.step.add(dds::monotonic_ns() - ls_.t0);
+    if (++ls_.k >= ls_.steps) {
+      ls_.done = true;
+      return;
+    }
+    begin_step();
+    drain_commands();  // commands may be waiting already (an embedding's instant agents)
   }
-  return kExitOk;
+}
+
+// The steps run on Cyclone's receive thread (a DATA_AVAILABLE listener on the command
+// reader calls advance_lockstep under step_mu_), so a step costs no wake-up of this
+// thread; this thread wakes every 50 ms for the stop flag and the command timeout.
+int Plant::run_lockstep() {
+  std::unique_lock<std::mutex> lock(step_mu_);
+  ls_ = LockstepState{};
+  ls_.steps = sc_.steps();
+  if (ls_.steps <= 0) return kExitOk;
+  ls_.driven = true;
+  lock.unlock();
+  auto listener = std::make_unique<dds::DataListener>(cmd_reader_, [this] {
+    const std::lock_guard<std::mutex> l(step_mu_);
+    if (!ls_.driven || ls_.done) return;
+    advance_lockstep();
+    if (ls_.done) step_cv_.notify_one();
+  });
+  lock.lock();
+  begin_step();
+  int rc = kExitOk;
+  for (;;) {
+    advance_lockstep();  // what arrived before the listener, or a missed callback
+    if (ls_.done || runtime::stop_requested()) break;
+    if (Clock::now() > ls_.deadline) {
+      ++command_timeouts_;
+      std::vector<int> missing;
+      const auto it = pending_.find(ls_.k);
+      for (int r : followers_) {
+        if (it == pending_.end() || it->second.count(r) == 0) missing.push_back(r);
+      }
+      log_->error("command timeout at tick {}: no command from robots [{}] within {} ms", ls_.k,
+                  join(missing), opt_.command_timeout_ms);
+      rc = kExitCommandTimeout;
+      break;
+    }
+    ++prof_.waits;
+    step_cv_.wait_for(lock, std::chrono::milliseconds(50));
+  }
+  // Without step_mu_: the listener's destructor waits for a callback in progress.
+  ls_.driven = false;
+  lock.unlock();
+  listener.reset();
+  return rc;
 }
 
 int Plant::run_realtime() {

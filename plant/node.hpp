@@ -32,6 +32,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -46,6 +48,7 @@
 #include "idl/adapter.hpp"
 #include "idl/ready.hpp"
 #include "dds/config.hpp"
+#include "dds/listener.hpp"
 #include "runtime/log.hpp"
 #include "io/trajectory_csv.hpp"
 
@@ -157,6 +160,8 @@ class Plant {
   }
 
   int run_lockstep();
+  void begin_step();
+  void advance_lockstep();
 
   int run_realtime();
 
@@ -219,9 +224,20 @@ class Plant {
     runtime::LatencyHistogram agents;      // t0 -> the last command's agent stamp
     runtime::LatencyHistogram command;     // that stamp -> taken by the plant
     runtime::LatencyHistogram step;        // t0 -> integrated, next step may start
-    std::int64_t waits = 0;                // waitset waits (plant wake-ups) in all steps
+    std::int64_t waits = 0;                // run_lockstep's thread: wake-ups (50 ms or done)
     std::int64_t last_stamp = 0, last_take = 0;
   } prof_;
+  // Lockstep (loops.cpp): the step being worked on; step_mu_ guards it and every member
+  // above between run_lockstep's thread and the command listener.
+  struct LockstepState {
+    std::int64_t k = 0, steps = 0;
+    Vec2 v0_prev = Vec2::Zero();  // v_0(k-1), v_0(-1) = 0
+    std::int64_t t0 = 0;          // step k began [ns]
+    Clock::time_point deadline;   // step k's command timeout
+    bool driven = false, done = false;
+  } ls_;
+  std::mutex step_mu_;
+  std::condition_variable step_cv_;
 };
 
 }  // namespace cefc::plant::detail

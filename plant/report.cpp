@@ -58,7 +58,7 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
         {"pose_to_last_command_stamp", runtime::percentiles_json(prof_.agents.percentiles())},
         {"last_command_to_taken", runtime::percentiles_json(prof_.command.percentiles())},
         {"step", runtime::percentiles_json(prof_.step.percentiles())},
-        {"plant_waits_per_step", steps_ > 0 ? static_cast<double>(prof_.waits) / static_cast<double>(steps_) : 0.0}};
+        {"plant_thread_wakeups", prof_.waits}};  // the steps run on the listener
   }
   if (opt_.mode == Mode::kRealtime) {
     nlohmann::json loop = runtime::percentiles_json(loop_latency_.percentiles());
