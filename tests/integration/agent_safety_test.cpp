@@ -71,7 +71,7 @@ double wait_pids_finished(const std::vector<pid_t>& pids, double bound_s) {
 TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   TempDir dir("agent_attack_state");
   const int domain = 44;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(900.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
@@ -80,13 +80,7 @@ TEST(AgentAttack, ForgedLeaderStateIsUnusedInLockstep) {
   const std::vector<std::vector<std::string>> attacks = {
       {"--kind", "state", "--robot", "1", "--x", "100", "--y", "100", "--count", "300", "--period-us", "3000"},
       {"--kind", "state", "--robot", "1", "--x", "1e300", "--y", "-1e300", "--tick", "1000000", "--count", "100", "--period-us", "3000"}};
-  int k = 0;
-  for (const auto& a : attacks) {
-    const std::string name = "hostile" + std::to_string(k++);
-    const auto ex = run_to_end(sup, name, hostile(out, domain, "lockstep", a), dir.path() / (name + ".log"),
-                               milliseconds(20000));
-    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / (name + ".log"));
-  }
+  run_hostiles(sup, dir.path(), out, domain, "lockstep", attacks);
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   ASSERT_TRUE(sup.child(run).exit.has_value());
   // Attack events were counted: cefc run says so with its documented exit code 5.

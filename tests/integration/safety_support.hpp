@@ -87,6 +87,28 @@ inline std::vector<std::string> hostile(const fs::path& out, int domain, const s
   return a;
 }
 
+// Runs the hostile peers of `attacks` at once (a lockstep step takes tens of
+// microseconds: attackers one after the other could find the run over) and expects each
+// to end with 0 within 20 s; their logs are DIR/hostile<k>.log.
+inline void run_hostiles(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& out,
+                         int domain, const std::string& mode,
+                         const std::vector<std::vector<std::string>>& attacks) {
+  std::vector<size_t> ids;
+  for (const auto& a : attacks) {
+    const std::string name = "hostile" + std::to_string(ids.size());
+    ids.push_back(sup.spawn(name, hostile(out, domain, mode, a), dir / (name + ".log")));
+  }
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const fs::path log = dir / ("hostile" + std::to_string(k) + ".log");
+    if (!sup.wait(ids[k], std::chrono::milliseconds(20000))) {
+      ADD_FAILURE() << "hostile" << k << " did not end within 20 s (log " << log << ")";
+      sup.stop(ids[k], std::chrono::milliseconds(3000));
+    }
+    const auto ex = sup.child(ids[k]).exit.value_or(runtime::ChildExit{});
+    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(log);
+  }
+}
+
 // Rows written so far (0 while the writer has not flushed its header).
 inline size_t rows_so_far(const fs::path& csv) {
   try {

@@ -49,7 +49,7 @@ double max_axis_speed(const std::vector<io::TrajectoryRow>& rows) {
 TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   TempDir dir("attack_cmd_ls");
   const int domain = 40;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(900.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
@@ -58,13 +58,7 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
       {"--kind", "command", "--robot", "1", "--vx", "50", "--tick", "4000000000000000000", "--fixed-tick", "--count", "300"},
       {"--kind", "command", "--robot", "2", "--vx", "1e307", "--vy", "-1e307", "--count", "300"},
       {"--kind", "command", "--robot", "1", "--vx", "0.9", "--tick", "4000000000000000000", "--count", "300"}};
-  int k = 0;
-  for (const auto& a : attacks) {
-    const auto ex = run_to_end(sup, "hostile" + std::to_string(k), hostile(out, domain, "lockstep", a),
-                               dir.path() / ("hostile" + std::to_string(k) + ".log"), milliseconds(20000));
-    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / ("hostile" + std::to_string(k) + ".log"));
-    ++k;
-  }
+  run_hostiles(sup, dir.path(), out, domain, "lockstep", attacks);
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   ASSERT_TRUE(sup.child(run).exit.has_value());
 
