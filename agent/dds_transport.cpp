@@ -204,12 +204,15 @@ void DdsTransport::wait(std::chrono::nanoseconds timeout, unsigned channels) {
   }
 }
 
-bool DdsTransport::set_data_callback(std::function<void()> on_data, unsigned channels) {
+bool DdsTransport::set_data_callback(std::function<void(unsigned channel)> on_data, unsigned channels) {
   listeners_.clear();  // each destructor waits for its callback in progress
   if (!on_data) return true;
-  if (channels & kStates) listeners_.push_back(std::make_unique<dds::DataListener>(state_reader_, on_data));
-  if (channels & kPoses) listeners_.push_back(std::make_unique<dds::DataListener>(pose_reader_, on_data));
-  if (channels & kControl) listeners_.push_back(std::make_unique<dds::DataListener>(tick_reader_, on_data));
+  const std::pair<Channel, const dds::ReaderBase*> readers[] = {
+      {kStates, &state_reader_}, {kPoses, &pose_reader_}, {kControl, &tick_reader_}};
+  for (const auto& [ch, reader] : readers) {
+    if ((channels & ch) == 0) continue;
+    listeners_.push_back(std::make_unique<dds::DataListener>(*reader, [on_data, c = ch] { on_data(c); }));
+  }
   return true;
 }
 

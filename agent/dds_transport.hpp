@@ -45,7 +45,7 @@ class DdsTransport final : public Transport {
   std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const override { return nb_writers_; }
   /// DATA_AVAILABLE listeners on the readers of `channels`, run on Cyclone's receive
   /// thread (dds/listener.hpp).
-  bool set_data_callback(std::function<void()> on_data, unsigned channels) override;
+  bool set_data_callback(std::function<void(unsigned channel)> on_data, unsigned channels) override;
   /// At readiness: pins the plant's tick writer (exactly one matched tick writer shares a
   /// participant with a matched pose writer) and records the matched neighbour state
   /// writers (neighbour_writers). Returns whether the plant's tick writer is pinned.

@@ -49,9 +49,11 @@ void LockstepDriver::stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
   sink_.on_event({EventKind::kPlantSilent, i_, silent_ms, bound_ms});
 }
 
-LockstepDriver::Progress LockstepDriver::advance() {
+LockstepDriver::Progress LockstepDriver::advance() { return advance_with(kAll); }
+
+LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
   for (;;) {
-    tr_.poll(*this, kAll);
+    if (channels != 0) tr_.poll(*this, channels);
     if (!have_pose_) {
       // (1) the pose of tick k
       const auto at = std::lower_bound(poses_.begin(), poses_.end(), k_,
@@ -103,12 +105,13 @@ LockstepDriver::Progress LockstepDriver::advance() {
   }
 }
 
-void LockstepDriver::on_data() {
+void LockstepDriver::on_data(unsigned channel) {
   const std::lock_guard<std::mutex> lock(mu_);
   if (!driven_) return;
+  tr_.poll(*this, channel);
   Progress p;
   do {
-    p = advance();
+    p = advance_with(0);
   } while (p == Progress::kStepped);
   if (p == Progress::kFailed) failed_ = true;
   if (p == Progress::kFailed || p == Progress::kStopped) cv_.notify_one();
@@ -125,7 +128,7 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
   driven_ = true;
   failed_ = false;
   lock.unlock();
-  const bool callback = tr_.set_data_callback([this] { on_data(); }, kAll);
+  const bool callback = tr_.set_data_callback([this](unsigned ch) { on_data(ch); }, kAll);
   lock.lock();
   driven_ = callback;
   // Removes the callback (without mu_: the transport waits for a callback in progress,

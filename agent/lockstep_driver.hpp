@@ -11,7 +11,7 @@
 // drive several robots from one thread). run() steps on the transport's receive thread
 // when the transport offers a data callback (Transport::set_data_callback; DDS: a
 // DATA_AVAILABLE listener, so a step costs no wake-up of the loop's thread): the callback
-// runs advance() under the driver's mutex; run()'s thread wakes every 50 ms (or on a
+// polls the channel that has data and steps under the driver's mutex; run()'s thread wakes every 50 ms (or on a
 // stop or failure) for the stop flag, the timeouts and plant silence, and removes the
 // callback before it returns. Without a callback, run() loops advance() and
 // Transport::wait (50 ms slices).
@@ -97,8 +97,11 @@ class LockstepDriver final : private Inbox {
   void on_stop(std::uint64_t writer) override;
   /// Zero command for the current step (the plant is silent or gone).
   void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms);
-  /// The transport's data callback (receive thread): advance() as far as it goes.
-  void on_data();
+  /// The transport's data callback (receive thread): polls `channel`, then steps as
+  /// far as the samples taken so far allow (each arrival has its own callback).
+  void on_data(unsigned channel);
+  /// advance() with a poll of `channels` before each attempt (0: no poll).
+  Progress advance_with(unsigned channels);
 
   const core::Scenario& sc_;
   int i_;

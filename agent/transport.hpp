@@ -68,12 +68,13 @@ class Transport {
   /// starts, so a forger's samples queued before the run cannot pin themselves. Empty:
   /// the first good sample of each neighbour pins its writer.
   virtual std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const { return {}; }
-  /// Data-driven stepping: `on_data` is called on the transport's own receive thread
-  /// whenever a message of `channels` may be waiting (DDS: a DATA_AVAILABLE listener on
-  /// the readers), so the loop steps without a wake-up of its own thread. An empty
-  /// function removes it; once this returns, `on_data` is not running and never called
-  /// again. Returns false when the transport cannot call back (the loop waits and polls).
-  virtual bool set_data_callback(std::function<void()> on_data, unsigned channels) {
+  /// Data-driven stepping: `on_data(channel)` is called on the transport's own receive
+  /// thread whenever a message of `channel` (one of `channels`) may be waiting (DDS: a
+  /// DATA_AVAILABLE listener per reader), so the loop polls that channel and steps
+  /// without a wake-up of its own thread. An empty function removes it; once this
+  /// returns, `on_data` is not running and never called again. Returns false when the
+  /// transport cannot call back (the loop waits and polls).
+  virtual bool set_data_callback(std::function<void(unsigned channel)> on_data, unsigned channels) {
     (void)on_data;
     (void)channels;
     return false;
