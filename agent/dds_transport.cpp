@@ -94,6 +94,7 @@ void DdsTransport::poll_states(Inbox& in) {
       s.partition = partition_of(s.writer, s.robot_id);
       in.on_state(s);
     }
+    if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;  // drained: no empty take
   }
 }
 
@@ -178,6 +179,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
         if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
         in.on_pose(PoseSample{p.robot_id, p.tick, p.stamp_ns, p.pose});
       }
+      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
     }
   }
   if (channels & kControl) {
@@ -192,6 +194,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
           in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
         }
       }
+      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
     }
   }
 }

@@ -156,6 +156,7 @@ void Plant::drain_commands() {
         v_[r] = v;
       }
     }
+    if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) return;  // drained: no empty take
   }
 }
 
