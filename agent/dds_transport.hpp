@@ -13,7 +13,8 @@
 // none), so the tracker drops a state that speaks for another robot than its
 // partition's. pin_peers() (at
 // readiness) finds the plant's tick writer: the one whose participant also writes this
-// robot's poses (plant_tick_writer()).
+// robot's poses (plant_tick_writer()). set_data_callback: one DATA_AVAILABLE listener per
+// reader (dds/listener.hpp), called on Cyclone's receive thread with the reader's channel.
 // Errors: the constructor throws std::runtime_error when DDS entities cannot be made.
 #pragma once
 

@@ -4,21 +4,21 @@
 #   bench/lockstep_rtt.sh [BUILD] [REPEATS]       (default build-bench, 5)
 # Each repeat, alternating so both see the same load:
 #   1. ddsperf pong + ddsperf ping (free-running, listener: ddsperf's default) for 4 s on
-#      `cefc-dds-config --domain 219 --participants 4` (the config `cefc run` writes for
+#      `cefc-dds-config --domain 225 --participants 4` (the config `cefc run` writes for
 #      n = 2: plant + 2 agents + cefc wait-ready), loopback; the round trip = 2x ddsperf's
 #      printed 50% (ddsperf prints half the round trip), median over the seconds after the
 #      first (matching);
 #   2. the same with waitset triggering (`ping waitset` / `pong waitset`), as the plant and
 #      the agents wait;
 #   3. `cefc run scenarios/paper.yaml --mode lockstep --no-figures` (n = 2, 8000 steps),
-#      domain 220: step = plant.json run_time_s / steps, and plant.json lockstep_profile
+#      domain 226: step = plant.json run_time_s / steps, and plant.json lockstep_profile
 #      (per step: plant publish; pose published -> the last command's agent stamp; that
 #      stamp -> taken by the plant; the whole step; p50 [us]).
 # CEFC_BENCH_BASE = another build (e.g. a copy of main's binaries): each repeat also runs
-# its `cefc run` (domain 221), so before and after are compared in one invocation.
+# its `cefc run` (domain 227), so before and after are compared in one invocation.
 # Prints per repeat and, at the end, the medians over the repeats and the ratio
 # step / RTT (listener and waitset) with the load average; "BENCH <key> <value>" lines.
-# Domains 219 and 220 (outside the tests' 0..99 and Linux's ephemeral-port range).
+# Domains 225-227 (outside the tests' 0..99 and Linux's ephemeral-port range).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build-bench}
@@ -38,17 +38,17 @@ cleanup() {
   rm -rf "$dir"
 }
 trap cleanup EXIT
-"$ddscfg" --domain 219 --participants 4 --output "$dir/dds.xml"
+"$ddscfg" --domain 225 --participants 4 --output "$dir/dds.xml"
 
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 median() { sort -g | awk '{ a[NR] = $1 } END { if (NR == 0) print "nan"; else if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
 
 # rtt MODE -> prints the round trip p50 [us] (2x ddsperf's half round trip)
 rtt() {
-  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 219 pong "$1" > "$dir/pong.out" 2>&1 &
+  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 225 pong "$1" > "$dir/pong.out" 2>&1 &
   pong=$!
   sleep 0.3
-  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 219 -D 4 ping "$1" > "$dir/ping.out" 2>&1 || true
+  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 225 -D 4 ping "$1" > "$dir/ping.out" 2>&1 || true
   kill "$pong" 2> /dev/null || true
   wait "$pong" 2> /dev/null || true
   pong=
@@ -64,7 +64,7 @@ base=${CEFC_BENCH_BASE:-}
 base_step() {
   rm -rf "$dir/brun"
   CEFC_AGENT="$base/agent/cefc-agent" CEFC_PLANT="$base/plant/cefc-plant" \
-    "$base/tools/cefc" run "$root/scenarios/paper.yaml" --out "$dir/brun" --mode lockstep --domain 221 --no-figures -q
+    "$base/tools/cefc" run "$root/scenarios/paper.yaml" --out "$dir/brun" --mode lockstep --domain 227 --no-figures -q
   cmp -s "$dir/sim/trajectory.csv" "$dir/brun/trajectory.csv" || echo "lockstep_rtt.sh: base trajectory differs from sim" >&2
   jq -r '1e6 * .run_time_s / .steps' "$dir/brun/plant.json"
 }
@@ -72,7 +72,7 @@ for k in $(seq 1 "$reps"); do
   rl=$(rtt listener)
   rw=$(rtt waitset)
   rm -rf "$dir/run"
-  "$cefc" run "$root/scenarios/paper.yaml" --out "$dir/run" --mode lockstep --domain 220 --no-figures -q
+  "$cefc" run "$root/scenarios/paper.yaml" --out "$dir/run" --mode lockstep --domain 226 --no-figures -q
   p=$dir/run/plant.json
   step=$(jq -r '1e6 * .run_time_s / .steps' "$p")
   prof=$(jq -r '.lockstep_profile // {} | to_entries | map("\(.key)=\(if (.value|type) == "object" then .value.p50_us else .value end)") | join(" ")' "$p")

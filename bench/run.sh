@@ -5,6 +5,7 @@
 #   1. cefc_bench_sim (Google Benchmark, short min time)      in-process simulator
 #   2. study_bench.sh                                          1000-run `cefc study`
 #   3. distributed_lockstep.sh  (domains 217, 218)             `cefc run` lockstep vs `cefc sim`
+#      lockstep_rtt.sh          (domains 225, 226)             lockstep step vs ddsperf round trip
 #   4. distributed_latency.sh   (domains 215, 216)             realtime loop latency vs ddsperf
 #   5. distributed_n50.sh       (domain 220)                   50 agents realtime at 50 Hz
 #                                  (time-shared, then realtime.priority = 10 when root)
@@ -46,6 +47,7 @@ else
 fi
 step "study_bench.sh" sh "$root/bench/study_bench.sh" "$build/tools/cefc"
 step "distributed_lockstep.sh" sh "$root/bench/distributed_lockstep.sh" "$build"
+step "lockstep_rtt.sh" sh "$root/bench/lockstep_rtt.sh" "$build" 3
 step "distributed_latency.sh" sh "$root/bench/distributed_latency.sh" "$build" 20
 step "distributed_n50.sh" sh "$root/bench/distributed_n50.sh" "$build" 50 15
 if [ "$(id -u)" -eq 0 ]; then  # the same under SCHED_FIFO (realtime.priority = 10)
@@ -64,6 +66,7 @@ grep -E '^BM_SimDelayed/1000 |^BM_SimExact/1000 ' "$log" | awk '{ print "sim    
 grep -E '^wall .* s, user' "$log" | sed 's/^/study  1000 runs: /'
 echo "lockstep paper (n = 2, 8000 steps): $(v paper.lockstep_steps_per_s) steps/s; cefc run $(v paper.run_wall_s) s vs cefc sim $(v paper.sim_wall_s) s ($(v paper.run_over_sim)x); equals sim: $(v paper.trajectory_equals_sim)"
 echo "lockstep chain n = 10 (2000 steps): $(v chain10.lockstep_steps_per_s) steps/s; cefc run $(v chain10.run_wall_s) s vs cefc sim $(v chain10.sim_wall_s) s ($(v chain10.run_over_sim)x); equals sim: $(v chain10.trajectory_equals_sim)"
+echo "lockstep step (n = 2) $(v lockstep_rtt.step_us) us vs ddsperf round trip $(v lockstep_rtt.ddsperf_rtt_listener_p50_us) us (listener) / $(v lockstep_rtt.ddsperf_rtt_waitset_p50_us) us (waitset): $(v lockstep_rtt.step_over_rtt_listener)x / $(v lockstep_rtt.step_over_rtt_waitset)x (target <= 3x the listener's)"
 echo "ddsperf round trip, free-running: p50 $(v ddsperf.free.rtt_p50_us) us, p99 $(v ddsperf.free.rtt_p99_us) us; at 50 Hz: p50 $(v ddsperf.50hz.rtt_p50_us) us, p99 $(v ddsperf.50hz.rtt_p99_us) us"
 echo "realtime loop pose -> command (n = 2): p50 $(v loop.pose_to_command.p50_us) us, p99 $(v loop.pose_to_command.p99_us) us; command one-way p50 $(v loop.command_one_way.p50_us) us, p99 $(v loop.command_one_way.p99_us) us; pose age at use p50 $(v loop.agent_1.pose_age_at_use_p50_us) us"
 echo "  ratio to ddsperf's 50 Hz round trip: p50 $(v ratio.p50); p99 as ddsperf states it (median of per-second p99) $(v ratio.p99_per_second); p99 of all loop samples / ddsperf's $(v ratio.p99_all_samples)"

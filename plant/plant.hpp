@@ -1,17 +1,20 @@
 // cefc-plant: the robots' stand-in. Integrates the kinematics of the robots it serves
 // (ideal, eq. 5, or the swerve plant of core/swerve.hpp) under zero-order hold of the
 // last command, publishes each robot's PoseMeasurement (partition robot/<i>), and owns
-// the step counter and the Tick in lockstep.
+// the step counter and the stop Tick.
 //
 // Robot 0, the reference, is a ROLE OF THE PLANT: the plant that serves robot 0 moves it
 // with the scenario's reference velocity, publishes its RobotState in partition robot/0
 // (s_0(k) = (p_0(k), v_0(k-1)), v_0(-1) = 0, like any agent's state) and records its rows
 // in robot_0.csv. No separate process: robot 0 has no law to run.
 //
-// Lockstep step k (docs/design.md, "One lockstep step k"): publish p_i(k) for every served robot, s_0(k) and
-// Tick(k); wait for VelocityCommand(k) of every served robot i >= 1 (timeout: exit 4);
-// integrate with core::integrate_robot (core/plant_step.hpp), as sim::Simulator does;
-// k + 1. After the last step: Tick{stop}. Same arithmetic => the simulator's bits.
+// Lockstep step k (docs/design.md, "One lockstep step k"): publish p_i(k) for every served
+// robot and s_0(k) (the pose carries k: no per-step Tick); take VelocityCommand(k) of every
+// served robot i >= 1 (timeout: exit 4); integrate with core::integrate_robot
+// (core/plant_step.hpp), as sim::Simulator does; k + 1. The steps run on Cyclone's
+// receive thread (a listener on the command reader). After the last step: Tick{stop}.
+// Same arithmetic => the simulator's bits. plant.json lockstep_profile: where a step's
+// time goes (publish, pose -> the last command's stamp, that command -> taken, the step).
 //
 // Realtime: a loop at plant_hz (dt = its own period) with zero-order hold of the newest
 // command; poses every period; robot 0's state and the Tick (t = plant time) at the
