@@ -157,5 +157,45 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   expect_nothing_left(out, sup);
 }
 
+// Lockstep: agent 1 frozen (SIGSTOP) mid-run for longer than the plant's command timeout
+// (5 s). The plant, which steps on its command listener, still sees the timeout from its
+// own thread: it ends with exit 4 and one command timeout, the robots never moved past
+// the last step, and its stop tick ends agent 2 (agent 1 after SIGCONT).
+TEST(Fault, FrozenAgentInLockstepEndsThePlantWithACommandTimeout) {
+  TempDir dir("fault_sigstop_ls");
+  const int domain = 43;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(3000.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const pid_t agent1 = pid_of(out, "agent_1");
+  ASSERT_GT(agent1, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (rows_so_far(out / "robot_1.csv") < 200) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
+  const auto frozen = std::chrono::steady_clock::now();
+  // The plant ends by itself (command timeout), while agent 1 is still frozen.
+  const fs::path plant_json = out / "plant.json";
+  while (!fs::exists(plant_json) && std::chrono::steady_clock::now() - frozen < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  const auto ended = std::chrono::steady_clock::now() - frozen;
+  ASSERT_EQ(::kill(agent1, SIGCONT), 0);
+  ASSERT_TRUE(fs::exists(plant_json)) << "the plant did not end within 30 s of the freeze";
+  EXPECT_GE(ended, milliseconds(4900));
+  ASSERT_TRUE(sup.wait(run, milliseconds(60000))) << "cefc run did not finish";
+  const auto plant = read_json(plant_json);
+  EXPECT_EQ(plant["exit_code"].get<int>(), 4) << plant.dump(2);
+  EXPECT_EQ(plant["command_timeouts"].get<std::int64_t>(), 1) << plant.dump(2);
+  EXPECT_LT(plant["steps"].get<std::int64_t>(), 300000) << "the run went on without agent 1";
+  EXPECT_NE(sup.child(run).exit->code, 0) << sup.child(run).exit->describe();
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
 }  // namespace
 }  // namespace cefc::it

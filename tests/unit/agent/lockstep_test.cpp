@@ -1,10 +1,15 @@
 // LockstepDriver over the in-memory transport, with an in-memory ideal plant: 2-3 robots
 // reproduce sim::Simulator's rows bit for bit (memcmp), with and without an impaired
-// sample-level network.
+// sample-level network; and run() stepping on a transport's data callback (DdsTransport's
+// listeners) without stepping on its own thread.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "agent/in_memory_transport.hpp"
@@ -156,6 +161,147 @@ TEST(LockstepDriver, StopsOnTheStopSignalAndTimesOutWithoutAPlant) {
   EXPECT_EQ(sink.events.back().kind, EventKind::kTimeout);
   bus.publish_stop();
   EXPECT_EQ(d.run(stop, std::chrono::milliseconds(60000)), RunEnd::kDone);
+}
+
+// A transport that calls back like DdsTransport's listeners: fire(channel) plays Cyclone's
+// receive thread (the thread that made it: the test's); set_data_callback waits for a
+// callback in progress, as dds_set_listener does. Messages are handed over only to polls
+// on that thread (everything arrives by callback), so which thread stepped is certain;
+// records which thread sent each command.
+class CallbackTransport final : public Transport {
+ public:
+  explicit CallbackTransport(std::unique_ptr<InMemoryTransport> t) : t_(std::move(t)) {}
+  void poll(Inbox& in, unsigned channels) override {
+    if (std::this_thread::get_id() == receiver_) t_->poll(in, channels);
+  }
+  void wait(std::chrono::nanoseconds timeout, unsigned channels) override { t_->wait(timeout, channels); }
+  bool send_state(const StateSample& s) override { return t_->send_state(s); }
+  bool send_command(const CommandSample& c) override {
+    {
+      const std::lock_guard<std::mutex> l(ids_mu_);
+      senders_.push_back(std::this_thread::get_id());
+    }
+    return t_->send_command(c);
+  }
+  std::uint64_t plant_tick_writer() const override { return t_->plant_tick_writer(); }
+  bool set_data_callback(std::function<void(unsigned)> on_data, unsigned) override {
+    const std::lock_guard<std::mutex> l(cb_mu_);
+    (on_data ? set_ : removed_) = true;
+    fn_ = std::move(on_data);
+    return true;
+  }
+  void fire(unsigned channel) {
+    const std::lock_guard<std::mutex> l(cb_mu_);
+    if (fn_) fn_(channel);
+  }
+  bool set() {
+    const std::lock_guard<std::mutex> l(cb_mu_);
+    return set_;
+  }
+  bool removed() {
+    const std::lock_guard<std::mutex> l(cb_mu_);
+    return removed_ && !fn_;
+  }
+  std::vector<std::thread::id> senders() {
+    const std::lock_guard<std::mutex> l(ids_mu_);
+    return senders_;
+  }
+
+ private:
+  std::unique_ptr<InMemoryTransport> t_;
+  const std::thread::id receiver_ = std::this_thread::get_id();
+  std::mutex cb_mu_, ids_mu_;
+  std::function<void(unsigned)> fn_;
+  bool set_ = false, removed_ = false;
+  std::vector<std::thread::id> senders_;
+};
+
+// run() with a transport that calls back: every step is taken on the callback's thread
+// (no wake-up of run()'s thread), the rows equal the polled drivers' (advance()) bit for
+// bit, the stop signal by callback ends run(), and the callback is removed before run()
+// returns.
+TEST(LockstepDriver, RunStepsOnTheTransportCallbackAndRemovesIt) {
+  core::Scenario sc;  // 2 robots
+  sc.duration = 0.3;
+  const std::int64_t steps = sc.steps();
+  ASSERT_GE(steps, 20);
+  const std::vector<Row> want = run_lockstep(sc);
+  InMemoryBus bus(sc.n());
+  std::vector<std::unique_ptr<CallbackTransport>> ends;
+  std::vector<MemorySink> sinks(2);
+  std::vector<std::unique_ptr<LockstepDriver>> drivers;
+  for (int i = 1; i <= 2; ++i) {
+    ends.push_back(std::make_unique<CallbackTransport>(bus.connect(i)));
+    drivers.push_back(std::make_unique<LockstepDriver>(sc, i, *ends.back(), sinks[static_cast<size_t>(i - 1)]));
+  }
+  std::atomic<bool> stop{false};
+  std::vector<RunEnd> ends_of(2, RunEnd::kTimeout);
+  std::vector<std::thread> runs;
+  for (size_t j = 0; j < 2; ++j) {
+    runs.emplace_back([&, j] { ends_of[j] = drivers[j]->run(stop, std::chrono::milliseconds(60000)); });
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto& e : ends) {
+    while (!e->set() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (!e->set()) {
+      ADD_FAILURE() << "run() did not set the transport's data callback";
+      stop = true;
+    }
+  }
+  const core::ReferenceProfile ref(sc.reference);
+  std::vector<core::Pose2> pose = sc.robots;
+  core::Vec2 v0_prev = core::Vec2::Zero();
+  for (std::int64_t k = 0; k < steps && !stop; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = pose[0];
+    s0.v = v0_prev;
+    bus.publish_state(s0);
+    for (int i = 1; i <= 2; ++i) bus.publish_pose({i, k, 0, pose[static_cast<size_t>(i)]});
+    std::vector<CommandSample> cmds;
+    for (int round = 0; round < 4 && cmds.size() < 2; ++round) {
+      for (auto& e : ends) {
+        e->fire(kPoses);
+        e->fire(kStates);
+      }
+      bus.take_commands(cmds);
+    }
+    if (cmds.size() != 2u) {
+      ADD_FAILURE() << "step " << k << ": the callbacks did not step";
+      stop = true;  // run() ends within 50 ms
+      break;
+    }
+    for (const auto& c : cmds) {
+      auto& p = pose[static_cast<size_t>(c.robot_id)];
+      p.x += sc.dt * c.v_world.x();
+      p.y += sc.dt * c.v_world.y();
+    }
+    const core::Vec2 v0 = ref.velocity(core::step_time(k, sc.dt));
+    pose[0].x += sc.dt * v0.x();
+    pose[0].y += sc.dt * v0.y();
+    v0_prev = v0;
+  }
+  bus.publish_stop();
+  for (auto& e : ends) e->fire(kControl);
+  for (auto& r : runs) r.join();
+  if (stop) return;
+  for (size_t j = 0; j < 2; ++j) {
+    EXPECT_EQ(ends_of[j], RunEnd::kDone);
+    EXPECT_EQ(drivers[j]->step(), steps);
+    EXPECT_TRUE(ends[j]->removed()) << "robot " << j + 1 << ": callback still set after run()";
+    EXPECT_EQ(ends[j]->senders().size(), static_cast<size_t>(steps));
+    for (const auto id : ends[j]->senders()) EXPECT_EQ(id, std::this_thread::get_id());
+  }
+  std::vector<Row> got;  // by step, then robot, as run_lockstep's
+  for (std::size_t j = 0; j < sinks[0].rows.size(); ++j) {
+    for (auto& s : sinks) {
+      if (j < s.rows.size()) got.push_back(s.rows[j]);
+    }
+  }
+  expect_same_rows(got, want);
 }
 
 }  // namespace
