@@ -160,8 +160,11 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
     if (p == Progress::kStopped || stop.load(std::memory_order_relaxed)) return RunEnd::kDone;
     const char* what = have_pose_ ? "the neighbours' state" : "the pose";
     const auto now = Steady::now();
-    // The plant is silent: it owes us the pose of step k (k > 0: it has started).
-    if (!have_pose_ && k_ > 0 && now - wait_start > plant_silence) {
+    // The plant is silent: it has started (a pose arrived) and nothing moved for the
+    // bound: it owes us the pose of step k, or it stopped in the middle of step k (our
+    // pose written, a neighbour's not, so its state never comes). A live plant ends a
+    // stalled step first (its command timeout, below the bound, then the stop tick).
+    if ((have_pose_ || k_ > 0) && now - wait_start > plant_silence) {
       stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(),
                  plant_silence.count());
       return RunEnd::kPlantSilent;

@@ -17,11 +17,12 @@
 // Transport::wait (50 ms slices).
 // Stop tick: only from the plant's tick writer (Transport::plant_tick_writer); any
 // other is ignored and counted (rejected_stop_ticks, kStopRejected).
-// Plant silence: once the first pose arrived, a wait for the next pose longer than
-// plant_silence (default kDefaultPlantSilence, above the plant's 5 s command timeout so
-// the plant's own stop tick comes first) or the plant gone (Transport::peer_gone): the
-// robot is stopped (a zero command for the step) and run() ends with kPlantSilent
-// (Summary::plant_silent, kPlantSilent).
+// Plant silence: once the first pose arrived, no progress for longer than plant_silence
+// (default kDefaultPlantSilence, above the plant's 5 s command timeout so the plant's own
+// stop tick comes first) -- waiting for the next pose, or for the neighbours' states of a
+// step whose pose came (a plant stopped between two robots' poses) -- or the plant gone
+// (Transport::peer_gone): the robot is stopped (a zero command for the step) and run()
+// ends with kPlantSilent (Summary::plant_silent, kPlantSilent).
 // Errors: the constructor throws std::invalid_argument (bad robot index, scenario);
 // run() ends with RunEnd (timeout, plant silent or gone, a send refused); nothing throws
 // later.

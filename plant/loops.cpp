@@ -16,7 +16,8 @@ void Plant::begin_step() {
 }
 
 // Takes the commands; while every served agent's command of step k is in: apply them,
-// record, integrate, and begin step k + 1 (or end the run after the last step).
+// record, integrate, and begin step k + 1 (or end the run after the last step, or on a
+// stop request).
 void Plant::advance_lockstep() {
   drain_commands();
   const int every = sc_.record_every;
@@ -36,6 +37,10 @@ void Plant::advance_lockstep() {
     prof_.step.add(dds::monotonic_ns() - ls_.t0);
     if (++ls_.k >= ls_.steps) {
       ls_.done = true;
+      return;
+    }
+    if (runtime::stop_requested()) {  // SIGTERM/SIGINT: no new step; run_lockstep returns
+      step_cv_.notify_one();
       return;
     }
     begin_step();

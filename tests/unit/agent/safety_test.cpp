@@ -247,6 +247,46 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
   EXPECT_EQ(s1.events.back().b, 200);
 }
 
+// The plant stops in the middle of step 1: robot 1's pose and robot 0's state are out,
+// robot 2's pose is not, so robot 2's state of step 1 never comes. Robot 1 is stopped at
+// the plant-silence bound too (not only at the step timeout or the plant's lease).
+TEST(PlantSilence, LockstepAgentStopsWhenThePlantStopsMidStep) {
+  const core::Scenario sc;  // 2 robots
+  InMemoryBus bus(sc.n());
+  auto e1 = bus.connect(1);
+  auto e2 = bus.connect(2);
+  MemorySink s1, s2;
+  LockstepDriver d1(sc, 1, *e1, s1);
+  LockstepDriver d2(sc, 2, *e2, s2);
+  for (std::int64_t k = 0; k < 2; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = sc.robots[0];
+    bus.publish_state(s0);
+    bus.publish_pose({1, k, 0, sc.robots[1]});
+    if (k == 0) bus.publish_pose({2, k, 0, sc.robots[2]});  // step 1: the plant dies here
+    for (int j = 0; j < 4; ++j) {
+      d1.advance();
+      d2.advance();
+    }
+  }
+  ASSERT_EQ(d1.step(), 1);
+  ASSERT_TRUE(d1.waiting_for_neighbours());
+  std::vector<CommandSample> cmds;
+  bus.take_commands(cmds);
+  cmds.clear();
+  std::atomic<bool> stop{false};
+  const RunEnd end = d1.run(stop, milliseconds(3000), milliseconds(200));
+  EXPECT_EQ(end, RunEnd::kPlantSilent) << "robot 1 waited for its neighbour until the step timeout";
+  bus.take_commands(cmds);
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_EQ(cmds[0].tick, 1);
+  EXPECT_EQ(cmds[0].v_world, core::Vec2::Zero());
+  EXPECT_TRUE(d1.summary().plant_silent);
+  EXPECT_EQ(d1.summary().plant_silent_ms, 200);
+}
+
 struct SteppingClock final : Clock {
   mutable std::int64_t t = 1'000'000'000;
   std::int64_t now_ns() const override { return t += 1'000'000; }  // 1 ms per reading
