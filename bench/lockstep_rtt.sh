@@ -21,23 +21,14 @@
 # Domains 225-227 (outside the tests' 0..99 and Linux's ephemeral-port range).
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build-bench}
+. "$root/bench/lib.sh"
+bench_init lockstep_rtt.sh "${1:-}"
 reps=${2:-5}
-case $build in /*) ;; *) build=$root/$build ;; esac
-cefc=$build/tools/cefc
 ddscfg=$build/dds/cefc-dds-config
-for x in "$cefc" "$ddscfg" "$build/agent/cefc-agent" "$build/plant/cefc-plant"; do
+for x in "$ddscfg" "$CEFC_AGENT" "$CEFC_PLANT"; do
   [ -x "$x" ] || { echo "lockstep_rtt.sh: build $x first" >&2; exit 1; }
 done
 command -v ddsperf > /dev/null || { echo "lockstep_rtt.sh: ddsperf missing (cyclonedds-tools)" >&2; exit 1; }
-export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
-dir=$(mktemp -d)
-pong=
-cleanup() {
-  [ -n "$pong" ] && kill "$pong" 2> /dev/null || true
-  rm -rf "$dir"
-}
-trap cleanup EXIT
 "$ddscfg" --domain 225 --participants 4 --output "$dir/dds.xml"
 
 load() { cut -d' ' -f1-3 /proc/loadavg; }
@@ -45,13 +36,12 @@ median() { sort -g | awk '{ a[NR] = $1 } END { if (NR == 0) print "nan"; else if
 
 # rtt MODE -> prints the round trip p50 [us] (2x ddsperf's half round trip)
 rtt() {
-  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 225 pong "$1" > "$dir/pong.out" 2>&1 &
-  pong=$!
+  # -D: the pong ends by itself even when this subshell is interrupted
+  CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 225 -D 6 pong "$1" > "$dir/pong.out" 2>&1 &
+  bench_pid=$!
   sleep 0.3
   CYCLONEDDS_URI=file://$dir/dds.xml ddsperf -i 225 -D 4 ping "$1" > "$dir/ping.out" 2>&1 || true
-  kill "$pong" 2> /dev/null || true
-  wait "$pong" 2> /dev/null || true
-  pong=
+  bench_stop_pid
   awk '/ 50% / && / cnt / { n++; if (n == 1) next
       for (i = 1; i <= NF; i++) if ($i == "50%") a = $(i+1)
       sub("us", "", a); print 2 * a }' "$dir/ping.out" | median
