@@ -94,6 +94,7 @@ void DdsTransport::poll_states(Inbox& in) {
       s.partition = partition_of(s.writer, s.robot_id);
       in.on_state(s);
     }
+    if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;  // drained: no empty take
   }
 }
 
@@ -178,6 +179,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
         if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
         in.on_pose(PoseSample{p.robot_id, p.tick, p.stamp_ns, p.pose});
       }
+      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
     }
   }
   if (channels & kControl) {
@@ -192,6 +194,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
           in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
         }
       }
+      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
     }
   }
 }
@@ -202,6 +205,18 @@ void DdsTransport::wait(std::chrono::nanoseconds timeout, unsigned channels) {
   } else {
     waitset_.wait(timeout);
   }
+}
+
+bool DdsTransport::set_data_callback(std::function<void(unsigned channel)> on_data, unsigned channels) {
+  listeners_.clear();  // each destructor waits for its callback in progress
+  if (!on_data) return true;
+  const std::pair<Channel, const dds::ReaderBase*> readers[] = {
+      {kStates, &state_reader_}, {kPoses, &pose_reader_}, {kControl, &tick_reader_}};
+  for (const auto& [ch, reader] : readers) {
+    if ((channels & ch) == 0) continue;
+    listeners_.push_back(std::make_unique<dds::DataListener>(*reader, [on_data, c = ch] { on_data(c); }));
+  }
+  return true;
 }
 
 bool DdsTransport::send_command(const CommandSample& c) {

@@ -49,9 +49,11 @@ void LockstepDriver::stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
   sink_.on_event({EventKind::kPlantSilent, i_, silent_ms, bound_ms});
 }
 
-LockstepDriver::Progress LockstepDriver::advance() {
+LockstepDriver::Progress LockstepDriver::advance() { return advance_with(kAll); }
+
+LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
   for (;;) {
-    tr_.poll(*this, kAll);
+    if (channels != 0) tr_.poll(*this, channels);
     if (!have_pose_) {
       // (1) the pose of tick k
       const auto at = std::lower_bound(poses_.begin(), poses_.end(), k_,
@@ -103,17 +105,51 @@ LockstepDriver::Progress LockstepDriver::advance() {
   }
 }
 
+void LockstepDriver::on_data(unsigned channel) {
+  const std::lock_guard<std::mutex> lock(mu_);
+  if (!driven_) return;
+  tr_.poll(*this, channel);
+  Progress p;
+  do {
+    p = advance_with(0);
+  } while (p == Progress::kStepped);
+  if (p == Progress::kFailed) failed_ = true;
+  if (p == Progress::kFailed || p == Progress::kStopped) cv_.notify_one();
+}
+
 RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseconds step_timeout,
                            std::chrono::milliseconds plant_silence) {
   using Steady = std::chrono::steady_clock;
+  std::unique_lock<std::mutex> lock(mu_);
   auto wait_start = Steady::now();
   auto deadline = wait_start + step_timeout;
   for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
+  // The callback may start at once: it waits for mu_, held until the first wait below.
+  driven_ = true;
+  failed_ = false;
+  lock.unlock();
+  const bool callback = tr_.set_data_callback([this](unsigned ch) { on_data(ch); }, kAll);
+  lock.lock();
+  driven_ = callback;
+  // Removes the callback (without mu_: the transport waits for a callback in progress,
+  // which may be waiting for mu_) on every way out.
+  struct Unhook {
+    LockstepDriver& d;
+    std::unique_lock<std::mutex>& lock;
+    bool on;
+    ~Unhook() {
+      if (!on) return;
+      d.driven_ = false;
+      lock.unlock();
+      d.tr_.set_data_callback({}, kAll);
+      lock.lock();
+    }
+  } unhook{*this, lock, callback};
   std::int64_t k_seen = k_;
   bool pose_seen = have_pose_;
   for (;;) {
     const Progress p = advance();
-    if (p == Progress::kFailed) return RunEnd::kSendFailed;
+    if (p == Progress::kFailed || failed_) return RunEnd::kSendFailed;
     if (k_ != k_seen || have_pose_ != pose_seen) {  // a new wait starts
       k_seen = k_;
       pose_seen = have_pose_;
@@ -124,8 +160,11 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
     if (p == Progress::kStopped || stop.load(std::memory_order_relaxed)) return RunEnd::kDone;
     const char* what = have_pose_ ? "the neighbours' state" : "the pose";
     const auto now = Steady::now();
-    // The plant is silent: it owes us the pose of step k (k > 0: it has started).
-    if (!have_pose_ && k_ > 0 && now - wait_start > plant_silence) {
+    // The plant is silent: it has started (a pose arrived) and nothing moved for the
+    // bound: it owes us the pose of step k, or it stopped in the middle of step k (our
+    // pose written, a neighbour's not, so its state never comes). A live plant ends a
+    // stalled step first (its command timeout, below the bound, then the stop tick).
+    if ((have_pose_ || k_ > 0) && now - wait_start > plant_silence) {
       stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(),
                  plant_silence.count());
       return RunEnd::kPlantSilent;
@@ -139,7 +178,13 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
       stop_robot(std::chrono::duration_cast<std::chrono::milliseconds>(now - wait_start).count(), 0);
       return RunEnd::kPeerGone;
     }
-    tr_.wait(std::chrono::milliseconds(50), kAll);
+    if (callback) {
+      cv_.wait_for(lock, std::chrono::milliseconds(50));
+    } else {
+      lock.unlock();
+      tr_.wait(std::chrono::milliseconds(50), kAll);
+      lock.lock();
+    }
   }
 }
 

@@ -8,14 +8,21 @@
 // `cefc sim`'s bit for bit.
 //
 // advance() never blocks: it takes what arrived and steps as far as it can (a caller may
-// drive several robots from one thread); run() loops advance() and Transport::wait.
+// drive several robots from one thread). run() steps on the transport's receive thread
+// when the transport offers a data callback (Transport::set_data_callback; DDS: a
+// DATA_AVAILABLE listener, so a step costs no wake-up of the loop's thread): the callback
+// polls the channel that has data and steps under the driver's mutex; run()'s thread wakes every 50 ms (or on a
+// stop or failure) for the stop flag, the timeouts and plant silence, and removes the
+// callback before it returns. Without a callback, run() loops advance() and
+// Transport::wait (50 ms slices).
 // Stop tick: only from the plant's tick writer (Transport::plant_tick_writer); any
 // other is ignored and counted (rejected_stop_ticks, kStopRejected).
-// Plant silence: once the first pose arrived, a wait for the next pose longer than
-// plant_silence (default kDefaultPlantSilence, above the plant's 5 s command timeout so
-// the plant's own stop tick comes first) or the plant gone (Transport::peer_gone): the
-// robot is stopped (a zero command for the step) and run() ends with kPlantSilent
-// (Summary::plant_silent, kPlantSilent).
+// Plant silence: once the first pose arrived, no progress for longer than plant_silence
+// (default kDefaultPlantSilence, above the plant's 5 s command timeout so the plant's own
+// stop tick comes first) -- waiting for the next pose, or for the neighbours' states of a
+// step whose pose came (a plant stopped between two robots' poses) -- or the plant gone
+// (Transport::peer_gone): the robot is stopped (a zero command for the step) and run()
+// ends with kPlantSilent (Summary::plant_silent, kPlantSilent).
 // Errors: the constructor throws std::invalid_argument (bad robot index, scenario);
 // run() ends with RunEnd (timeout, plant silent or gone, a send refused); nothing throws
 // later.
@@ -23,7 +30,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 #include "agent/chain_follower.hpp"
@@ -89,6 +98,11 @@ class LockstepDriver final : private Inbox {
   void on_stop(std::uint64_t writer) override;
   /// Zero command for the current step (the plant is silent or gone).
   void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms);
+  /// The transport's data callback (receive thread): polls `channel`, then steps as
+  /// far as the samples taken so far allow (each arrival has its own callback).
+  void on_data(unsigned channel);
+  /// advance() with a poll of `channels` before each attempt (0: no poll).
+  Progress advance_with(unsigned channels);
 
   const core::Scenario& sc_;
   int i_;
@@ -108,6 +122,12 @@ class LockstepDriver final : private Inbox {
   std::int64_t rejected_stops_ = 0;
   bool plant_silent_ = false;
   std::int64_t plant_silent_ms_ = 0;
+  // run() with a data callback: mu_ guards every member above between run()'s thread and
+  // the callback; cv_ wakes run() on a stop or a failure.
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool driven_ = false;  // the callback may step
+  bool failed_ = false;  // a send failed in the callback
 };
 
 }  // namespace cefc::agent

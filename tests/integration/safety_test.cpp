@@ -49,7 +49,7 @@ double max_axis_speed(const std::vector<io::TrajectoryRow>& rows) {
 TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   TempDir dir("attack_cmd_ls");
   const int domain = 40;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(300.0));
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(900.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const fs::path sim_out = run_sim_reference(sup, dir.path(), sc);
@@ -58,13 +58,7 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
       {"--kind", "command", "--robot", "1", "--vx", "50", "--tick", "4000000000000000000", "--fixed-tick", "--count", "300"},
       {"--kind", "command", "--robot", "2", "--vx", "1e307", "--vy", "-1e307", "--count", "300"},
       {"--kind", "command", "--robot", "1", "--vx", "0.9", "--tick", "4000000000000000000", "--count", "300"}};
-  int k = 0;
-  for (const auto& a : attacks) {
-    const auto ex = run_to_end(sup, "hostile" + std::to_string(k), hostile(out, domain, "lockstep", a),
-                               dir.path() / ("hostile" + std::to_string(k) + ".log"), milliseconds(20000));
-    EXPECT_TRUE(ex.ok()) << ex.describe() << " " << file_text(dir.path() / ("hostile" + std::to_string(k) + ".log"));
-    ++k;
-  }
+  run_hostiles(sup, dir.path(), out, domain, "lockstep", attacks);
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   ASSERT_TRUE(sup.child(run).exit.has_value());
 
@@ -161,6 +155,46 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   // The agent took control again: robot 1 in formation at the end.
   EXPECT_LT(rows.back().e.norm(), 0.05);
   expect_nothing_left(out, sup);
+}
+
+// Lockstep: agent 1 frozen (SIGSTOP) mid-run for longer than the plant's command timeout
+// (5 s). The plant, which steps on its command listener, still sees the timeout from its
+// own thread: it ends with exit 4 and one command timeout, the robots never moved past
+// the last step, and its stop tick ends agent 2 (agent 1 after SIGCONT).
+TEST(Fault, FrozenAgentInLockstepEndsThePlantWithACommandTimeout) {
+  TempDir dir("fault_sigstop_ls");
+  const int domain = 43;
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(3000.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
+  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const pid_t agent1 = pid_of(out, "agent_1");
+  ASSERT_GT(agent1, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (rows_so_far(out / "robot_1.csv") < 200) {
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
+  const auto frozen = std::chrono::steady_clock::now();
+  // The plant ends by itself (command timeout), while agent 1 is still frozen.
+  const fs::path plant_json = out / "plant.json";
+  while (!fs::exists(plant_json) && std::chrono::steady_clock::now() - frozen < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  const auto ended = std::chrono::steady_clock::now() - frozen;
+  ASSERT_EQ(::kill(agent1, SIGCONT), 0);
+  ASSERT_TRUE(fs::exists(plant_json)) << "the plant did not end within 30 s of the freeze";
+  EXPECT_GE(ended, milliseconds(4900));
+  ASSERT_TRUE(sup.wait(run, milliseconds(60000))) << "cefc run did not finish";
+  const auto plant = read_json(plant_json);
+  EXPECT_EQ(plant["exit_code"].get<int>(), 4) << plant.dump(2);
+  EXPECT_EQ(plant["command_timeouts"].get<std::int64_t>(), 1) << plant.dump(2);
+  EXPECT_LT(plant["steps"].get<std::int64_t>(), 300000) << "the run went on without agent 1";
+  EXPECT_NE(sup.child(run).exit->code, 0) << sup.child(run).exit->describe();
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
 }
 
 }  // namespace
