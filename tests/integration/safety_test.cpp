@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +100,13 @@ TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
 
   const auto plant = read_json(out / "plant.json");
   const auto& ev = plant["safety"]["events"];
+  std::printf("forged commands (realtime): implausible_commands %lld, ticks_rejected %lld, clamped_commands %lld; "
+              "max applied speed robot 1 %.3f, robot 2 %.3f m/s\n",
+              static_cast<long long>(ev.value("implausible_commands", std::int64_t{0})),
+              static_cast<long long>(ev.value("ticks_rejected", std::int64_t{0})),
+              static_cast<long long>(ev.value("clamped_commands", std::int64_t{0})),
+              plant["safety"]["robots"]["1"].value("max_applied_speed", -1.0),
+              plant["safety"]["robots"]["2"].value("max_applied_speed", -1.0));
   EXPECT_GT(ev["implausible_commands"].get<std::int64_t>() + ev["ticks_rejected"].get<std::int64_t>(), 100)
       << plant.dump(2);
   for (int i = 1; i <= 2; ++i) {
@@ -151,6 +159,10 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   }
   ASSERT_GT(rows[gap].t - rows[gap - 1].t, 1.5) << "no freeze in robot 1's rows";
   const double moved = std::hypot(rows[gap].pose.x - rows[gap - 1].pose.x, rows[gap].pose.y - rows[gap - 1].pose.y);
+  std::printf("frozen agent 1 (2 s SIGSTOP): watchdog_stops %lld, watchdog_periods %lld, robot 1 moved %.3f m "
+              "across the freeze\n",
+              static_cast<long long>(r1["watchdog_stops"].get<std::int64_t>()),
+              static_cast<long long>(r1["watchdog_periods"].get<std::int64_t>()), moved);
   EXPECT_LT(moved, 0.15) << "robot 1 ran on for " << moved << " m with its controller frozen";
   // The agent took control again: robot 1 in formation at the end.
   EXPECT_LT(rows.back().e.norm(), 0.05);
