@@ -197,6 +197,26 @@ TEST(StopTick, ForeignStopIsIgnoredInLockstepAndRealtime) {
   }
 }
 
+// The plant's part of lockstep steps 0..steps-1 for two robots (robot 0's state, each
+// robot's pose; robot 2's pose only up to step last_pose2), each driver advancing until
+// it used what came.
+void serve_steps(InMemoryBus& bus, const core::Scenario& sc, LockstepDriver& d1, LockstepDriver& d2,
+                 std::int64_t steps, std::int64_t last_pose2) {
+  for (std::int64_t k = 0; k < steps; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = sc.robots[0];
+    bus.publish_state(s0);
+    bus.publish_pose({1, k, 0, sc.robots[1]});
+    if (k <= last_pose2) bus.publish_pose({2, k, 0, sc.robots[2]});
+    for (int j = 0; j < 4; ++j) {
+      d1.advance();
+      d2.advance();
+    }
+  }
+}
+
 // The plant serves robot 1 for a few steps, then falls silent.
 TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
   const core::Scenario sc;  // 2 robots
@@ -206,19 +226,7 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
   MemorySink s1, s2;
   LockstepDriver d1(sc, 1, *e1, s1);
   LockstepDriver d2(sc, 2, *e2, s2);
-  for (std::int64_t k = 0; k < 3; ++k) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = k;
-    s0.pose = sc.robots[0];
-    bus.publish_state(s0);
-    bus.publish_pose({1, k, 0, sc.robots[1]});
-    bus.publish_pose({2, k, 0, sc.robots[2]});
-    for (int j = 0; j < 4; ++j) {
-      d1.advance();
-      d2.advance();
-    }
-  }
+  serve_steps(bus, sc, d1, d2, 3, /*last_pose2=*/2);
   ASSERT_EQ(d1.step(), 3);
   std::vector<CommandSample> cmds;
   bus.take_commands(cmds);
@@ -258,19 +266,7 @@ TEST(PlantSilence, LockstepAgentStopsWhenThePlantStopsMidStep) {
   MemorySink s1, s2;
   LockstepDriver d1(sc, 1, *e1, s1);
   LockstepDriver d2(sc, 2, *e2, s2);
-  for (std::int64_t k = 0; k < 2; ++k) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = k;
-    s0.pose = sc.robots[0];
-    bus.publish_state(s0);
-    bus.publish_pose({1, k, 0, sc.robots[1]});
-    if (k == 0) bus.publish_pose({2, k, 0, sc.robots[2]});  // step 1: the plant dies here
-    for (int j = 0; j < 4; ++j) {
-      d1.advance();
-      d2.advance();
-    }
-  }
+  serve_steps(bus, sc, d1, d2, 2, /*last_pose2=*/0);  // step 1: the plant dies after robot 1's pose
   ASSERT_EQ(d1.step(), 1);
   ASSERT_TRUE(d1.waiting_for_neighbours());
   std::vector<CommandSample> cmds;
