@@ -1,6 +1,7 @@
 // `cefc sim SCENARIO.yaml --out DIR`: the whole chain in this process (sim/), results
 // through the one writer (io/): DIR/trajectory.csv, summary.json, figures/, report.md.
-// A previous run in DIR is moved aside and restored if this one fails (io/results_dir.hpp); a trajectory
+// Results are written to a temporary directory and renamed into DIR at the end (io/results_dir.hpp:
+// DIR holds the previous run or this one, never a mix); a trajectory
 // above io::kMaxTrajectoryBytes is refused before any work unless --force.
 // summary.json "events": process "sim" with hold_periods, tail_periods (neighbour
 // fallback, robot-steps) and law_nonfinite (io/run_events.hpp: all of fault kinds).
