@@ -146,37 +146,31 @@ ResultsDir::~ResultsDir() {
 
 void ResultsDir::commit() {
   std::error_code ec;
-  if (linked_) {
-    // A directory cannot be renamed onto a link: swap the two, then remove the link
-    // (now at work_); without RENAME_EXCHANGE, remove the link first.
+  const auto fail = [this](const std::string& what, const std::error_code& e) {
+    throw std::runtime_error(what + " " + out_.string() + ": " + e.message());
+  };
+  if (fs::exists(fs::symlink_status(out_, ec))) {
+    // `out` is our link or the previous run: swap it with work_ in one step and remove
+    // what is then at work_. Without RENAME_EXCHANGE (a directory cannot be renamed onto
+    // a link or a non-empty directory), move it aside first.
     if (::renameat2(AT_FDCWD, work_.c_str(), AT_FDCWD, out_.c_str(), RENAME_EXCHANGE) == 0) {
-      fs::remove(work_, ec);
+      fs::remove_all(work_, ec);  // a link goes as a link: its target is out_ now
     } else {
-      fs::remove(out_, ec);
-      fs::rename(work_, out_, ec);
-      if (ec) throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
-    }
-  } else if (fs::exists(out_, ec)) {
-    // Swap in one step; the previous run is then in work_ and goes.
-    if (::renameat2(AT_FDCWD, work_.c_str(), AT_FDCWD, out_.c_str(), RENAME_EXCHANGE) != 0) {
       const fs::path previous = beside(out_, "previous", ::getpid());
       fs::remove_all(previous, ec);
       fs::rename(out_, previous, ec);
-      if (ec) throw std::runtime_error("cannot move the previous " + out_.string() + " aside: " + ec.message());
+      if (ec) fail("cannot move aside the previous", ec);
       fs::rename(work_, out_, ec);
       if (ec) {
         std::error_code back;
         fs::rename(previous, out_, back);
-        throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
+        fail("cannot rename " + work_.string() + " to", ec);
       }
       fs::remove_all(previous, ec);
-      committed_ = true;
-      return;
     }
-    fs::remove_all(work_, ec);
   } else {
     fs::rename(work_, out_, ec);
-    if (ec) throw std::runtime_error("cannot rename " + work_.string() + " to " + out_.string() + ": " + ec.message());
+    if (ec) fail("cannot rename " + work_.string() + " to", ec);
   }
   committed_ = true;
 }

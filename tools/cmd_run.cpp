@@ -232,8 +232,8 @@ int run_distributed(const RunOptions& o) {
   // move to robot_<i>.run<k>.csv / agent_<i>.run<k>.json (merged with the rest).
   lo.before_restart = [&out](const runtime::Child& ch, int k) {
     const std::string robot = ch.name.substr(ch.name.find('_') + 1);
-    for (const auto& [from, to] : {std::pair{"robot_" + robot + ".csv", "robot_" + robot + ".run" + std::to_string(k) + ".csv"},
-                                   std::pair{ch.name + ".json", ch.name + ".run" + std::to_string(k) + ".json"}}) {
+    for (const std::string& from : {"robot_" + robot + ".csv", ch.name + ".json"}) {
+      const std::string to = run::incarnation_file(from, k);
       std::error_code e;
       if (fs::exists(out / from, e)) fs::rename(out / from, out / to, e);
     }
@@ -309,7 +309,7 @@ int run_distributed(const RunOptions& o) {
     // A restarted agent: its earlier incarnations' counters (when they lived to write
     // them) and the restarts themselves (a fault).
     for (size_t k = 1; k <= ch.earlier.size(); ++k) {
-      if (const auto e = run::read_json(out / (ch.name + ".run" + std::to_string(k) + ".json"))) {
+      if (const auto e = run::read_json(out / run::incarnation_file(ch.name + ".json", static_cast<int>(k)))) {
         for (const auto& [kind, count] : process_events(*e, false)) events[ch.name][kind] += count;
       }
     }

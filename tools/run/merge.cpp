@@ -20,6 +20,11 @@ std::optional<nlohmann::json> read_json(const fs::path& file) {
   }
 }
 
+std::string incarnation_file(const std::string& file, int k) {
+  const auto dot = file.rfind('.');
+  return file.substr(0, dot) + ".run" + std::to_string(k) + (dot == std::string::npos ? "" : file.substr(dot));
+}
+
 // Every robot_<i>.csv, and the robot_<i>.run<k>.csv of a restarted agent's earlier
 // incarnations (killed: a torn last row is dropped), rows ordered by step then robot
 // (the `cefc sim` order).
@@ -27,7 +32,7 @@ Merged merge_rows(const fs::path& out, int n) {
   Merged m;
   for (int i = 0; i <= n; ++i) {
     for (int k = 1;; ++k) {
-      const fs::path f = out / ("robot_" + std::to_string(i) + ".run" + std::to_string(k) + ".csv");
+      const fs::path f = out / incarnation_file("robot_" + std::to_string(i) + ".csv", k);
       std::error_code ec;
       if (!fs::exists(f, ec)) break;
       try {

@@ -36,6 +36,10 @@ struct Merged {
 /// Every DIR/robot_<i>.csv (i = 0..n), rows ordered by step then robot.
 Merged merge_rows(const std::filesystem::path& out, int n);
 
+/// A restarted agent's earlier incarnation k (1, 2, ...) of one of its files:
+/// "robot_2.csv" -> "robot_2.run<k>.csv", "agent_2.json" -> "agent_2.run<k>.json".
+std::string incarnation_file(const std::string& file, int k);
+
 /// Writes the merged rows to DIR/trajectory.csv (each row's own values).
 void write_trajectory(const std::filesystem::path& out, const Merged& m);
 

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <thread>
 
 #include "agent/in_memory_transport.hpp"
@@ -197,36 +198,41 @@ TEST(StopTick, ForeignStopIsIgnoredInLockstepAndRealtime) {
   }
 }
 
-// The plant's part of lockstep steps 0..steps-1 for two robots (robot 0's state, each
-// robot's pose; robot 2's pose only up to step last_pose2), each driver advancing until
-// it used what came.
-void serve_steps(InMemoryBus& bus, const core::Scenario& sc, LockstepDriver& d1, LockstepDriver& d2,
-                 std::int64_t steps, std::int64_t last_pose2) {
-  for (std::int64_t k = 0; k < steps; ++k) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = k;
-    s0.pose = sc.robots[0];
-    bus.publish_state(s0);
-    bus.publish_pose({1, k, 0, sc.robots[1]});
-    if (k <= last_pose2) bus.publish_pose({2, k, 0, sc.robots[2]});
-    for (int j = 0; j < 4; ++j) {
-      d1.advance();
-      d2.advance();
+// Two lockstep robots of the paper's scenario on the in-memory bus, and the plant's
+// part of steps 0..steps-1 (robot 0's state, each robot's pose; robot 2's pose only up
+// to step last_pose2), each driver advancing until it used what came.
+struct TwoRobotLockstep {
+  const core::Scenario sc;  // 2 robots
+  InMemoryBus bus{sc.n()};
+  std::unique_ptr<InMemoryTransport> e1 = bus.connect(1), e2 = bus.connect(2);
+  MemorySink s1, s2;
+  LockstepDriver d1{sc, 1, *e1, s1};
+  LockstepDriver d2{sc, 2, *e2, s2};
+
+  void serve_steps(std::int64_t steps, std::int64_t last_pose2) {
+    for (std::int64_t k = 0; k < steps; ++k) {
+      StateSample s0;
+      s0.robot_id = 0;
+      s0.tick = k;
+      s0.pose = sc.robots[0];
+      bus.publish_state(s0);
+      bus.publish_pose({1, k, 0, sc.robots[1]});
+      if (k <= last_pose2) bus.publish_pose({2, k, 0, sc.robots[2]});
+      for (int j = 0; j < 4; ++j) {
+        d1.advance();
+        d2.advance();
+      }
     }
   }
-}
+};
 
 // The plant serves robot 1 for a few steps, then falls silent.
 TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
-  const core::Scenario sc;  // 2 robots
-  InMemoryBus bus(sc.n());
-  auto e1 = bus.connect(1);
-  auto e2 = bus.connect(2);
-  MemorySink s1, s2;
-  LockstepDriver d1(sc, 1, *e1, s1);
-  LockstepDriver d2(sc, 2, *e2, s2);
-  serve_steps(bus, sc, d1, d2, 3, /*last_pose2=*/2);
+  TwoRobotLockstep f;
+  InMemoryBus& bus = f.bus;
+  LockstepDriver& d1 = f.d1;
+  MemorySink& s1 = f.s1;
+  f.serve_steps(3, /*last_pose2=*/2);
   ASSERT_EQ(d1.step(), 3);
   std::vector<CommandSample> cmds;
   bus.take_commands(cmds);
@@ -259,14 +265,10 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
 // robot 2's pose is not, so robot 2's state of step 1 never comes. Robot 1 is stopped at
 // the plant-silence bound too (not only at the step timeout or the plant's lease).
 TEST(PlantSilence, LockstepAgentStopsWhenThePlantStopsMidStep) {
-  const core::Scenario sc;  // 2 robots
-  InMemoryBus bus(sc.n());
-  auto e1 = bus.connect(1);
-  auto e2 = bus.connect(2);
-  MemorySink s1, s2;
-  LockstepDriver d1(sc, 1, *e1, s1);
-  LockstepDriver d2(sc, 2, *e2, s2);
-  serve_steps(bus, sc, d1, d2, 2, /*last_pose2=*/0);  // step 1: the plant dies after robot 1's pose
+  TwoRobotLockstep f;
+  InMemoryBus& bus = f.bus;
+  LockstepDriver& d1 = f.d1;
+  f.serve_steps(2, /*last_pose2=*/0);  // step 1: the plant dies after robot 1's pose
   ASSERT_EQ(d1.step(), 1);
   ASSERT_TRUE(d1.waiting_for_neighbours());
   std::vector<CommandSample> cmds;
