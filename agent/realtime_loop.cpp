@@ -67,10 +67,17 @@ void RealtimeLoop::on_stop(std::uint64_t writer) {
 }
 
 // The plant owes a pose every plant period: silent past the bound, the robot is stopped.
+// Judged on the poses just taken: when the bound looks exceeded, the transport is
+// polled once more first, so a stall of this process itself (SIGSTOP, a descheduled
+// thread) between the last take and now is not read as a silent plant; the poses the
+// plant sent meanwhile are waiting in the reader.
 bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
   const std::int64_t bound_ns = std::chrono::nanoseconds(opt_.plant_silence).count();
+  if (!latest_pose_ || now_ns - last_pose_rx_ns_ <= bound_ns) return false;
+  tr_.poll(*this, kPoses);
+  now_ns = clock_.now_ns();
   const std::int64_t silent_ns = now_ns - last_pose_rx_ns_;
-  if (!latest_pose_ || silent_ns <= bound_ns) return false;
+  if (silent_ns <= bound_ns) return false;
   CommandSample c;
   c.robot_id = i_;
   c.tick = latest_pose_->tick;
