@@ -61,6 +61,7 @@ enum class EventKind : std::uint8_t {
   kWriterRestart,     ///< robot: a new writer pinned after the old one was lost
   kStopRejected,      ///< a stop tick not from the plant's writer, ignored
   kPlantSilent,       ///< a = silent for [ms], b = the bound [ms]; robot stopped
+  kPredictionMiss,    ///< lockstep, a = tick: the plant's pose was not the model's
 };
 
 struct Event {
@@ -104,6 +105,10 @@ struct Summary {
   /// than the bound, or gone (kPeerGone); the bound [ms] that was exceeded (0: gone).
   bool plant_silent = false;
   std::int64_t plant_silent_ms = 0;
+  // lockstep only (LockstepDriver): states sent one step early with the model's pose,
+  // and the poses the plant reported otherwise (after the first, none is predicted)
+  std::int64_t predicted_states = 0;
+  std::int64_t prediction_misses = 0;
   // realtime only
   runtime::LatencyHistogram pose_age_ns;  ///< a new pose's age when the loop used it [ns], bounded space
   std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose

@@ -75,6 +75,12 @@ void FileSink::on_event(const Event& e) {
         log_->error("the plant is gone: robot stopped (zero command), exiting 1");
       }
       break;
+    case EventKind::kPredictionMiss:
+      log_->warn("the plant's pose of tick {} is not the one the robot's model gave (its command was "
+                 "not applied as sent, or the plant runs another scenario): the neighbours used the "
+                 "model's pose at that tick; states now follow the measured poses",
+                 e.a);
+      break;
   }
 }
 
@@ -138,6 +144,10 @@ void FileSink::on_summary(const Summary& s) {
   j["foreign_samples"] = s.foreign_samples;
   j["missed_periods"] = s.missed_periods;
   j["periods_without_pose"] = s.periods_without_pose;
+  if (!rt) {
+    j["predicted_states"] = s.predicted_states;
+    j["prediction_misses"] = s.prediction_misses;
+  }
   if (rt) {
     j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns.percentiles());
     j["pose_triggered_periods"] = s.pose_triggered;

@@ -12,8 +12,31 @@ LockstepDriver::LockstepDriver(const core::Scenario& sc, int robot, Transport& t
       tr_(transport),
       sink_(sink),
       tracker_(sc, robot, TimeMode::kLockstep, &sink),
-      follower_(FollowerConfig::from_scenario(sc, robot)) {
+      follower_(FollowerConfig::from_scenario(sc, robot)),
+      body_(sc.plant, sc.robots.at(static_cast<std::size_t>(robot))) {
   poses_.reserve(16);
+}
+
+namespace {
+bool same_pose(const core::Pose2& a, const core::Pose2& b) {
+  return a.x == b.x && a.y == b.y && a.theta == b.theta;
+}
+}  // namespace
+
+bool LockstepDriver::send_state(std::int64_t tick, const core::Pose2& pose) {
+  StateSample s;
+  s.robot_id = i_;
+  s.tick = tick;
+  s.stamp_ns = clock_.now_ns();
+  s.pose = pose;
+  s.v = v_prev_;
+  s.e = out_.e;
+  s.E = out_.E;
+  s.relay = out_.relay;  // the meet law's relay of step tick-1, as v
+  s.q = out_.q;
+  if (tr_.send_state(s)) return true;
+  sink_.on_event({EventKind::kSendFailed, i_, tick, 0, "state"});
+  return false;
 }
 
 void LockstepDriver::on_pose(const PoseSample& p) {
@@ -62,20 +85,19 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
       pose_ = *at;
       poses_.erase(poses_.begin(), at + 1);
       have_pose_ = true;
-      // (2) s_i(k) = (p_i(k), v_i(k-1)) and the law diagnostics of step k-1
-      StateSample s;
-      s.robot_id = i_;
-      s.tick = k_;
-      s.stamp_ns = clock_.now_ns();
-      s.pose = pose_.pose;
-      s.v = v_prev_;
-      s.e = out_.e;
-      s.E = out_.E;
-      s.relay = out_.relay;  // the meet law's relay of step k-1, as v
-      s.q = out_.q;
-      if (!tr_.send_state(s)) {
-        sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "state"});
-        return Progress::kFailed;
+      // (2) s_i(k) = (p_i(k), v_i(k-1)) and the law diagnostics of step k-1: sent at the
+      // end of step k-1 with the model's p_i(k) while the model holds; else now.
+      const bool model_holds = same_pose(pose_.pose, body_.pose());
+      if (state_sent_) {
+        if (!model_holds) {
+          ++prediction_misses_;
+          predicting_ = false;
+          sink_.on_event({EventKind::kPredictionMiss, i_, k_});
+        }
+        state_sent_ = false;
+      } else {
+        if (k_ == 0 && !model_holds) predicting_ = false;  // the plant started elsewhere
+        if (!send_state(k_, pose_.pose)) return Progress::kFailed;
       }
       continue;  // the neighbours' states may be waiting already
     }
@@ -101,6 +123,14 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
     out_ = r.law;
     have_pose_ = false;
     ++k_;
+    // (5) s_i(k+1) at once, with the pose the plant will report for it (the model of
+    // its own plant), so the neighbours need not wait for it after pose k+1.
+    if (predicting_) {
+      body_.step(sc_.swerve, v_prev_, sc_.dt);
+      if (!send_state(k_, body_.pose())) return Progress::kFailed;
+      state_sent_ = true;
+      ++predicted_states_;
+    }
     return Progress::kStepped;
   }
 }
@@ -201,6 +231,8 @@ Summary LockstepDriver::summary() const {
   s.rejected_stop_ticks = rejected_stops_;
   s.plant_silent = plant_silent_;
   s.plant_silent_ms = plant_silent_ms_;
+  s.predicted_states = predicted_states_;
+  s.prediction_misses = prediction_misses_;
   return s;
 }
 

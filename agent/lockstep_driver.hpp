@@ -39,6 +39,7 @@
 #include "agent/diagnostics.hpp"
 #include "agent/neighbour_tracker.hpp"
 #include "agent/transport.hpp"
+#include "core/plant_step.hpp"
 
 namespace cefc::agent {
 
@@ -103,6 +104,8 @@ class LockstepDriver final : private Inbox {
   void on_data(unsigned channel);
   /// advance() with a poll of `channels` before each attempt (0: no poll).
   Progress advance_with(unsigned channels);
+  /// Sends s_i(tick) = (pose, v_prev_, out_); false (and kSendFailed) when refused.
+  bool send_state(std::int64_t tick, const core::Pose2& pose);
 
   const core::Scenario& sc_;
   int i_;
@@ -118,6 +121,11 @@ class LockstepDriver final : private Inbox {
   std::int64_t k_ = 0;
   core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
   core::LawOutput out_;                      // step k-1's law output
+  core::RobotBody body_;            // the model of the robot's plant, at step k_
+  bool predicting_ = true;         // the model held so far: states go out one step early
+  bool state_sent_ = false;        // s_i(k_) is out (sent at the end of step k_-1)
+  std::int64_t predicted_states_ = 0;
+  std::int64_t prediction_misses_ = 0;
   std::int64_t pose_nonfinite_ = 0;
   std::int64_t rejected_stops_ = 0;
   bool plant_silent_ = false;

@@ -27,4 +27,24 @@ inline void integrate_robot(PlantKind kind, const SwervePlantParams& params, con
   p = swerve.pose.position();
 }
 
+/// One robot's body as a plant integrates it: the state integrate_robot advances and the
+/// pose a plant reports (plant/ measures it; an agent keeps one as the model of its own
+/// plant, agent/lockstep_driver.hpp). kind: the robot's plant (kIdeal for robot 0).
+/// pose(): the ideal plant reports (p, theta) with theta as it started; the swerve plant
+/// its swerve pose.
+struct RobotBody {
+  PlantKind kind = PlantKind::kIdeal;
+  Vec2 p = Vec2::Zero();
+  double theta = 0.0;
+  SwerveState swerve{};
+
+  RobotBody() = default;
+  RobotBody(PlantKind k, const Pose2& initial)
+      : kind(k), p(initial.position()), theta(initial.theta), swerve{initial, {}} {}
+  Pose2 pose() const { return kind == PlantKind::kSwerve ? swerve.pose : Pose2{p.x(), p.y(), theta}; }
+  void step(const SwervePlantParams& params, const Vec2& v, double dt) {
+    integrate_robot(kind, params, v, dt, p, swerve);
+  }
+};
+
 }  // namespace cefc::core

@@ -259,8 +259,23 @@ TopicBase::TopicBase(const Participant& participant, TypeDescriptor descriptor, 
 
 // ---- Writer ----
 
-WriterBase::WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos) {
-  const dds_entity_t h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
+WriterBase::WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos, Batching batching)
+    : batching_(batching == Batching::kOn) {
+  dds_entity_t h;
+  if (batching_) {
+    // Cyclone 0.10 has no per-writer batching QoS: a writer takes the process-wide
+    // flag (dds_write_set_batch, Internal/WriteBatch) when it is created, so the flag
+    // is on only around this creation (the writers created meanwhile by other threads
+    // of this process would batch too: the mutex serialises ours, and the project
+    // creates its writers before its loops start).
+    static std::mutex mu;
+    const std::lock_guard<std::mutex> lock(mu);
+    dds_write_set_batch(true);
+    h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
+    dds_write_set_batch(false);
+  } else {
+    h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
+  }
   check(h, "create writer on topic \"" + topic.name() + "\"");
   h_ = std::make_shared<const detail::Handle>(h, parent.lifetime(), topic.lifetime());
 }
@@ -283,6 +298,8 @@ LivelinessLostStatus WriterBase::liveliness_lost() const {
   return {s.total_count, s.total_count_change};
 }
 ReturnCode WriterBase::assert_liveliness() const noexcept { return dds_assert_liveliness(handle()); }
+void WriterBase::flush() const noexcept { dds_write_flush(handle()); }
+
 ReturnCode WriterBase::write_raw(const void* sample) const noexcept {
   return dds_write(handle(), sample);
 }

@@ -196,6 +196,11 @@ struct PublicationInfo {
   std::vector<std::string> partitions;      ///< of its publisher or subscriber
 };
 
+/// kOn: the writer's writes wait in its packet until flush(), so several samples for
+/// one reader go out in one datagram (Cyclone's write batching, Internal/WriteBatch,
+/// for this writer only). kOff: every write is sent at once.
+enum class Batching : std::uint8_t { kOff, kOn };
+
 /// Untyped writer operations.
 class WriterBase : public Entity {
  public:
@@ -211,23 +216,32 @@ class WriterBase : public Entity {
   int wait_for_readers(int n, Duration timeout) const;
   /// For MANUAL_BY_* liveliness: asserts this writer is alive.
   ReturnCode assert_liveliness() const noexcept;
+  /// Sends what a batching writer (Batching::kOn) has queued (dds_write_flush); a
+  /// no-op for the others, whose writes are sent at once.
+  void flush() const noexcept;
+  bool batching() const noexcept { return batching_; }
 
  protected:
-  WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos);
+  WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos, Batching batching);
   /// dds_write / dds_write_ts / dds_unregister_instance of one sample of the topic's type.
   ReturnCode write_raw(const void* sample) const noexcept;
   ReturnCode write_raw(const void* sample, Time source_ts) const noexcept;
   ReturnCode unregister_raw(const void* sample) const noexcept;
+
+ private:
+  bool batching_ = false;
 };
 
 template <class T>
 class Writer : public WriterBase {
  public:
-  Writer(const Publisher& publisher, const Topic<T>& topic, const Qos& qos = {})
-      : WriterBase(publisher, topic, qos) {}
+  Writer(const Publisher& publisher, const Topic<T>& topic, const Qos& qos = {},
+         Batching batching = Batching::kOff)
+      : WriterBase(publisher, topic, qos, batching) {}
   /// Writer in the participant's implicit publisher (default partition).
-  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = {})
-      : WriterBase(participant, topic, qos) {}
+  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos = {},
+         Batching batching = Batching::kOff)
+      : WriterBase(participant, topic, qos, batching) {}
 
   /// kRetOk, or the error (e.g. kRetTimeout when reliable and blocked).
   ReturnCode write(const T& sample) const noexcept { return write_raw(&sample); }

@@ -102,10 +102,12 @@ struct TopicTraits<TickData> {
 template <class P>
 class TypedWriter : public WriterBase {
  public:
-  TypedWriter(const Publisher& publisher, const Topic<P>& topic, const Qos& qos = {})
-      : WriterBase(publisher, topic, qos) {}
-  TypedWriter(const Participant& participant, const Topic<P>& topic, const Qos& qos = {})
-      : WriterBase(participant, topic, qos) {}
+  TypedWriter(const Publisher& publisher, const Topic<P>& topic, const Qos& qos = {},
+              Batching batching = Batching::kOff)
+      : WriterBase(publisher, topic, qos, batching) {}
+  TypedWriter(const Participant& participant, const Topic<P>& topic, const Qos& qos = {},
+              Batching batching = Batching::kOff)
+      : WriterBase(participant, topic, qos, batching) {}
   /// kRetOk or the error; never throws.
   ReturnCode write(const P& sample) const noexcept;
 };

@@ -2,17 +2,33 @@
 
 namespace cefc::plant::detail {
 
-// Step k starts: poses and s_0(k). No per-step tick: the pose carries k (a reliable tick
-// to every agent each step cost a datagram, an ACKNACK and a wake-up per agent); the tick
-// writer sends only the stop tick (run()).
+// Step k starts: the poses of step k, then robot 0's states ahead (publish_state0_ahead;
+// the agents send theirs one step early too, agent/lockstep_driver.hpp), so a step is
+// one round trip: poses out, commands in. No per-step tick: the pose carries k (a
+// reliable tick to every agent each step cost a datagram, an ACKNACK and a wake-up per
+// agent); the tick writer sends only the stop tick (run()).
 void Plant::begin_step() {
   ls_.t0 = dds::monotonic_ns();
   prof_.last_stamp = prof_.last_take = 0;
   expected_tick_ = ls_.k;
-  publish(ls_.k, ls_.v0_prev, ls_.k);
+  publish(ls_.k);
   v_[0] = ref_.velocity(core::step_time(ls_.k, sc_.dt));
+  publish_state0_ahead();
   prof_.publish.add(dds::monotonic_ns() - ls_.t0);
   ls_.deadline = Clock::now() + std::chrono::milliseconds(opt_.command_timeout_ms);
+}
+
+void Plant::publish_state0_ahead() {
+  const std::int64_t k = ls_.k;
+  if (k == 0) publish_state0(0, pose_of(0), Vec2::Zero());
+  if (k % kState0Ahead != 0) return;
+  core::RobotBody body(core::PlantKind::kIdeal, pose_of(0));  // integrate()'s robot 0
+  const std::int64_t last = std::min(k + kState0Ahead, ls_.steps - 1);
+  for (std::int64_t j = k; j < last; ++j) {
+    const Vec2 v = ref_.velocity(core::step_time(j, sc_.dt));  // v_[0] of step j
+    body.step(sc_.swerve, v, sc_.dt);
+    publish_state0(j + 1, body.pose(), v, /*flush=*/j + 1 == last);
+  }
 }
 
 // Takes the commands; while every served agent's command of step k is in: apply them,
@@ -32,7 +48,6 @@ void Plant::advance_lockstep() {
     pending_.erase(pending_.begin(), pending_.upper_bound(ls_.k));
     if (csv_ && every > 0 && ls_.k % every == 0) record0(core::step_time(ls_.k, sc_.dt));
     integrate(sc_.dt);
-    ls_.v0_prev = v_[0];
     steps_ = ls_.k + 1;
     prof_.step.add(dds::monotonic_ns() - ls_.t0);
     if (++ls_.k >= ls_.steps) {
@@ -110,7 +125,8 @@ int Plant::run_realtime() {
     const std::int64_t c = j / ratio;
     // No periodic tick in realtime (the poses carry the plant step; a reliable tick to
     // every agent each period cost a datagram and an ACKNACK per agent): only the stop tick.
-    publish(j, v0_prev, control_tick ? c : -1);
+    publish(j);
+    if (control_tick) publish_state0(c, pose_of(0), v0_prev);
     v_[0] = ref_.velocity(t);
     if (csv_ && control_tick && every > 0 && c % every == 0) record0(t);
     apply_watchdog();

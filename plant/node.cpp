@@ -53,7 +53,9 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
   }
   if (serves0_) {
     state0_pub_.emplace(participant_, std::vector<std::string>{dds::robot_partition(0)});
-    state0_writer_.emplace(*state0_pub_, topics_.state, state_qos());
+    // Batching: lockstep sends robot 0's states kState0Ahead steps ahead in one datagram
+    // (begin_step); every other write is flushed at once.
+    state0_writer_.emplace(*state0_pub_, topics_.state, state_qos(), dds::Batching::kOn);
   }
   cmd_cond_.emplace(cmd_reader_);
   waitset_.emplace(participant_);
@@ -160,7 +162,7 @@ void Plant::drain_commands() {
   }
 }
 
-void Plant::publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick) {
+void Plant::publish(std::int64_t k) {
   const std::int64_t now = dds::monotonic_ns();
   pose_pub_ns_[static_cast<std::size_t>(k) % pose_pub_ns_.size()] = {k, now};
   if (opt_.mode == Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
@@ -174,15 +176,18 @@ void Plant::publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick
     pd.v = v_[r];
     pose_writers_[j].write(pd);
   }
-  if (serves0_ && state_tick >= 0) {
-    dds::RobotStateData s;
-    s.robot_id = 0;
-    s.tick = state_tick;
-    s.stamp_ns = now;
-    s.pose = pose_of(0);
-    s.v = v0_prev;
-    state0_writer_->write(s);
-  }
+}
+
+void Plant::publish_state0(std::int64_t tick, const core::Pose2& pose, const Vec2& v_prev, bool flush) {
+  if (!serves0_) return;
+  dds::RobotStateData s;
+  s.robot_id = 0;
+  s.tick = tick;
+  s.stamp_ns = dds::monotonic_ns();
+  s.pose = pose;
+  s.v = v_prev;
+  state0_writer_->write(s);
+  if (flush) state0_writer_->flush();
 }
 
 }  // namespace cefc::plant::detail

@@ -134,7 +134,16 @@ class Plant {
     if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_.add(now - c.stamp_ns);
   }
 
-  void publish(std::int64_t k, const Vec2& v0_prev, std::int64_t state_tick);
+  // The served robots' poses of plant step k.
+  void publish(std::int64_t k);
+  // s_0(tick) = (p_0(tick), v_0(tick-1)), when this plant serves robot 0; sent at once
+  // when `flush`, else with the next flushed one (its writer batches).
+  void publish_state0(std::int64_t tick, const core::Pose2& pose, const Vec2& v_prev, bool flush = true);
+  // Lockstep: robot 0 is the reference, so its states are known in advance: at step k
+  // (k a multiple of kState0Ahead) s_0(k+1) .. s_0(k+kState0Ahead) (up to the last step)
+  // go out in one datagram, integrated as integrate() will; s_0(0) at step 0.
+  static constexpr std::int64_t kState0Ahead = 8;
+  void publish_state0_ahead();
 
   core::Pose2 pose_of(std::size_t r) const {
     if (sc_.plant == core::PlantKind::kSwerve && r > 0) return swerve_[r].pose;
@@ -231,7 +240,6 @@ class Plant {
   // above between run_lockstep's thread and the command listener.
   struct LockstepState {
     std::int64_t k = 0, steps = 0;
-    Vec2 v0_prev = Vec2::Zero();  // v_0(k-1), v_0(-1) = 0
     std::int64_t t0 = 0;          // step k began [ns]
     Clock::time_point deadline;   // step k's command timeout
     bool driven = false, done = false;

@@ -107,9 +107,127 @@ TEST(LockstepDriver, PaperScenarioEqualsSimulatorBitForBit) {
   sc.duration = 25.0;
   SimRows sim_rows;
   sim::simulate(sc, &sim_rows);
-  const auto rows = run_lockstep(sc);
+  std::vector<Summary> sums;
+  const auto rows = run_lockstep(sc, &sums);
   ASSERT_EQ(rows.size(), static_cast<size_t>(2 * sc.steps()));
   expect_same_rows(rows, sim_rows.rows);
+  // Every state after s_i(0) went out one step early, with the pose the plant then gave.
+  for (const auto& s : sums) {
+    EXPECT_EQ(s.predicted_states, sc.steps()) << "robot " << s.robot;
+    EXPECT_EQ(s.prediction_misses, 0) << "robot " << s.robot;
+  }
+}
+
+// Plays robot 2 and the plant around one LockstepDriver (robot 1) and records what
+// robot 1 sends to its follower.
+struct StateSpy final : Inbox {
+  std::vector<StateSample> states;
+  void on_pose(const PoseSample&) override {}
+  void on_state(const StateSample& s) override { states.push_back(s); }
+  void on_writer_lost(int, const char*, std::uint64_t) override {}
+  void on_stop(std::uint64_t) override {}
+};
+
+// s_1(k+1) goes out at the end of step k with p_1(k) + dt v_1(k), before the plant's
+// pose k+1. The plant then applies robot 1's command of step 3 as zero (as a plant that
+// clamped or replaced it): pose 4 is not the model's, which is counted (one
+// kPredictionMiss), and from then on robot 1's states carry the measured poses, sent
+// after them.
+TEST(LockstepDriver, StatesGoOutOneStepEarlyUntilThePlantIsNotTheModel) {
+  const core::Scenario sc;  // the paper's: robots 1 and 2
+  InMemoryBus bus(sc.n());
+  auto e1 = bus.connect(1);
+  auto e2 = bus.connect(2);
+  MemorySink sink;
+  LockstepDriver d(sc, 1, *e1, sink);
+  StateSpy spy;
+  core::Pose2 p1 = sc.robots[1];
+  std::vector<CommandSample> cmds;
+  for (std::int64_t k = 0; k < 8; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = sc.robots[0];
+    bus.publish_state(s0);
+    StateSample s2;
+    s2.robot_id = 2;
+    s2.tick = k;
+    s2.pose = sc.robots[2];
+    bus.publish_state(s2);
+    bus.publish_pose({1, k, 0, p1});
+    spy.states.clear();
+    EXPECT_EQ(d.advance(), LockstepDriver::Progress::kStepped) << "step " << k;
+    e2->poll(spy, kStates);
+    cmds.clear();
+    bus.take_commands(cmds);
+    ASSERT_EQ(cmds.size(), 1u);
+    const core::Vec2 v = k == 3 ? core::Vec2::Zero() : cmds[0].v_world;  // the plant's
+    const core::Pose2 model{p1.x + sc.dt * cmds[0].v_world.x(), p1.y + sc.dt * cmds[0].v_world.y(), p1.theta};
+    const core::Pose2 measured = p1;
+    p1.x += sc.dt * v.x();
+    p1.y += sc.dt * v.y();
+    // What robot 2 got during step k: s_1(k) on pose k (step 0; and step 5, after the
+    // miss at 4), then s_1(k+1) early (steps 0-3).
+    std::vector<std::int64_t> ticks;
+    for (const auto& s : spy.states) ticks.push_back(s.tick);
+    if (k <= 3) {
+      const std::vector<std::int64_t> want = k == 0 ? std::vector<std::int64_t>{0, 1} : std::vector<std::int64_t>{k + 1};
+      ASSERT_EQ(ticks, want) << "step " << k;
+      const StateSample& early = spy.states.back();
+      EXPECT_EQ(early.pose.x, model.x);
+      EXPECT_EQ(early.pose.y, model.y);
+      EXPECT_EQ(early.v, cmds[0].v_world);
+    } else if (k == 4) {
+      EXPECT_TRUE(ticks.empty()) << "a state after the miss went out early";
+    } else {
+      ASSERT_EQ(ticks, std::vector<std::int64_t>{k}) << "step " << k;
+      EXPECT_EQ(spy.states[0].pose.x, measured.x);  // the plant's pose k
+      EXPECT_EQ(spy.states[0].pose.y, measured.y);
+    }
+  }
+  const Summary s = d.summary();
+  EXPECT_EQ(s.predicted_states, 4);  // ticks 1-4
+  EXPECT_EQ(s.prediction_misses, 1);
+  int misses = 0;
+  for (const auto& e : sink.events) {
+    if (e.kind == EventKind::kPredictionMiss) {
+      ++misses;
+      EXPECT_EQ(e.a, 4);
+    }
+  }
+  EXPECT_EQ(misses, 1);
+}
+
+// A plant that starts its robot elsewhere than the scenario: no state goes out early.
+TEST(LockstepDriver, APlantThatStartsElsewhereGetsNoEarlyStates) {
+  const core::Scenario sc;
+  InMemoryBus bus(sc.n());
+  auto e1 = bus.connect(1);
+  MemorySink sink;
+  LockstepDriver d(sc, 1, *e1, sink);
+  core::Pose2 p1 = sc.robots[1];
+  p1.x += 0.5;
+  for (std::int64_t k = 0; k < 3; ++k) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = k;
+    s0.pose = sc.robots[0];
+    bus.publish_state(s0);
+    StateSample s2;
+    s2.robot_id = 2;
+    s2.tick = k;
+    s2.pose = sc.robots[2];
+    bus.publish_state(s2);
+    bus.publish_pose({1, k, 0, p1});
+    EXPECT_EQ(d.advance(), LockstepDriver::Progress::kStepped);
+    std::vector<CommandSample> cmds;
+    bus.take_commands(cmds);
+    ASSERT_EQ(cmds.size(), 1u);
+    p1.x += sc.dt * cmds[0].v_world.x();
+    p1.y += sc.dt * cmds[0].v_world.y();
+  }
+  EXPECT_EQ(d.summary().predicted_states, 0);
+  EXPECT_EQ(d.summary().prediction_misses, 0);
 }
 
 TEST(LockstepDriver, ThreeRobotsWithAnImpairedNetworkEqualSimulatorBitForBit) {

@@ -198,9 +198,10 @@ TEST(StopTick, ForeignStopIsIgnoredInLockstepAndRealtime) {
   }
 }
 
-// Two lockstep robots of the paper's scenario on the in-memory bus, and the plant's
+// Two lockstep robots of the paper's scenario on the in-memory bus, and an ideal plant's
 // part of steps 0..steps-1 (robot 0's state, each robot's pose; robot 2's pose only up
-// to step last_pose2), each driver advancing until it used what came.
+// to step last_pose2), each driver advancing until it used what came; the commands are
+// integrated by eq. (5) (so each agent's model of its plant holds) and kept in `cmds`.
 struct TwoRobotLockstep {
   const core::Scenario sc;  // 2 robots
   InMemoryBus bus{sc.n()};
@@ -208,6 +209,8 @@ struct TwoRobotLockstep {
   MemorySink s1, s2;
   LockstepDriver d1{sc, 1, *e1, s1};
   LockstepDriver d2{sc, 2, *e2, s2};
+  std::vector<core::Pose2> pose = sc.robots;
+  std::vector<CommandSample> cmds;
 
   void serve_steps(std::int64_t steps, std::int64_t last_pose2) {
     for (std::int64_t k = 0; k < steps; ++k) {
@@ -216,11 +219,18 @@ struct TwoRobotLockstep {
       s0.tick = k;
       s0.pose = sc.robots[0];
       bus.publish_state(s0);
-      bus.publish_pose({1, k, 0, sc.robots[1]});
-      if (k <= last_pose2) bus.publish_pose({2, k, 0, sc.robots[2]});
+      bus.publish_pose({1, k, 0, pose[1]});
+      if (k <= last_pose2) bus.publish_pose({2, k, 0, pose[2]});
       for (int j = 0; j < 4; ++j) {
         d1.advance();
         d2.advance();
+      }
+      const std::size_t first = cmds.size();
+      bus.take_commands(cmds);
+      for (std::size_t c = first; c < cmds.size(); ++c) {
+        auto& p = pose[static_cast<std::size_t>(cmds[c].robot_id)];
+        p.x += sc.dt * cmds[c].v_world.x();
+        p.y += sc.dt * cmds[c].v_world.y();
       }
     }
   }
@@ -234,8 +244,7 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
   MemorySink& s1 = f.s1;
   f.serve_steps(3, /*last_pose2=*/2);
   ASSERT_EQ(d1.step(), 3);
-  std::vector<CommandSample> cmds;
-  bus.take_commands(cmds);
+  std::vector<CommandSample> cmds = f.cmds;
   ASSERT_EQ(cmds.size(), 6u);
   double moving = 0.0;  // robot 1 moves at first
   for (const auto& c : cmds) moving = std::max(moving, c.robot_id == 1 ? c.v_world.norm() : 0.0);
@@ -261,28 +270,50 @@ TEST(PlantSilence, LockstepAgentStopsItsRobotAndEndsNonZero) {
   EXPECT_EQ(s1.events.back().b, 200);
 }
 
-// The plant stops in the middle of step 1: robot 1's pose and robot 0's state are out,
-// robot 2's pose is not, so robot 2's state of step 1 never comes. Robot 1 is stopped at
-// the plant-silence bound too (not only at the step timeout or the plant's lease).
+// The plant stops in the middle of step 0: robot 1's pose and robot 0's state are out,
+// robot 2's pose is not, so robot 2's state of step 0 (sent on its pose; later states go
+// out one step early, LockstepDriver) never comes. Robot 1 is stopped at the
+// plant-silence bound (not only at the step timeout or the plant's lease).
 TEST(PlantSilence, LockstepAgentStopsWhenThePlantStopsMidStep) {
   TwoRobotLockstep f;
   InMemoryBus& bus = f.bus;
   LockstepDriver& d1 = f.d1;
-  f.serve_steps(2, /*last_pose2=*/0);  // step 1: the plant dies after robot 1's pose
-  ASSERT_EQ(d1.step(), 1);
+  f.serve_steps(1, /*last_pose2=*/-1);  // step 0: the plant dies after robot 1's pose
+  ASSERT_EQ(d1.step(), 0);
   ASSERT_TRUE(d1.waiting_for_neighbours());
-  std::vector<CommandSample> cmds;
-  bus.take_commands(cmds);
-  cmds.clear();
+  ASSERT_TRUE(f.cmds.empty());
   std::atomic<bool> stop{false};
   const RunEnd end = d1.run(stop, milliseconds(3000), milliseconds(200));
   EXPECT_EQ(end, RunEnd::kPlantSilent) << "robot 1 waited for its neighbour until the step timeout";
+  std::vector<CommandSample> cmds;
   bus.take_commands(cmds);
   ASSERT_EQ(cmds.size(), 1u);
-  EXPECT_EQ(cmds[0].tick, 1);
+  EXPECT_EQ(cmds[0].tick, 0);
   EXPECT_EQ(cmds[0].v_world, core::Vec2::Zero());
   EXPECT_TRUE(d1.summary().plant_silent);
   EXPECT_EQ(d1.summary().plant_silent_ms, 200);
+}
+
+// After step 0 a robot's state of step k goes out with its command of step k-1, before
+// the plant's pose k: a plant that dies after robot 1's pose of step 1 still lets robot
+// 1 finish step 1 (robot 2's state of step 1 is in); robot 1 is then stopped waiting for
+// pose 2, with a zero command of tick 2.
+TEST(PlantSilence, LockstepNeighbourStateIsOutBeforeThePlantsPose) {
+  TwoRobotLockstep f;
+  LockstepDriver& d1 = f.d1;
+  f.serve_steps(2, /*last_pose2=*/0);
+  EXPECT_EQ(d1.step(), 2);
+  EXPECT_FALSE(d1.waiting_for_neighbours());
+  EXPECT_EQ(f.d2.step(), 1);
+  EXPECT_EQ(d1.summary().prediction_misses, 0);
+  EXPECT_EQ(d1.summary().predicted_states, 2);
+  std::atomic<bool> stop{false};
+  EXPECT_EQ(d1.run(stop, milliseconds(3000), milliseconds(200)), RunEnd::kPlantSilent);
+  std::vector<CommandSample> cmds;
+  f.bus.take_commands(cmds);
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_EQ(cmds[0].tick, 2);
+  EXPECT_EQ(cmds[0].v_world, core::Vec2::Zero());
 }
 
 struct SteppingClock final : Clock {
