@@ -126,6 +126,7 @@ void FileSink::on_summary(const Summary& s) {
                        {"nonfinite_poses", s.pose_nonfinite},
                        {"plant_silent", s.plant_silent ? 1 : 0}};
   if (s.plant_silent) ev["plant_silent_bound_ms"] = s.plant_silent_ms;
+  if (!rt) ev["prediction_misses"] = s.prediction_misses;  // a fault: the plant moved otherwise
   j["events"] = ev;
   nlohmann::json links = nlohmann::json::object();
   for (const auto& l : s.links) {
@@ -144,10 +145,7 @@ void FileSink::on_summary(const Summary& s) {
   j["foreign_samples"] = s.foreign_samples;
   j["missed_periods"] = s.missed_periods;
   j["periods_without_pose"] = s.periods_without_pose;
-  if (!rt) {
-    j["predicted_states"] = s.predicted_states;
-    j["prediction_misses"] = s.prediction_misses;
-  }
+  if (!rt) j["predicted_states"] = s.predicted_states;
   if (rt) {
     j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns.percentiles());
     j["pose_triggered_periods"] = s.pose_triggered;

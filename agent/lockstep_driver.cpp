@@ -124,8 +124,9 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
     have_pose_ = false;
     ++k_;
     // (5) s_i(k+1) at once, with the pose the plant will report for it (the model of
-    // its own plant), so the neighbours need not wait for it after pose k+1.
-    if (predicting_) {
+    // its own plant), so the neighbours need not wait for it after pose k+1; none after
+    // the scenario's last step (should the plant run on, it goes out on the pose).
+    if (predicting_ && k_ < sc_.steps()) {
       body_.step(sc_.swerve, v_prev_, sc_.dt);
       if (!send_state(k_, body_.pose())) return Progress::kFailed;
       state_sent_ = true;

@@ -1,11 +1,21 @@
 // LockstepDriver: robot i's lockstep control loop over a Transport (docs/design.md, "One lockstep step k").
-// On its pose of tick k the robot sends s_i(k) = (p_i(k), v_i(k-1)) with v_i(-1) = 0 and
-// the law diagnostics of step k-1, waits for s_{i-1}(k) and s_{i+1}(k) (later ticks are
-// buffered by the NeighbourTracker: a neighbour may be one step ahead), takes them
-// (through the scenario's sample-level network, the simulator's receive path), runs the
-// ChainFollower step, sends CommandSample(k, v_i(k)) and records row k every
-// record_every steps (t = k dt). The arithmetic is sim::Simulator's: the rows equal
-// `cefc sim`'s bit for bit.
+// Step k: take the pose of tick k, wait for s_{i-1}(k) and s_{i+1}(k) (later ticks are
+// buffered by the NeighbourTracker: a neighbour may be ahead), take them (through the
+// scenario's sample-level network, the simulator's receive path), run the ChainFollower
+// step, send CommandSample(k, v_i(k)) and record row k every record_every steps
+// (t = k dt). The arithmetic is sim::Simulator's: the rows equal `cefc sim`'s bit for bit.
+// States: s_i(k) = (p_i(k), v_i(k-1)) with v_i(-1) = 0 and the law diagnostics of step
+// k-1. s_i(0) is sent on pose 0. s_i(k+1), k+1 < the scenario's steps, is sent right
+// after the command of step k, its
+// pose from the model of the robot's own plant (core::RobotBody from the scenario's
+// initial pose, stepped with each command sent: the plant's integration, so it equals the
+// plant's pose bit for bit while the plant applies the commands as sent); so a step needs
+// one round trip with the plant, not a third hop for the states. Each pose k is checked
+// against the model: when it differs (the plant clamped or replaced a command, or runs
+// another scenario) the miss is counted (Summary::prediction_misses, kPredictionMiss; the
+// neighbours used the model's p_i(k) at step k) and every later state is sent on its
+// pose, with the pose measured. A pose 0 that is not the scenario's: no early state at
+// all.
 //
 // advance() never blocks: it takes what arrived and steps as far as it can (a caller may
 // drive several robots from one thread). run() steps on the transport's receive thread

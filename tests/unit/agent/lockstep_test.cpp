@@ -111,9 +111,10 @@ TEST(LockstepDriver, PaperScenarioEqualsSimulatorBitForBit) {
   const auto rows = run_lockstep(sc, &sums);
   ASSERT_EQ(rows.size(), static_cast<size_t>(2 * sc.steps()));
   expect_same_rows(rows, sim_rows.rows);
-  // Every state after s_i(0) went out one step early, with the pose the plant then gave.
+  // Every state after s_i(0) went out one step early, with the pose the plant then gave
+  // (none after the last step).
   for (const auto& s : sums) {
-    EXPECT_EQ(s.predicted_states, sc.steps()) << "robot " << s.robot;
+    EXPECT_EQ(s.predicted_states, sc.steps() - 1) << "robot " << s.robot;
     EXPECT_EQ(s.prediction_misses, 0) << "robot " << s.robot;
   }
 }
