@@ -99,3 +99,11 @@ cefc_process_test(security_test 180
 # kill -9 of `cefc run`, kill -9 of the plant (domains 44-47).
 cefc_process_test(agent_safety_test 300 SOURCES agent_safety_test.cpp
                   LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
+
+# The lockstep step's datagram budget, counted in a network namespace of its own (root;
+# else skipped): a step is one round trip with the plant (docs/design.md).
+add_test(NAME lockstep_datagram_budget
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_datagrams_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(lockstep_datagram_budget PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                     TIMEOUT 180
+                     REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>")
