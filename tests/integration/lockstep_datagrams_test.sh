@@ -7,7 +7,7 @@
 # discovery; the protocol with states sent after the pose (a third hop) took 7.0.
 # Asserts: fewer than 6.5 datagrams per step received, every agent sent its states early
 # (predicted_states = steps - 1, no prediction miss) and the trajectory equals
-# `cefc sim`'s. Root only (network namespaces), else skipped (77).
+# `cefc sim`'s; the same with the swerve plant (20 s). Root only (network namespaces), else skipped (77).
 #   lockstep_datagrams_test.sh BUILD_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -40,5 +40,17 @@ for i in 1 2; do
   [ "$miss" = 0 ] || { echo "FAIL: agent $i: $miss prediction misses"; fail=1; }
 done
 cmp -s "$tmp/sim/trajectory.csv" "$tmp/run/trajectory.csv" || { echo "FAIL: trajectory differs from cefc sim"; fail=1; }
+# The swerve plant: the agents' models (core::RobotBody with its wheels) hold as well.
+sw=(--set plant.model=swerve --set time.duration=20)
+"$build/tools/cefc" sim "$repo/scenarios/paper.yaml" "${sw[@]}" --out "$tmp/swsim" --no-figures -q
+CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
+  timeout 120 ip netns exec "$ns" "$build/tools/cefc" run "$repo/scenarios/paper.yaml" "${sw[@]}" \
+  --out "$tmp/swrun" --mode lockstep --domain 7 --no-figures -q
+for i in 1 2; do
+  r=$(jq -r '"\(.predicted_states) \(.events.prediction_misses)"' "$tmp/swrun/agent_$i.json")
+  echo "swerve agent $i: predicted_states, prediction_misses = $r"
+  [ "$r" = "1999 0" ] || { echo "FAIL: swerve agent $i: $r, expected 1999 0"; fail=1; }
+done
+cmp -s "$tmp/swsim/trajectory.csv" "$tmp/swrun/trajectory.csv" || { echo "FAIL: swerve trajectory differs from cefc sim"; fail=1; }
 [ "$fail" = 0 ] && echo "PASS"
 exit "$fail"
