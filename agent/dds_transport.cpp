@@ -16,6 +16,10 @@ static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
 
 namespace {
 
+// Samples per take: a step brings one or two per reader; a full batch takes again. Small,
+// because the buffers are built (zeroed) on every poll.
+constexpr std::size_t kTakeBatch = 8;
+
 std::vector<std::string> neighbour_partitions(int i, int n) {
   std::vector<std::string> p{dds::robot_partition(i - 1)};
   if (i < n) p.push_back(dds::robot_partition(i + 1));
@@ -65,8 +69,8 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
 }
 
 void DdsTransport::poll_states(Inbox& in) {
-  std::array<dds::RobotStateData, dds::kMaxBatch> buf;
-  std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+  std::array<dds::RobotStateData, kTakeBatch> buf;
+  std::array<dds::SampleInfo, kTakeBatch> infos;
   for (;;) {
     const dds::ReturnCode m = state_reader_.take(buf, infos);
     if (m <= 0) break;
@@ -94,7 +98,7 @@ void DdsTransport::poll_states(Inbox& in) {
       s.partition = partition_of(s.writer, s.robot_id);
       in.on_state(s);
     }
-    if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;  // drained: no empty take
+    if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;  // drained: no empty take
   }
 }
 
@@ -169,8 +173,8 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
     check_unmatched(in);
   }
   if (channels & kPoses) {
-    std::array<dds::PoseData, dds::kMaxBatch> buf;
-    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    std::array<dds::PoseData, kTakeBatch> buf;
+    std::array<dds::SampleInfo, kTakeBatch> infos;
     for (;;) {
       const dds::ReturnCode m = pose_reader_.take(buf, infos);
       if (m <= 0) break;
@@ -179,12 +183,12 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
         if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
         in.on_pose(PoseSample{p.robot_id, p.tick, p.stamp_ns, p.pose});
       }
-      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
+      if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;
     }
   }
   if (channels & kControl) {
-    std::array<dds::TickData, dds::kMaxBatch> buf;
-    std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+    std::array<dds::TickData, kTakeBatch> buf;
+    std::array<dds::SampleInfo, kTakeBatch> infos;
     for (;;) {
       const dds::ReturnCode m = tick_reader_.take(buf, infos);
       if (m <= 0) break;
@@ -194,7 +198,7 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
           in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
         }
       }
-      if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) break;
+      if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;
     }
   }
 }

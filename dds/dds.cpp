@@ -133,7 +133,7 @@ SampleInfo from_c(const dds_sample_info_t& c) noexcept {
 // take/read with the C sample infos converted into `infos`.
 dds_return_t take_or_read(dds_entity_t reader, void** ptrs, SampleInfo* infos, std::size_t n,
                           std::uint32_t mask, bool take) noexcept {
-  std::array<dds_sample_info_t, kMaxBatch> c{};
+  std::array<dds_sample_info_t, kMaxBatch> c;  // filled by Cyclone (rc of them): no zeroing per take
   const auto max = static_cast<uint32_t>(n);
   const dds_return_t rc = take ? dds_take_mask(reader, ptrs, c.data(), n, max, mask)
                                : dds_read_mask(reader, ptrs, c.data(), n, max, mask);

@@ -2,6 +2,11 @@
 
 namespace cefc::plant::detail {
 
+namespace {
+// Commands per take: a step brings one per served robot; a full batch takes again.
+constexpr std::size_t kTakeBatch = 8;
+}  // namespace
+
 std::string join(const std::vector<int>& v) {
   std::string s;
   for (int x : v) {
@@ -118,8 +123,8 @@ int Plant::wait_start() {
 
 // Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
 void Plant::drain_commands() {
-  std::array<dds::CommandData, dds::kMaxBatch> buf;
-  std::array<dds::SampleInfo, dds::kMaxBatch> infos;
+  std::array<dds::CommandData, kTakeBatch> buf;
+  std::array<dds::SampleInfo, kTakeBatch> infos;
   for (;;) {
     const dds::ReturnCode m = cmd_reader_.take(buf, infos);
     if (m <= 0) return;
@@ -158,7 +163,7 @@ void Plant::drain_commands() {
         v_[r] = v;
       }
     }
-    if (m < static_cast<dds::ReturnCode>(dds::kMaxBatch)) return;  // drained: no empty take
+    if (m < static_cast<dds::ReturnCode>(kTakeBatch)) return;  // drained: no empty take
   }
 }
 
