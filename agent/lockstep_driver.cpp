@@ -105,7 +105,7 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
     if (!tracker_.has_tick(k_)) return stop_signal_ ? Progress::kStopped : Progress::kWaiting;
     tracker_.take_lockstep(k_);
     const FollowerOutput& r = follower_.step(pose_.pose.position(), tracker_, k_);
-    // (4) the command, then the record
+    // (4) the command
     CommandSample c;
     c.robot_id = i_;
     c.tick = k_;
@@ -115,14 +115,10 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
       sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "command"});
       return Progress::kFailed;
     }
-    const int every = sc_.record_every;
-    if (every > 0 && k_ % every == 0) {
-      sink_.on_row(Row{core::step_time(k_, sc_.dt), i_, pose_.pose, r.v_world, r.law});
-    }
     v_prev_ = r.v_world;
     out_ = r.law;
     have_pose_ = false;
-    ++k_;
+    const std::int64_t k = k_++;
     // (5) s_i(k+1) at once, with the pose the plant will report for it (the model of
     // its own plant), so the neighbours need not wait for it after pose k+1; none after
     // the scenario's last step (should the plant run on, it goes out on the pose).
@@ -131,6 +127,11 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
       if (!send_state(k_, body_.pose())) return Progress::kFailed;
       state_sent_ = true;
       ++predicted_states_;
+    }
+    // (6) the record, after what the others wait for
+    const int every = sc_.record_every;
+    if (every > 0 && k % every == 0) {
+      sink_.on_row(Row{core::step_time(k, sc_.dt), i_, pose_.pose, r.v_world, r.law});
     }
     return Progress::kStepped;
   }

@@ -46,19 +46,26 @@ void Plant::advance_lockstep() {
     }
     for (const auto& [r, v] : it->second) v_[static_cast<std::size_t>(r)] = v;
     pending_.erase(pending_.begin(), pending_.upper_bound(ls_.k));
-    if (csv_ && every > 0 && ls_.k % every == 0) record0(core::step_time(ls_.k, sc_.dt));
+    // Robot 0's row of step k, written once step k + 1 is out (off the step's path).
+    const bool record = csv_ && every > 0 && ls_.k % every == 0;
+    const double t = core::step_time(ls_.k, sc_.dt);
+    const core::Pose2 pose0 = pose_of(0);
+    const Vec2 v0 = v_[0];
     integrate(sc_.dt);
     steps_ = ls_.k + 1;
     prof_.step.add(dds::monotonic_ns() - ls_.t0);
-    if (++ls_.k >= ls_.steps) {
+    const bool last = ++ls_.k >= ls_.steps;
+    const bool stop = !last && runtime::stop_requested();  // SIGTERM/SIGINT: no new step
+    if (!last && !stop) begin_step();
+    if (record) record0(t, pose0, v0);
+    if (last) {
       ls_.done = true;
       return;
     }
-    if (runtime::stop_requested()) {  // SIGTERM/SIGINT: no new step; run_lockstep returns
+    if (stop) {  // run_lockstep returns
       step_cv_.notify_one();
       return;
     }
-    begin_step();
     drain_commands();  // commands may be waiting already (an embedding's instant agents)
   }
 }
@@ -128,7 +135,7 @@ int Plant::run_realtime() {
     publish(j);
     if (control_tick) publish_state0(c, pose_of(0), v0_prev);
     v_[0] = ref_.velocity(t);
-    if (csv_ && control_tick && every > 0 && c % every == 0) record0(t);
+    if (csv_ && control_tick && every > 0 && c % every == 0) record0(t, pose_of(0), v_[0]);
     apply_watchdog();
     integrate(dt);
     if (control_tick) v0_prev = v_[0];

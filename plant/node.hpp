@@ -160,8 +160,8 @@ class Plant {
     }
   }
 
-  void record0(double t) {
-    csv_->write_row(t, 0, pose_of(0), v_[0], core::LawOutput{});
+  void record0(double t, const core::Pose2& pose, const Vec2& v) {
+    csv_->write_row(t, 0, pose, v, core::LawOutput{});
     if (Clock::now() - last_flush_ >= std::chrono::milliseconds(100)) {
       csv_->flush();
       last_flush_ = Clock::now();
