@@ -129,6 +129,19 @@ struct StateSpy final : Inbox {
   void on_stop(std::uint64_t) override {}
 };
 
+// Robot 1's step k on the bus: robot 0's and robot 2's states (at rest) and robot 1's
+// pose p1.
+void serve_robot1(InMemoryBus& bus, const core::Scenario& sc, std::int64_t k, const core::Pose2& p1) {
+  for (int j : {0, 2}) {
+    StateSample s;
+    s.robot_id = j;
+    s.tick = k;
+    s.pose = sc.robots[static_cast<std::size_t>(j)];
+    bus.publish_state(s);
+  }
+  bus.publish_pose({1, k, 0, p1});
+}
+
 // s_1(k+1) goes out at the end of step k with p_1(k) + dt v_1(k), before the plant's
 // pose k+1. The plant then applies robot 1's command of step 3 as zero (as a plant that
 // clamped or replaced it): pose 4 is not the model's, which is counted (one
@@ -145,17 +158,7 @@ TEST(LockstepDriver, StatesGoOutOneStepEarlyUntilThePlantIsNotTheModel) {
   core::Pose2 p1 = sc.robots[1];
   std::vector<CommandSample> cmds;
   for (std::int64_t k = 0; k < 8; ++k) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = k;
-    s0.pose = sc.robots[0];
-    bus.publish_state(s0);
-    StateSample s2;
-    s2.robot_id = 2;
-    s2.tick = k;
-    s2.pose = sc.robots[2];
-    bus.publish_state(s2);
-    bus.publish_pose({1, k, 0, p1});
+    serve_robot1(bus, sc, k, p1);
     spy.states.clear();
     EXPECT_EQ(d.advance(), LockstepDriver::Progress::kStepped) << "step " << k;
     e2->poll(spy, kStates);
@@ -209,17 +212,7 @@ TEST(LockstepDriver, APlantThatStartsElsewhereGetsNoEarlyStates) {
   core::Pose2 p1 = sc.robots[1];
   p1.x += 0.5;
   for (std::int64_t k = 0; k < 3; ++k) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = k;
-    s0.pose = sc.robots[0];
-    bus.publish_state(s0);
-    StateSample s2;
-    s2.robot_id = 2;
-    s2.tick = k;
-    s2.pose = sc.robots[2];
-    bus.publish_state(s2);
-    bus.publish_pose({1, k, 0, p1});
+    serve_robot1(bus, sc, k, p1);
     EXPECT_EQ(d.advance(), LockstepDriver::Progress::kStepped);
     std::vector<CommandSample> cmds;
     bus.take_commands(cmds);
