@@ -141,8 +141,10 @@ class Plant {
   void publish_state0(std::int64_t tick, const core::Pose2& pose, const Vec2& v_prev, bool flush = true);
   // Lockstep: robot 0 is the reference, so its states are known in advance: at step k
   // (k a multiple of kState0Ahead) s_0(k+1) .. s_0(k+kState0Ahead) (up to the last step)
-  // go out in one datagram, integrated as integrate() will; s_0(0) at step 0.
-  static constexpr std::int64_t kState0Ahead = 8;
+  // go out in one datagram, integrated as integrate() will; s_0(0) at step 0. 6 states
+  // make a datagram of about 1.2 kB, within a 1500-byte MTU (8 made 1588 B: IP fragments
+  // on a multi-host run).
+  static constexpr std::int64_t kState0Ahead = 6;
   void publish_state0_ahead();
 
   core::Pose2 pose_of(std::size_t r) const {

@@ -9,8 +9,8 @@
 // in robot_0.csv. No separate process: robot 0 has no law to run.
 //
 // Lockstep step k (docs/design.md, "One lockstep step k"): publish p_i(k) for every served
-// robot (the pose carries k: no per-step Tick) and, when k is a multiple of 8, robot 0's
-// states s_0(k+1) .. s_0(k+8) in one datagram (robot 0 is the reference, known in
+// robot (the pose carries k: no per-step Tick) and, when k is a multiple of 6, robot 0's
+// states s_0(k+1) .. s_0(k+6) in one datagram (robot 0 is the reference, known in
 // advance; s_0(0) at step 0); take VelocityCommand(k) of every
 // served robot i >= 1 (timeout: exit 4); integrate with core::integrate_robot
 // (core/plant_step.hpp), as sim::Simulator does; k + 1. The steps run on Cyclone's

@@ -3,7 +3,7 @@
 # `cefc run --mode lockstep` of the paper scenario (n = 2, 8000 steps) inside a network
 # namespace of its own, so the namespace's UDP counters (/proc/net/snmp) count this run's
 # datagrams only. A step is one round trip with the plant: 2 poses, 2 commands, 2 states
-# (sent with the commands) and robot 0's states 8 to a datagram = 6.125 per step, plus
+# (sent with the commands) and robot 0's states 6 to a datagram = 6.17 per step, plus
 # discovery; the protocol with states sent after the pose (a third hop) took 7.0.
 # Asserts: fewer than 6.5 datagrams per step received, every agent sent its states early
 # (predicted_states = steps - 1, no prediction miss) and the trajectory equals
