@@ -1,8 +1,11 @@
 // Unit tests of core/swerve.hpp: inverse kinematics (eqs. 1-3 in the right-handed body
 // frame) against hand numbers and the rigid-body relation, the forward round trip, the
 // eq. (4) rotation, wrap_angle, and the swerve plant step (steering, heading loop,
-// wheel-speed and steering-rate limits).
+// wheel-speed and steering-rate limits); core::RobotBody, the one robot as a plant
+// integrates it (core/plant_step.hpp).
 #include "core/swerve.hpp"
+
+#include "core/plant_step.hpp"
 
 #include <gtest/gtest.h>
 
@@ -277,6 +280,35 @@ TEST(SwerveStep, SaturatedTranslationKeepsItsDirection) {
   for (int k = 0; k < 20; ++k) r = swerve_step(plant(), Vec2(3.0, 4.0), 0.01, s);
   EXPECT_NEAR(r.v_world.x(), 0.9, kTol);
   EXPECT_NEAR(r.v_world.y(), 1.2, kTol);
+}
+
+// RobotBody, ideal: p(k+1) = p(k) + dt v(k) (eq. 5), heading kept. (1, 2) + 0.1 (0.5, -1)
+// = (1.05, 1.9); the integration is integrate_robot's, bit for bit.
+TEST(RobotBody, IdealStepIsEquationFiveAndKeepsTheHeading) {
+  RobotBody b(PlantKind::kIdeal, Pose2{1.0, 2.0, 0.3});
+  b.step(plant(), Vec2(0.5, -1.0), 0.1);
+  EXPECT_NEAR(b.pose().x, 1.05, kTol);
+  EXPECT_NEAR(b.pose().y, 1.9, kTol);
+  EXPECT_EQ(b.pose().theta, 0.3);
+  Vec2 p(1.0, 2.0);
+  SwerveState unused;
+  integrate_robot(PlantKind::kIdeal, plant(), Vec2(0.5, -1.0), 0.1, p, unused);
+  EXPECT_EQ(b.pose().x, p.x());
+  EXPECT_EQ(b.pose().y, p.y());
+}
+
+// RobotBody, swerve: the pose is swerve_step's (wheels included) from the initial pose,
+// the same as the first swerve step above.
+TEST(RobotBody, SwerveStepIsTheSwervePlantsFromTheInitialPose) {
+  RobotBody b(PlantKind::kSwerve, Pose2{});
+  b.step(plant(), Vec2(0.3, 0.4), 0.01);
+  SwerveState s;
+  const SwerveStepResult r = swerve_step(plant(), Vec2(0.3, 0.4), 0.01, s);
+  EXPECT_EQ(b.pose().x, s.pose.x);
+  EXPECT_EQ(b.pose().y, s.pose.y);
+  EXPECT_EQ(b.pose().theta, s.pose.theta);
+  EXPECT_NEAR(b.pose().x, 0.01 * r.v_world.x(), kTol);
+  EXPECT_NEAR(b.swerve.wheels[0].angle, 0.1, kTol);
 }
 
 }  // namespace
