@@ -16,9 +16,7 @@ static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
 
 namespace {
 
-// Samples per take: a step brings one or two per reader; a full batch takes again. Small,
-// because the buffers are built (zeroed) on every poll.
-constexpr std::size_t kTakeBatch = 8;
+using dds::kTakeBatch;
 
 std::vector<std::string> neighbour_partitions(int i, int n) {
   std::vector<std::string> p{dds::robot_partition(i - 1)};

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "agent/samples.hpp"
 #include "netem/network.hpp"
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
@@ -60,7 +61,11 @@ void FileSink::on_event(const Event& e) {
       break;
     case EventKind::kWrongPartition:
       if (allow_warning()) {
-        log_->warn("dropped a state claiming robot {} read in robot {}'s partition", e.robot, e.a);
+        if (e.a == StateSample::kNoRobotPartition) {
+          log_->warn("dropped a state claiming robot {} from a writer in no robot/<j> partition", e.robot);
+        } else {
+          log_->warn("dropped a state claiming robot {} read in robot {}'s partition", e.robot, e.a);
+        }
       }
       break;
     case EventKind::kWriterRestart: log_->info("robot {} restarted: its new writer is pinned", e.robot); break;

@@ -30,10 +30,7 @@ bool LockstepDriver::send_state(std::int64_t tick, const core::Pose2& pose) {
   s.stamp_ns = clock_.now_ns();
   s.pose = pose;
   s.v = v_prev_;
-  s.e = out_.e;
-  s.E = out_.E;
-  s.relay = out_.relay;  // the meet law's relay of step tick-1, as v
-  s.q = out_.q;
+  s.set_law(out_);  // step tick-1's diagnostics and meet relay, as v
   if (tr_.send_state(s)) return true;
   sink_.on_event({EventKind::kSendFailed, i_, tick, 0, "state"});
   return false;

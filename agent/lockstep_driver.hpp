@@ -17,7 +17,7 @@
 // pose, with the pose measured. A pose 0 that is not the scenario's: no early state at
 // all.
 //
-// advance() never blocks: it takes what arrived and steps as far as it can (a caller may
+// advance() never blocks: it takes what arrived and advances at most one step (a caller may
 // drive several robots from one thread). run() steps on the transport's receive thread
 // when the transport offers a data callback (Transport::set_data_callback; DDS: a
 // DATA_AVAILABLE listener, so a step costs no wake-up of the loop's thread): the callback

@@ -134,10 +134,7 @@ void RealtimeLoop::step_period(std::int64_t p) {
   s.stamp_ns = now_ns;
   s.pose = pose.pose;
   s.v = v_prev_;
-  s.e = out_.e;
-  s.E = out_.E;
-  s.relay = out_.relay;  // the meet law's relay of the previous step, as v
-  s.q = out_.q;
+  s.set_law(out_);  // the previous step's diagnostics and meet relay, as v
   const FollowerOutput& r = follower_.step(pose.pose.position(), tracker_, p);
   // Age of a new pose when the loop uses it (its wait for the period + transport).
   if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.add(now_ns - pose.stamp_ns);

@@ -23,6 +23,13 @@ struct StateSample {
   /// The meet law's relay of step k-1 (c, F, B; core::Relay): used by the neighbours'
   /// meet law, zero for the other laws and for robot 0.
   core::Relay relay{};
+  /// Copies the law's diagnostics e, E, q and its relay (law.v is not sent).
+  void set_law(const core::LawOutput& law) {
+    e = law.e;
+    E = law.E;
+    relay = law.relay;
+    q = law.q;
+  }
   /// Identity of the writer that sent it (DDS: the publication handle; in memory: the
   /// endpoint's incarnation). A new writer (a restarted robot) starts its ticks again.
   /// Set by the receiving transport; 0 = unknown (all samples from one writer).

@@ -18,7 +18,7 @@
 # moves them into its arena, where freed buffers are reused. At the discovery thread's
 # ~1.6 kB/s that steady state is reached after about 5 minutes; from then on RSS is flat
 # (measured: bench/RESULTS.md). The slope over all samples after 30 s is printed too.
-The trajectory grows
+# The trajectory grows
 # with the run by design (SOAK_EVERY, default 50: one row per robot per second at 50 Hz).
 # Prints "BENCH <key> <value>" lines; keeps the run in SOAK_OUT if set, and the samples
 # (rss.txt: "seconds name kB"; maps0/1.txt: per-mapping kB) in SOAK_KEEP if set.

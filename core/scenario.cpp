@@ -16,6 +16,7 @@ std::vector<ReferenceSegment> paper_reference() {
 
 const char* to_string(Reading r) { return r == Reading::kDelayed ? "delayed" : "exact"; }
 const char* to_string(PlantKind p) { return p == PlantKind::kIdeal ? "ideal" : "swerve"; }
+const char* to_string(PredictModel m) { return m == PredictModel::kConstant ? "constant" : "reference"; }
 
 std::string to_string(const ParamError& e) { return e.key + " = " + e.value + " (" + e.rule + ")"; }
 

@@ -40,6 +40,7 @@ const char* to_string(Reading r);
 
 enum class PlantKind : std::uint8_t { kIdeal, kSwerve };
 const char* to_string(PlantKind p);
+const char* to_string(PredictModel m);  ///< "reference" | "constant" (fallback.predict)
 
 /// The scenario's `network` section, as written (netem spec strings); netem/ turns it
 /// into per-link models. Empty default and no overrides or windows: a perfect network.

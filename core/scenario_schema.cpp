@@ -111,7 +111,7 @@ const std::vector<Param>& params() {
        "velocity model of the prediction: reference = the neighbour keeps its velocity relative to "
        "robot 0's reference (robot 0 itself exactly), constant = its last velocity (docs/fallback.md)",
        [](const Scenario& s, std::size_t) -> V {
-         return V(std::string(s.fallback.predict == PredictModel::kConstant ? "constant" : "reference"));
+         return V(std::string(to_string(s.fallback.predict)));
        },
        [](Scenario& s, std::size_t, const V& v) {
          s.fallback.predict = str(v) == "constant" ? PredictModel::kConstant : PredictModel::kReference;

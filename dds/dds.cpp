@@ -259,22 +259,19 @@ TopicBase::TopicBase(const Participant& participant, TypeDescriptor descriptor, 
 
 // ---- Writer ----
 
-WriterBase::WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos, Batching batching)
-    : batching_(batching == Batching::kOn) {
+WriterBase::WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos, Batching batching) {
+  // Cyclone 0.10 has no per-writer batching QoS: a writer takes the process-wide flag
+  // (dds_write_set_batch, Internal/WriteBatch) when it is created. Every writer of this
+  // layer is created under one mutex with the flag set to its own choice and reset
+  // after, so the flag holds for that writer only (a config's Internal/WriteBatch is
+  // therefore overridden: the project's other writers must send at once).
+  static std::mutex mu;
   dds_entity_t h;
-  if (batching_) {
-    // Cyclone 0.10 has no per-writer batching QoS: a writer takes the process-wide
-    // flag (dds_write_set_batch, Internal/WriteBatch) when it is created, so the flag
-    // is on only around this creation (the writers created meanwhile by other threads
-    // of this process would batch too: the mutex serialises ours, and the project
-    // creates its writers before its loops start).
-    static std::mutex mu;
+  {
     const std::lock_guard<std::mutex> lock(mu);
-    dds_write_set_batch(true);
+    dds_write_set_batch(batching == Batching::kOn);
     h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
     dds_write_set_batch(false);
-  } else {
-    h = dds_create_writer(parent.handle(), topic.handle(), QosAccess::get(qos), nullptr);
   }
   check(h, "create writer on topic \"" + topic.name() + "\"");
   h_ = std::make_shared<const detail::Handle>(h, parent.lifetime(), topic.lifetime());

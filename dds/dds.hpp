@@ -198,7 +198,8 @@ struct PublicationInfo {
 
 /// kOn: the writer's writes wait in its packet until flush(), so several samples for
 /// one reader go out in one datagram (Cyclone's write batching, Internal/WriteBatch,
-/// for this writer only). kOff: every write is sent at once.
+/// for this writer only: every writer is created under one mutex with the flag set to
+/// its own choice). kOff: every write is sent at once.
 enum class Batching : std::uint8_t { kOff, kOn };
 
 /// Untyped writer operations.
@@ -219,7 +220,6 @@ class WriterBase : public Entity {
   /// Sends what a batching writer (Batching::kOn) has queued (dds_write_flush); a
   /// no-op for the others, whose writes are sent at once.
   void flush() const noexcept;
-  bool batching() const noexcept { return batching_; }
 
  protected:
   WriterBase(const Entity& parent, const TopicBase& topic, const Qos& qos, Batching batching);
@@ -227,9 +227,6 @@ class WriterBase : public Entity {
   ReturnCode write_raw(const void* sample) const noexcept;
   ReturnCode write_raw(const void* sample, Time source_ts) const noexcept;
   ReturnCode unregister_raw(const void* sample) const noexcept;
-
- private:
-  bool batching_ = false;
 };
 
 template <class T>

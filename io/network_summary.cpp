@@ -26,7 +26,7 @@ json network_summary(const core::Scenario& sc,
           {"fallback_silent_after", sc.fallback.silent_after},
           {"fallback_predict_horizon", sc.fallback.predict_horizon},
           {"fallback_alive_lease", sc.fallback.alive_lease},
-          {"fallback_predict", sc.fallback.predict == core::PredictModel::kConstant ? "constant" : "reference"},
+          {"fallback_predict", core::to_string(sc.fallback.predict)},
           {"counters", links}};
 }
 

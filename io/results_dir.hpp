@@ -8,10 +8,12 @@
 // happens: a run that throws before commit() (disk full, ...) removes its temporary
 // directory and leaves `out` as it was; a run killed with -9 leaves `out` as it was
 // and its temporary directory, which the next ResultsDir for the same `out` removes
-// (its pid no longer runs). While a first run (no `out` yet, or an empty one) runs, `out` is a symbolic
-// link to the temporary directory, so its files can be watched there as they are
-// written (logs/, logs/pids.txt, robot_<i>.csv); commit() replaces the link by the
-// directory. Errors: std::invalid_argument when `out` exists and is not a results
+// (its pid no longer runs). While a first run (no `out` yet, or an empty one) runs, `out`
+// is a symbolic link to the temporary directory, so its files can be watched there as
+// they are written (logs/, logs/pids.txt, robot_<i>.csv); commit() replaces the link by
+// the directory. An empty `out` is not kept: a failed first run removes the link (no
+// `out` afterwards), and one killed with -9 leaves the link, dangling once the next
+// ResultsDir removes its temporary directory (and replaces it). Errors: std::invalid_argument when `out` exists and is not a results
 // directory (a file, a non-empty directory with none of summary.json, trajectory.csv,
 // scenario.yaml, the current directory or one of its parents); std::runtime_error on
 // I/O errors.

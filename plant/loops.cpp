@@ -22,7 +22,7 @@ void Plant::publish_state0_ahead() {
   const std::int64_t k = ls_.k;
   if (k == 0) publish_state0(0, pose_of(0), Vec2::Zero());
   if (k % kState0Ahead != 0) return;
-  core::RobotBody body(core::PlantKind::kIdeal, pose_of(0));  // integrate()'s robot 0
+  core::RobotBody body = bodies_[0];  // robot 0, ahead of integrate()
   const std::int64_t last = std::min(k + kState0Ahead, ls_.steps - 1);
   for (std::int64_t j = k; j < last; ++j) {
     const Vec2 v = ref_.velocity(core::step_time(j, sc_.dt));  // v_[0] of step j

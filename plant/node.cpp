@@ -2,10 +2,7 @@
 
 namespace cefc::plant::detail {
 
-namespace {
-// Commands per take: a step brings one per served robot; a full batch takes again.
-constexpr std::size_t kTakeBatch = 8;
-}  // namespace
+using dds::kTakeBatch;
 
 std::string join(const std::vector<int>& v) {
   std::string s;
@@ -40,15 +37,11 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
     followers_.push_back(r);
   }
   const std::size_t m = static_cast<std::size_t>(n_) + 1;
-  p_.resize(m);
-  theta_.resize(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    p_[i] = sc.robots[i].position();
-    theta_[i] = sc.robots[i].theta;
+  bodies_.reserve(m);
+  for (std::size_t i = 0; i < m; ++i) {  // robot 0 moves by eq. (5), the others by sc.plant
+    bodies_.emplace_back(i == 0 ? core::PlantKind::kIdeal : sc.plant, sc.robots[i]);
   }
   v_.assign(m, Vec2::Zero());
-  swerve_.assign(m, core::SwerveState{});
-  for (std::size_t i = 0; i < m; ++i) swerve_[i].pose = sc.robots[i];
   command_counts_.assign(m, 0);
   pose_pubs_.reserve(followers_.size());
   pose_writers_.reserve(followers_.size());

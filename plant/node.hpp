@@ -147,18 +147,15 @@ class Plant {
   static constexpr std::int64_t kState0Ahead = 6;
   void publish_state0_ahead();
 
-  core::Pose2 pose_of(std::size_t r) const {
-    if (sc_.plant == core::PlantKind::kSwerve && r > 0) return swerve_[r].pose;
-    return core::Pose2{p_[r].x(), p_[r].y(), theta_[r]};
-  }
+  core::Pose2 pose_of(std::size_t r) const { return bodies_[r].pose(); }
 
-  // core::integrate_robot (core/plant_step.hpp), as sim::Simulator: robot 0 by eq. (5).
+  // core::RobotBody::step (core/plant_step.hpp), as sim::Simulator: robot 0 by eq. (5).
   void integrate(double dt) {
-    core::integrate_robot(core::PlantKind::kIdeal, sc_.swerve, v_[0], dt, p_[0], swerve_[0]);
+    bodies_[0].step(sc_.swerve, v_[0], dt);
     for (int r : followers_) {
       const auto i = static_cast<std::size_t>(r);
       guard_.note_applied(r, v_[i]);
-      core::integrate_robot(sc_.plant, sc_.swerve, v_[i], dt, p_[i], swerve_[i]);
+      bodies_[i].step(sc_.swerve, v_[i], dt);
     }
   }
 
@@ -209,10 +206,8 @@ class Plant {
 
   bool serves0_ = false;
   std::vector<int> followers_;
-  std::vector<Vec2> p_;
-  std::vector<double> theta_;
+  std::vector<core::RobotBody> bodies_;  // [robot]: what integrate() moves
   std::vector<Vec2> v_;  // robot 0: reference of the current step; others: last command
-  std::vector<core::SwerveState> swerve_;
   std::map<std::int64_t, std::map<int, Vec2>> pending_;
   std::vector<std::int64_t> command_counts_;
   Clock::time_point last_flush_ = Clock::now();
@@ -231,7 +226,7 @@ class Plant {
   // Lockstep profile of one step (plant.json lockstep_profile): t0 = the step's first
   // write; the newest agent stamp and the plant's take time of step k's commands.
   struct StepProfile {
-    runtime::LatencyHistogram publish;     // t0 -> poses, state 0 (and tick) written
+    runtime::LatencyHistogram publish;     // t0 -> poses (and robot 0's states ahead) written
     runtime::LatencyHistogram agents;      // t0 -> the last command's agent stamp
     runtime::LatencyHistogram command;     // that stamp -> taken by the plant
     runtime::LatencyHistogram step;        // t0 -> integrated, next step may start

@@ -19,8 +19,9 @@
 // time goes (publish, pose -> the last command's stamp, that command -> taken, the step).
 //
 // Realtime: a loop at plant_hz (dt = its own period) with zero-order hold of the newest
-// command; poses every period; robot 0's state and the Tick (t = plant time) at the
-// control rate; after scenario duration seconds of wall time, Tick{stop}.
+// command; poses every period; robot 0's state at the control rate (no periodic tick:
+// the poses carry the plant step); after scenario duration seconds of wall time,
+// Tick{stop}.
 //
 // Safety (plant/command_guard.hpp): every command is checked before it is applied:
 // non-finite or implausible (beyond 10 v_max) -> dropped; beyond the scenario's limits

@@ -18,39 +18,42 @@ ip netns add "$ns" 2> /dev/null || { echo "SKIP: cannot create network namespace
 tmp=$(mktemp -d)
 trap 'ip netns del "$ns" 2> /dev/null || true; rm -rf "$tmp"' EXIT
 ip netns exec "$ns" ip link set lo up
+command -v jq > /dev/null || { echo "SKIP: jq is not installed (deploy/install-deps.sh)"; exit 77; }
 udp_in() { ip netns exec "$ns" awk '/^Udp:/ { if (++n == 2) print $2 }' /proc/net/snmp; }
-"$build/tools/cefc" sim "$repo/scenarios/paper.yaml" --out "$tmp/sim" --no-figures -q
+fail=0
+# run NAME [--set ...]: `cefc sim` and a lockstep `cefc run` in the namespace, into $tmp/NAME*
+run() {
+  local name=$1; shift
+  "$build/tools/cefc" sim "$repo/scenarios/paper.yaml" "$@" --out "$tmp/${name}sim" --no-figures -q
+  CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
+    timeout 120 ip netns exec "$ns" "$build/tools/cefc" run "$repo/scenarios/paper.yaml" "$@" \
+    --out "$tmp/$name" --mode lockstep --domain 7 --no-figures -q
+}
+# check NAME: every agent sent all its states but s_i(0) early, no miss; rows = cefc sim's
+check() {
+  local name=$1 steps i pred miss
+  steps=$(jq -r .steps "$tmp/$name/plant.json")
+  for i in 1 2; do
+    pred=$(jq -r .predicted_states "$tmp/$name/agent_$i.json")
+    miss=$(jq -r .events.prediction_misses "$tmp/$name/agent_$i.json")
+    echo "$name agent $i: predicted_states $pred, prediction_misses $miss ($steps steps)"
+    [ "$pred" = $((steps - 1)) ] || { echo "FAIL: $name agent $i sent $pred states early, expected $((steps - 1))"; fail=1; }
+    [ "$miss" = 0 ] || { echo "FAIL: $name agent $i: $miss prediction misses"; fail=1; }
+  done
+  cmp -s "$tmp/${name}sim/trajectory.csv" "$tmp/$name/trajectory.csv" \
+    || { echo "FAIL: $name trajectory differs from cefc sim"; fail=1; }
+}
 before=$(udp_in)
-CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
-  timeout 120 ip netns exec "$ns" "$build/tools/cefc" run "$repo/scenarios/paper.yaml" \
-  --out "$tmp/run" --mode lockstep --domain 7 --no-figures -q
+run ideal
 after=$(udp_in)
-steps=$(jq -r .steps "$tmp/run/plant.json")
+steps=$(jq -r .steps "$tmp/ideal/plant.json")
 [ "$steps" = 8000 ] || { echo "FAIL: $steps steps, expected 8000"; exit 1; }
 per_step=$(awk -v a="$before" -v b="$after" -v s="$steps" 'BEGIN { printf "%.3f", (b - a) / s }')
 echo "datagrams received: $((after - before)) over $steps steps = $per_step per step"
-fail=0
 awk -v p="$per_step" 'BEGIN { exit !(p < 6.5) }' || { echo "FAIL: $per_step datagrams per step (budget 6.5)"; fail=1; }
-for i in 1 2; do
-  j="$tmp/run/agent_$i.json"
-  pred=$(jq -r .predicted_states "$j")
-  miss=$(jq -r .events.prediction_misses "$j")
-  echo "agent $i: predicted_states $pred, prediction_misses $miss"
-  [ "$pred" = $((steps - 1)) ] || { echo "FAIL: agent $i sent $pred states early, expected $((steps - 1))"; fail=1; }
-  [ "$miss" = 0 ] || { echo "FAIL: agent $i: $miss prediction misses"; fail=1; }
-done
-cmp -s "$tmp/sim/trajectory.csv" "$tmp/run/trajectory.csv" || { echo "FAIL: trajectory differs from cefc sim"; fail=1; }
+check ideal
 # The swerve plant: the agents' models (core::RobotBody with its wheels) hold as well.
-sw=(--set plant.model=swerve --set time.duration=20)
-"$build/tools/cefc" sim "$repo/scenarios/paper.yaml" "${sw[@]}" --out "$tmp/swsim" --no-figures -q
-CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
-  timeout 120 ip netns exec "$ns" "$build/tools/cefc" run "$repo/scenarios/paper.yaml" "${sw[@]}" \
-  --out "$tmp/swrun" --mode lockstep --domain 7 --no-figures -q
-for i in 1 2; do
-  r=$(jq -r '"\(.predicted_states) \(.events.prediction_misses)"' "$tmp/swrun/agent_$i.json")
-  echo "swerve agent $i: predicted_states, prediction_misses = $r"
-  [ "$r" = "1999 0" ] || { echo "FAIL: swerve agent $i: $r, expected 1999 0"; fail=1; }
-done
-cmp -s "$tmp/swsim/trajectory.csv" "$tmp/swrun/trajectory.csv" || { echo "FAIL: swerve trajectory differs from cefc sim"; fail=1; }
+run swerve --set plant.model=swerve --set time.duration=20
+check swerve
 [ "$fail" = 0 ] && echo "PASS"
 exit "$fail"

@@ -171,42 +171,48 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
 
 // Lockstep: agent 1 frozen (SIGSTOP) mid-run for longer than the plant's command timeout
 // (5 s). The plant, which steps on its command listener, still sees the timeout from its
-// own thread: it ends with exit 4 and one command timeout, the robots never moved past
-// the last step, and its stop tick ends agent 2 (agent 1 after SIGCONT).
+// own thread: it ends with exit 4 and one command timeout; no robot's rows go past the
+// step the plant was waiting in (the robots did not move on without agent 1), and the
+// plant's stop tick ends agent 2 with exit 0.
 TEST(Fault, FrozenAgentInLockstepEndsThePlantWithACommandTimeout) {
   TempDir dir("fault_sigstop_ls");
   const int domain = 43;
   const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(3000.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = sup.spawn("run", run_args(sc, out, domain, "lockstep"), dir.path() / "run.log");
-  ASSERT_TRUE(wait_run_started(out, milliseconds(30000))) << file_text(dir.path() / "run.log");
+  const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep");
   const pid_t agent1 = pid_of(out, "agent_1");
   ASSERT_GT(agent1, 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  while (rows_so_far(out / "robot_1.csv") < 200) {
-    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
-    std::this_thread::sleep_for(milliseconds(20));
-  }
+  wait_rows(out / "robot_1.csv", 200, milliseconds(30000));
   ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
   const auto frozen = std::chrono::steady_clock::now();
   // The plant ends by itself (command timeout), while agent 1 is still frozen.
   const fs::path plant_json = out / "plant.json";
-  while (!fs::exists(plant_json) && std::chrono::steady_clock::now() - frozen < std::chrono::seconds(30)) {
-    std::this_thread::sleep_for(milliseconds(50));
-  }
+  const bool ended_in_time = wait_files({plant_json}, milliseconds(30000));
   const auto ended = std::chrono::steady_clock::now() - frozen;
   ASSERT_EQ(::kill(agent1, SIGCONT), 0);
-  ASSERT_TRUE(fs::exists(plant_json)) << "the plant did not end within 30 s of the freeze";
+  ASSERT_TRUE(ended_in_time) << "the plant did not end within 30 s of the freeze";
   EXPECT_GE(ended, milliseconds(4900));
   ASSERT_TRUE(sup.wait(run, milliseconds(60000))) << "cefc run did not finish";
   const auto plant = read_json(plant_json);
   EXPECT_EQ(plant["exit_code"].get<int>(), 4) << plant.dump(2);
   EXPECT_EQ(plant["command_timeouts"].get<std::int64_t>(), 1) << plant.dump(2);
-  EXPECT_LT(plant["steps"].get<std::int64_t>(), 300000) << "the run went on without agent 1";
+  const std::int64_t steps = plant["steps"].get<std::int64_t>();
+  EXPECT_LT(steps, 300000) << "the run went on without agent 1";
+  // What the robots did: the plant moved them through `steps` steps only (robot 0's rows
+  // end at the last one), and no agent computed beyond the step in progress.
+  const double dt = 0.01, last_t = static_cast<double>(steps) * dt;
+  for (int i = 0; i <= 2; ++i) {
+    const auto rows = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
+    ASSERT_FALSE(rows.empty()) << "robot " << i;
+    EXPECT_LE(rows.back().t, last_t + 1e-9) << "robot " << i << " has rows after the plant stopped";
+    if (i == 0) {
+      EXPECT_NEAR(rows.back().t, last_t - dt, 1e-9) << "robot 0's rows end before the last step";
+    }
+  }
+  EXPECT_EQ(agent_json(out, 2)["exit_code"].get<int>(), 0) << "agent 2 did not end on the plant's stop tick";
   EXPECT_NE(sup.child(run).exit->code, 0) << sup.child(run).exit->describe();
-  expect_run_children_gone(out);
-  expect_all_gone(sup);
+  expect_nothing_left(out, sup);
 }
 
 }  // namespace

@@ -194,10 +194,10 @@ LaunchOutcome Launcher::run(const std::function<double(double)>& sim_time) {
     // only at the plant's stop tick (or our SIGTERM): a process that already ended
     // cleanly (a short run, or a waiter slower than the run) means the run was ready.
     sup_.poll();
-    const bool plant_done = std::any_of(sup_.children().begin(), sup_.children().end(), [](const runtime::Child& c) {
+    const bool one_ended_cleanly = std::any_of(sup_.children().begin(), sup_.children().end(), [](const runtime::Child& c) {
       return !c.running() && !c.signalled_by_us && c.exit && c.exit->ok();
     });
-    if (plant_done) {
+    if (one_ended_cleanly) {
       r.ready_s = seconds_since(t_start);
       break;
     }
