@@ -14,7 +14,12 @@ pkgs=(build-essential cmake make git pkg-config
       podman runc catatonit netavark aardvark-dns containernetworking-plugins
       mmdebstrap podman-compose
       # DDS Security keystores (cefc keys): libssl3 headers and the openssl CLI.
-      libssl-dev openssl)
+      libssl-dev openssl
+      # Several machines (tests/rig, deploy/hosts, deploy/slurm, deploy/ansible): sshd per
+      # namespaced host, Ansible, a single-node Slurm cluster with munge, and faketime
+      # for processes with unsynchronised clocks. The tests start their own daemons
+      # from configs under a temporary directory; the packages' own services are not used.
+      openssh-server openssh-client ansible-core slurm-wlm munge faketime)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
