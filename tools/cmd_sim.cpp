@@ -41,6 +41,7 @@ struct SimOptions {
   bool no_figures = false;
   bool quiet = false;
   bool force = false;
+  bool check = false;
 };
 
 /// Thrown out of the simulator's loop by the sink when a stop was requested.
@@ -81,6 +82,12 @@ std::string law_text(const core::LawParams& law) {
 int run_sim(const SimOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
+  if (o.check) {  // the launchers' pre-check: the same errors, and n for the inventory
+    std::printf("%s: valid: n = %d robots, %lld steps of dt = %s s\n", o.scenario.c_str(), sc.n(),
+                static_cast<long long>(sc.steps()), fmt(sc.dt).c_str());
+    return kExitOk;
+  }
+  if (o.out.empty()) throw std::invalid_argument("sim: --out DIR is required (except with --check)");
   sim::Simulator simulator(sc);
   const auto network = sim::make_sample_network(sc);  // nullptr: no network section
   if (sc.record_every > 0) {
@@ -142,12 +149,13 @@ Command add_sim_command(CLI::App& app) {
   auto o = std::make_shared<SimOptions>();
   CLI::App* sub = app.add_subcommand("sim", "Simulate a whole chain in this process and write a results directory");
   sub->add_option("scenario", o->scenario, "Scenario YAML file (see scenarios/paper.yaml)")->required();
-  sub->add_option("--out,-o", o->out, "Results directory (created; files in it are replaced)")->required();
+  sub->add_option("--out,-o", o->out, "Results directory (created; files in it are replaced); required but with --check");
   sub->add_option("--set", o->sets,
                   "Override one scenario value, key.path=value with a YAML value "
                   "(law.q=10, reading=exact, formation[0].psi=0); repeatable")
       ->allow_extra_args(false)
       ->take_all();
+  sub->add_flag("--check", o->check, "Load and check the scenario, print its n and steps, run nothing");
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
   sub->add_flag("--force", o->force, "Write a trajectory larger than 4 GB (refused otherwise)");

@@ -39,9 +39,13 @@
 #   --bin-dir DIR        where cefc-agent, cefc-plant (and cefc, on the plant's host) are
 #                        on the hosts (default: PATH);
 #                        a CMake build tree is accepted in --local-netns mode
-#   --dds-config-bin F   the local cefc-dds-config (default: PATH, then ../../build*/dds)
+#   --dds-config-bin F   the local cefc-dds-config (default: --bin-dir's, PATH, ../../build*/dds)
+#   --cefc-bin F         the local cefc, which checks the scenario first (`cefc sim --check`)
+#                        (default: --bin-dir's, PATH, ../../build*/tools)
 #   --remote-dir DIR     working directory on every host (default /tmp/cefc-<run>)
 #   --ssh-opt OPT        extra ssh/scp option (repeatable), e.g. --ssh-opt -i --ssh-opt key
+#                        or --ssh-opt -F --ssh-opt CONFIG; they come before the defaults
+#                        (-o BatchMode=yes -o ConnectTimeout=10), so they win
 #   --start-timeout S    plant's wait for every agent (default 60)
 #   --timeout S          whole run, wall clock (default 0: none)
 #   --dry-run            print every command, run nothing
@@ -49,8 +53,13 @@
 #                        to a private bridge namespace; nothing touches the host's
 #                        interfaces; addresses must be 10.x.y.z in one /24
 #   --keep-netns         with --local-netns: leave the namespaces (debugging)
+# Before it starts anything it checks: the scenario with the --set overrides is valid
+# (`cefc sim --check` on this machine: the same errors as `cefc sim`); the inventory runs
+# the plant on exactly one host and each robot 1..n of the scenario on exactly one host;
+# every host answers over ssh and has the programs it runs (command -v on the host).
 # Exit: 0 when every process exited 0 and the rows were collected; 1 otherwise;
-# 2 bad usage or inventory; 130 interrupted.
+# 2 bad usage, inventory or scenario, or a pre-check failed (nothing was started);
+# 130 interrupted.
 set -euo pipefail
 
 prog=launch.sh
@@ -61,9 +70,9 @@ die() { echo "$prog: $*" >&2; exit 2; }
 log() { echo "$prog: $*" >&2; }
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; }
 
-out="" domain="" mode=lockstep tag="" keystore="" bin_dir="" dds_bin="" remote_dir=""
+out="" domain="" mode=lockstep tag="" keystore="" bin_dir="" dds_bin="" cefc_bin="" remote_dir=""
 start_timeout=60 timeout=0 dry=0 local_netns=0 keep_netns=0
-sets=() ssh_opts=(-o BatchMode=yes -o ConnectTimeout=10) pos=()
+sets=() ssh_opts=() pos=()
 while [ $# -gt 0 ]; do
   case "$1" in
     -h|--help) usage; exit 0 ;;
@@ -75,6 +84,7 @@ while [ $# -gt 0 ]; do
     --keystore) keystore=$2; shift 2 ;;
     --bin-dir) bin_dir=$2; shift 2 ;;
     --dds-config-bin) dds_bin=$2; shift 2 ;;
+    --cefc-bin) cefc_bin=$2; shift 2 ;;
     --remote-dir) remote_dir=$2; shift 2 ;;
     --ssh-opt) ssh_opts+=("$2"); shift 2 ;;
     --start-timeout) start_timeout=$2; shift 2 ;;
@@ -87,6 +97,8 @@ while [ $# -gt 0 ]; do
     *) pos+=("$1"); shift ;;
   esac
 done
+# After the --ssh-opt ones: ssh takes the first value it is given for an option.
+ssh_opts+=(-o BatchMode=yes -o ConnectTimeout=10)
 [ ${#pos[@]} -eq 2 ] || die "expected INVENTORY and SCENARIO (see --help)"
 inventory=${pos[0]} scenario=${pos[1]}
 [ -r "$inventory" ] || die "inventory $inventory: cannot read"
@@ -95,6 +107,31 @@ inventory=${pos[0]} scenario=${pos[1]}
 case "$mode" in lockstep|realtime) ;; *) die "--mode $mode (allowed: lockstep, realtime)" ;; esac
 [[ "$start_timeout" =~ ^[0-9]+$ && "$start_timeout" -gt 0 ]] || die "--start-timeout $start_timeout (integer seconds > 0)"
 [[ "$timeout" =~ ^[0-9]+$ ]] || die "--timeout $timeout (integer seconds >= 0)"
+
+# ---------------------------------------------------------------- local tools, scenario
+bin() {  # path of executable $1 (subfolder $2 in a build tree) on the hosts
+  if [ -z "$bin_dir" ]; then echo "$1"
+  elif [ -f "$bin_dir/CMakeCache.txt" ]; then echo "$(cd "$bin_dir" && pwd)/$2/$1"
+  else echo "$bin_dir/$1"; fi
+}
+local_tool() {  # local_tool NAME SUBDIR OPTION: this machine's NAME (--bin-dir, PATH, ../../build*)
+  local f=""
+  if [ -n "$bin_dir" ] && [ -x "$(bin "$1" "$2")" ]; then f=$(bin "$1" "$2")
+  elif command -v "$1" > /dev/null; then f=$(command -v "$1")
+  else f=$(ls -t "$repo"/build*/"$2/$1" 2> /dev/null | head -1 || true); fi
+  [ -n "$f" ] || die "$1 not found on this machine (give $3)"
+  echo "$f"
+}
+[ -n "$dds_bin" ] || dds_bin=$(local_tool cefc-dds-config dds --dds-config-bin)
+[ -n "$cefc_bin" ] || cefc_bin=$(local_tool cefc tools --cefc-bin)
+set_args=()
+for s in "${sets[@]+"${sets[@]}"}"; do set_args+=(--set "$s"); done
+# The scenario with the --set overrides, checked as `cefc sim` checks it (the same
+# errors); its n is what the inventory must cover.
+check_out=$("$cefc_bin" sim "$scenario" "${set_args[@]+"${set_args[@]}"}" --check 2>&1) || {
+  printf '%s\n' "$check_out" | sed 's/^cefc: //' >&2; die "scenario $scenario is not valid (see above)"; }
+[[ "$check_out" =~ n\ =\ ([0-9]+)\ robots ]] || die "unexpected answer of $cefc_bin sim --check: $check_out"
+n=${BASH_REMATCH[1]}
 
 # ---------------------------------------------------------------- inventory
 hosts=() addrs=() robots=() targets=()
@@ -156,10 +193,11 @@ for ((h = 0; h < nh; h++)); do
   [ "$np" -le "$procs_max" ] || procs_max=$np
 done
 [ "$plant_host" -ge 0 ] || die "inventory: no host runs the plant (add 'plant' to one host's robots)"
-n=${#robot_host[@]}
-[ "$n" -ge 1 ] || die "inventory: no robots"
+for r in "${!robot_host[@]}"; do
+  [ "$r" -le "$n" ] || die "inventory: robot $r on host ${hosts[${robot_host[$r]}]}, but the scenario has robots 1..$n"
+done
 for ((r = 1; r <= n; r++)); do
-  [ -n "${robot_host[$r]:-}" ] || die "inventory: robots must be 1..$n, robot $r is missing"
+  [ -n "${robot_host[$r]:-}" ] || die "inventory: robot $r is on no host (the scenario has robots 1..$n: each on one host)"
 done
 
 run_id=$(od -An -N3 -tx1 /dev/urandom | tr -d ' \n')
@@ -322,18 +360,36 @@ if [ "$local_netns" -eq 1 ]; then
   [ -n "$bin_dir" ] || die "--local-netns needs --bin-dir (a build tree or a bin directory)"
 fi
 
-bin() {  # path of executable $1 (subfolder $2 in a build tree) on the hosts
-  if [ -z "$bin_dir" ]; then echo "$1"
-  elif [ -f "$bin_dir/CMakeCache.txt" ]; then echo "$(cd "$bin_dir" && pwd)/$2/$1"
-  else echo "$bin_dir/$1"; fi
+# Before anything starts: every host answers (over ssh) and has the programs it runs.
+host_needs() {  # the programs host $1 runs
+  [ "$1" -ne "$plant_host" ] || { bin cefc-plant plant; bin cefc tools; }
+  for ((r = 1; r <= n; r++)); do
+    [ "${robot_host[$r]}" -ne "$1" ] || { bin cefc-agent agent; return 0; }
+  done
 }
-if [ -z "$dds_bin" ]; then
-  if [ -n "$bin_dir" ] && [ -x "$(bin cefc-dds-config dds)" ]; then dds_bin=$(bin cefc-dds-config dds)
-  elif command -v cefc-dds-config > /dev/null; then dds_bin=$(command -v cefc-dds-config)
-  else dds_bin=$(ls -t "$repo"/build*/dds/cefc-dds-config 2> /dev/null | head -1 || true); fi
-  [ -n "$dds_bin" ] || [ "$dry" -eq 1 ] || die "cefc-dds-config not found (--dds-config-bin)"
-  dds_bin=${dds_bin:-cefc-dds-config}
-fi
+precheck_host() {  # precheck_host H: nothing on stdout when H is fine, else the problem
+  local b probe="" err
+  for b in $(host_needs "$1"); do probe+="command -v $(q "$b") > /dev/null || echo \"$b: not found\"; "; done
+  if [ "$local_netns" -eq 1 ]; then sh -c "$probe"; return 0; fi
+  err=$(remote "$1" "${probe:-true}" 2>&1) || {
+    echo "does not answer over ssh (${targets[$1]}): $(printf '%s' "$err" | tail -1)"; return 0; }
+  [ -z "$err" ] || printf '%s\n' "$err"
+}
+precheck_hosts() {  # all hosts at once (each ssh call can take a second)
+  local pc h bad=0
+  pc=$(mktemp -d)
+  for ((h = 0; h < nh; h++)); do precheck_host "$h" > "$pc/$h" 2>&1 & done
+  wait
+  for ((h = 0; h < nh; h++)); do
+    [ -s "$pc/$h" ] || continue
+    bad=1
+    while IFS= read -r l; do log "host ${hosts[h]}: $l"; done < "$pc/$h"
+  done
+  rm -rf "$pc"
+  [ "$bad" -eq 0 ] || die "pre-checks failed (nothing was started)"
+  log "pre-checks: scenario valid (n = $n), $nh hosts answer and have their programs"
+}
+[ "$dry" -eq 1 ] || precheck_hosts
 
 if [ "$dry" -eq 0 ]; then
   mkdir -p "$out/configs" "$out/hosts"
@@ -348,6 +404,13 @@ enclaves_of() {  # the enclaves of host $1's processes: plant, robot_<i>
   [ "$1" -ne "$plant_host" ] || echo plant
   for ((r = 1; r <= n; r++)); do [ "${robot_host[$r]}" -ne "$1" ] || echo "robot_$r"; done
 }
+retarget() {  # retarget FILE FROM TO: every file:FROM... path in FILE becomes file:TO...
+  local x
+  x=$(< "$1")
+  printf '%s\n' "${x//"file:$2"/"file:$3"}" > "$1"
+}
+keystore_abs=""
+[ -z "$keystore" ] || keystore_abs=$(cd "$keystore" && pwd)
 peer_args=()
 for ((h = 0; h < nh; h++)); do peer_args+=(--peer "${addrs[h]}"); done
 for ((h = 0; h < nh; h++)); do
@@ -357,8 +420,11 @@ for ((h = 0; h < nh; h++)); do
   if [ -n "$keystore" ]; then  # one config per process: its own enclave
     for e in $(enclaves_of "$h"); do
       [ "$dry" -eq 1 ] || [ -d "$keystore/enclaves/$e" ] || die "--keystore: no enclave $e"
-      ecmd=("${cmd[@]}" --keystore "$(rdir "$h")/keys" --enclave "$e" --output "$out/configs/${hosts[h]}-$e.xml")
-      if [ "$dry" -eq 1 ]; then show "$(q "${ecmd[@]}")"; else "${ecmd[@]}" > /dev/null; fi
+      f="$out/configs/${hosts[h]}-$e.xml"
+      # Made from this machine's keystore, then pointed at the host's copy of the enclave.
+      ecmd=("${cmd[@]}" --keystore "$keystore_abs" --enclave "$e" --output "$f")
+      if [ "$dry" -eq 1 ]; then show "$(q "${ecmd[@]}")"; show "# in $f: file:$keystore_abs/ -> file:$(rdir "$h")/keys/"
+      else "${ecmd[@]}" > /dev/null; retarget "$f" "$keystore_abs/" "$(rdir "$h")/keys/"; fi
     done
   else
     cmd+=(--output "$out/configs/${hosts[h]}.xml")
@@ -382,8 +448,7 @@ for ((h = 0; h < nh; h++)); do
 done
 
 # 3. processes: the plant first (it waits for the agents' DDS announcements), then the agents.
-common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain")
-for s in "${sets[@]+"${sets[@]}"}"; do common+=(--set "$s"); done
+common=(--scenario scenario.yaml --out out --mode "$mode" --domain "$domain" "${set_args[@]+"${set_args[@]}"}")
 cfg() { if [ -n "$keystore" ]; then echo "dds-$1.xml"; else echo dds.xml; fi; }
 start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --dds-config "$(cfg plant)" \
   --robots all --start-timeout-ms $((start_timeout * 1000)))"
@@ -401,7 +466,8 @@ wait_ready() {
   pd=$(rdir "$plant_host")
   remote "$plant_host" "cd $(q "$pd") && $(q "$(bin cefc tools)") wait-ready --domain $domain --robots $n --dds-config $(cfg plant) --timeout $start_timeout > logs/wait_ready.log 2>&1" \
     || { log "not ready within $start_timeout s: $(remote "$plant_host" "tail -1 $(q "$pd")/logs/wait_ready.log" 2> /dev/null)"; return 1; }
-  log "plant and all $n agents ready (DDS)"
+  if [ "$dry" -eq 1 ]; then log "dry run: nothing started, readiness not checked"
+  else log "plant and all $n agents ready (DDS)"; fi
 }
 t_start=$SECONDS
 failed=0

@@ -1,9 +1,9 @@
-# Tests of deploy/: the multi-host launcher (dry run; a real run over network namespaces,
-# root only), the systemd units, the container files (statically, and run with podman)
+# Tests of deploy/: the multi-host launcher (dry run; a real run over network namespaces
+# and over real ssh, root only), the systemd units, the container files (statically, and run with podman)
 # and the experiment script.
 # Scripts exit 77 to skip (no root, no systemd-analyze, no python3-yaml, no podman).
 set(_d ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME deploy_launch_dryrun COMMAND ${_d}/launch_dryrun_test.sh)
+add_test(NAME deploy_launch_dryrun COMMAND ${_d}/launch_dryrun_test.sh ${CMAKE_BINARY_DIR})
 add_test(NAME deploy_launch_netns COMMAND ${_d}/launch_netns_test.sh ${CMAKE_BINARY_DIR})
 add_test(NAME deploy_systemd_verify COMMAND ${_d}/systemd_verify_test.sh)
 add_test(NAME deploy_container_lint
@@ -11,9 +11,24 @@ add_test(NAME deploy_container_lint
 set_tests_properties(deploy_launch_dryrun deploy_launch_netns deploy_systemd_verify
                      deploy_container_lint PROPERTIES
                      LABELS "integration;deploy" SKIP_RETURN_CODE 77 TIMEOUT 180)
-# The namespaced run needs the processes and the reference simulator built.
+# The namespaced run needs the processes and the reference simulator built; the dry run
+# the local cefc (the scenario check) and cefc-dds-config.
 set_tests_properties(deploy_launch_netns PROPERTIES
                      REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>")
+set_tests_properties(deploy_launch_dryrun PROPERTIES
+                     REQUIRED_FILES "$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-dds-config>")
+# The launcher over real ssh: three hosts of the ssh rig (tests/rig/ssh_rig.sh), the
+# programs installed in one shared bin directory; realtime (converged), lockstep (==
+# cefc sim) and lockstep with --keystore (each host only its enclave). Root only, else
+# skipped. The realtime one runs alone (its timing is the test).
+set(_bins "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-dds-config>")
+foreach(_m realtime lockstep secure)
+  add_test(NAME deploy_launch_ssh_${_m} COMMAND ${_d}/launch_ssh_test.sh ${CMAKE_BINARY_DIR} ${_m})
+endforeach()
+set(_ssh deploy_launch_ssh_realtime deploy_launch_ssh_lockstep deploy_launch_ssh_secure)
+set_tests_properties(${_ssh} PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
+                     TIMEOUT 150 REQUIRED_FILES "${_bins}")
+set_tests_properties(deploy_launch_ssh_realtime PROPERTIES RUN_SERIAL ON)
 add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"

@@ -4,13 +4,19 @@
 # copies, one ssh start per process (plant once, each robot once, on its host), the
 # readiness wait over DDS (`cefc wait-ready` on the plant's host, no relay), the
 # stop-by-pid commands and the collection; with --keystore one secure config per
-# process and each enclave copied to its host only; bad inventories exit 2 naming the problem.
+# process and each enclave copied to its host only; the dry run does not claim readiness.
+# Before anything: a bad scenario exits 2 with `cefc sim`'s own error, and inventories that
+# do not run the plant once and robots 1..n of the scenario once each exit 2 naming the
+# problem.
+#   launch_dryrun_test.sh BUILD_DIR
 set -euo pipefail
+build=$(cd "$1" && pwd)
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-launch="$repo/deploy/hosts/launch.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+launch() { "$repo/deploy/hosts/launch.sh" --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/dds/cefc-dds-config" "$@"; }
 fail() { echo "FAIL: $*"; exit 1; }
+printf 'chain: {n: 3}\n' > "$tmp/s3.yaml"   # robots 1..3
 cat > "$tmp/inv.txt" <<'INV'
 # host  address        robots   ssh
 pc0     192.168.10.10  plant,1
@@ -42,32 +48,47 @@ check() {  # check FILE DOMAIN
   grep -q "^+ scp .*scenario.yaml robot@pc1.lan:" "$o" || fail "$o: scenario copied"
   grep -Eq "^\+ (scp -q -r|rsync -a).*robot@pc1.lan:.*/out" "$o" || fail "$o: results collected"
   [ ! -e "$tmp/never" ] || fail "dry run created its output directory"
+  ! grep -q "ready (DDS)" "$o" || fail "$o: the dry run claims readiness"
+  grep -q "readiness not checked" "$o" || fail "$o: the dry run does not say readiness was not checked"
 }
-"$launch" --dry-run --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$repo/scenarios/paper.yaml" > "$tmp/txt.out" 2>&1
+launch --dry-run --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$tmp/s3.yaml" > "$tmp/txt.out" 2>&1
 check "$tmp/txt.out" 9
 if /usr/bin/python3 -c 'import yaml' 2> /dev/null; then
-  "$launch" --dry-run --out "$tmp/never" "$tmp/inv.yaml" "$repo/scenarios/paper.yaml" > "$tmp/yaml.out" 2>&1
+  launch --dry-run --out "$tmp/never" "$tmp/inv.yaml" "$tmp/s3.yaml" > "$tmp/yaml.out" 2>&1
   check "$tmp/yaml.out" 17
 else
   echo "note: YAML inventory not checked (no python3-yaml)"
 fi
 # --keystore: one config per process with its enclave; each host gets its enclaves only.
 for e in plant robot_1 robot_2 robot_3; do mkdir -p "$tmp/ks/enclaves/$e"; touch "$tmp/ks/enclaves/$e/cert.pem"; done
-"$launch" --dry-run --keystore "$tmp/ks" --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$repo/scenarios/paper.yaml" > "$tmp/ks.out" 2>&1
-[ "$(grep -c 'cefc-dds-config .*--keystore .*/keys --enclave ' "$tmp/ks.out")" -eq 4 ] || fail "ks: 4 secure configs"
+launch --dry-run --keystore "$tmp/ks" --domain 9 --out "$tmp/never" "$tmp/inv.txt" "$tmp/s3.yaml" > "$tmp/ks.out" 2>&1
+[ "$(grep -c "cefc-dds-config .*--keystore $tmp/ks --enclave " "$tmp/ks.out")" -eq 4 ] || fail "ks: 4 secure configs"
+[ "$(grep -c "^+ # in .*-\(plant\|robot_[123]\).xml: file:$tmp/ks/ -> file:/tmp/cefc-[0-9a-f]*/keys/" "$tmp/ks.out")" -eq 4 ] \
+  || fail "ks: each config pointed at the host's copy of its enclave"
 for e in plant robot_1; do grep -q "^+ scp .*/ks/enclaves/$e/cert.pem pc0:.*/keys/enclaves/$e/cert.pem" "$tmp/ks.out" || fail "ks: $e to pc0"; done
 for e in robot_2 robot_3; do grep -q "^+ scp .*/ks/enclaves/$e/cert.pem robot@pc1.lan:" "$tmp/ks.out" || fail "ks: $e to pc1"; done
 [ "$(grep -c '^+ scp .*/ks/enclaves/' "$tmp/ks.out")" -eq 4 ] || fail "ks: enclaves copied once each"
 grep -q "exec cefc-agent .*--dds-config dds-robot_3.xml --id 3 " "$tmp/ks.out" || fail "ks: agent 3's config"
-expect_2() {  # expect_2 NEEDLE INVENTORY_TEXT
+expect_2() {  # expect_2 NEEDLE INVENTORY_TEXT [SCENARIO [LAUNCH_ARGS...]]
   printf '%s\n' "$2" > "$tmp/bad.txt"
-  local rc=0
-  "$launch" --dry-run "$tmp/bad.txt" "$repo/scenarios/paper.yaml" > "$tmp/bad.out" 2>&1 || rc=$?
-  [ "$rc" -eq 2 ] && grep -q "$1" "$tmp/bad.out" || { cat "$tmp/bad.out"; fail "bad inventory: expected exit 2 and '$1'"; }
+  local rc=0 needle=$1 sc=${3:-$repo/scenarios/paper.yaml}
+  shift 2; [ $# -eq 0 ] || shift
+  launch --dry-run "$@" "$tmp/bad.txt" "$sc" > "$tmp/bad.out" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] && grep -qF -- "$needle" "$tmp/bad.out" || { cat "$tmp/bad.out"; fail "expected exit 2 and '$needle'"; }
 }
-expect_2 "no host runs the plant" "a 10.0.0.1 1"
-expect_2 "robot 1 on two hosts" $'a 10.0.0.1 plant,1\nb 10.0.0.2 1'
-expect_2 "robot 2 is missing" $'a 10.0.0.1 plant,1\nb 10.0.0.2 3'
-expect_2 "is not IPv4" "a 10.0.0.300 plant,1"
-expect_2 "one plant" $'a 10.0.0.1 plant,1\nb 10.0.0.2 plant'
-echo "OK: dry runs (text and YAML inventories) print every command; 5 bad inventories rejected"
+expect_2 "no host runs the plant" "a 10.0.0.1 1,2"
+expect_2 "robot 1 on two hosts" $'a 10.0.0.1 plant,1\nb 10.0.0.2 1,2'
+expect_2 "robot 2 is on no host (the scenario has robots 1..2" $'a 10.0.0.1 plant,1\nb 10.0.0.2 -'
+expect_2 "robot 3 is on no host (the scenario has robots 1..3" $'a 10.0.0.1 plant,1\nb 10.0.0.2 2' "$tmp/s3.yaml"
+expect_2 "robot 3 on host b, but the scenario has robots 1..2" $'a 10.0.0.1 plant,1\nb 10.0.0.2 2,3'
+expect_2 "is not IPv4" "a 10.0.0.300 plant,1,2"
+expect_2 "one plant" $'a 10.0.0.1 plant,1\nb 10.0.0.2 plant,2'
+# The scenario (with the --set overrides) is checked as `cefc sim` checks it: same error.
+sim_err=$("$build/tools/cefc" sim "$repo/scenarios/paper.yaml" --set law.q=-1 --check 2>&1 || true)
+sim_err=${sim_err#cefc: }
+[ -n "$sim_err" ] || fail "cefc sim --check accepted law.q=-1"
+expect_2 "$sim_err" $'a 10.0.0.1 plant,1,2' "$repo/scenarios/paper.yaml" --set law.q=-1
+printf 'robots: [[0, 0, 0]]\nlaw: {name: fast}\n' > "$tmp/bad.yaml"
+sim_err=$("$build/tools/cefc" sim "$tmp/bad.yaml" --check 2>&1 || true)
+expect_2 "${sim_err#cefc: }" $'a 10.0.0.1 plant,1' "$tmp/bad.yaml"
+echo "OK: dry runs (text and YAML inventories) print every command; 7 bad inventories and 2 bad scenarios rejected"

@@ -1,0 +1,116 @@
+#!/usr/bin/env bash
+# deploy/hosts/launch.sh over real ssh: three hosts of the ssh rig (tests/rig/ssh_rig.sh:
+# each its own sshd, host key, hostname and /tmp), the plant on h0, robot 1 on h1, robot
+# 2 on h2, the launcher on the operator (a namespace of its own), the programs installed
+# in one bin directory the hosts share (outside their private /tmp).
+#   launch_ssh_test.sh BUILD_DIR realtime|lockstep|secure [DURATION_S]
+# realtime: every process exits 0, the run converged, the operator holds the results.
+# lockstep: the merged rows equal `cefc sim`'s trajectory.csv bit for bit.
+# secure:   lockstep with --keystore (cefc keys): each host holds only its own enclaves,
+#           and the rows still equal `cefc sim`'s.
+# Every case: the pre-checks pass over ssh; a host whose programs are missing and a host
+# that does not answer are refused before anything starts (exit 2, naming the host).
+# Root only, else skipped (77).
+set -euo pipefail
+build=$(cd "$1" && pwd)
+mode=$2
+duration=${3:-}
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+. "$repo/tests/rig/ssh_rig.sh"
+rig_require
+fail() { echo "FAIL: $*"; exit 1; }
+case "$mode" in
+  realtime) duration=${duration:-30} ;;
+  lockstep|secure) duration=${duration:-80} ;;
+  *) echo "usage: $0 BUILD_DIR realtime|lockstep|secure [DURATION_S]"; exit 2 ;;
+esac
+tmp=$(mktemp -d)
+trap 'rig_down; rm -rf "$tmp"' EXIT
+rig_up h0 h1 h2
+bin="$RIG_DIR/bin"
+mkdir -p "$bin"
+for f in tools/cefc agent/cefc-agent plant/cefc-plant dds/cefc-dds-config; do
+  install -m 0755 "$build/$f" "$bin/"
+done
+cat > "$tmp/inventory.txt" <<INV
+# host  address          robots
+h0      ${RIG_ADDR[h0]}  plant
+h1      ${RIG_ADDR[h1]}  1
+h2      ${RIG_ADDR[h2]}  2
+INV
+launch() {  # launch OUT [ARGS...]: the launcher on the operator, ssh through the rig's config
+  local o=$1; shift
+  rig_op "$repo/deploy/hosts/launch.sh" --ssh-opt -F --ssh-opt "$RIG_SSH_CONFIG" --bin-dir "$bin" \
+    --cefc-bin "$build/tools/cefc" --domain 7 --out "$o" --set time.duration="$duration" "$@"
+}
+extra=(--mode "${mode/secure/lockstep}")
+# Realtime on a machine other tests load: SCHED_FIFO, as a realtime deployment runs.
+[ "$mode" != realtime ] || extra+=(--set realtime.priority=20)
+if [ "$mode" = secure ]; then
+  "$build/tools/cefc" keys all "$tmp/keys" 2 > /dev/null
+  extra+=(--keystore "$tmp/keys")
+fi
+rc=0
+t0=$(date +%s.%N)
+launch "$tmp/run" "${extra[@]}" "$tmp/inventory.txt" "$repo/scenarios/paper.yaml" 2> "$tmp/launch.err" || rc=$?
+t1=$(date +%s.%N)
+cat "$tmp/launch.err"
+[ "$rc" -eq 0 ] || { echo "FAIL: launch.sh exited $rc"; tail -n 20 "$tmp"/run/hosts/*/logs/*.log; exit 1; }
+grep -q "pre-checks: scenario valid (n = 2), 3 hosts answer" "$tmp/launch.err" || fail "no pre-check line"
+cat "$tmp/run/exit_codes.csv"
+[ "$(grep -c ',0$' "$tmp/run/exit_codes.csv")" -eq 3 ] || fail "not every process exited 0"
+# Each process ran on its host (the host's own hostname in its log's directory).
+for h in h0 h1 h2; do
+  rig_ssh "$h" 'ls -d /tmp/cefc-*' > /dev/null || fail "$h: no run directory in its /tmp"
+done
+case "$mode" in
+  realtime)
+    [ -s "$tmp/run/trajectory.csv" ] || fail "no trajectory.csv"
+    /usr/bin/python3 - "$tmp/run/trajectory.csv" <<'EOF' || fail "the realtime run did not converge"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+last = {}
+for r in rows:
+    last[int(r["robot"])] = r
+# The formation at the end: each robot's own error e_i in its last row (as its agent
+# computed it) within 5 cm, the scenario's threshold.
+e1, e2 = (math.hypot(float(last[i]["ex"]), float(last[i]["ey"])) for i in (1, 2))
+print(f"realtime over ssh: {len(rows)} rows, final |e1| = {e1:.4f} m, |e2| = {e2:.4f} m")
+sys.exit(0 if e1 < 0.05 and e2 < 0.05 else 1)
+EOF
+    ;;
+  lockstep|secure)
+    "$build/tools/cefc" sim "$repo/scenarios/paper.yaml" --set time.duration="$duration" \
+      --out "$tmp/sim" --no-figures > /dev/null
+    /usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" \
+      "$t0" "$t1" 3 distributed OK "3 ssh hosts, "
+    ;;
+esac
+if [ "$mode" = secure ]; then
+  for h in h0 h1 h2; do
+    case "$h" in h0) want=plant ;; h1) want=robot_1 ;; h2) want=robot_2 ;; esac
+    got=$(rig_ssh "$h" 'ls /tmp/cefc-*/keys/enclaves' | tr '\n' ' ')
+    [ "$got" = "$want " ] || fail "$h holds enclaves '$got', expected only $want"
+    ! rig_ssh "$h" 'ls /tmp/cefc-*/keys/private' > /dev/null 2>&1 || fail "$h holds the CA's private keys"
+    # Its process ran on a config whose six security files are the host's own copies.
+    [ "$(rig_ssh "$h" "grep -c '>file:/tmp/cefc-[0-9a-f]*/keys/enclaves/$want/' /tmp/cefc-*/dds-$want.xml")" -eq 6 ] \
+      || fail "$h: dds-$want.xml does not name the host's enclave files"
+  done
+  echo "secure: each host holds only its own enclave"
+fi
+# Pre-checks refuse before anything starts: a host without the programs, a silent host.
+printf 'h0 %s plant\nh1 %s 1\nh2 %s 2\n' "${RIG_ADDR[h0]}" "${RIG_ADDR[h1]}" "${RIG_ADDR[h2]}" > "$tmp/inv2.txt"
+rc=0
+rig_op "$repo/deploy/hosts/launch.sh" --ssh-opt -F --ssh-opt "$RIG_SSH_CONFIG" --bin-dir /nonexistent \
+  --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/dds/cefc-dds-config" --out "$tmp/bad1" \
+  "$tmp/inv2.txt" "$repo/scenarios/paper.yaml" > "$tmp/bad1.err" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] && grep -q "host h1: /nonexistent/cefc-agent: not found" "$tmp/bad1.err" \
+  && grep -q "host h0: /nonexistent/cefc-plant: not found" "$tmp/bad1.err" \
+  || { cat "$tmp/bad1.err"; fail "missing programs not refused (exit $rc)"; }
+printf 'h0 %s plant\nh1 %s 1\nh9 %s 2 root@%s.99\n' "${RIG_ADDR[h0]}" "${RIG_ADDR[h1]}" "$RIG_NET.99" "$RIG_NET" > "$tmp/inv3.txt"
+rc=0
+launch "$tmp/bad2" --ssh-opt -o --ssh-opt ConnectTimeout=2 "$tmp/inv3.txt" "$repo/scenarios/paper.yaml" > "$tmp/bad2.err" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] && grep -q "host h9: does not answer over ssh (root@$RIG_NET.99)" "$tmp/bad2.err" \
+  || { cat "$tmp/bad2.err"; fail "a silent host not refused (exit $rc)"; }
+! grep -q "exec cefc-\|ready" "$tmp/bad2.err" || fail "something started although a pre-check failed"
+echo "OK: $mode over 3 ssh hosts; a host without the programs and a silent host refused before anything started"
