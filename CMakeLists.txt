@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(cefc VERSION 0.1.0 LANGUAGES C CXX)
+project(cefc VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,14 +25,27 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 enable_testing()
+
+# The commit recorded in every summary.json: taken when CMake configures, so a build
+# after new commits without re-configuring reports the configure-time commit.
+execute_process(COMMAND git rev-parse HEAD
+                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE CEFC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                RESULT_VARIABLE _cefc_git_rc ERROR_QUIET)
+if(NOT _cefc_git_rc EQUAL 0 OR CEFC_GIT_COMMIT STREQUAL "")
+  set(CEFC_GIT_COMMIT unknown)
+endif()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
 # Folders are added when present, so each component owns its own CMakeLists.
-foreach(dir core runtime io netem sim dds security idl agent plant tools examples)
+foreach(dir core runtime io netem sim dds security idl agent plant tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# What `cmake --install` and `make package` ship, and the cefc:: names (cmake/install.cmake).
+include(cmake/install.cmake)
+add_subdirectory(examples)
 if(CEFC_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()

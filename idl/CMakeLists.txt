@@ -9,9 +9,13 @@ find_package(CycloneDDS 0.10 REQUIRED)
 # static library without cefc_options (the generated C is not -Wconversion clean).
 idlc_generate(TARGET cefc_idl_generated FILES ${CMAKE_CURRENT_SOURCE_DIR}/cefc.idl
               DEFAULT_EXTENSIBILITY final)
-add_library(cefc_idl_types STATIC)
-target_link_libraries(cefc_idl_types PRIVATE cefc_idl_generated PUBLIC CycloneDDS::ddsc)
-target_include_directories(cefc_idl_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+# The generated files are this library's own sources (not a link to the INTERFACE
+# library), so the installed package's export holds no build-tree source paths.
+get_target_property(_cefc_idl_sources cefc_idl_generated INTERFACE_SOURCES)
+add_library(cefc_idl_types STATIC ${_cefc_idl_sources})
+add_dependencies(cefc_idl_types cefc_idl_generated_generate)
+target_link_libraries(cefc_idl_types PUBLIC CycloneDDS::ddsc)
+target_include_directories(cefc_idl_types PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 set_target_properties(cefc_idl_types PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)
 
 add_library(cefc_idl adapter.cpp ready.cpp)

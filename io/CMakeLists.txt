@@ -11,15 +11,7 @@ target_include_directories(cefc_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_io PUBLIC cefc_core cefc_netem nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp cefc_runtime cefc_options)
 
-# The commit recorded in every summary.json: taken when CMake configures, so a build
-# after new commits without re-configuring reports the configure-time commit.
-execute_process(COMMAND git rev-parse HEAD
-                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE CEFC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                RESULT_VARIABLE _cefc_git_rc ERROR_QUIET)
-if(NOT _cefc_git_rc EQUAL 0 OR CEFC_GIT_COMMIT STREQUAL "")
-  set(CEFC_GIT_COMMIT unknown)
-endif()
+# CEFC_GIT_COMMIT: the top-level CMakeLists.txt (also named in the Debian packages).
 # Only build_info.cpp sees these, so a new commit recompiles one file.
 set_source_files_properties(build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "CEFC_GIT_COMMIT=\"${CEFC_GIT_COMMIT}\";CEFC_VERSION=\"${PROJECT_VERSION}\"")

@@ -11,8 +11,6 @@ add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_wait_read
   cmd_keys.cpp secure_run.cpp)
 target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_security cefc_runtime CLI11::CLI11 cefc_options)
 # The plotting scripts' fallback location (tools/scripts.hpp): this source tree. An
-# installed cefc finds them beside its executable (install rule below).
+# installed cefc finds them in ../share/cefc/scripts beside its bin/ (cmake/install.cmake).
 set_source_files_properties(scripts.cpp PROPERTIES COMPILE_DEFINITIONS
   "CEFC_TOOLS_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\";CEFC_PY_PATH=\"${CEFC_PY}\"")
-install(TARGETS cefc RUNTIME DESTINATION bin)
-install(PROGRAMS plot_run.py plot_compare.py plot_study.py DESTINATION bin)

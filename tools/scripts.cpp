@@ -22,7 +22,11 @@ io::Plotter plotter(const std::string& name) {
     if (fs::is_regular_file(fs::path(d) / name, ec)) return {CEFC_PY_PATH, (fs::path(d) / name).string()};
   }
   const fs::path self = runtime::self_exe_dir();
-  if (!self.empty() && fs::is_regular_file(self / name, ec)) return {CEFC_PY_PATH, (self / name).string()};
+  if (!self.empty()) {
+    for (const fs::path& c : {self / name, self / ".." / "share" / "cefc" / "scripts" / name}) {
+      if (fs::is_regular_file(c, ec)) return {CEFC_PY_PATH, c.lexically_normal().string()};
+    }
+  }
   return {CEFC_PY_PATH, (fs::path(CEFC_TOOLS_SOURCE_DIR) / name).string()};
 }
 

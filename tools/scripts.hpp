@@ -2,9 +2,10 @@
 // plot_study.py): io/ writes results but knows no path, the tools pass an io::Plotter.
 // Looked up in order:
 //   1. $CEFC_SCRIPTS_DIR/<name>                  (an explicit override)
-//   2. <directory of the cefc executable>/<name>  (an installed cefc: scripts beside it)
-//   3. <source tree>/tools/<name>                (a build tree; fixed at configure time)
-// The first that exists wins; if none does, (3) is returned and the plot fails with
+//   2. <directory of the cefc executable>/<name>
+//   3. <that directory>/../share/cefc/scripts/<name>  (an installed cefc, cmake/install.cmake)
+//   4. <source tree>/tools/<name>                (a build tree; fixed at configure time)
+// The first that exists wins; if none does, (4) is returned and the plot fails with
 // "can't open file" in its log (a warning: results stay valid). Python: CEFC_PY (CMake).
 #pragma once
 

@@ -1,0 +1,133 @@
+# The installed layout of cefc (GNUInstallDirs), its CMake package and its Debian
+# packages. Included by the top-level CMakeLists.txt after every folder is added, so
+# this file is the one place that says what leaves the build tree:
+#
+#   bin/                      cefc, cefc-agent, cefc-plant, cefc-netem, cefc-dds-config
+#   share/cefc/scripts/       the plotting scripts (tools/scripts.cpp looks there)
+#   share/cefc/scenarios/     the scenarios;  share/cefc/studies/  the studies
+#   share/cefc/systemd/env/   the units' environment examples
+#   lib/systemd/system/       the units, with ExecStart= naming this prefix's bin/
+#   share/doc/cefc/           README.md, docs/, deploy/README.md, netem/README.md
+#   include/cefc/<lib>/       the headers, included as "cefc/<lib>/x.hpp", so a fleet's own
+#                             core/ or agent/ headers cannot clash with them
+#   <libdir>/                 the static libraries
+#   <libdir>/cmake/cefc/      cefcConfig.cmake, its version file and the exported targets
+#
+# Components: `runtime` (the Debian package cefc) and `dev` (libcefc-dev).
+# Exported targets (namespace cefc::): the DDS-free side in cefcTargets.cmake (core,
+# netem, runtime, agent: the follower library), the DDS side in cefcDdsTargets.cmake
+# (dds, idl, io, agent_dds), loaded when Cyclone DDS is found or the component `dds` is
+# asked for. In the build tree the same names exist as ALIAS targets, so examples/
+# builds the same way in-tree and against an installed prefix.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The in-tree include root of the installed spelling: build/include/cefc/<lib> links
+# to the source folder <lib>.
+set(_cefc_header_dirs core netem runtime agent dds idl io)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/cefc)
+foreach(d ${_cefc_header_dirs})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${PROJECT_BINARY_DIR}/include/cefc/${d} SYMBOLIC)
+endforeach()
+
+# target -> exported name, per export set.
+set(_cefc_core_targets cefc_options:options cefc_core:core cefc_netem:netem
+    cefc_runtime:runtime cefc_agent:agent)
+set(_cefc_dds_targets cefc_dds:dds cefc_idl_types:idl_types cefc_idl:idl cefc_io:io
+    cefc_agent_dds:agent_dds)
+
+function(_cefc_export set_name file_name)
+  set(targets)
+  foreach(pair ${ARGN})
+    string(REPLACE ":" ";" pair "${pair}")
+    list(GET pair 0 t)
+    list(GET pair 1 name)
+    set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})
+    get_target_property(type ${t} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      # The build tree's interface is the source root plus the installed spelling;
+      # the installed one is include/ only.
+      set_property(TARGET ${t} PROPERTY INTERFACE_INCLUDE_DIRECTORIES
+        $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    endif()
+    add_library(cefc::${name} ALIAS ${t})
+    list(APPEND targets ${t})
+  endforeach()
+  install(TARGETS ${targets} EXPORT ${set_name}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+  install(EXPORT ${set_name} FILE ${file_name} NAMESPACE cefc::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cefc COMPONENT dev)
+endfunction()
+_cefc_export(cefcTargets cefcTargets.cmake ${_cefc_core_targets})
+_cefc_export(cefcDdsTargets cefcDdsTargets.cmake ${_cefc_dds_targets})
+
+foreach(d ${_cefc_header_dirs})
+  install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cefc/${d} COMPONENT dev
+          FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+
+configure_package_config_file(cmake/cefcConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/cmake/cefcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cefc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cmake/cefcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cmake/cefcConfig.cmake
+              ${PROJECT_BINARY_DIR}/cmake/cefcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cefc COMPONENT dev)
+
+# The programs and what they read at run time.
+install(TARGETS cefc cefc-agent cefc-plant cefc-netem cefc-dds-config
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(PROGRAMS tools/plot_run.py tools/plot_compare.py tools/plot_study.py tools/plot_stability.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/scripts COMPONENT runtime)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/scenarios COMPONENT runtime
+        FILES_MATCHING PATTERN "*.yaml")
+install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/studies COMPONENT runtime
+        FILES_MATCHING PATTERN "*.yaml")
+install(DIRECTORY deploy/systemd/env/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/systemd/env
+        COMPONENT runtime)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT runtime)
+install(FILES deploy/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/deploy COMPONENT runtime)
+install(FILES netem/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/netem COMPONENT runtime)
+
+# The units name the programs by absolute path: this prefix's bin/ (the source units
+# say /usr/local/bin, the default prefix). /usr/lib/systemd/system for a /usr prefix.
+file(GLOB _cefc_units ${PROJECT_SOURCE_DIR}/deploy/systemd/*.service)
+foreach(u ${_cefc_units})
+  get_filename_component(name ${u} NAME)
+  file(READ ${u} text)
+  string(REPLACE "/usr/local/bin/" "${CMAKE_INSTALL_FULL_BINDIR}/" text "${text}")
+  file(WRITE ${PROJECT_BINARY_DIR}/systemd/${name} "${text}")
+  install(FILES ${PROJECT_BINARY_DIR}/systemd/${name}
+          DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system COMPONENT runtime)
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_cefc_units})
+
+# Debian packages: `make package` (cpack -G DEB in the build tree, prefix /usr).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME cefc)
+set(CPACK_PACKAGE_VENDOR "cefc")
+set(CPACK_PACKAGE_CONTACT "cefc maintainers <cefc@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME cefc)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
+# The plotting scripts need Debian's matplotlib; without it a run still records and
+# says that figures were not made.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "python3-matplotlib, python3-numpy")
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME libcefc-dev)
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
+    "libeigen3-dev (>= 3.4), libspdlog-dev, nlohmann-json3-dev, cyclonedds-dev (>= 0.10), libyaml-cpp-dev")
+set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
+    "coupled-error formation control for omni-directional robot chains\n The agents, the plant, the packet router, the DDS config generator and the cefc\n front end (sim, run, collect, reproduce, study, keys). Built from git commit\n ${CEFC_GIT_COMMIT}.")
+set(CPACK_COMPONENT_DEV_DESCRIPTION
+    "coupled-error formation control: headers, libraries, CMake package\n find_package(cefc CONFIG): cefc::core, cefc::agent (the DDS-free follower) and the\n DDS side (cefc::dds, cefc::agent_dds). Built from git commit ${CEFC_GIT_COMMIT}.")
+include(CPack)
