@@ -37,8 +37,17 @@ if(NOT _cefc_git_rc EQUAL 0 OR CEFC_GIT_COMMIT STREQUAL "")
 endif()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
+# Every project header is included as "cefc/<folder>/x.hpp", the installed spelling
+# (cmake/install.cmake): build/include/cefc/<folder> links to the source folder.
+set(CEFC_SOURCE_FOLDERS core runtime io netem sim dds security idl agent plant tools)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/cefc)
+foreach(dir ${CEFC_SOURCE_FOLDERS})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${PROJECT_BINARY_DIR}/include/cefc/${dir} SYMBOLIC)
+endforeach()
+include_directories(${PROJECT_BINARY_DIR}/include)
+
 # Folders are added when present, so each component owns its own CMakeLists.
-foreach(dir core runtime io netem sim dds security idl agent plant tools)
+foreach(dir ${CEFC_SOURCE_FOLDERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

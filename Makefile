@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= results
 
-.PHONY: deps configure build test test-unit test-integration test-container image demo bench clean
+.PHONY: deps configure build test test-unit test-integration test-container image package install demo bench clean
 
 deps:
 	./deploy/install-deps.sh
@@ -27,9 +27,18 @@ test-integration: build
 test-container: build
 	ctest --test-dir $(BUILD) --output-on-failure -L container
 
-# The podman image from the working tree (local Debian base, cached by a source hash).
-image:
-	./deploy/container/build-image.sh
+# The Debian packages cefc and libcefc-dev (CPack, cmake/install.cmake) into $(BUILD)/packages/.
+package: build
+	cd $(BUILD) && cpack -G DEB -B "$$PWD/packages"
+
+# Installs into PREFIX (default /usr/local): every program, the CMake package, the units.
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The podman image from the working tree (the package on the local Debian base, cached by its contents).
+image: build
+	./deploy/container/build-image.sh $(BUILD)
 
 demo: build
 	./deploy/demo.sh $(BUILD) $(OUT)

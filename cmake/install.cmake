@@ -19,16 +19,16 @@
 # (dds, idl, io, agent_dds), loaded when Cyclone DDS is found or the component `dds` is
 # asked for. In the build tree the same names exist as ALIAS targets, so examples/
 # builds the same way in-tree and against an installed prefix.
+# Multiarch libdir for every prefix (GNUInstallDirs picks it only for /usr).
+if(NOT DEFINED CMAKE_INSTALL_LIBDIR AND CMAKE_LIBRARY_ARCHITECTURE)
+  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "object code libraries")
+endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# The in-tree include root of the installed spelling: build/include/cefc/<lib> links
-# to the source folder <lib>.
+# The folders whose headers are installed (the exported libraries'). The in-tree
+# include root of the same spelling is made by the top-level CMakeLists.txt.
 set(_cefc_header_dirs core netem runtime agent dds idl io)
-file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/cefc)
-foreach(d ${_cefc_header_dirs})
-  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${PROJECT_BINARY_DIR}/include/cefc/${d} SYMBOLIC)
-endforeach()
 
 # target -> exported name, per export set.
 set(_cefc_core_targets cefc_options:options cefc_core:core cefc_netem:netem
@@ -67,6 +67,11 @@ foreach(d ${_cefc_header_dirs})
   install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cefc/${d} COMPONENT dev
           FILES_MATCHING PATTERN "*.hpp")
 endforeach()
+# idl/wire.hpp includes the generated "cefc.h": it goes beside it.
+install(FILES ${PROJECT_BINARY_DIR}/idl/cefc.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cefc/idl
+        COMPONENT dev)
+set_property(TARGET cefc_idl_types APPEND PROPERTY INTERFACE_INCLUDE_DIRECTORIES
+             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cefc/idl>)
 
 configure_package_config_file(cmake/cefcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/cmake/cefcConfig.cmake
@@ -93,25 +98,21 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT runti
 install(FILES deploy/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/deploy COMPONENT runtime)
 install(FILES netem/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/netem COMPONENT runtime)
 
-# The units name the programs by absolute path: this prefix's bin/ (the source units
-# say /usr/local/bin, the default prefix). /usr/lib/systemd/system for a /usr prefix.
+# The units name the programs by absolute path: the install prefix's bin/, decided at
+# install time (`cmake --install --prefix P`, or /usr in the Debian package); the source
+# units say /usr/local/bin, the default prefix. Into <prefix>/lib/systemd/system.
 file(GLOB _cefc_units ${PROJECT_SOURCE_DIR}/deploy/systemd/*.service)
-foreach(u ${_cefc_units})
-  get_filename_component(name ${u} NAME)
-  file(READ ${u} text)
-  string(REPLACE "/usr/local/bin/" "${CMAKE_INSTALL_FULL_BINDIR}/" text "${text}")
-  file(WRITE ${PROJECT_BINARY_DIR}/systemd/${name} "${text}")
-  install(FILES ${PROJECT_BINARY_DIR}/systemd/${name}
-          DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system COMPONENT runtime)
-endforeach()
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_cefc_units})
-
+install(CODE "set(CEFC_UNITS \"${_cefc_units}\")\nset(CEFC_BINDIR \"${CMAKE_INSTALL_BINDIR}\")"
+        COMPONENT runtime)
+install(SCRIPT cmake/install_units.cmake COMPONENT runtime)
 # Debian packages: `make package` (cpack -G DEB in the build tree, prefix /usr).
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME cefc)
 set(CPACK_PACKAGE_VENDOR "cefc")
 set(CPACK_PACKAGE_CONTACT "cefc maintainers <cefc@localhost>")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+# Staged with DESTDIR, so install-time code (the units) sees the real prefix /usr.
+set(CPACK_SET_DESTDIR ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime dev)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

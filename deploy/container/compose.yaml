@@ -36,25 +36,25 @@ x-agent: &agent
 services:
   plant:
     <<: *agent
-    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "plant", "/usr/local/bin/cefc-plant"]
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "plant", "/usr/bin/cefc-plant"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--out", "/var/lib/cefc/results/plant",
               "--robots", "all", "--mode", "lockstep", "--domain", "42",
               "--start-timeout-ms", "60000", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent1:
     <<: *agent
-    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent1", "/usr/local/bin/cefc-agent"]
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent1", "/usr/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "1",
               "--out", "/var/lib/cefc/results/agent1", "--mode", "lockstep",
               "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent2:
     <<: *agent
-    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent2", "/usr/local/bin/cefc-agent"]
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent2", "/usr/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "2",
               "--out", "/var/lib/cefc/results/agent2", "--mode", "lockstep",
               "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]
   agent3:
     <<: *agent
-    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent3", "/usr/local/bin/cefc-agent"]
+    entrypoint: ["/bin/sh", "/etc/cefc/compose-start.sh", "agent3", "/usr/bin/cefc-agent"]
     command: ["--scenario", "/etc/cefc/scenario.yaml", "--id", "3",
               "--out", "/var/lib/cefc/results/agent3", "--mode", "lockstep",
               "--domain", "42", "--ready-dir", "/var/lib/cefc/results/ready"]

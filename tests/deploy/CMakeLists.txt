@@ -38,7 +38,7 @@ set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;de
 # after), then the lockstep runs in a pod, secure in a pod, on a per-container network
 # and with podman-compose compare with the host's `cefc sim`. Serial: they share the
 # image build and the 2 cores.
-add_test(NAME deploy_container_image COMMAND ${_d}/container_image_test.sh)
+add_test(NAME deploy_container_image COMMAND ${_d}/container_image_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_container_image PROPERTIES FIXTURES_SETUP cefc_image TIMEOUT 1800)
 # pod-secure: the pod run with DDS Security, a keystore from the host's `cefc keys`, each
 # container its own enclave mounted read-only.
@@ -57,3 +57,12 @@ set_tests_properties(${_ct} PROPERTIES FIXTURES_REQUIRED cefc_image
                      REQUIRED_FILES "$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-dds-config>")
 set_tests_properties(deploy_container_image ${_ct} PROPERTIES
                      LABELS "integration;deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+# Outside the build tree (cmake/install.cmake): `cmake --install` + examples/ built on
+# their own against the prefix; the Debian packages installed by apt in a clean
+# container (serial with the other container tests: the 2 cores, the base image).
+add_test(NAME deploy_package_install COMMAND ${_d}/package_test.sh ${CMAKE_BINARY_DIR} install)
+set_tests_properties(deploy_package_install PROPERTIES LABELS "integration;deploy" TIMEOUT 600
+                     REQUIRED_FILES "$<TARGET_FILE:cefc>")
+add_test(NAME deploy_package_container COMMAND ${_d}/package_test.sh ${CMAKE_BINARY_DIR} container)
+set_tests_properties(deploy_package_container PROPERTIES LABELS "integration;deploy;container"
+                     SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 900 REQUIRED_FILES "$<TARGET_FILE:cefc>")

@@ -15,7 +15,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 command -v podman > /dev/null || { echo "SKIP: podman is not installed (deploy/install-deps.sh installs it)"; exit 77; }
 command -v podman-compose > /dev/null || { echo "SKIP: podman-compose is not installed (deploy/install-deps.sh)"; exit 77; }
 err=$(pm info 2>&1 > /dev/null) || { echo "SKIP: podman cannot run here: $(echo "$err" | tail -1)"; exit 77; }
-tag=$("$repo/deploy/container/build-image.sh" --check) \
+tag=$("$repo/deploy/container/build-image.sh" --check "$build") \
   || { echo "FAIL: the cefc image of this source tree is not built (test deploy_container_image builds it)"; exit 1; }
 # compose.yaml names localhost/cefc:latest: point it at this tree's image.
 pm tag "$tag" "$cefc_image_repo:latest"

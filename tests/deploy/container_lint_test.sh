@@ -5,8 +5,8 @@
 # CEFC_SERVICES; compose-start.sh's generator call, run here with the host's
 # cefc-dds-config on four made-up addresses, gives a config pinned to the container's
 # address, multicast off, the four as peers; compose.secure.yaml mounts each service's
-# own enclave read-only; the Dockerfile is Debian 12 (its base ARGs default to
-# debian:12, debian:12-slim), apt only, CMake, entrypoint cefc-agent.
+# own enclave read-only; the Dockerfile is Debian 12 (its base ARG defaults to
+# debian:12-slim), apt only, installs the cefc package (no compiler), entrypoint cefc-agent.
 #   container_lint_test.sh CEFC_DDS_CONFIG_BINARY
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../../deploy/container" && pwd)
@@ -39,7 +39,7 @@ for name, s in svc.items():
     ep = s["entrypoint"]
     assert ep[:3] == ["/bin/sh", "/etc/cefc/compose-start.sh", name], (name, ep)
     prog = "cefc-plant" if name == "plant" else "cefc-agent"
-    assert ep[3] == f"/usr/local/bin/{prog}", (name, ep)
+    assert ep[3] == f"/usr/bin/{prog}", (name, ep)
     assert s["environment"]["CEFC_SERVICES"].split() == ["plant", "agent1", "agent2", "agent3"]
     assert "--dds-config" not in s["command"], name   # compose-start.sh adds it
     assert "./compose-start.sh:/etc/cefc/compose-start.sh:ro" in s["volumes"], name
@@ -61,9 +61,11 @@ d = open(f"{here}/Dockerfile").read()
 args = dict(re.findall(r"^ARG\s+(\w+)=(\S+)", d, re.M))
 froms = [args.get(f[2:-1], f) if f.startswith("${") else f
          for f in re.findall(r"^FROM\s+(\S+)", d, re.M)]
-assert len(froms) == 2 and all(f.startswith("debian:12") for f in froms), froms
-assert re.search(r'^ENTRYPOINT \["/usr/local/bin/cefc-agent"\]', d, re.M)
-assert "cmake -S" in d and "cmake --build" in d
+assert len(froms) == 1 and froms[0].startswith("debian:12"), froms
+assert re.search(r'^ENTRYPOINT \["/usr/bin/cefc-agent"\]', d, re.M)
+# From the package: apt installs it with its Depends; nothing is compiled in the image.
+assert re.search(r"apt-get install .*/tmp/pkg/cefc_\*\.deb", d), "the image installs the cefc package"
+assert "cmake" not in d and "build-essential" not in d
 for bad in ("pip install", "curl ", "wget ", "add-apt-repository"):
     assert bad not in d, bad
 print("OK: compose.yaml (4 services, internal cefc-net), compose-start.sh's config, "

@@ -32,7 +32,7 @@ gen=$build/dds/cefc-dds-config
 if [ "$mode" = pod-secure ] && ! "$cefc" --help 2>&1 | grep -qE '^ +keys +'; then
   echo "SKIP: this build's cefc has no 'keys' command (DDS Security keystore, branch keys)"; exit 77
 fi
-tag=$("$repo/deploy/container/build-image.sh" --check) \
+tag=$("$repo/deploy/container/build-image.sh" --check "$build") \
   || { echo "FAIL: the cefc image of this source tree is not built (test deploy_container_image builds it)"; exit 1; }
 
 id="cefct$$"
@@ -106,7 +106,7 @@ for j in 0 1 2 3; do
   ip=()
   [ "$mode" = net ] && ip=(--ip "${addr[j]}")
   if [ "$j" -eq 0 ]; then
-    cmd=(--entrypoint /usr/local/bin/cefc-plant "$tag" --robots all --out /var/lib/cefc/results/plant
+    cmd=(--entrypoint /usr/bin/cefc-plant "$tag" --robots all --out /var/lib/cefc/results/plant
          --start-timeout-ms 60000)
   else
     cmd=("$tag" --id "$j" --out "/var/lib/cefc/results/agent$j")
