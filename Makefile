@@ -3,6 +3,12 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= results
+# ccache when present (deploy/install-deps.sh installs it): paths relative to the checkout,
+# so another clone of the same sources (CI's) reuses the objects.
+ifneq ($(shell command -v ccache 2> /dev/null),)
+  CMAKE_LAUNCHER := -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache
+  export CCACHE_BASEDIR := $(CURDIR)
+endif
 
 .PHONY: deps configure build test test-unit test-integration test-container image package install demo bench clean
 
@@ -10,7 +16,7 @@ deps:
 	./deploy/install-deps.sh
 
 configure: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_LAUNCHER) $(CMAKE_FLAGS)
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)

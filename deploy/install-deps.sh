@@ -2,7 +2,7 @@
 # Installs the Debian packages cefc needs. Idempotent: installs only what is missing,
 # and does nothing (no apt-get at all) when everything is present.
 set -euo pipefail
-pkgs=(build-essential cmake make git pkg-config
+pkgs=(build-essential cmake make git pkg-config ccache
       cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev libfmt-dev
       libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
       libgtest-dev libgmock-dev libbenchmark-dev
