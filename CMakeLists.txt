@@ -1,6 +1,12 @@
 cmake_minimum_required(VERSION 3.22)
 project(cefc VERSION 0.2.0 LANGUAGES C CXX)
 
+# Multiarch libdir for every install prefix (GNUInstallDirs picks it only for /usr),
+# decided before any package config can include GNUInstallDirs and cache "lib".
+if(NOT DEFINED CMAKE_INSTALL_LIBDIR AND CMAKE_LIBRARY_ARCHITECTURE)
+  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "object code libraries")
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -37,14 +43,8 @@ if(NOT _cefc_git_rc EQUAL 0 OR CEFC_GIT_COMMIT STREQUAL "")
 endif()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
-# Every project header is included as "cefc/<folder>/x.hpp", the installed spelling
-# (cmake/install.cmake): build/include/cefc/<folder> links to the source folder.
+# The project's folders, in dependency order.
 set(CEFC_SOURCE_FOLDERS core runtime io netem sim dds security idl agent plant tools)
-file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/cefc)
-foreach(dir ${CEFC_SOURCE_FOLDERS})
-  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${PROJECT_BINARY_DIR}/include/cefc/${dir} SYMBOLIC)
-endforeach()
-include_directories(${PROJECT_BINARY_DIR}/include)
 
 # Folders are added when present, so each component owns its own CMakeLists.
 foreach(dir ${CEFC_SOURCE_FOLDERS})

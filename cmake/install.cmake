@@ -8,7 +8,8 @@
 #   share/cefc/systemd/env/   the units' environment examples
 #   lib/systemd/system/       the units, with ExecStart= naming this prefix's bin/
 #   share/doc/cefc/           README.md, docs/, deploy/README.md, netem/README.md
-#   include/cefc/<lib>/       the headers, included as "cefc/<lib>/x.hpp", so a fleet's own
+#   include/cefc/<lib>/       the headers, included as "cefc/<lib>/x.hpp" (their own include
+#                             lines are spelled so at install time), so a fleet's own
 #                             core/ or agent/ headers cannot clash with them
 #   <libdir>/                 the static libraries
 #   <libdir>/cmake/cefc/      cefcConfig.cmake, its version file and the exported targets
@@ -19,15 +20,18 @@
 # (dds, idl, io, agent_dds), loaded when Cyclone DDS is found or the component `dds` is
 # asked for. In the build tree the same names exist as ALIAS targets, so examples/
 # builds the same way in-tree and against an installed prefix.
-# Multiarch libdir for every prefix (GNUInstallDirs picks it only for /usr).
-if(NOT DEFINED CMAKE_INSTALL_LIBDIR AND CMAKE_LIBRARY_ARCHITECTURE)
-  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "object code libraries")
-endif()
+# CMAKE_INSTALL_LIBDIR: the multiarch folder (the top-level CMakeLists.txt).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# The folders whose headers are installed (the exported libraries'). The in-tree
-# include root of the same spelling is made by the top-level CMakeLists.txt.
+# The folders whose headers are installed (the exported libraries'). In the build tree
+# build/include/cefc/<lib> links to the source folder, so code that spells the
+# installed way (examples/) builds in-tree too.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/cefc)
+foreach(d ${CEFC_SOURCE_FOLDERS})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${PROJECT_BINARY_DIR}/include/cefc/${d} SYMBOLIC)
+endforeach()
+set(CEFC_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 set(_cefc_header_dirs core netem runtime agent dds idl io)
 
 # target -> exported name, per export set.
@@ -45,11 +49,13 @@ function(_cefc_export set_name file_name)
     set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})
     get_target_property(type ${t} TYPE)
     if(NOT type STREQUAL "INTERFACE_LIBRARY")
-      # The build tree's interface is the source root plus the installed spelling;
-      # the installed one is include/ only.
+      # The build tree's interface is the source root (headers as "<lib>/x.hpp");
+      # the installed one is include/ (headers as "cefc/<lib>/x.hpp",
+      # cmake/install_headers.cmake).
+      get_target_property(dirs ${t} INTERFACE_INCLUDE_DIRECTORIES)
+      list(TRANSFORM dirs REPLACE "^${PROJECT_SOURCE_DIR}$" "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>")
       set_property(TARGET ${t} PROPERTY INTERFACE_INCLUDE_DIRECTORIES
-        $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+        ${dirs} $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     endif()
     add_library(cefc::${name} ALIAS ${t})
     list(APPEND targets ${t})
@@ -63,15 +69,16 @@ endfunction()
 _cefc_export(cefcTargets cefcTargets.cmake ${_cefc_core_targets})
 _cefc_export(cefcDdsTargets cefcDdsTargets.cmake ${_cefc_dds_targets})
 
-foreach(d ${_cefc_header_dirs})
-  install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cefc/${d} COMPONENT dev
-          FILES_MATCHING PATTERN "*.hpp")
-endforeach()
-# idl/wire.hpp includes the generated "cefc.h": it goes beside it.
+string(REPLACE ";" "|" _cefc_folders_regex "${CEFC_SOURCE_FOLDERS}")
+install(CODE "set(CEFC_HEADER_DIRS \"${_cefc_header_dirs}\")
+set(CEFC_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\")
+set(CEFC_INCLUDEDIR \"${CMAKE_INSTALL_INCLUDEDIR}\")
+set(CEFC_FOLDERS_REGEX \"${_cefc_folders_regex}\")" COMPONENT dev)
+install(SCRIPT cmake/install_headers.cmake COMPONENT dev)
+# idl/wire.hpp includes the generated "cefc.h": it goes beside it (found by the
+# quoted include's own-directory rule).
 install(FILES ${PROJECT_BINARY_DIR}/idl/cefc.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cefc/idl
         COMPONENT dev)
-set_property(TARGET cefc_idl_types APPEND PROPERTY INTERFACE_INCLUDE_DIRECTORIES
-             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cefc/idl>)
 
 configure_package_config_file(cmake/cefcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/cmake/cefcConfig.cmake

@@ -16,6 +16,8 @@ if(PROJECT_IS_TOP_LEVEL)
   set(_cefc_examples_tests ON)
 else()
   set(_cefc_examples_tests ${CEFC_BUILD_TESTS})
+  # The installed spelling "cefc/<lib>/x.hpp" in the build tree (cmake/install.cmake).
+  include_directories(${CEFC_BUILD_INCLUDE_DIR})
 endif()
 
 # embed_follower: every robot of the paper's scenario in one host loop, on the agent

@@ -10,10 +10,10 @@
 #include <memory>
 #include <vector>
 
-#include "agent/in_memory_transport.hpp"
-#include "agent/realtime_loop.hpp"
-#include "core/formation.hpp"
-#include "core/reference.hpp"
+#include "cefc/agent/in_memory_transport.hpp"
+#include "cefc/agent/realtime_loop.hpp"
+#include "cefc/core/formation.hpp"
+#include "cefc/core/reference.hpp"
 
 namespace agent = cefc::agent;
 namespace core = cefc::core;

@@ -50,20 +50,15 @@ install_mode() {
     || fail "the installed agent unit does not start $p/bin/cefc-agent"
   # Every project include of an installed header is spelled cefc/<lib>/, and resolves.
   local bad
-  bad=$(grep -rnE '#include "(agent|core|dds|idl|io|netem|plant|runtime|security|sim|tools)/' "$p/include" || true)
+  bad=$(grep -rnE --include='*.hpp' '#include "(agent|core|dds|idl|io|netem|plant|runtime|security|sim|tools)/' "$p/include" || true)
   [ -z "$bad" ] || fail "installed headers include outside include/cefc: $bad"
-  cat > "$tmp/inc.cpp" <<'CPP'
-#include "cefc/agent/chain_follower.hpp"
-#include "cefc/core/laws.hpp"
-int main() { return 0; }
-CPP
   # The examples, on their own, against the prefix only (not the source tree).
   local launcher=()
   command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   cmake -S "$repo/examples" -B "$tmp/ex" -DCMAKE_PREFIX_PATH="$p" -DCMAKE_BUILD_TYPE=Release \
         "${launcher[@]}" > "$tmp/ex.log" 2>&1 || { cat "$tmp/ex.log"; fail "examples/ does not configure against $p"; }
   cmake --build "$tmp/ex" -j 2 > "$tmp/exb.log" 2>&1 || { tail -30 "$tmp/exb.log"; fail "examples/ does not build against $p"; }
-  grep -rq -- "-I$repo" "$tmp/ex" --include=flags.make && fail "examples/ compiled with the source tree on its include path"
+  ! grep -rqF --include=flags.make -e "$repo/" "$tmp/ex" || fail "examples/ compiled with the source tree on its include path"
   ctest --test-dir "$tmp/ex" --output-on-failure > "$tmp/ext.log" 2>&1 || { cat "$tmp/ext.log"; fail "an example failed"; }
   local n_ex no_dds=0
   n_ex=$(grep -cE "Test +#[0-9]+: .* Passed" "$tmp/ext.log" || true)
