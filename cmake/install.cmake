@@ -21,6 +21,9 @@
 # asked for. In the build tree the same names exist as ALIAS targets, so examples/
 # builds the same way in-tree and against an installed prefix.
 # CMAKE_INSTALL_LIBDIR: the multiarch folder (the top-level CMakeLists.txt).
+# Installing (cmake --install, cpack) never builds: `make build` comes first. Without
+# this, cpack's preinstall step would build every target, the tests too.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -120,6 +123,7 @@ set(CPACK_PACKAGE_CONTACT "cefc maintainers <cefc@localhost>")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 # Staged with DESTDIR, so install-time code (the units) sees the real prefix /usr.
 set(CPACK_SET_DESTDIR ON)
+set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime dev)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

@@ -65,7 +65,7 @@ install_mode() {
   [ "$n_ex" -ge 1 ] || fail "no example ran"
   for e in $(find "$tmp/ex" -maxdepth 2 -type f -executable -not -name '*.so*'); do
     [ "$(head -c 4 "$e" | tail -c 3)" = ELF ] || continue
-    readelf -d "$e" | grep -q 'libddsc' || no_dds=$((no_dds + 1))
+    [[ $(readelf -d "$e") == *libddsc* ]] || no_dds=$((no_dds + 1))
   done
   [ "$no_dds" -ge 1 ] || fail "every example links Cyclone"
   # The installed front end with its installed scripts.
@@ -88,14 +88,17 @@ container_mode() {
   deb=$(ls "$tmp"/pkg/cefc_*.deb) || fail "no cefc_*.deb"
   dev=$(ls "$tmp"/pkg/libcefc-dev_*.deb) || fail "no libcefc-dev_*.deb"
   local depends
-  depends=$(dpkg-deb -f "$deb" Depends)
-  echo "$depends" | grep -q 'libddsc0debian' || fail "cefc's Depends does not name Cyclone's library: $depends"
+  depends=$(dpkg-deb -f "$deb" Depends)  # (no pipe into grep -q: pipefail and SIGPIPE)
+  [[ $depends == *libddsc0debian* ]] || fail "cefc's Depends does not name Cyclone's library: $depends"
   [ "$(dpkg-deb -f "$deb" Version)" = "$version" ] || fail "package version $(dpkg-deb -f "$deb" Version) != $version"
   local commit
   commit=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["git_commit"])' \
            "$tmp/ref/summary.json" 2> /dev/null || true)
-  [ -n "$commit" ] && { dpkg-deb -f "$deb" Description | grep -q "$commit" || fail "the description does not name commit $commit"; }
-  dpkg-deb -c "$dev" | grep -q 'cmake/cefc/cefcConfig.cmake' || fail "libcefc-dev has no CMake package"
+  local desc
+  desc=$(dpkg-deb -f "$deb" Description)
+  [ -n "$commit" ] && { [[ $desc == *"$commit"* ]] || fail "the description does not name commit $commit"; }
+  dpkg-deb -c "$dev" > "$tmp/dev.list"
+  grep -q 'cmake/cefc/cefcConfig.cmake' "$tmp/dev.list" || fail "libcefc-dev has no CMake package"
   local base id="cefct$$-pkg"
   base=$("$repo/deploy/container/base-image.sh")
   trap 'pm rm -f "$id" > /dev/null 2>&1 || true; pm rmi -f "localhost/$id:test" > /dev/null 2>&1 || true; rm -rf "$tmp"' EXIT
