@@ -99,7 +99,8 @@ container_mode() {
   [ -n "$commit" ] && { [[ $desc == *"$commit"* ]] || fail "the description does not name commit $commit"; }
   dpkg-deb -c "$dev" > "$tmp/dev.list"
   grep -q 'cmake/cefc/cefcConfig.cmake' "$tmp/dev.list" || fail "libcefc-dev has no CMake package"
-  local base id="cefct$$-pkg"
+  local base
+  id="cefct$$-pkg"   # global: the EXIT trap removes the container and image by this name
   base=$("$repo/deploy/container/base-image.sh")
   trap 'pm rm -f "$id" > /dev/null 2>&1 || true; pm rmi -f "localhost/$id:test" > /dev/null 2>&1 || true; rm -rf "$tmp"' EXIT
   pm run --name "$id" --network host "${cefc_ulimits[@]}" -v "$tmp/pkg:/pkg:ro" "$base" sh -c '
