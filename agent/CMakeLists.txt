@@ -3,7 +3,7 @@
 #   transport). Links cefc_core and cefc_netem only.
 # cefc_agent_dds: the daemon's side: the DDS transport, the file sink and run_agent;
 #   cefc-agent its thin main (CLI).
-add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp lockstep_driver.cpp
+add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp lockstep_driver.cpp
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_agent PUBLIC cefc_core cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)
