@@ -75,14 +75,19 @@ std::int64_t Follower::period_index(double t) const {
   return static_cast<std::int64_t>(std::floor((t - t0_) / setup_.follower.period_s + 0.5));
 }
 
-core::HeldSample Follower::held(std::int64_t k, const NeighbourState& s) {
+core::HeldSample Follower::held(std::int64_t tick, std::int64_t received, const NeighbourState& s) {
   core::HeldSample h;
   h.p = s.p;
   h.v = s.v;
-  h.tick = k;
-  h.received = k;
+  h.tick = tick;
+  h.received = received;
   h.relay = s.relay;
   return h;
+}
+
+std::int64_t Follower::arrival_period() const {
+  // A sample delivered after update k is there for update k + 1 (age 0 at k + 1).
+  return updated_ ? period_index(last_t_) + 1 : 0;
 }
 
 void Follower::on_pose(double t, const core::Vec2& p) {
@@ -95,14 +100,14 @@ void Follower::on_predecessor(double t, const NeighbourState& s) {
   std::lock_guard<std::mutex> lock(m_);
   if (state_ != State::kActive || !std::isfinite(t) || !finite(s.p) || !finite(s.v)) return;
   const std::int64_t k = period_index(t);
-  if (k >= pred_.tick) pred_ = held(k, s);  // never older than what is held
+  if (k >= pred_.tick) pred_ = held(k, arrival_period(), s);  // never older than what is held
 }
 
 void Follower::on_follower(double t, const NeighbourState& s) {
   std::lock_guard<std::mutex> lock(m_);
   if (state_ != State::kActive || !std::isfinite(t) || !finite(s.p) || !finite(s.v)) return;
   const std::int64_t k = period_index(t);
-  if (k >= follower_.tick) follower_ = held(k, s);
+  if (k >= follower_.tick) follower_ = held(k, arrival_period(), s);
 }
 
 FollowerCommand Follower::zero(std::string why) {
@@ -130,7 +135,7 @@ FollowerCommand Follower::update(double t, double period) {
     NeighbourState r0;
     r0.p = robot0_;
     r0.v = reference_->velocity(t - t0_);
-    pred_ = held(k, r0);
+    pred_ = held(k, k, r0);
   }
   updated_ = true;
   last_t_ = t;

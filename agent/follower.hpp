@@ -9,8 +9,9 @@
 // Per control period the host calls, in any order:
 //   on_pose(t, p)                  the robot's own position [m, world] at host time t [s];
 //   on_predecessor(t, state)       robot i-1's state as its messaging delivered it, t = the
-//   on_follower(t, state)          time it was published on the sender's clock, or the
-//                                  arrival time when the sender's clock is not trusted;
+//   on_follower(t, state)          time of its position on the sender's clock (only its
+//                                  order matters: an older state never replaces a newer);
+//                                  it counts as arrived for the next update (age 0 there);
 //   update(t, period) -> command   the world velocity to apply until the next update.
 // Time t is seconds on the host's clock (monotonic, not a period index). The follower
 // maps it to control periods of `period` seconds counted from activate(); neighbour
@@ -94,7 +95,8 @@ class Follower {
 
  private:
   std::int64_t period_index(double t) const;
-  static core::HeldSample held(std::int64_t k, const NeighbourState& s);
+  static core::HeldSample held(std::int64_t tick, std::int64_t received, const NeighbourState& s);
+  std::int64_t arrival_period() const;
   FollowerCommand zero(std::string why);
 
   mutable std::mutex m_;

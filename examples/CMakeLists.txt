@@ -20,15 +20,26 @@ else()
   include_directories(${CEFC_BUILD_INCLUDE_DIR})
 endif()
 
-# embed_follower: every robot of the paper's scenario in one host loop, on the agent
-# library's in-memory bus; exits 0 when the formation error ends below 5 cm.
-add_executable(embed_follower embed/embed_follower.cpp)
-target_link_libraries(embed_follower PRIVATE cefc::agent)
-
-if(TARGET cefc_options)  # in cefc's own build: its warning set (-Werror in CI)
-  target_link_libraries(embed_follower PRIVATE cefc_options)
-endif()
+# 1. one_robot: one agent::Follower in a host loop (the host's clock and drive, robot 0
+#    from the reference); links the DDS-free follower only.
+# 2. udp_fleet: one process per robot (run_fleet.sh starts 3), states over plain UDP on
+#    127.0.0.1, faster than real time (--speed).
+# 3. embed_follower: every robot of the paper's scenario in one host loop, on the agent
+#    library's in-memory bus.
+# Each exits 0 only when its robots end within the paper's 5 cm.
+foreach(ex one_robot/one_robot udp_fleet/udp_fleet embed/embed_follower)
+  get_filename_component(name ${ex} NAME)
+  add_executable(${name} ${ex}.cpp)
+  target_link_libraries(${name} PRIVATE cefc::agent)
+  if(TARGET cefc_options)  # in cefc's own build: its warning set (-Werror in CI)
+    target_link_libraries(${name} PRIVATE cefc_options)
+  endif()
+endforeach()
 if(_cefc_examples_tests)
+  add_test(NAME example_one_robot COMMAND one_robot 60)
+  add_test(NAME example_udp_fleet
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udp_fleet/run_fleet.sh $<TARGET_FILE:udp_fleet> 3 5 60)
   add_test(NAME embed_follower_runs COMMAND embed_follower 40)
-  set_tests_properties(embed_follower_runs PROPERTIES LABELS unit TIMEOUT 60)
+  set_tests_properties(example_one_robot example_udp_fleet embed_follower_runs PROPERTIES
+                       LABELS unit TIMEOUT 120)
 endif()
