@@ -40,6 +40,10 @@ if(_cefc_examples_tests)
   add_test(NAME example_udp_fleet
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udp_fleet/run_fleet.sh $<TARGET_FILE:udp_fleet> 3 5 60)
   add_test(NAME embed_follower_runs COMMAND embed_follower 40)
-  set_tests_properties(example_one_robot example_udp_fleet embed_follower_runs PROPERTIES
-                       LABELS unit TIMEOUT 120)
+  # The verdict can be the other one: 1 s is too short to form, and the example says so
+  # with exit 1 exactly (not any failure: WILL_FAIL would pass a crash).
+  add_test(NAME embed_follower_reports_not_formed
+           COMMAND sh -c "\"$0\" 1; test $? -eq 1" $<TARGET_FILE:embed_follower>)
+  set_tests_properties(example_one_robot example_udp_fleet embed_follower_runs
+                       embed_follower_reports_not_formed PROPERTIES LABELS unit TIMEOUT 120)
 endif()

@@ -14,13 +14,18 @@ cefc_add_test(NAME idl_dds_test SOURCES dds_test.cpp LIBS cefc_idl cefc_idl_type
 target_compile_definitions(idl_dds_test PRIVATE CEFC_IDL_DDS_PEER="$<TARGET_FILE:idl_dds_peer>")
 add_dependencies(idl_dds_test idl_dds_peer)
 
-# The deploy scripts' entry point: cefc-dds-config prints the same generated XML.
+# The deploy scripts' entry point: cefc-dds-config prints the same generated XML (exit 0),
+# and refuses a domain id out of range (exit 2, naming the option).
+set(_expect ${PROJECT_SOURCE_DIR}/tests/expect_exit.sh)
 add_test(NAME idl_cli_config_prints_loopback_xml
-         COMMAND cefc-dds-config --domain 229 --participants 30 --tag cli)
-set_tests_properties(idl_cli_config_prints_loopback_xml PROPERTIES LABELS unit
-  PASS_REGULAR_EXPRESSION "Domain Id=\"229\".*address=\"127.0.0.1\".*<AllowMulticast>false.*<MaxAutoParticipantIndex>34<.*<Peer Address=\"127.0.0.1\"/>.*<Tag>cli</Tag>")
-add_test(NAME idl_cli_config_rejects_bad_domain COMMAND cefc-dds-config --domain 231)
-set_tests_properties(idl_cli_config_rejects_bad_domain PROPERTIES LABELS unit WILL_FAIL TRUE)
+         COMMAND ${_expect} 0 -m "Domain Id=\"229\"" -m "address=\"127\\.0\\.0\\.1\""
+                 -m "<AllowMulticast>false" -m "<MaxAutoParticipantIndex>34<"
+                 -m "<Peer Address=\"127\\.0\\.0\\.1\"/>" -m "<Tag>cli</Tag>"
+                 -- $<TARGET_FILE:cefc-dds-config> --domain 229 --participants 30 --tag cli)
+add_test(NAME idl_cli_config_rejects_bad_domain
+         COMMAND ${_expect} 2 -m "domain" -- $<TARGET_FILE:cefc-dds-config> --domain 231)
+set_tests_properties(idl_cli_config_prints_loopback_xml idl_cli_config_rejects_bad_domain
+                     PROPERTIES LABELS unit)
 
 # Readiness over DDS (idl/ready.hpp), domain 228.
 cefc_add_test(NAME idl_ready_test SOURCES ready_test.cpp LIBS cefc_idl Threads::Threads LABELS unit)
