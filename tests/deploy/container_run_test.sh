@@ -7,8 +7,9 @@
 #             and nothing else; one loopback Cyclone config.
 # pod-secure  the same with DDS Security: a keystore from the host's `cefc keys`
 #             (init, plant, robot 1..3), each container gets its own enclave mounted
-#             read-only and a config from `cefc-dds-config --keystore --enclave`;
-#             skipped (77) when this build's cefc has no `keys` command.
+#             read-only and a config from `cefc-dds-config --keystore --enclave`.
+#             `cefc keys` is always built: without it this mode fails (a skip would
+#             only hide the regression).
 # net         each container its own network namespace on a podman network this test
 #             creates (--internal: no route out) with a fixed 10.89.x.y address; each
 #             config pins that address, multicast off, the 4 addresses as unicast peers.
@@ -30,7 +31,7 @@ cefc=$build/tools/cefc
 gen=$build/dds/cefc-dds-config
 # (`cefc keys --help` exits 0 without the command too: CLI11 prints the main help.)
 if [ "$mode" = pod-secure ] && ! "$cefc" --help 2>&1 | grep -qE '^ +keys +'; then
-  echo "SKIP: this build's cefc has no 'keys' command (DDS Security keystore, branch keys)"; exit 77
+  echo "FAIL: $cefc --help lists no 'keys' command (the DDS Security keystore; always built)"; exit 1
 fi
 tag=$("$repo/deploy/container/build-image.sh" --check "$build") \
   || { echo "FAIL: the cefc image of this source tree is not built (test deploy_container_image builds it)"; exit 1; }
