@@ -61,24 +61,31 @@ while ! plant_started && kill -0 "$bench_pid" 2> /dev/null && [ $i -lt 1200 ]; d
 done
 t_ready=$(date +%s.%N)
 plant_started || { echo "BENCH n$n.error plant never started"; cat "$dir/run.log"; exit 1; }
-pids=$(awk '{ print $2 }' "$out/logs/pids.txt")
-agents=$(awk '$1 != "plant" { print $2 }' "$out/logs/pids.txt")
+# logs/pids.txt lists every child of `cefc run` by name: plant, agent_<i>, and helpers
+# (wait_ready, which has ended by now): the agents are the agent_<i> lines only.
+agents=$(awk '$1 ~ /^agent_[0-9]+$/ { print $2 }' "$out/logs/pids.txt")
 plant=$(awk '$1 == "plant" { print $2 }' "$out/logs/pids.txt")
 # One awk per sample (forks are slow on a saturated host). comm is "cefc-agent" or
-# "cefc-plant" (no spaces), so utime and stime are fields 14 and 15.
+# "cefc-plant" (no spaces), so utime and stime are fields 14 and 15. A process that has
+# ended is not counted (getline, not a file operand: one missing file would end the awk).
 stat_files() { for p in "$@"; do echo "/proc/$p/stat"; done; }
-ticks() { # sum of utime + stime [clock ticks] of the given pids
+ticks() { # "T N": sum of utime + stime [clock ticks] of the given pids, and how many were read
   # shellcheck disable=SC2046
-  awk '{ s += $14 + $15 } END { print s + 0 }' $(stat_files "$@") 2> /dev/null || echo 0
+  awk 'BEGIN { for (i = 1; i < ARGC; i++) if ((getline l < ARGV[i]) > 0) { split(l, f, " "); s += f[14] + f[15]; n++ }
+               print s + 0, n + 0; exit }' $(stat_files "$@")
 }
 sleep $(echo "$secs / 4" | bc -l)
 w=$(echo "$secs / 2" | bc -l)
-a_ag=$(ticks $agents); a_pl=$(ticks $plant); ta=$(date +%s.%N)
+# shellcheck disable=SC2046,SC2086
+set -- $(ticks $agents); a_ag=$1; a_n=$2
+a_pl=$(ticks $plant | cut -d' ' -f1); ta=$(date +%s.%N)
 sys_a=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
 udp() { awk '/^Udp:/ { n++; if (n == 2) print $2 }' /proc/net/snmp; }  # InDatagrams (host)
 udp_a=$(udp)
 sleep "$w"
-b_ag=$(ticks $agents); b_pl=$(ticks $plant); tb=$(date +%s.%N)
+# shellcheck disable=SC2046,SC2086
+set -- $(ticks $agents); b_ag=$1; b_n=$2
+b_pl=$(ticks $plant | cut -d' ' -f1); tb=$(date +%s.%N)
 sys_b=$(awk '/^cpu / { print $2 + $3 + $4 + $6 + $7 + $8, $5 }' /proc/stat)
 udp_b=$(udp)
 # per-thread CPU [clock ticks] over the whole life so far of one middle agent and the plant
@@ -100,6 +107,9 @@ t_end=$(date +%s.%N)
 el=$(echo "$tb - $ta" | bc -l)
 busy=$(echo "$sys_a $sys_b" | awk '{ b = $3 - $1; i = $4 - $2; printf "%.1f", 100 * b / (b + i) }')
 echo "BENCH n$n.agents $(echo "$agents" | wc -w)"
+# how many agents' CPU the window counted (each alive at both ends of it), and records
+echo "BENCH n$n.agents_cpu_sampled $(( a_n < b_n ? a_n : b_n ))"
+echo "BENCH n$n.agent_records $(ls "$out"/agent_*.json 2> /dev/null | wc -l)"
 echo "BENCH n$n.wall_s $(printf '%.2f' "$(echo "$t_end - $t0" | bc -l)")"
 printf 'BENCH n%s.start_to_plant_start_s %.2f\n' "$n" "$(echo "$t_ready - $t0" | bc -l)"
 s=$out/summary.json

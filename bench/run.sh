@@ -12,7 +12,9 @@
 #   6. router_bench.sh          (root only; needs netem_router_test in BUILD)
 # Everything runs on 127.0.0.1 with multicast off (configs from cefc-dds-config or
 # `cefc run`), on domain ids outside the tests' 0..99 and Linux's ephemeral-port range.
-# Each script kills only what it started. Numbers: bench/RESULTS.md.
+# Each script kills only what it started. Numbers: bench/RESULTS.md. Exit 1 when a
+# benchmark failed or a figure it printed is implausible (bench/plausible.sh: zero where
+# there must be work, a count other than the run's n, a trajectory unequal to the sim's).
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-build}
@@ -49,10 +51,11 @@ step "study_bench.sh" sh "$root/bench/study_bench.sh" "$build/tools/cefc"
 step "distributed_lockstep.sh" sh "$root/bench/distributed_lockstep.sh" "$build"
 step "lockstep_rtt.sh" sh "$root/bench/lockstep_rtt.sh" "$build" 3
 step "distributed_latency.sh" sh "$root/bench/distributed_latency.sh" "$build" 20
-step "distributed_n50.sh" sh "$root/bench/distributed_n50.sh" "$build" 50 15
+n50_n=50 n50_s=15
+step "distributed_n50.sh" sh "$root/bench/distributed_n50.sh" "$build" $n50_n $n50_s
 if [ "$(id -u)" -eq 0 ]; then  # the same under SCHED_FIFO (realtime.priority = 10)
   step "distributed_n50.sh (realtime.priority 10)" env CEFC_BENCH_RT_PRIORITY=10 \
-    sh "$root/bench/distributed_n50.sh" "$build" 50 15
+    sh "$root/bench/distributed_n50.sh" "$build" $n50_n $n50_s
 fi
 if [ "$(id -u)" -eq 0 ] && [ -x "$build/tests/integration/netem_router_test" ]; then
   step "router_bench.sh" env BUILD="$build" sh "$root/bench/router_bench.sh"
@@ -71,5 +74,13 @@ echo "ddsperf round trip, free-running: p50 $(v ddsperf.free.rtt_p50_us) us, p99
 echo "realtime loop pose -> command (n = 2): p50 $(v loop.pose_to_command.p50_us) us, p99 $(v loop.pose_to_command.p99_us) us; command one-way p50 $(v loop.command_one_way.p50_us) us, p99 $(v loop.command_one_way.p99_us) us; pose age at use p50 $(v loop.agent_1.pose_age_at_use_p50_us) us"
 echo "  ratio to ddsperf's 50 Hz round trip: p50 $(v ratio.p50); p99 as ddsperf states it (median of per-second p99) $(v ratio.p99_per_second); p99 of all loop samples / ddsperf's $(v ratio.p99_all_samples)"
 echo "N = 50 realtime 50 Hz (time-shared; the FIFO run's lines follow it in the log): missed periods $(v n50.missed_pct) % (target < 0.1), CPU agents $(v n50.cpu_agents_total_pct) % ($(v n50.cpu_per_agent_pct) % each), plant $(v n50.cpu_plant_pct) %, RSS/agent kB $(v n50.rss_agent_kB) (target <= 15360), start -> ready $(v n50.start_to_ready_s) s, plant late periods $(v n50.plant_late_periods)"
-echo "total $(( $(date +%s) - t_all )) s; $( [ $status -eq 0 ] && echo 'all benchmarks ran' || echo 'SOME BENCHMARKS FAILED')"
+
+# Every figure above is checked: a benchmark that reads zero, or counts other than the
+# run's n, is a defect of the benchmark (a failed run, a wrong pid list), not a result.
+section "plausibility"
+. "$root/bench/plausible.sh"
+implausible=0
+plausible_log "$log" "$n50_n" "$n50_s" "$( [ -x "$build/bench/cefc_bench_sim" ] && echo yes || echo no)" || implausible=1
+[ $implausible -eq 0 ] && echo "every figure plausible" || status=1
+echo "total $(( $(date +%s) - t_all )) s; $( [ $status -eq 0 ] && echo 'all benchmarks ran, every figure plausible' || echo 'SOME BENCHMARKS FAILED OR READ IMPLAUSIBLE FIGURES')"
 exit $status
