@@ -24,6 +24,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -68,8 +69,11 @@ int ns_udp_socket(const std::string& ns, const std::string& addr, int port) {
     }
     timeval tv{0, 200000};
     ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    int rcvbuf = 4 << 20;
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    // 32 MB, past net.core.rmem_max (root): a receiver starved under load does not
+    // overflow it (its overflows are counted anyway: udp_rcvbuf_errors).
+    int rcvbuf = 32 << 20;
+    if (::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof rcvbuf) != 0)
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
   });
   t.join();
   return fd;
@@ -161,6 +165,80 @@ std::vector<double> one_way(int tx_fd, int rx_fd, const sockaddr_in& to, int cou
   done = true;
   rx.join();
   return lat_ms;
+}
+
+/// The stdout of a shell command line (the test's own `ip`/`tc` queries).
+std::string capture(const std::string& cmd) {
+  std::string out;
+  if (FILE* f = ::popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
+    ::pclose(f);
+  }
+  return out;
+}
+
+/// What the kernel dropped in front of the router and behind it, in robots' namespaces
+/// (fresh per router, so every count starts at 0). Sender side: the TUN's tx_dropped
+/// and its queueing discipline's drops (under load the router reads late and the TUN's
+/// queue of txqueuelen packets overflows; the router's `sent` counts only what it read).
+/// Receiver side: UDP receive-buffer overflows and failed reassemblies.
+struct KernelDrops {
+  long long tun_tx_dropped = 0, qdisc_drops = 0, udp_rcvbuf_errors = 0, reasm_fails = 0;
+  long long before_router() const { return tun_tx_dropped + qdisc_drops; }
+};
+
+/// Field `name` of the `proto` lines ("Udp:", "Ip:") of `ns`'s /proc/net/snmp.
+long long snmp(const std::string& ns, const std::string& proto, const std::string& name) {
+  std::istringstream in(capture("ip netns exec " + ns + " cat /proc/net/snmp"));
+  for (std::string head, values; std::getline(in, head) && std::getline(in, values);) {
+    if (head.rfind(proto + ":", 0) != 0) continue;
+    std::istringstream h(head), v(values);
+    for (std::string key, val; h >> key && v >> val;) {
+      if (key == name) return std::stoll(val);
+    }
+  }
+  return -1;
+}
+
+/// Sender side in robot `from`'s namespace, receiver side in robot `to`'s.
+KernelDrops kernel_drops(const Layout& L, int from, int to) {
+  KernelDrops d;
+  const std::string at = " -n " + L.netns(from) + " -s -j ";
+  const auto link = nlohmann::json::parse(capture("ip" + at + "link show dev " + L.tun(from)), nullptr, false);
+  if (link.is_array() && !link.empty()) d.tun_tx_dropped = link[0]["stats64"]["tx"].value("dropped", 0LL);
+  const auto q = nlohmann::json::parse(capture("tc" + at + "qdisc show dev " + L.tun(from)), nullptr, false);
+  if (q.is_array()) {
+    for (const auto& e : q) d.qdisc_drops += e.value("drops", 0LL);
+  }
+  d.udp_rcvbuf_errors = snmp(L.netns(to), "Udp", "RcvbufErrors");
+  d.reasm_fails = snmp(L.netns(to), "Ip", "ReasmFails");
+  return d;
+}
+
+std::string describe(const KernelDrops& d) {
+  return "kernel drops: before the router (TUN tx_dropped " + std::to_string(d.tun_tx_dropped) + ", qdisc " +
+         std::to_string(d.qdisc_drops) + "), behind it (UDP RcvbufErrors " + std::to_string(d.udp_rcvbuf_errors) +
+         ", ReasmFails " + std::to_string(d.reasm_fails) + ")";
+}
+
+/// One line of --log-packets: a decision of the router.
+struct LoggedPacket {
+  int from = 0, to = 0, bytes = 0, ip_id = 0, copies = 0;
+};
+std::vector<LoggedPacket> read_packet_log(const std::string& path) {
+  std::vector<LoggedPacket> out;
+  std::ifstream log(path);
+  for (std::string line; std::getline(log, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream is(line);
+    long long t = 0;
+    int proto = 0;
+    LoggedPacket p;
+    is >> t >> p.from >> p.to >> p.bytes >> proto >> p.ip_id >> p.copies;
+    out.push_back(p);
+  }
+  return out;
 }
 
 // 99.9 % two-sided normal approximation of the binomial interval: z = 3.2905.
@@ -257,53 +335,87 @@ TEST(NetemRouter, Delay50msOneWayWithin1msAtP50) {
   EXPECT_GE(*std::min_element(lat.begin(), lat.end()), 50.0);  // never released early
 }
 
+// The loss model's decisions are binomial, and the receiver sees exactly what the router
+// decided. Counted on what reached the router: under load the kernel drops some datagrams
+// in front of it (the TUN's queue overflows while the router waits for a core), which is
+// no decision of the model; every datagram is accounted for (sent + those = kN).
 TEST(NetemRouter, Loss20PercentWithinBinomialInterval) {
   CEFC_SKIP_UNLESS_NETNS();
-  RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "7", "--log-packets",
-                      "/tmp/cefc-netem-loss-packets.log"});
+  RouterProcess r(2, {"--link", "0->1=loss 20%", "--seed", "7", "--log-packets", "@DIR@/packets.log"});
   ASSERT_TRUE(r.ready()) << r.log();
+  const std::string packets = r.dir() + "/packets.log";
   constexpr int kN = 5000;
   const auto lat = one_way_0_to_1(r, kN, 64, 100);
+  const KernelDrops kd = kernel_drops(r.layout(), 0, 1);
   EXPECT_EQ(r.stop(), 0);
   const int received = static_cast<int>(lat.size());
-  std::printf("[ router ] loss 20%%: %d of %d lost (%.2f %%)\n", kN - received, kN,
-              100.0 * (kN - received) / kN);
-  expect_binomial(kN, 0.2, kN - received, "lost datagrams");
-  // Ground truth: the router's decisions are exactly what the receiver saw.
   const auto c = r.counters()["links"]["0->1"];
-  EXPECT_EQ(c["sent"].get<int>(), kN);
-  EXPECT_EQ(c["written"].get<int>(), received);
-  std::ifstream log("/tmp/cefc-netem-loss-packets.log");
+  const int sent = c["sent"].get<int>(), dropped = c["dropped"].get<int>();
+  std::printf("[ router ] loss 20%%: %d of %d that reached the router dropped (%.2f %%); %s\n", dropped, sent,
+              100.0 * dropped / std::max(sent, 1), describe(kd).c_str());
+  EXPECT_EQ(sent + kd.before_router(), kN) << describe(kd);
+  ASSERT_GE(sent, kN / 2) << "too few datagrams reached the router to test the model; " << describe(kd);
+  expect_binomial(sent, 0.2, dropped, "datagrams dropped by the router");
+  // Ground truth: the router's decisions are exactly what the receiver saw.
+  EXPECT_EQ(c["written"].get<int>(), sent - dropped);
+  EXPECT_EQ(received + kd.udp_rcvbuf_errors, sent - dropped) << describe(kd);
   int lines = 0, zero_copies = 0;
-  for (std::string line; std::getline(log, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream is(line);
-    long long t = 0;
-    int from = 0, to = 0, bytes = 0, proto = 0, id = 0, copies = 0;
-    is >> t >> from >> to >> bytes >> proto >> id >> copies;
-    if (from == 0 && to == 1) {
-      ++lines;
-      zero_copies += copies == 0;
-    }
+  for (const auto& p : read_packet_log(packets)) {
+    if (p.from != 0 || p.to != 1) continue;
+    ++lines;
+    zero_copies += p.copies == 0;
   }
-  EXPECT_EQ(lines, kN);
-  EXPECT_EQ(zero_copies, kN - received);
-  std::remove("/tmp/cefc-netem-loss-packets.log");
+  EXPECT_EQ(lines, sent);
+  EXPECT_EQ(zero_copies, dropped);
 }
 
+// A datagram of 3 fragments is delivered exactly when the router passed all 3 (a lost
+// fragment loses the datagram): 0.8^3 = 51.2 % of those whose fragments all reached the
+// router. Per fragment the decisions are binomial (p = 0.2). The kernel's drops in front
+// of the router under load are accounted for, as in Loss20PercentWithinBinomialInterval.
 TEST(NetemRouter, Mtu1500LostFragmentLosesTheDatagram) {
   CEFC_SKIP_UNLESS_NETNS();
-  RouterProcess r(2, {"--mtu", "1500", "--link", "0->1=loss 20%", "--seed", "11"});
+  RouterProcess r(2, {"--mtu", "1500", "--link", "0->1=loss 20%", "--seed", "11", "--log-packets",
+                      "@DIR@/packets.log"});
   ASSERT_TRUE(r.ready()) << r.log();
+  const std::string packets = r.dir() + "/packets.log";
   // 4000 B of UDP payload + 8 B header = 3 fragments at MTU 1500 (1480 + 1480 + 1048).
   constexpr int kN = 2000;
+  // The ~1000 datagrams with a lost fragment wait in the receiver's reassembly queue
+  // (30 s); past net.ipv4.ipfrag_high_thresh (4 MB) the kernel drops fragments of
+  // complete ones too (ReasmFails). 256 MB in robot 1's own namespace keeps them all.
+  ASSERT_EQ(cefc::netem::router::run_command({"ip", "netns", "exec", r.layout().netns(1), "sysctl", "-q", "-w",
+                                              "net.ipv4.ipfrag_high_thresh=268435456"}),
+            0);
   const auto lat = one_way_0_to_1(r, kN, 4000, 200);
+  const KernelDrops kd = kernel_drops(r.layout(), 0, 1);
   EXPECT_EQ(r.stop(), 0);
   const int received = static_cast<int>(lat.size());
-  std::printf("[ router ] mtu 1500, loss 20%% per packet, 3 fragments: %d of %d datagrams "
-              "delivered (expected 0.8^3 = 51.2 %%)\n", received, kN);
-  expect_binomial(kN, 0.512, received, "delivered datagrams");
-  EXPECT_EQ(r.counters()["links"]["0->1"]["sent"].get<int>(), 3 * kN);
+  const auto c = r.counters()["links"]["0->1"];
+  const int sent = c["sent"].get<int>(), dropped = c["dropped"].get<int>();
+  EXPECT_EQ(sent + kd.before_router(), 3 * kN) << describe(kd);
+  // Per datagram (IP id): fragments the router saw, fragments it passed.
+  std::map<int, std::pair<int, int>> by_id;
+  for (const auto& p : read_packet_log(packets)) {
+    if (p.from != 0 || p.to != 1) continue;
+    auto& [seen, passed] = by_id[p.ip_id];
+    ++seen;
+    passed += p.copies > 0;
+  }
+  int whole = 0, complete = 0;  // all 3 fragments reached the router / and all 3 passed
+  for (const auto& [id, f] : by_id) {
+    EXPECT_LE(f.first, 3) << "ip id " << id;
+    whole += f.first == 3;
+    complete += f.second == 3;
+  }
+  std::printf("[ router ] mtu 1500, loss 20%% per packet: %d of %d fragments dropped; %d of %d datagrams whose "
+              "3 fragments reached the router delivered (expected 0.8^3 = 51.2 %%); %s\n",
+              dropped, sent, received, whole, describe(kd).c_str());
+  ASSERT_GE(whole, kN / 2) << "too few whole datagrams reached the router; " << describe(kd);
+  expect_binomial(sent, 0.2, dropped, "fragments dropped by the router");
+  expect_binomial(whole, 0.512, complete, "datagrams with all 3 fragments passed");
+  // Exactly those were delivered: none with a lost fragment, none of them lost.
+  EXPECT_EQ(received + kd.udp_rcvbuf_errors, complete) << describe(kd);
 }
 
 TEST(NetemRouter, NonNeighbourPairsHaveTheirOwnLink) {

@@ -97,10 +97,14 @@ using cefc::netem::router::Layout;
 /// One cefc-netem `up` process for a test, stopped (SIGTERM) and checked in stop().
 class RouterProcess {
  public:
-  /// Needs CEFC_NETEM_EXE defined by the test target.
+  /// Needs CEFC_NETEM_EXE defined by the test target. "@DIR@" in an argument of `extra`
+  /// becomes dir() (the test's files there are kept with the router's on failure).
   RouterProcess(int robots, std::vector<std::string> extra, char run_prefix = 'z')
       : layout_(unique_run(run_prefix), robots), dir_("/tmp/cefc-netem-test-" + layout_.run) {
     ::mkdir(dir_.c_str(), 0755);
+    for (auto& a : extra) {
+      if (const auto at = a.find("@DIR@"); at != std::string::npos) a.replace(at, 5, dir_);
+    }
     std::vector<std::string> argv = {CEFC_NETEM_EXE, "up", "--robots", std::to_string(robots),
                                      "--run", layout_.run, "--counters", counters_path(),
                                      "--counters-interval", "0.2"};
@@ -125,7 +129,11 @@ class RouterProcess {
     stop();
     cefc::netem::router::down_run(layout_.run);  // whatever a failed test left
     // Logs, counters and configs stay only for a failed test, to look at.
-    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir_);
+    if (!::testing::Test::HasFailure()) {
+      std::filesystem::remove_all(dir_);
+    } else {
+      std::printf("[ router ] kept for the failure: %s (router.log, counters.json)\n", dir_.c_str());
+    }
   }
   bool ready() const { return ready_; }
   const Layout& layout() const { return layout_; }
