@@ -69,14 +69,20 @@ void RealtimeLoop::on_stop(std::uint64_t writer) {
 // The plant owes a pose every plant period: silent past the bound, the robot is stopped.
 // Judged on the poses just taken: when the bound looks exceeded, the transport is
 // polled once more first, so a stall of this process itself (SIGSTOP, a descheduled
-// thread) between the last take and now is not read as a silent plant; the poses the
-// plant sent meanwhile are waiting in the reader.
+// thread) between the last take and now is not read as a silent plant when the poses
+// the plant sent meanwhile are waiting in the reader. They may not be yet: the
+// process's DDS receive threads stalled too and may run after this loop on a busy host
+// (seen: SIGSTOP 2 s beside 8 busy loops, "silent for 2028 ms", exit 1). So when the
+// loop itself did not run for longer than the bound, the plant gets the whole bound
+// again from the resume (meanwhile the plant's watchdog holds the robot stopped).
 bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
   const std::int64_t bound_ns = std::chrono::nanoseconds(opt_.plant_silence).count();
-  if (!latest_pose_ || now_ns - last_pose_rx_ns_ <= bound_ns) return false;
+  if (last_silence_check_ns_ != 0 && now_ns - last_silence_check_ns_ > bound_ns) resumed_ns_ = now_ns;
+  last_silence_check_ns_ = now_ns;
+  if (!latest_pose_ || now_ns - std::max(last_pose_rx_ns_, resumed_ns_) <= bound_ns) return false;
   tr_.poll(*this, kPoses);
   now_ns = clock_.now_ns();
-  const std::int64_t silent_ns = now_ns - last_pose_rx_ns_;
+  const std::int64_t silent_ns = now_ns - std::max(last_pose_rx_ns_, resumed_ns_);
   if (silent_ns <= bound_ns) return false;
   CommandSample c;
   c.robot_id = i_;

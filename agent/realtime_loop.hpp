@@ -101,6 +101,8 @@ class RealtimeLoop final : private Inbox {
   core::LawOutput out_;
   std::int64_t last_used_pose_tick_ = -1;
   std::int64_t last_pose_rx_ns_ = 0;  // when the newest pose arrived (loop clock)
+  std::int64_t last_silence_check_ns_ = 0;  // the loop's previous plant_silent() (0: none)
+  std::int64_t resumed_ns_ = 0;  // the end of the loop's own latest stall past the bound
   Summary stats_;  // the realtime counters
 };
 

@@ -359,5 +359,59 @@ TEST(PlantSilence, RealtimeAgentStopsItsRobotAndEndsNonZero) {
   EXPECT_GT(sink.events.back().a, 100);
 }
 
+// The plant, played by the clock: a fresh pose at every sleep of the loop, except over a
+// 0.5 s stall of the agent itself (one sleep that wakes 0.5 s late, as after SIGSTOP) and the
+// sleep after it: the poses the plant sent during the stall reach the reader only after
+// the loop's first look at the plant (the agent's DDS receive threads were stalled too
+// and run later on a busy host). The agent must not read its own stall as the plant's
+// silence (bound 0.2 s); a plant that really stays silent after the resume still stops it.
+struct StallingPlantClock final : Clock {
+  InMemoryBus* bus = nullptr;
+  mutable std::int64_t t = 1'000'000'000;
+  int sleeps = 0, stall_at = 10, silent_from = -1, stop_at = 40;
+  std::int64_t now_ns() const override { return t += 1'000'000; }  // 1 ms per reading
+  void sleep_until(std::int64_t t_ns) override {
+    t = std::max(t, t_ns);
+    ++sleeps;
+    if (sleeps == stall_at) t += 500'000'000;
+    const bool quiet = sleeps == stall_at || sleeps == stall_at + 1 || (silent_from >= 0 && sleeps >= silent_from);
+    if (!quiet) bus->publish_pose({1, sleeps, t, core::Scenario{}.robots[1]});
+    if (sleeps == stop_at) bus->publish_stop();
+  }
+};
+
+// Runs robot 1's realtime loop against StallingPlantClock; its end and summary.
+std::pair<RunEnd, Summary> run_with_own_stall(int silent_from) {
+  const core::Scenario sc;
+  InMemoryBus bus(sc.n());
+  auto end = bus.connect(1);
+  StallingPlantClock clock;
+  clock.bus = &bus;
+  clock.silent_from = silent_from;
+  clock.stop_at = silent_from >= 0 ? 1000 : 40;
+  MemorySink sink;
+  RealtimeOptions opt;
+  opt.plant_silence = milliseconds(200);
+  RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
+  bus.publish_pose({1, 0, clock.t, sc.robots[1]});
+  std::atomic<bool> stop{false};
+  const RunEnd e = loop.run(stop);
+  return {e, loop.summary()};
+}
+
+TEST(PlantSilence, RealtimeAgentsOwnStallIsNotThePlantsSilence) {
+  const auto [end, s] = run_with_own_stall(-1);
+  EXPECT_EQ(end, RunEnd::kDone) << "the agent read its own 0.5 s stall as a silent plant";
+  EXPECT_FALSE(s.plant_silent);
+  EXPECT_GE(s.missed_periods, 24);  // 0.5 s of 20 ms periods
+}
+
+TEST(PlantSilence, RealtimePlantSilentAfterTheAgentsOwnStallStillStopsIt) {
+  // No pose after the stall at all: silent 0.2 s after the resume.
+  const auto [end, s] = run_with_own_stall(10);
+  EXPECT_EQ(end, RunEnd::kPlantSilent);
+  EXPECT_TRUE(s.plant_silent);
+}
+
 }  // namespace
 }  // namespace cefc::agent
