@@ -515,8 +515,13 @@ TEST(NetemRouter, DdsPerfRoundTripsAndDelay50msAdds100ms) {
   EXPECT_GE(plain.reports, 2);
   EXPECT_GE(delayed.reports, 2);
   // ddsperf prints half the round trip (a one-way estimate): +100 ms of round trip shows
-  // as +50 ms (measured: 0.21 ms -> 51.8 ms).
-  EXPECT_NEAR(delayed.p50_us - plain.p50_us, 50000.0, 2000.0);
+  // as +50 ms (measured: 0.21 ms -> 51.8 ms quiet; up to 56 ms beside two busy loops,
+  // where ddsperf itself waits for a core). The router never releases early
+  // (Delay50msOneWayWithin1msAtP50), so the half round trip is at least the 50 ms each
+  // way; what a loaded host adds is only more, so the upper bound separates "once each
+  // way" from the next wrong answer (twice, or both ways on one link: +100 ms) halfway.
+  EXPECT_GE(delayed.p50_us, 50000.0);
+  EXPECT_LT(delayed.p50_us - plain.p50_us, 75000.0);
 }
 
 // Throughput and added latency for bench/router_bench.sh (not run by ctest).

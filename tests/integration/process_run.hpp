@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -53,10 +54,14 @@ class TempDir {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
+  /// Removed when the test passed; kept (and named) when it failed: the run's logs,
+  /// records and summary are the failure's cause.
   ~TempDir() {
     if (!::testing::Test::HasFailure()) {
       std::error_code ec;
       fs::remove_all(path_, ec);
+    } else {
+      std::printf("[ kept ] %s (the failed test's run: logs, records, summary)\n", path_.c_str());
     }
   }
   const fs::path& path() const { return path_; }

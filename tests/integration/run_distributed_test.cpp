@@ -227,6 +227,10 @@ TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
   }
   ASSERT_GT(count, 20);
   relay1 /= count, other1 /= count, relay4 /= count, other4 /= count;
+  std::printf("realtime meet: formation %.2f s, max_error %s, final_error %s; E_1 off the relayed value %.3f m "
+              "(%.3f without), E_4 %.3f m (%.3f without)\n",
+              s["formation_time_s"].get<double>(), s["max_error"].dump().c_str(), s["final_error"].dump().c_str(),
+              relay1, other1, relay4, other4);
   EXPECT_LT(relay1, 0.15) << "robot 1's E does not sum the chain behind it (B relay); without: " << other1;
   EXPECT_GT(other1, 2.0 * relay1);
   EXPECT_LT(relay4, 0.15) << "robot 4's E does not sum the chain ahead of it (F relay); without: " << other4;

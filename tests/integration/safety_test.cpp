@@ -164,8 +164,13 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
               static_cast<long long>(r1["watchdog_stops"].get<std::int64_t>()),
               static_cast<long long>(r1["watchdog_periods"].get<std::int64_t>()), moved);
   EXPECT_LT(moved, 0.15) << "robot 1 ran on for " << moved << " m with its controller frozen";
-  // The agent took control again: robot 1 in formation at the end.
-  EXPECT_LT(rows.back().e.norm(), 0.05);
+  // The agent took control again: robot 1 back within the 5 cm threshold after the
+  // freeze. (Not "at the last row": on a loaded host the agent may miss the watchdog's
+  // 60 ms once more near the end, and the watchdog then stops robot 1 again, as it must;
+  // seen beside 4 busy loops: a second stop at t = 17.6 s, |e| 0.067 m at the end.)
+  double best_after = INFINITY;
+  for (size_t j = gap; j < rows.size(); ++j) best_after = std::min(best_after, rows[j].e.norm());
+  EXPECT_LT(best_after, 0.05) << "robot 1 never re-formed after the freeze; " << r1.dump();
   expect_nothing_left(out, sup);
 }
 
