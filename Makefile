@@ -10,7 +10,7 @@ ifneq ($(shell command -v ccache 2> /dev/null),)
   export CCACHE_BASEDIR := $(CURDIR)
 endif
 
-.PHONY: deps configure build test test-unit test-integration test-container image package install demo bench clean
+.PHONY: deps configure build test test-unit test-integration test-container test-stress image package install demo bench clean
 
 deps:
 	./deploy/install-deps.sh
@@ -32,6 +32,13 @@ test-integration: build
 
 test-container: build
 	ctest --test-dir $(BUILD) --output-on-failure -L container
+
+# The timing-sensitive tests (tests/stress_tests.txt, or STRESS_TESTS: ctest names), each
+# STRESS_RUNS times beside two busy loops (tests/stress.sh; failed runs are kept).
+STRESS_RUNS ?= 20
+STRESS_TESTS ?=
+test-stress: build
+	./tests/stress.sh -n $(STRESS_RUNS) $(BUILD) $(STRESS_TESTS)
 
 # The Debian packages cefc and libcefc-dev (CPack, cmake/install.cmake) into $(BUILD)/packages/.
 package: build
