@@ -48,7 +48,11 @@ std::string first_difference(const FlatRecorder& a, const FlatRecorder& b) {
   if (a.values.size() != b.values.size()) {
     return "sizes " + std::to_string(a.values.size()) + " vs " + std::to_string(b.values.size());
   }
-  if (std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)) == 0) return "";
+  // (Two empty recordings are equal; memcmp of their null data() would be undefined.)
+  if (a.values.empty() ||
+      std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)) == 0) {
+    return "";
+  }
   const size_t row = 2 + static_cast<size_t>(a.n + 1) * kPerRobot;
   for (size_t j = 0; j < a.values.size(); ++j) {
     if (same_bits(a.values[j], b.values[j])) continue;
@@ -167,9 +171,7 @@ void check(const core::Scenario& s, const std::string& label) {
     const std::string diff = first_difference(r.fast_rec, r.slow_rec);
     EXPECT_EQ(diff, "");
     expect_same_result(r.fast, r.slow);
-    if (every > 0) {
-      EXPECT_FALSE(r.fast_rec.values.empty());
-    }
+    EXPECT_EQ(r.fast_rec.values.empty(), every == 0);
   }
 }
 
