@@ -19,6 +19,32 @@ option(CEFC_WERROR "Treat warnings as errors (CI)" OFF)
 option(CEFC_BUILD_TESTS "Build tests" ON)
 option(CEFC_BUILD_BENCH "Build benchmarks" ON)
 
+# Sanitizers for every target of the project (docs/testing.md): a comma list of
+# address, undefined, leak, thread ("address,undefined" or "thread"; thread excludes
+# address and leak). Any finding ends the process (-fno-sanitize-recover=all). Code with
+# GCC target_clones (an ifunc resolver, which runs while the program is relocated,
+# before the TSan runtime is up) is built without TSan: its sources add
+# ${CEFC_UNSANITIZED_OPTIONS} to their COMPILE_OPTIONS.
+set(CEFC_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty (none)")
+set(CEFC_UNSANITIZED_OPTIONS "")
+if(CEFC_SANITIZE)
+  string(REPLACE "," ";" _san "${CEFC_SANITIZE}")
+  foreach(s IN LISTS _san)
+    if(NOT s MATCHES "^(address|undefined|leak|thread)$")
+      message(FATAL_ERROR "CEFC_SANITIZE: '${s}' is not a sanitizer cefc builds with; "
+                          "allowed: address, undefined, leak, thread (comma-separated)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST _san AND ("address" IN_LIST _san OR "leak" IN_LIST _san))
+    message(FATAL_ERROR "CEFC_SANITIZE=${CEFC_SANITIZE}: thread cannot be combined with address or leak")
+  endif()
+  add_compile_options(-fsanitize=${CEFC_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=${CEFC_SANITIZE})
+  if("thread" IN_LIST _san)
+    set(CEFC_UNSANITIZED_OPTIONS "-fno-sanitize=thread")
+  endif()
+endif()
+
 # One warning set for every target of the project. Floating-point contraction is
 # off so that the in-process simulator and the distributed agents, compiled in
 # different translation units, produce bit-identical results (the lockstep test).

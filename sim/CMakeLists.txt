@@ -7,6 +7,7 @@ target_link_libraries(cefc_sim PUBLIC cefc_core cefc_netem cefc_agent PRIVATE ce
 # -ffp-contract=off (from cefc_options) is required; -fno-math-errno lets sqrt vectorise
 # (no errno branch, the same correctly rounded root); -fno-trapping-math lets GCC compute
 # both sides of a select (if-conversion), which changes no value, only which IEEE flags
-# get raised (nothing reads them; it is Clang's default).
-set_source_files_properties(delayed_kernel.cpp PROPERTIES
-                            COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# get raised (nothing reads them; it is Clang's default). Its target_clones resolver
+# cannot run under TSan (CEFC_UNSANITIZED_OPTIONS, top-level CMakeLists.txt).
+set(_kernel_options -fno-math-errno -fno-trapping-math ${CEFC_UNSANITIZED_OPTIONS})
+set_source_files_properties(delayed_kernel.cpp PROPERTIES COMPILE_OPTIONS "${_kernel_options}")
