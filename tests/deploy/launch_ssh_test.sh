@@ -4,7 +4,9 @@
 # 2 on h2, the launcher on the operator (a namespace of its own), the programs installed
 # in one bin directory the hosts share (outside their private /tmp).
 #   launch_ssh_test.sh BUILD_DIR realtime|lockstep|secure [DURATION_S]
-# realtime: every process exits 0, the run converged, the operator holds the results.
+# realtime: every process exits 0, the formation held over the last 2 s (robot 2 within the
+#           5 cm threshold, robot 1 within it plus the coupled law's delay bias q v tau),
+#           the operator holds the results.
 # lockstep: the merged rows equal `cefc sim`'s trajectory.csv bit for bit.
 # secure:   lockstep with --keystore (cefc keys): each host holds only its own enclaves,
 #           and the rows still equal `cefc sim`'s.
@@ -66,17 +68,38 @@ done
 case "$mode" in
   realtime)
     [ -s "$tmp/run/trajectory.csv" ] || fail "no trajectory.csv"
-    /usr/bin/python3 - "$tmp/run/trajectory.csv" <<'EOF' || fail "the realtime run did not converge"
-import csv, math, sys
+    a1=$(find "$tmp/run/hosts" -name agent_1.json | head -1)
+    [ -s "$a1" ] || fail "no agent_1.json among the collected records"
+    /usr/bin/python3 - "$tmp/run/trajectory.csv" "$a1" <<'EOF' || fail "the realtime formation did not hold"
+import csv, json, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-last = {}
+agent1 = json.load(open(sys.argv[2]))
+err = {1: [], 2: []}
 for r in rows:
-    last[int(r["robot"])] = r
-# The formation at the end: each robot's own error e_i in its last row (as its agent
-# computed it) within 5 cm, the scenario's threshold.
-e1, e2 = (math.hypot(float(last[i]["ex"]), float(last[i]["ey"])) for i in (1, 2))
-print(f"realtime over ssh: {len(rows)} rows, final |e1| = {e1:.4f} m, |e2| = {e2:.4f} m")
-sys.exit(0 if e1 < 0.05 and e2 < 0.05 else 1)
+    i = int(r["robot"])
+    if i in err:
+        err[i].append((float(r["t"]), math.hypot(float(r["ex"]), float(r["ey"]))))
+# The coupled law in realtime: robot 1 couples e_1 with e_2 as it computes it from robot
+# 2's state, which is tau old when used (a control period and the transport). Robot 2
+# moving at the reference's 0.3 m/s, that e_2 is off by v tau and E_1 = e_1 - q e_2 -> 0
+# holds e_1 at q v tau: the paper's Assumption 1 made a number (q = 5, tau = 22 ms on
+# loopback at 50 Hz: 3.3 cm measured). The bound: the scenario's 5 cm threshold plus
+# q v tau_max, tau_max the largest age of robot 2's state robot 1 reported. Robot 2 has
+# no follower: within 5 cm. Over the last 2 s: the median below the bound, none above
+# 25 cm (a robot the watchdog stopped, or a run that never formed, fails both).
+q, v = 5.0, 0.3
+tau = max(nb["max_age_ms"] for nb in agent1["neighbours"] if nb["robot"] == 2) / 1000
+bound = {1: 0.05 + q * v * tau, 2: 0.05}
+ok = True
+for i, s in err.items():
+    t_end = s[-1][0]
+    tail = sorted(e for t, e in s if t >= t_end - 2.0)
+    med, worst = tail[len(tail) // 2], tail[-1]
+    print(f"realtime over ssh: robot {i}: {len(s)} rows, last 2 s: median |e| {med:.4f} m "
+          f"(bound {bound[i]:.4f} m), max {worst:.4f} m, last row {s[-1][1]:.4f} m"
+          + (f"; robot 2's state at most {tau * 1000:.1f} ms old" if i == 1 else ""))
+    ok = ok and med < bound[i] and worst < 0.25
+sys.exit(0 if ok else 1)
 EOF
     ;;
   lockstep|secure)
