@@ -35,6 +35,15 @@ void FollowerConfig::validate() const {
     throw std::invalid_argument("robot = " + std::to_string(robot) + " (must be >= 1)");
   }
   if (!reference.empty()) (void)core::ReferenceProfile(reference);  // throws naming the segment
+  if (law.kind == core::LawKind::kMeetDelay) {
+    if (reference.empty()) {
+      throw std::invalid_argument("reference: empty (law meet_delay needs robot 0's reference profile)");
+    }
+    if (chain_n < robot) {
+      throw std::invalid_argument("chain_n = " + std::to_string(chain_n) + " (law meet_delay needs n >= robot = " +
+                                  std::to_string(robot) + ")");
+    }
+  }
   if (!core::is_finite(offset)) throw std::invalid_argument("offset: must be finite");
   if (has_follower && !core::is_finite(offset_follower)) {
     throw std::invalid_argument("offset_follower: must be finite");
@@ -54,6 +63,7 @@ FollowerConfig FollowerConfig::from_scenario(const core::Scenario& sc, int i) {
   c.fallback = sc.fallback;
   c.period_s = sc.dt;
   c.robot = i;
+  c.chain_n = n;
   c.reference = sc.reference;
   c.offset = chain.offsets()[static_cast<std::size_t>(i)];
   c.has_follower = i < n;
@@ -73,7 +83,8 @@ const FollowerOutput& ChainFollower::step(const core::Vec2& p_self, const core::
   const core::Vec2 off_f = cfg_.has_follower ? cfg_.offset_follower : core::Vec2::Zero();
   out_.mode = core::build_view(p_self, cfg_.offset, off_f, pred,
                                cfg_.has_follower ? follower : nullptr, now, cfg_.fallback,
-                               core::ViewContext{cfg_.robot, cfg_.period_s, reference_ ? &*reference_ : nullptr},
+                               core::ViewContext{cfg_.robot, cfg_.period_s, reference_ ? &*reference_ : nullptr,
+                                                 cfg_.law.kind, cfg_.chain_n},
                                view_);
   if (out_.mode == core::ViewMode::kHold) ++hold_;
   if (out_.mode == core::ViewMode::kTail) ++tail_;

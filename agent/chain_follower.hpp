@@ -40,6 +40,8 @@ struct FollowerConfig {
   bool has_follower = true;                     ///< false for the chain's last robot
   core::Vec2 offset_follower = core::Vec2::Zero();  ///< the follower's offset [m]
   int robot = 1;                                ///< own index i in 1..n (meet: 1 = leader)
+  int chain_n = 0;                              ///< n, the chain's followers; 0 = unknown
+                                                ///< (meet_delay needs it: its leader's gain)
   /// Robot 0's reference profile, for the prediction (core/neighbours.hpp); empty:
   /// unknown, the constant-velocity prediction.
   std::vector<core::ReferenceSegment> reference;

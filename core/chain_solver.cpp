@@ -123,6 +123,14 @@ LawStatus ChainSolver::solve(const LawParams& law, const Vec2* p, const Vec2* of
     case LawKind::kCoupled: s = solve_coupled<LawKind::kCoupled>(law, p, offsets, v0, out, n); break;
     case LawKind::kAdaptive: s = solve_coupled<LawKind::kAdaptive>(law, p, offsets, v0, out, n); break;
     case LawKind::kMeet: s = solve_meet(law, p, offsets, v0, out, n); break;
+    case LawKind::kMeetDelay: {
+      // At one instant no relay is old: T = 0, beta = 1/2 (meet_delay_beta), the meet law's sums.
+      LawParams meet = law;
+      meet.kind = LawKind::kMeet;
+      meet.beta = meet_delay_beta(law, 1, 0, 1.0);
+      s = solve_meet(meet, p, offsets, v0, out, n);
+      break;
+    }
   }
   if (s != LawStatus::kOk) {
     for (int j = 1; j <= n; ++j) out[j] = LawOutput{};

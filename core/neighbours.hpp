@@ -52,7 +52,17 @@ struct HeldSample {
   /// -1: no liveliness information, only the arrival (`received`) counts.
   std::int64_t alive = -1;
   Relay relay{};                ///< the meet law's relay published with it (zero otherwise)
+  /// The step/period it was published at in the receiver's counting (realtime: the
+  /// period its stamp falls in); -1: `tick` (lockstep and the simulator count alike).
+  /// now - origin is the sample's age, which the meet_delay law compensates.
+  std::int64_t origin = -1;
 };
+
+/// The sample's age at `now` in steps/periods: now - its publication step, in [0, cap].
+inline std::int64_t sample_age(const HeldSample& s, std::int64_t now, std::int64_t cap) {
+  const std::int64_t a = now - (s.origin >= 0 ? s.origin : s.tick);
+  return std::clamp<std::int64_t>(a, 0, cap);
+}
 
 /// How a missing sample of an alive neighbour is predicted (file comment).
 enum class PredictModel : std::uint8_t { kReference, kConstant };
@@ -133,7 +143,33 @@ struct ViewContext {
   int self = 1;
   double period_s = 0.01;
   const ReferenceProfile* reference = nullptr;
+  LawKind law = LawKind::kCoupled;  ///< meet_delay: the samples as held, with their ages
+  int chain_n = 1;                  ///< n (meet_delay's leader)
 };
+
+/// meet_delay's view of the held samples (neighbours not silent): each sample as held and
+/// its age (core/laws.hpp advances it); robot 0 predicted to `now` exactly from the
+/// reference by its age.
+inline void age_view(const HeldSample& pred, const HeldSample* follower, std::int64_t now,
+                     const FallbackPolicy& pol, const ViewContext& ctx, RobotView& view) {
+  const std::int64_t cap = std::max(pol.silent_after, pol.predict_horizon);
+  view.now = now;
+  view.period_s = ctx.period_s;
+  view.reference = ctx.reference;
+  view.chain_n = ctx.chain_n;
+  view.pred_age = sample_age(pred, now, cap);
+  if (ctx.self == 1) {
+    HeldSample p0 = pred;
+    p0.received = p0.origin >= 0 ? p0.origin : p0.tick;
+    FallbackPolicy exact = pol;
+    exact.predict = PredictModel::kReference;
+    exact.predict_horizon = cap;
+    const Predicted pp = predict(p0, 0, now, exact, ctx.period_s, ctx.reference);
+    view.p_pred = pp.p;
+    view.v_pred = pp.v;
+  }
+  view.follower_age = follower != nullptr ? sample_age(*follower, now, cap) : 0;
+}
 
 /// Builds robot i's view at step `now`. `follower` is nullptr for the chain's last
 /// robot. Returns the mode; in kHold the caller commands zero velocity.
@@ -150,6 +186,17 @@ inline ViewMode build_view(const Vec2& p_self, const Vec2& offset, const Vec2& o
   view.follower_relay = Relay{};
   view.has_follower = false;
   if (is_silent(pred, now, pol)) return ViewMode::kHold;
+  if (ctx.law == LawKind::kMeetDelay) {
+    const HeldSample* f = follower != nullptr && !is_silent(*follower, now, pol) ? follower : nullptr;
+    age_view(pred, f, now, pol, ctx, view);
+    if (follower == nullptr) return ViewMode::kNormal;
+    if (f == nullptr) return ViewMode::kTail;
+    view.has_follower = true;
+    view.p_follower = f->p;
+    view.v_follower = f->v;
+    view.follower_relay = f->relay;
+    return ViewMode::kNormal;
+  }
   const Predicted pp = predict(pred, ctx.self - 1, now, pol, ctx.period_s, ctx.reference);
   view.p_pred = pp.p;
   view.v_pred = pp.v;

@@ -14,6 +14,7 @@ constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
 bool coupled(const Scenario& s) { return s.law.kind == LawKind::kCoupled; }
 bool adaptive(const Scenario& s) { return s.law.kind == LawKind::kAdaptive; }
 bool meet(const Scenario& s) { return s.law.kind == LawKind::kMeet; }
+bool meets(const Scenario& s) { return relays(s.law.kind); }
 bool swerve(const Scenario& s) { return s.plant == PlantKind::kSwerve; }
 
 double num(const V& v) { return std::get<double>(v); }
@@ -63,8 +64,9 @@ const std::vector<Param>& params() {
       {"reference[].v", kVec2, kFinite, 0, 0, nullptr, "m/s", kMethod, kRequired, nullptr,
        "robot 0's world velocity [vx, vy] during the segment", CEFC_FIELD(s.reference[i].v, std::get<Vec2>),
        nullptr},
-      {"law.name", kChoice, kNone, 0, 0, "baseline|coupled|adaptive|meet", "-", kMethod, 0, nullptr,
-       "the law: baseline eq. (19), coupled eqs. (9)-(13), adaptive eq. (20), meet (docs/long_chains.md)",
+      {"law.name", kChoice, kNone, 0, 0, "baseline|coupled|adaptive|meet|meet_delay", "-", kMethod, 0, nullptr,
+       "the law: baseline eq. (19), coupled eqs. (9)-(13), adaptive eq. (20), meet (docs/long_chains.md), "
+       "meet_delay (the meet law compensated for the samples' ages: docs/stability.md)",
        [](const Scenario& s, std::size_t) -> V { return V(std::string(to_string(s.law.kind))); },
        [](Scenario& s, std::size_t, const V& v) { s.law.kind = law_kind_from_string(str(v).c_str()); }, nullptr},
       {"law.q", kNumber, kPositive, 0, 0, nullptr, "-", kMethod, 0, nullptr,
@@ -76,7 +78,7 @@ const std::vector<Param>& params() {
       {"law.beta", kNumber, kPositive, 0, 0, nullptr, "-", kMethod, 0, nullptr,
        "weight of the leader's error in the common velocity (meet only)", CEFC_FIELD(s.law.beta, num), meet},
       {"law.vtrack", kNumber, kPositive, 0, 0, nullptr, "m/s", kMethod, 0, nullptr,
-       "per-axis cap of the common velocity, < v_max leaves a margin (meet only)", CEFC_FIELD(s.law.vtrack, num), meet},
+       "per-axis cap of the common velocity, < v_max leaves a margin (meet, meet_delay)", CEFC_FIELD(s.law.vtrack, num), meets},
       {"reading", kChoice, kNone, 0, 0, "delayed|exact", "-", kMethod, 0, nullptr,
        "neighbour velocities: delayed = of step k-1 (as a network delivers them), exact = the chain solved at step k",
        [](const Scenario& s, std::size_t) -> V { return V(std::string(to_string(s.reading))); },

@@ -18,6 +18,7 @@ std::vector<Param> own_params(const core::LawParams& law) {
     case core::LawKind::kCoupled: return {{"q", "q", law.q}};
     case core::LawKind::kAdaptive: return {{"kd", "k_d", law.kd}};
     case core::LawKind::kMeet: return {{"beta", "beta", law.beta}, {"vtrack", "v_track", law.vtrack}};
+    case core::LawKind::kMeetDelay: return {{"vtrack", "v_track", law.vtrack}};
     case core::LawKind::kBaseline: break;
   }
   return {};

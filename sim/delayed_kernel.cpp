@@ -217,7 +217,8 @@ DelayedKernel delayed_kernel(core::LawKind kind, core::SaturationKind sat, bool 
     case LawKind::kAdaptive:
       if (store) return axis ? adaptive_axis_store : adaptive_norm_store;
       return axis ? adaptive_axis : adaptive_norm;
-    case LawKind::kMeet: break;  // relays: no vectorised kernel (fast_path_applies is false)
+    case LawKind::kMeet:
+    case LawKind::kMeetDelay: break;  // relays: no vectorised kernel (fast_path_applies is false)
   }
   return coupled_axis;
 }

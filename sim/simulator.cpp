@@ -18,11 +18,15 @@ RunResult simulate(const core::Scenario& scenario, StepSink* sink) {
   return Simulator(scenario).run(sink);
 }
 
-void Simulator::step_delayed(std::int64_t /*k*/, core::MetricsAccumulator& metrics) {
+void Simulator::step_delayed(std::int64_t k, core::MetricsAccumulator& metrics) {
   // Robot i uses its neighbours' applied velocities of step k-1 and their current
   // positions (README, discrete semantics, step 2, delayed reading).
   const auto& off = chain_.offsets();
   core::RobotView view;
+  view.now = k;  // meet_delay: every sample of this step (age 0)
+  view.chain_n = n_;
+  view.period_s = sc_.dt;
+  view.reference = &ref_;
   for (int i = 1; i <= n_; ++i) {
     view.p_self = p_[i];
     view.p_pred = p_[i - 1];
@@ -102,7 +106,7 @@ void Simulator::sync_poses() {
 bool Simulator::fast_path_applies(const SampleNetwork* network) const {
   if (fast_path_ == FastPath::kNever || network != nullptr ||
       sc_.reading != core::Reading::kDelayed || sc_.plant != core::PlantKind::kIdeal ||
-      sc_.law.kind == core::LawKind::kMeet) {  // the meet law relays: per-robot path only
+      core::relays(sc_.law.kind)) {  // the meet laws relay: per-robot path only
     return false;
   }
   return fast_path_ == FastPath::kAlways || n_ >= kFastPathMinRobots;
