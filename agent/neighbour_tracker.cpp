@@ -222,10 +222,13 @@ void NeighbourTracker::release(std::int64_t now_period, double net_now_s) {
   if (foll_) rel(*foll_);
 }
 
-void NeighbourTracker::note_ages(std::int64_t now_ns) {
-  const auto age = [now_ns](Slot& nb) {
+void NeighbourTracker::note_ages(std::int64_t now_ns, std::int64_t now_period, std::int64_t period_ns) {
+  const auto age = [&](Slot& nb) {
     if (nb.held.tick < 0) return;
-    nb.c.max_age_ns = std::max(nb.c.max_age_ns, now_ns - nb.last_stamp_ns);
+    const std::int64_t age_ns = now_ns - nb.last_stamp_ns;
+    nb.c.max_age_ns = std::max(nb.c.max_age_ns, age_ns);
+    const std::int64_t periods = (std::max<std::int64_t>(age_ns, 0) + period_ns / 2) / period_ns;
+    nb.held.origin = now_period - periods;
   };
   age(pred_);
   if (foll_) age(*foll_);

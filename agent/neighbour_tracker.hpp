@@ -116,8 +116,11 @@ class NeighbourTracker {
   /// Marks each neighbour alive at now_period (unless lost or cut at net_now_s) and, with
   /// a network, feeds in every copy released by net_now_s as received at now_period.
   void release(std::int64_t now_period, double net_now_s);
-  /// Max-age bookkeeping at period start: now_ns minus the held sample's stamp.
-  void note_ages(std::int64_t now_ns);
+  /// At period start (realtime): the max-age bookkeeping (now_ns minus the held sample's
+  /// stamp) and each held sample's HeldSample::origin, the period its stamp falls in on
+  /// this robot's grid: now_period - round(age / period_ns) (the age meet_delay
+  /// compensates; stamps are CLOCK_MONOTONIC, one clock for every process of a host).
+  void note_ages(std::int64_t now_ns, std::int64_t now_period, std::int64_t period_ns);
 
   // --- what the control step uses ---
   const core::HeldSample& predecessor() const { return pred_.held; }

@@ -127,7 +127,7 @@ bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic
 
 void RealtimeLoop::step_period(std::int64_t p) {
   const std::int64_t now_ns = clock_.now_ns();
-  tracker_.note_ages(now_ns);
+  tracker_.note_ages(now_ns, p, period_ns_);
   if (!latest_pose_) {
     ++stats_.periods_without_pose;
     return;

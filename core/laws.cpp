@@ -19,7 +19,7 @@ void LawParams::validate() const {
   require_positive("law.k", k);
   if (kind == LawKind::kCoupled) require_positive("law.q", q);
   if (kind == LawKind::kAdaptive) require_positive("law.kd", kd);
-  if (kind == LawKind::kMeet) require_positive("law.beta", beta);
+  if (kind == LawKind::kMeet || (kind == LawKind::kMeetDelay && !schedule)) require_positive("law.beta", beta);
   if (relays(kind)) require_positive("law.vtrack", vtrack);
 }
 

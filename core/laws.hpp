@@ -52,6 +52,9 @@ struct LawParams {
   double beta = 1.0;    ///< meet: weight of the leader's error e_1 in c [-], > 0
                         ///< (meet_delay derives its own, meet_delay_beta)
   double vtrack = 0.8;  ///< meet, meet_delay: per-axis cap of the common velocity c [m/s], > 0
+  /// meet_delay: beta = 1 / (2 + k T) from the relay's age along the chain (true, the
+  /// default), or the fixed `beta` (false; docs/stability.md draws where that fails).
+  bool schedule = true;
 
   /// Throws std::invalid_argument naming the field, the value and the allowed range.
   void validate() const;
@@ -137,7 +140,9 @@ inline Vec2 meet_cap(const LawParams& law, const Vec2& c) {
 
 /// meet_delay's weight of e_1 for a chain of n whose relays are `age` steps old per
 /// hop (plus the step each hop takes): beta = 1 / (2 + k T), T = (n - 1)(age + 1) dt.
+/// With law.schedule false: law.beta.
 inline double meet_delay_beta(const LawParams& law, int n, std::int64_t age, double dt) {
+  if (!law.schedule) return law.beta;
   const double T = static_cast<double>(n - 1) * static_cast<double>(age + 1) * dt;
   return 1.0 / (2.0 + law.k * T);
 }

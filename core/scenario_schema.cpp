@@ -15,6 +15,8 @@ bool coupled(const Scenario& s) { return s.law.kind == LawKind::kCoupled; }
 bool adaptive(const Scenario& s) { return s.law.kind == LawKind::kAdaptive; }
 bool meet(const Scenario& s) { return s.law.kind == LawKind::kMeet; }
 bool meets(const Scenario& s) { return relays(s.law.kind); }
+bool meet_delay(const Scenario& s) { return s.law.kind == LawKind::kMeetDelay; }
+bool fixed_beta(const Scenario& s) { return meet(s) || (meet_delay(s) && !s.law.schedule); }
 bool swerve(const Scenario& s) { return s.plant == PlantKind::kSwerve; }
 
 double num(const V& v) { return std::get<double>(v); }
@@ -76,9 +78,16 @@ const std::vector<Param>& params() {
       {"law.kd", kNumber, kPositive, 0, 0, nullptr, "1/m", kMethod, 0, nullptr,
        "adaptive gain, q_i = kd |e_{i+1}|, eq. (20) (adaptive only)", CEFC_FIELD(s.law.kd, num), adaptive},
       {"law.beta", kNumber, kPositive, 0, 0, nullptr, "-", kMethod, 0, nullptr,
-       "weight of the leader's error in the common velocity (meet only)", CEFC_FIELD(s.law.beta, num), meet},
+       "weight of the leader's error in the common velocity (meet; meet_delay with law.schedule: none)",
+       CEFC_FIELD(s.law.beta, num), fixed_beta},
       {"law.vtrack", kNumber, kPositive, 0, 0, nullptr, "m/s", kMethod, 0, nullptr,
        "per-axis cap of the common velocity, < v_max leaves a margin (meet, meet_delay)", CEFC_FIELD(s.law.vtrack, num), meets},
+      {"law.schedule", kChoice, kNone, 0, 0, "delay|none", "-", kMethod, 0, nullptr,
+       "meet_delay's weight of the leader's error: delay = 1 / (2 + k T), T = (n - 1)(a + 1) dt the relays' "
+       "age along the chain from the age a of the follower's sample (its linearisation is stable for every n and "
+       "delay, docs/stability.md); none = law.beta",
+       [](const Scenario& s, std::size_t) -> V { return V(std::string(s.law.schedule ? "delay" : "none")); },
+       [](Scenario& s, std::size_t, const V& v) { s.law.schedule = str(v) != "none"; }, meet_delay},
       {"reading", kChoice, kNone, 0, 0, "delayed|exact", "-", kMethod, 0, nullptr,
        "neighbour velocities: delayed = of step k-1 (as a network delivers them), exact = the chain solved at step k",
        [](const Scenario& s, std::size_t) -> V { return V(std::string(to_string(s.reading))); },

@@ -18,7 +18,9 @@ std::vector<Param> own_params(const core::LawParams& law) {
     case core::LawKind::kCoupled: return {{"q", "q", law.q}};
     case core::LawKind::kAdaptive: return {{"kd", "k_d", law.kd}};
     case core::LawKind::kMeet: return {{"beta", "beta", law.beta}, {"vtrack", "v_track", law.vtrack}};
-    case core::LawKind::kMeetDelay: return {{"vtrack", "v_track", law.vtrack}};
+    case core::LawKind::kMeetDelay:
+      if (law.schedule) return {{"vtrack", "v_track", law.vtrack}};
+      return {{"beta", "beta", law.beta}, {"vtrack", "v_track", law.vtrack}};
     case core::LawKind::kBaseline: break;
   }
   return {};

@@ -1,7 +1,7 @@
 # Unit tests of cefc_core: one test file per core header, each its own target so a
 # failure names the header. Hand-checked numbers, compared to 1e-12.
 foreach(t laws chain_solver theorem2 swerve metrics formation saturation reference scenario
-          neighbours dependencies bounds meet)
+          neighbours dependencies bounds meet meet_delay)
   cefc_add_test(NAME cefc_core_${t}_test SOURCES ${t}_test.cpp LIBS cefc_core LABELS unit)
 endforeach()
 

@@ -196,12 +196,12 @@ TEST(LoadScenario, ChainGenerator) {
 TEST(LoadScenario, ExactMessages) {
   EXPECT_EQ(error_of("law: {q: -1}"), "scenario.yaml: law.q = -1 (must be a finite number > 0)");
   EXPECT_EQ(error_of("law: {gain: 2}"),
-            "scenario.yaml: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack)");
+            "scenario.yaml: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack, schedule)");
   EXPECT_EQ(error_of("time: {dt: fast}"), "scenario.yaml: time.dt = \"fast\" (expected a number)");
   EXPECT_EQ(error_of("reading: fast"),
             "scenario.yaml: reading = \"fast\" (allowed: delayed | exact)");
   EXPECT_EQ(error_of("", {"law.gain=3"}),
-            "--set law.gain=3: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack)");
+            "--set law.gain=3: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack, schedule)");
 }
 
 TEST(LoadScenario, UnknownKeysAtEveryLevel) {
@@ -452,7 +452,7 @@ TEST(Schema, DirectoryAndEmptyFileAreRejected) {
 
 TEST(Schema, UnknownKeyNamesTheNearestKeys) {
   EXPECT_EQ(error_of("law: {kk: 2}"),
-            "scenario.yaml: unknown key \"law.kk\" (did you mean \"k\" or \"kd\"? allowed: name, q, k, kd, beta, vtrack)");
+            "scenario.yaml: unknown key \"law.kk\" (did you mean \"k\" or \"kd\"? allowed: name, q, k, kd, beta, vtrack, schedule)");
   EXPECT_NE(error_of("raeding: exact").find("did you mean \"reading\""), std::string::npos);
   EXPECT_NE(error_of("", {"realtime.control_hzz=3"}).find("did you mean \"control_hz\""), std::string::npos);
 }
