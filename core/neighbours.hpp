@@ -147,12 +147,16 @@ struct ViewContext {
   int chain_n = 1;                  ///< n (meet_delay's leader)
 };
 
+/// The oldest age meet_delay advances a sample by (steps/periods): 100 s at dt = 10 ms; a
+/// stamp further off (a clock that jumped) is read as this old.
+constexpr std::int64_t kMaxSampleAge = 10000;
+
 /// meet_delay's view of the held samples (neighbours not silent): each sample as held and
 /// its age (core/laws.hpp advances it); robot 0 predicted to `now` exactly from the
 /// reference by its age.
 inline void age_view(const HeldSample& pred, const HeldSample* follower, std::int64_t now,
                      const FallbackPolicy& pol, const ViewContext& ctx, RobotView& view) {
-  const std::int64_t cap = std::max(pol.silent_after, pol.predict_horizon);
+  const std::int64_t cap = kMaxSampleAge;
   view.now = now;
   view.period_s = ctx.period_s;
   view.reference = ctx.reference;
