@@ -7,7 +7,7 @@ add_library(cefc_study study.cpp study_spec.cpp study_csv.cpp)
 target_link_libraries(cefc_study PUBLIC cefc_io cefc_sim cefc_runtime PRIVATE yaml-cpp cefc_options)
 
 add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_wait_ready.cpp
-  cmd_reproduce.cpp reproduce.cpp loss_table.cpp scripts.cpp run/launcher.cpp run/packet_net.cpp run/merge.cpp run/run_options.cpp run/process_counters.cpp
+  cmd_reproduce.cpp reproduce.cpp delay_table.cpp loss_table.cpp scripts.cpp run/launcher.cpp run/packet_net.cpp run/merge.cpp run/run_options.cpp run/process_counters.cpp
   cmd_keys.cpp secure_run.cpp)
 target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_security cefc_runtime CLI11::CLI11 cefc_options)
 # The plotting scripts' fallback location (tools/scripts.hpp): this source tree. An

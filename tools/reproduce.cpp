@@ -20,6 +20,7 @@
 #include "runtime/format.hpp"
 #include "io/trajectory_csv.hpp"
 #include "sim/simulator.hpp"
+#include "tools/delay_table.hpp"
 #include "tools/loss_table.hpp"
 
 namespace cefc::tools {
@@ -293,6 +294,9 @@ int run_reproduce(const ReproduceOptions& opt) {
            {"final_leader_error", r.metrics.final_error[1]}});
     }
   }
+  // Beyond the paper: long chains under delay (the meet laws against the baseline).
+  write_delay_table(md, doc);
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: delay table done\n");
   // Beyond the paper: loss with the old and the new default neighbour fallback.
   write_loss_table(md, doc);
   if (!opt.quiet) std::fprintf(stderr, "reproduce: loss table done\n");

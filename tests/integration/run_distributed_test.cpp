@@ -1,6 +1,6 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (0-9, 13, 20; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9, 13, 20, 57; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 #include <unistd.h>
@@ -80,6 +80,15 @@ TEST(RunLockstep, EqualsSimOnChain6WithVariedOffsets) {
 TEST(RunLockstep, EqualsSimOnChain6WithTheMeetLaw) {
   expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 13, "chain6_meet", true,
                              {"law.name=meet", "record.every=1", "time.duration=30"});
+}
+
+// meet_delay reads each sample's age (lockstep: the step it was published at, as the
+// simulator counts it) under a network with delay, jitter and loss: still the
+// simulator's chain, bit for bit, every step recorded (domain 57).
+TEST(RunLockstep, EqualsSimOnChain6WithTheMeetDelayLawUnderDelay) {
+  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 57, "chain6_meet_delay", true,
+                             {"law.name=meet_delay", "record.every=1", "time.duration=30",
+                              "network.default=delay 30ms 10ms loss 10%"});
 }
 
 // (b) + (d): n robots as n + 1 processes converge, and each agent's state reader matched

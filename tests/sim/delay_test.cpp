@@ -1,0 +1,106 @@
+// Closed-loop tests of the meet_delay law under delay (docs/stability.md, "Long chains
+// under delay") on the paper's spacing (robot i starts at (-4 i, 2), L = 1, psi = pi/2)
+// and reference profile, per-axis saturation 1 m/s, k = 1, dt = 0.01 s, threshold
+// 0.05 m, run length 6 n + 150 s, every directed link impaired alike:
+//   - n = 20 and 50 under 20 ms, 50 +- 10 ms and 20 ms + 30 % loss: converged (the
+//     leader included) and at most half the baseline's formation time on that network;
+//   - without a network within 5 % of the meet law's formation time;
+//   - the stability condition: with the schedule off (fixed beta = 1) the predicted
+//     boundary at 200 ms lies between n = 19 and 20 (studies/delay_model.py); n = 12
+//     converges, n = 30 does not, and the scheduled law converges at n = 30;
+//   - the meet law's own failure the law removes (n = 50, 20 ms: the leader runs away).
+// The other geometries and the second reference profile are in studies/delay.yaml.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/presets.hpp"
+#include "sim/netem_network.hpp"
+#include "sim/simulator.hpp"
+
+namespace cefc::sim {
+namespace {
+
+core::Scenario chain(int n, core::LawKind kind, const std::string& net = "") {
+  core::Scenario s;
+  s.law.kind = kind;
+  s.record_every = 0;
+  core::paper_chain(s, n);
+  s.duration = 6.0 * n + 150.0;
+  s.network.default_spec = net;
+  return s;
+}
+
+RunResult run(const core::Scenario& s) {
+  if (s.network.default_spec.empty()) return simulate(s);
+  const auto network = make_sample_network(s);
+  return Simulator(s).run(nullptr, network.get());
+}
+
+// Measured (cefc sim, the same conditions): meet_delay / baseline formation times [s]
+//   n = 20: 20 ms 41.67 / 107.33, 50 +- 10 ms 42.11 / 107.34, 20 ms + 30 % 41.72 / 107.33;
+//   n = 50: 20 ms 102.31 / 278.50, 50 +- 10 ms 103.67 / 278.15, 20 ms + 30 % 102.47 / 278.51;
+// every meet_delay run ends with |e_1| < 1e-11 m.
+void expect_converges_at_half_the_baseline(int n) {
+  for (const char* net : {"delay 20ms", "delay 50ms 10ms", "delay 20ms loss 30%"}) {
+    const RunResult md = run(chain(n, core::LawKind::kMeetDelay, net));
+    ASSERT_TRUE(md.metrics.converged) << "n = " << n << ", " << net;
+    EXPECT_LT(md.metrics.final_error[1], 1e-6) << "n = " << n << ", " << net;  // the leader too
+    const RunResult base = run(chain(n, core::LawKind::kBaseline, net));
+    ASSERT_TRUE(base.metrics.converged) << "n = " << n << ", " << net;
+    EXPECT_LE(*md.metrics.formation_time_s, 0.5 * *base.metrics.formation_time_s) << "n = " << n << ", " << net;
+  }
+}
+
+TEST(MeetDelayClosedLoop, TwentyRobotsConvergeUnderDelayJitterAndLossAtHalfTheBaseline) {
+  expect_converges_at_half_the_baseline(20);
+}
+
+TEST(MeetDelayClosedLoop, FiftyRobotsConvergeUnderDelayJitterAndLossAtHalfTheBaseline) {
+  expect_converges_at_half_the_baseline(50);
+}
+
+TEST(MeetDelayClosedLoop, WithoutANetworkWithinFivePercentOfTheMeetLaw) {
+  // Measured: meet 21.34 / 41.30 / 101.24 s, meet_delay 21.40 / 41.46 / 101.65 s (beta
+  // 1/2 instead of 1: the leader's error decays at k/2).
+  for (int n : {10, 20, 50}) {
+    const RunResult md = run(chain(n, core::LawKind::kMeetDelay));
+    const RunResult meet = run(chain(n, core::LawKind::kMeet));
+    ASSERT_TRUE(md.metrics.converged) << "n = " << n;
+    ASSERT_TRUE(meet.metrics.converged) << "n = " << n;
+    EXPECT_NEAR(*md.metrics.formation_time_s, *meet.metrics.formation_time_s, 0.05 * *meet.metrics.formation_time_s)
+        << "n = " << n;
+  }
+}
+
+TEST(MeetDelayClosedLoop, FixedBetaStableBelowThePredictedBoundaryUnstableAbove) {
+  // docs/stability.md: with beta fixed at 1 the leader-tail pair loses stability at a
+  // relay age k (n - 1)(d + dt) = 3.70; at d = 200 ms between n = 19 (stable) and 20.
+  // Rightmost roots: n = 12 -0.088 /s, n = 30 +0.029 /s; the schedule's at n = 30 -0.146 /s.
+  auto s = chain(12, core::LawKind::kMeetDelay, "delay 200ms");
+  s.law.schedule = false;
+  s.law.beta = 1.0;
+  RunResult r = run(s);
+  EXPECT_TRUE(r.metrics.converged);  // measured: formed at 78.06 s, |e_1| 1.9e-7 m
+  s = chain(30, core::LawKind::kMeetDelay, "delay 200ms");
+  s.law.schedule = false;
+  s.law.beta = 1.0;
+  r = run(s);
+  EXPECT_FALSE(r.metrics.converged);
+  EXPECT_GT(r.metrics.final_error[1], 0.5);  // measured: |e_1| = 1.09 m after 330 s, growing
+  s.law.schedule = true;
+  r = run(s);
+  EXPECT_TRUE(r.metrics.converged);  // measured: formed at 71.99 s
+  EXPECT_LT(r.metrics.final_error[1], 1e-6);
+}
+
+TEST(MeetDelayClosedLoop, TheMeetLawsLeaderRunsAwayWhereMeetDelayConverges) {
+  // n = 50, 20 ms: the meet law forms (101.5 s) and then its leader runs away (final
+  // |e_1| = 41.9 m); meet_delay converges (above).
+  const RunResult meet = run(chain(50, core::LawKind::kMeet, "delay 20ms"));
+  EXPECT_FALSE(meet.metrics.converged);
+  EXPECT_GT(meet.metrics.final_error[1], 1.0);
+}
+
+}  // namespace
+}  // namespace cefc::sim
