@@ -30,4 +30,14 @@ void paper_chain(Scenario& s, int n) {
   generate_chain(s, n, {-4.0, 2.0, 0.0}, {-4.0, 0.0}, {1.0, 1.5707963267948966});
 }
 
+Scenario long_chain_scenario(int n, LawKind kind, const std::string& network) {
+  Scenario s;
+  s.law.kind = kind;
+  s.record_every = 0;
+  paper_chain(s, n);
+  s.duration = 6.0 * n + 150.0;
+  s.network.default_spec = network;
+  return s;
+}
+
 }  // namespace cefc::core

@@ -5,6 +5,8 @@
 // core::Scenario or its robots and formation; never throws.
 #pragma once
 
+#include <string>
+
 #include "core/scenario.hpp"
 
 namespace cefc::core {
@@ -22,5 +24,10 @@ void generate_chain(Scenario& s, int n, const Pose2& leader, const Vec2& step, c
 /// generate_chain with the paper's spacing (the `chain` key's defaults, checked by
 /// scenario_io_test): robot i at (-4 i, 2, 0), every link L = 1 m, psi = pi/2.
 void paper_chain(Scenario& s, int n);
+
+/// The long-chain runs of docs/stability.md ("Long chains under delay"): the default
+/// scenario with paper_chain(n), law `kind` (default gains), 6 n + 150 s, nothing
+/// recorded, `network` on every link (empty: none).
+Scenario long_chain_scenario(int n, LawKind kind, const std::string& network = "");
 
 }  // namespace cefc::core

@@ -44,4 +44,9 @@ std::unique_ptr<NetemSampleNetwork> make_sample_network(const core::Scenario& sc
   return std::make_unique<NetemSampleNetwork>(scenario);
 }
 
+RunResult simulate_over_network(const core::Scenario& scenario, StepSink* sink) {
+  const auto network = make_sample_network(scenario);
+  return Simulator(scenario).run(sink, network.get());
+}
+
 }  // namespace cefc::sim

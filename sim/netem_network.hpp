@@ -54,4 +54,7 @@ class NetemSampleNetwork final : public SampleNetwork {
 /// the reading is exact (the exact reading solves the chain without samples).
 std::unique_ptr<NetemSampleNetwork> make_sample_network(const core::Scenario& scenario);
 
+/// Runs `scenario` in process over make_sample_network(scenario) (none: simulate()).
+RunResult simulate_over_network(const core::Scenario& scenario, StepSink* sink = nullptr);
+
 }  // namespace cefc::sim

@@ -13,21 +13,8 @@ namespace {
 
 using nlohmann::json;
 
-struct LawCase {
-  const char* name;
-  core::LawKind kind;
-};
-
 sim::RunResult run_chain(int n, core::LawKind kind, const char* net) {
-  core::Scenario s;
-  s.law.kind = kind;
-  s.record_every = 0;
-  core::paper_chain(s, n);
-  s.duration = 6.0 * n + 150.0;
-  s.network.default_spec = net;
-  if (s.network.default_spec.empty()) return sim::simulate(s);
-  const auto network = sim::make_sample_network(s);
-  return sim::Simulator(s).run(nullptr, network.get());
+  return sim::simulate_over_network(core::long_chain_scenario(n, kind, net));
 }
 
 std::string fmt(double v, int digits = 2) { return runtime::format_fixed(v, digits); }
@@ -35,9 +22,7 @@ std::string fmt(double v, int digits = 2) { return runtime::format_fixed(v, digi
 }  // namespace
 
 void write_delay_table(std::ostream& md, json& doc) {
-  const LawCase laws[] = {{"baseline", core::LawKind::kBaseline},
-                          {"meet", core::LawKind::kMeet},
-                          {"meet_delay", core::LawKind::kMeetDelay}};
+  const core::LawKind laws[] = {core::LawKind::kBaseline, core::LawKind::kMeet, core::LawKind::kMeetDelay};
   const char* nets[] = {"", "delay 20ms", "delay 50ms 10ms", "delay 20ms loss 30%"};
   md << "\n### Long chains under delay (docs/stability.md)\n\n"
      << "Paper spacing and reference profile, k = 1, dt = 0.01 s, per-axis saturation 1 m/s,\n"
@@ -49,17 +34,17 @@ void write_delay_table(std::ostream& md, json& doc) {
   for (const int n : {20, 50}) {
     for (const char* net : nets) {
       std::optional<double> base_ft;
-      for (const LawCase& law : laws) {
-        const sim::RunResult r = run_chain(n, law.kind, net);
+      for (const core::LawKind law : laws) {
+        const sim::RunResult r = run_chain(n, law, net);
         const auto& ft = r.metrics.formation_time_s;
         const bool conv = r.metrics.converged;
-        if (law.kind == core::LawKind::kBaseline && conv) base_ft = ft;
-        const std::string ratio = conv && ft && base_ft && law.kind != core::LawKind::kBaseline
+        if (law == core::LawKind::kBaseline && conv) base_ft = ft;
+        const std::string ratio = conv && ft && base_ft && law != core::LawKind::kBaseline
                                       ? fmt(*ft / *base_ft) : "-";
-        md << "| " << n << " | " << (*net != '\0' ? net : "none") << " | " << law.name << " | "
+        md << "| " << n << " | " << (*net != '\0' ? net : "none") << " | " << core::to_string(law) << " | "
            << (ft ? fmt(*ft) : "never") << " | " << (conv ? "yes" : "no") << " | "
            << runtime::format_fixed(r.metrics.final_error[1], 3) << " | " << ratio << " |\n";
-        doc["beyond"]["delay"].push_back({{"n", n}, {"network", net}, {"law", law.name}, {"converged", conv},
+        doc["beyond"]["delay"].push_back({{"n", n}, {"network", net}, {"law", core::to_string(law)}, {"converged", conv},
                                           {"formation_time_s", ft ? json(*ft) : json()},
                                           {"final_leader_error", r.metrics.final_error[1]}});
       }

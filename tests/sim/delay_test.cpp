@@ -22,20 +22,10 @@ namespace cefc::sim {
 namespace {
 
 core::Scenario chain(int n, core::LawKind kind, const std::string& net = "") {
-  core::Scenario s;
-  s.law.kind = kind;
-  s.record_every = 0;
-  core::paper_chain(s, n);
-  s.duration = 6.0 * n + 150.0;
-  s.network.default_spec = net;
-  return s;
+  return core::long_chain_scenario(n, kind, net);
 }
 
-RunResult run(const core::Scenario& s) {
-  if (s.network.default_spec.empty()) return simulate(s);
-  const auto network = make_sample_network(s);
-  return Simulator(s).run(nullptr, network.get());
-}
+RunResult run(const core::Scenario& s) { return simulate_over_network(s); }
 
 // Measured (cefc sim, the same conditions): meet_delay / baseline formation times [s]
 //   n = 20: 20 ms 41.67 / 107.33, 50 +- 10 ms 42.11 / 107.34, 20 ms + 30 % 41.72 / 107.33;

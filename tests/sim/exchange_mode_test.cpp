@@ -41,13 +41,7 @@ Exchange run_chain6(core::LawKind kind, double q, const std::string& net = "") {
   s.record_every = 1;
   s.network.default_spec = net;
   VxOfRobot3 sink;
-  RunResult r;
-  if (net.empty()) {
-    r = Simulator(s).run(&sink);
-  } else {
-    const auto network = make_sample_network(s);
-    r = Simulator(s).run(&sink, network.get());
-  }
+  const RunResult r = simulate_over_network(s, &sink);
   Exchange x;
   x.converged = r.metrics.converged;
   const std::size_t end = sink.vx.size();
