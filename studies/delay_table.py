@@ -9,7 +9,8 @@ studies/delay.yaml:
    baseline's formation time on the same geometry, profile and network;
 2. meet_delay against the meet law without a network (the change of formation time);
 3. every run beyond the closed-loop tests' geometry and profile (the paper's spacing and
-   profile) at 20 ms and 50 ms +- 10 ms: converged, formation times and the ratio.
+   profile) at 20 ms and 50 ms +- 10 ms: converged, formation times, the ratio to the
+   baseline, and the best ratio any law can reach (T_free / baseline, core/bounds.hpp).
 """
 import csv
 import sys
@@ -75,8 +76,10 @@ def nominal(runs):
 
 
 def beyond(runs):
-    print("| n | geometry | reference | network | meet_delay [s] | baseline [s] | ratio | converged |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| n | geometry | reference | network | meet_delay [s] | baseline [s] | ratio | T_free / baseline | "
+          "meet_delay / T_free | converged |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    within = total = 0
     for (chain, g, ref, net), laws in sorted(runs.items()):
         if net not in ("delay 20ms 10ms", "delay 50ms 10ms") or (g == "paper" and ref == "paper"):
             continue
@@ -84,8 +87,12 @@ def beyond(runs):
         if md is None or b is None:
             continue
         r = ratio(laws)
+        free = float(md["bound_chain_free_s"])
+        total += 1
+        within += 1 if r is not None and r <= 0.5 else 0
         print(f"| {chain[1:]} | {g} | {ref} | {net} | {ft(md)} | {ft(b)} | "
-              f"{'%.2f' % r if r else '-'} | {'yes' if conv(md) else 'no'} |")
+              f"{'%.2f' % r if r else '-'} | {free / ft(b):.2f} | {ft(md) / free:.2f} | {'yes' if conv(md) else 'no'} |")
+    print(f"\nmeet_delay at most half the baseline's formation time: {within} of {total} runs")
 
 
 def main():

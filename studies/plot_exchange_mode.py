@@ -40,9 +40,11 @@ def panel_qstar(ax):
         qs = [m.q_star(n, k=1.0, dt=kdt) for n in ns]
         print("q*(n), k dt = %g:" % kdt, ", ".join("n=%d: %.3f" % (n, q) for n, q in zip(ns, qs)))
         ax.plot(ns, qs, "k" + style, label="q*(n), k dt = %g" % kdt)
+    shift = {0.005: -0.18, 0.01: 0.0, 0.02: 0.18}  # side by side where the cases share (n, q)
     for n, q, kdt, ok in MEASURED:
-        ax.plot(n, q, "o" if ok else "x", color="tab:green" if ok else "tab:red", ms=9)
-        ax.annotate("%g" % kdt, (n, q), textcoords="offset points", xytext=(6, 2), fontsize=7)
+        x = n + shift[kdt]
+        ax.plot(x, q, "o" if ok else "x", color="tab:green" if ok else "tab:red", ms=8)
+        ax.annotate("%g" % kdt, (x, q), textcoords="offset points", xytext=(-8, 7), fontsize=6)
     ax.plot([], [], "o", color="tab:green", label="measured: converges")
     ax.plot([], [], "x", color="tab:red", label="measured: does not")
     ax.set_yscale("log")
@@ -79,6 +81,7 @@ def panel_loss(ax):
         ax.plot([100 * loss for loss in LOSSES], rates, "o-", color=color, label="q = %g" % q)
     ax.axhline(0.0, color="gray", lw=0.8)
     ax.set_xscale("symlog", linthresh=1)
+    ax.set_xlim(0, 60)
     ax.set_xlabel("random sample loss on every link [%]")
     ax.set_ylabel("growth rate of the linearised law [1/s]")
     ax.set_title("(c) loss breaks the exchange (n = 6)")
