@@ -1,6 +1,6 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (0-9, 13, 20, 57; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9, 13, 20, 57, 58; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 #include <unistd.h>
@@ -186,6 +186,44 @@ const io::TrajectoryRow& row_at(const std::vector<io::TrajectoryRow>& rows, doub
 // (measured at t in [0.1, 1.5] s: E_1x within 0.05 m of the relayed value, 0.45 m from
 // the other). c: every follower applies clamp(c) + k E with the leader's c, so once
 // formed v_i - k E_i = c ~ (0.3, 0) at every robot (a follower without c would stop).
+// meet_delay over a sample network with 20 ms on every link, free-running 50 Hz agents
+// (n = 10, the near chain, 25 s, domain 58): each relay is advanced by its age, read from
+// the sample's stamp, so the leader settles on the reference. Measured: formed at 5.40 s
+// (sim 5.29 s), median |e_1| over the last 2 s 0.31 mm; the meet law on the same run
+// 0.052 m (its leader lags v d ((n - 1)/2 + 1) with d the 20 ms plus the agents' own age).
+TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
+  TempDir dir("realtime_meet_delay");
+  const int n = 10, domain = 58;
+  std::string yaml = near_chain_yaml(n, 25.0);
+  const std::string law = "law: {name: baseline, k: 1.0}";
+  yaml.replace(yaml.find(law), law.size(), "law: {name: meet_delay, k: 1.0}\nnetwork: {default: \"delay 20ms\"}");
+  const fs::path sc = write_file(dir.path() / "chain.yaml", yaml);
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log",
+                             milliseconds(90000));
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["scenario"]["law"]["name"], "meet_delay") << s["scenario"].dump();
+  EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
+  ASSERT_TRUE(s["formation_time_s"].is_number());
+  EXPECT_LT(s["formation_time_s"].get<double>(), 15.0);
+  const auto a1 = read_json(out / "agent_1.json");
+  EXPECT_EQ(a1["network"]["2->1"]["delayed"], a1["network"]["2->1"]["sent"]) << a1.dump();  // the 20 ms applied
+  std::vector<double> e1;
+  for (const auto& r : io::read_trajectory_csv(out / "robot_1.csv")) {
+    if (r.t >= 23.0) e1.push_back(r.e.norm());
+  }
+  ASSERT_GT(e1.size(), 20u);
+  std::nth_element(e1.begin(), e1.begin() + static_cast<std::ptrdiff_t>(e1.size() / 2), e1.end());
+  const double median = e1[e1.size() / 2];
+  std::printf("realtime meet_delay n = 10, 20 ms: formation %.2f s, median |e_1| last 2 s %.5f m\n",
+              s["formation_time_s"].get<double>(), median);
+  EXPECT_LT(median, 0.01);  // the meet law: 0.052 m
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
+
 TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
   TempDir dir("realtime_meet");
   const int n = 4, domain = 20;  // domain 20: no other test uses it
