@@ -3,10 +3,15 @@
 #   transport). Links cefc_core and cefc_netem only.
 # cefc_agent_dds: the daemon's side: the DDS transport, the file sink and run_agent;
 #   cefc-agent its thin main (CLI).
+# cefc_samples: agent/samples.hpp, the message set (header only; idl/ maps it to the wire).
+add_library(cefc_samples INTERFACE)
+target_include_directories(cefc_samples INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_samples INTERFACE cefc_core)
+
 add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp lockstep_driver.cpp
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)
 
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -45,7 +45,7 @@ std::string fmt_ids(const std::vector<int>& ids) {
 // readiness file when --ready-dir is given. Returns false when stopped by a signal first.
 bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
                 std::vector<int>& ready_ids, double& match_ms,
-                std::unique_ptr<dds::ReadyAnnouncement>& announcement) {
+                std::unique_ptr<idl::ReadyAnnouncement>& announcement) {
   const auto start = Steady::now();
   auto last_progress = start;
   const int ew = t.expected_state_writers();
@@ -67,7 +67,7 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
         std::filesystem::create_directories(opt.ready_dir);
         runtime::write_file_atomic(opt.ready_dir / ("agent_" + std::to_string(opt.id)), "ready\n");
       }
-      announcement = dds::announce_ready(t.participant(), dds::ReadyRole::kAgent, opt.id);
+      announcement = idl::announce_ready(t.participant(), idl::ReadyRole::kAgent, opt.id);
       log.info("ready: matched neighbour writers {} (robots {}), plant, in {:.0f} ms",
                m.state_writers, fmt_ids(ready_ids), match_ms);
       return true;
@@ -115,7 +115,7 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
 
   std::vector<int> ready_ids;
   double match_ms = 0.0;
-  std::unique_ptr<dds::ReadyAnnouncement> announcement;
+  std::unique_ptr<idl::ReadyAnnouncement> announcement;
   const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms, announcement);
   const auto silence = opt.plant_silence_ms > 0 ? std::chrono::milliseconds(opt.plant_silence_ms)
                                                 : LockstepDriver::kDefaultPlantSilence;

@@ -16,11 +16,9 @@ static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
 
 namespace {
 
-using dds::kTakeBatch;
-
 std::vector<std::string> neighbour_partitions(int i, int n) {
-  std::vector<std::string> p{dds::robot_partition(i - 1)};
-  if (i < n) p.push_back(dds::robot_partition(i + 1));
+  std::vector<std::string> p{idl::robot_partition(i - 1)};
+  if (i < n) p.push_back(idl::robot_partition(i + 1));
   return p;
 }
 
@@ -43,8 +41,8 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
       n_(n),
       participant_(domain, config_xml),
       topics_(participant_),
-      own_pub_(participant_, {dds::robot_partition(robot)}),
-      own_sub_(participant_, {dds::robot_partition(robot)}),
+      own_pub_(participant_, {idl::robot_partition(robot)}),
+      own_sub_(participant_, {idl::robot_partition(robot)}),
       nb_sub_(participant_, neighbour_partitions(robot, n)),
       tick_sub_(participant_),
       state_writer_(own_pub_, topics_.state, dds::state_qos(mode, control_period)),
@@ -67,37 +65,19 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
 }
 
 void DdsTransport::poll_states(Inbox& in) {
-  std::array<dds::RobotStateData, kTakeBatch> buf;
-  std::array<dds::SampleInfo, kTakeBatch> infos;
-  for (;;) {
-    const dds::ReturnCode m = state_reader_.take(buf, infos);
-    if (m <= 0) break;
-    for (int j = 0; j < m; ++j) {
-      const auto& d = buf[static_cast<std::size_t>(j)];
-      const auto& info = infos[static_cast<std::size_t>(j)];
-      if (!info.valid_data) {
-        if (info.instance_state != dds::InstanceState::kAlive) {
-          in.on_writer_lost(d.robot_id, "its writer is gone",
-                            static_cast<std::uint64_t>(info.publication_handle));
-        }
-        continue;
+  state_reader_.take_each([&](const StateSample& d, const dds::SampleInfo& info) {
+    const auto writer = static_cast<std::uint64_t>(info.publication_handle);
+    if (!info.valid_data) {
+      if (info.instance_state != dds::InstanceState::kAlive) {
+        in.on_writer_lost(d.robot_id, "its writer is gone", writer);
       }
-      StateSample s;
-      s.robot_id = d.robot_id;
-      s.tick = d.tick;
-      s.stamp_ns = d.stamp_ns;
-      s.pose = d.pose;
-      s.v = d.v;
-      s.e = d.e;
-      s.E = d.E;
-      s.relay = d.relay;
-      s.q = d.q;
-      s.writer = static_cast<std::uint64_t>(info.publication_handle);
-      s.partition = partition_of(s.writer, s.robot_id);
-      in.on_state(s);
+      return;
     }
-    if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;  // drained: no empty take
-  }
+    StateSample s = d;
+    s.writer = writer;
+    s.partition = partition_of(writer, s.robot_id);
+    in.on_state(s);
+  });
 }
 
 int DdsTransport::partition_of(std::uint64_t writer, int claimed) {
@@ -171,33 +151,14 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
     check_unmatched(in);
   }
   if (channels & kPoses) {
-    std::array<dds::PoseData, kTakeBatch> buf;
-    std::array<dds::SampleInfo, kTakeBatch> infos;
-    for (;;) {
-      const dds::ReturnCode m = pose_reader_.take(buf, infos);
-      if (m <= 0) break;
-      for (int j = 0; j < m; ++j) {
-        const auto& p = buf[static_cast<std::size_t>(j)];
-        if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
-        in.on_pose(PoseSample{p.robot_id, p.tick, p.stamp_ns, p.pose});
-      }
-      if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;
-    }
+    pose_reader_.take_each([&](const PoseSample& p, const dds::SampleInfo& info) {
+      if (info.valid_data) in.on_pose(p);
+    });
   }
   if (channels & kControl) {
-    std::array<dds::TickData, kTakeBatch> buf;
-    std::array<dds::SampleInfo, kTakeBatch> infos;
-    for (;;) {
-      const dds::ReturnCode m = tick_reader_.take(buf, infos);
-      if (m <= 0) break;
-      for (int j = 0; j < m; ++j) {
-        const auto& info = infos[static_cast<std::size_t>(j)];
-        if (info.valid_data && buf[static_cast<std::size_t>(j)].stop) {
-          in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
-        }
-      }
-      if (m < static_cast<dds::ReturnCode>(kTakeBatch)) break;
-    }
+    tick_reader_.take_each([&](const TickSample& t, const dds::SampleInfo& info) {
+      if (info.valid_data && t.stop) in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
+    });
   }
 }
 
@@ -221,29 +182,11 @@ bool DdsTransport::set_data_callback(std::function<void(unsigned channel)> on_da
   return true;
 }
 
-bool DdsTransport::send_command(const CommandSample& c) {
-  dds::CommandData d;
-  d.robot_id = c.robot_id;
-  d.tick = c.tick;
-  d.stamp_ns = c.stamp_ns;
-  d.v_world = c.v_world;
-  const dds::ReturnCode w = cmd_writer_.write(d);
-  last_error_ = w == dds::kRetOk ? std::string() : dds::retcode_text(w);
-  return w == dds::kRetOk;
-}
+bool DdsTransport::send_command(const CommandSample& c) { return sent(cmd_writer_.write(c)); }
 
-bool DdsTransport::send_state(const StateSample& s) {
-  dds::RobotStateData d;
-  d.robot_id = s.robot_id;
-  d.tick = s.tick;
-  d.stamp_ns = s.stamp_ns;
-  d.pose = s.pose;
-  d.v = s.v;
-  d.e = s.e;
-  d.E = s.E;
-  d.relay = s.relay;
-  d.q = s.q;
-  const dds::ReturnCode w = state_writer_.write(d);
+bool DdsTransport::send_state(const StateSample& s) { return sent(state_writer_.write(s)); }
+
+bool DdsTransport::sent(dds::ReturnCode w) {
   last_error_ = w == dds::kRetOk ? std::string() : dds::retcode_text(w);
   return w == dds::kRetOk;
 }

@@ -70,20 +70,21 @@ class DdsTransport final : public Transport {
 
  private:
   void poll_states(Inbox& in);
+  bool sent(dds::ReturnCode w);  // keeps last_error_
   void check_liveliness(Inbox& in);
 
   int i_, n_;
   dds::Participant participant_;
-  dds::Topics topics_;
+  idl::Topics topics_;
   dds::Publisher own_pub_;
   dds::Subscriber own_sub_;
   dds::Subscriber nb_sub_;
   dds::Subscriber tick_sub_;
-  dds::StateWriter state_writer_;
-  dds::CommandWriter cmd_writer_;
-  dds::StateReader state_reader_;
-  dds::PoseReader pose_reader_;
-  dds::TickReader tick_reader_;
+  idl::StateWriter state_writer_;
+  idl::CommandWriter cmd_writer_;
+  idl::StateReader state_reader_;
+  idl::PoseReader pose_reader_;
+  idl::TickReader tick_reader_;
   dds::ReadCondition state_cond_, pose_cond_, tick_cond_;
   dds::WaitSet waitset_;  // everything
   dds::ReadCondition rt_pose_cond_, rt_tick_cond_;

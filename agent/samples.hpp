@@ -1,6 +1,10 @@
-// The messages of one robot's control loop, independent of any transport (plain
-// structs; a transport converts them to and from its wire types). World frame, SI units;
-// stamps are nanoseconds on the loop's clock (CLOCK_MONOTONIC for the DDS daemon).
+// The message set of a run, independent of any transport: each message exists once in
+// plain C++ here and once on the wire (idl/cefc.idl: StateSample = RobotState,
+// PoseSample = PoseMeasurement, CommandSample = VelocityCommand, TickSample =
+// LockstepTick); idl/adapter.hpp maps one to the other field by field, bit for bit, and
+// every DDS program (agent, plant, tests) reads and writes these structs. World frame,
+// SI units; stamps are nanoseconds on the loop's clock (CLOCK_MONOTONIC for the DDS
+// daemons). Fields marked "receiver" are not sent: the receiving transport sets them.
 #pragma once
 
 #include <cstdint>
@@ -30,11 +34,11 @@ struct StateSample {
     relay = law.relay;
     q = law.q;
   }
-  /// Identity of the writer that sent it (DDS: the publication handle; in memory: the
+  /// Receiver: identity of the writer that sent it (DDS: the publication handle; in memory: the
   /// endpoint's incarnation). A new writer (a restarted robot) starts its ticks again.
   /// Set by the receiving transport; 0 = unknown (all samples from one writer).
   std::uint64_t writer = 0;
-  /// The robot whose partition (DDS: robot/<j> of the writer) or topic the sample was
+  /// Receiver: the robot whose partition (DDS: robot/<j> of the writer) or topic the sample was
   /// read in, set by the receiving transport; kAnyPartition = the transport routes by
   /// robot_id itself (in memory), not checked. A sample whose partition is not its
   /// robot_id's is dropped (NeighbourTracker: kWrongPartition): robot j's identity may
@@ -50,6 +54,7 @@ struct PoseSample {
   std::int64_t tick = 0;               ///< the plant's step
   std::int64_t stamp_ns = 0;           ///< measurement time [ns]
   core::Pose2 pose;                    ///< [m, rad]
+  core::Vec2 v = core::Vec2::Zero();   ///< measured world velocity [m/s] (the agents ignore it)
 };
 
 /// Robot i's velocity command.
@@ -58,6 +63,15 @@ struct CommandSample {
   std::int64_t tick = 0;               ///< lockstep: step k; realtime: the pose tick it used
   std::int64_t stamp_ns = 0;           ///< [ns]
   core::Vec2 v_world = core::Vec2::Zero();  ///< saturated world velocity [m/s]
+  double omega = 0.0;                  ///< yaw rate, CCW [rad/s] (the laws command none: 0)
+};
+
+/// The plant's stop signal (LockstepTick): sent once, stop = true, tick = the steps done.
+struct TickSample {
+  std::int64_t tick = 0;               ///< step k
+  double t = 0.0;                      ///< t_k = core::step_time(k, dt) [s]
+  std::int64_t stamp_ns = 0;           ///< [ns]
+  bool stop = false;                   ///< the run is over
 };
 
 }  // namespace cefc::agent

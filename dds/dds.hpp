@@ -354,6 +354,24 @@ class ReaderBase : public Entity {
     l.rc_ = loan_into(l.ptrs_.data(), l.infos_.data(), max, mask, take);
     return l;
   }
+  /// The take loop every reader of the project goes through: takes loans of up to
+  /// `batch` (<= kMaxBatch) samples of wire type T and calls visit(sample, info) on each
+  /// (invalid samples too: check info.valid_data), until a loan comes back short (the
+  /// reader is drained: no empty take after it) or a take fails. Returns the number of
+  /// samples visited, or the failed take's negative ReturnCode when it failed before any
+  /// sample. An exception from visit returns the loan and propagates.
+  template <class T, class Visit>
+  ReturnCode take_each_of(Visit& visit, StateMask mask, std::size_t batch) const {
+    batch = std::clamp<std::size_t>(batch, 1, kMaxBatch);
+    ReturnCode total = 0;
+    for (;;) {
+      const Loan<T> loan = loan_raw<T>(batch, mask, true);
+      if (loan.status() < 0) return total > 0 ? total : loan.status();
+      for (const auto& [sample, info] : loan) visit(sample, info);
+      total += loan.status();
+      if (loan.size() < batch) return total;
+    }
+  }
 
  private:
   ReturnCode loan_into(void** ptrs, SampleInfo* infos, std::size_t max, StateMask mask,
@@ -388,6 +406,13 @@ class Reader : public ReaderBase {
   }
   Loan<T> read_loan(std::size_t max = kMaxBatch, StateMask mask = kAnyState) const noexcept {
     return loan_raw<T>(max, mask, false);
+  }
+  /// Takes everything the reader holds and calls visit(const T&, const SampleInfo&) on
+  /// each sample (ReaderBase::take_each_of: loans of `batch`, stops once drained).
+  template <class Visit>
+  ReturnCode take_each(Visit&& visit, StateMask mask = kAnyState,
+                       std::size_t batch = kTakeBatch) const {
+    return take_each_of<T>(visit, mask, batch);
   }
 };
 

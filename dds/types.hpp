@@ -109,8 +109,8 @@ struct SampleLostStatus {
 inline constexpr Duration kInfinite{INT64_MAX};  ///< DDS_INFINITY
 /// Most samples one take/read call moves (buffers of pointers live on the stack).
 inline constexpr std::size_t kMaxBatch = 32;
-/// Samples per take in the daemons' data paths: a step brings one or two per reader, and
-/// a full batch takes again; small, because the caller's buffers are built on every poll.
+/// Samples per loan of the take loop (Reader::take_each): a step brings one or two per
+/// reader, and a full loan takes again.
 inline constexpr std::size_t kTakeBatch = 8;
 
 /// Throws std::runtime_error("cefc::dds: cannot <what>: <dds_strretcode(rc)> (rc)").

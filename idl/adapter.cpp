@@ -6,24 +6,33 @@
 
 namespace cefc::dds {
 
-std::string robot_partition(int robot_id) { return "robot/" + std::to_string(robot_id); }
-
-TypeDescriptor TopicTraits<RobotStateData>::descriptor() {
+TypeDescriptor TopicTraits<agent::StateSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_RobotState_desc);
 }
-TypeDescriptor TopicTraits<PoseData>::descriptor() {
+TypeDescriptor TopicTraits<agent::PoseSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_PoseMeasurement_desc);
 }
-TypeDescriptor TopicTraits<CommandData>::descriptor() {
+TypeDescriptor TopicTraits<agent::CommandSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_VelocityCommand_desc);
 }
-TypeDescriptor TopicTraits<TickData>::descriptor() {
+TypeDescriptor TopicTraits<agent::TickSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_LockstepTick_desc);
 }
 
-// ---- plain -> wire ----
+}  // namespace cefc::dds
 
-RobotStateMsg to_msg(const RobotStateData& s) noexcept {
+namespace cefc::idl {
+
+using agent::CommandSample;
+using agent::PoseSample;
+using agent::StateSample;
+using agent::TickSample;
+
+std::string robot_partition(int robot_id) { return "robot/" + std::to_string(robot_id); }
+
+// ---- sample -> wire ----
+
+RobotStateMsg to_msg(const StateSample& s) noexcept {
   RobotStateMsg m{};
   m.robot_id = s.robot_id;
   m.tick = s.tick;
@@ -47,7 +56,7 @@ RobotStateMsg to_msg(const RobotStateData& s) noexcept {
   return m;
 }
 
-PoseMsg to_msg(const PoseData& s) noexcept {
+PoseMsg to_msg(const PoseSample& s) noexcept {
   PoseMsg m{};
   m.robot_id = s.robot_id;
   m.tick = s.tick;
@@ -60,7 +69,7 @@ PoseMsg to_msg(const PoseData& s) noexcept {
   return m;
 }
 
-CommandMsg to_msg(const CommandData& s) noexcept {
+CommandMsg to_msg(const CommandSample& s) noexcept {
   CommandMsg m{};
   m.robot_id = s.robot_id;
   m.tick = s.tick;
@@ -71,7 +80,7 @@ CommandMsg to_msg(const CommandData& s) noexcept {
   return m;
 }
 
-TickMsg to_msg(const TickData& s) noexcept {
+TickMsg to_msg(const TickSample& s) noexcept {
   TickMsg m{};
   m.tick = s.tick;
   m.t = s.t;
@@ -80,10 +89,10 @@ TickMsg to_msg(const TickData& s) noexcept {
   return m;
 }
 
-// ---- wire -> plain ----
+// ---- wire -> sample (StateSample's receiver fields stay at their defaults) ----
 
-RobotStateData from_msg(const RobotStateMsg& m) noexcept {
-  RobotStateData s;
+StateSample from_msg(const RobotStateMsg& m) noexcept {
+  StateSample s;
   s.robot_id = m.robot_id;
   s.tick = m.tick;
   s.stamp_ns = m.stamp_ns;
@@ -96,8 +105,8 @@ RobotStateData from_msg(const RobotStateMsg& m) noexcept {
   return s;
 }
 
-PoseData from_msg(const PoseMsg& m) noexcept {
-  PoseData s;
+PoseSample from_msg(const PoseMsg& m) noexcept {
+  PoseSample s;
   s.robot_id = m.robot_id;
   s.tick = m.tick;
   s.stamp_ns = m.stamp_ns;
@@ -106,8 +115,8 @@ PoseData from_msg(const PoseMsg& m) noexcept {
   return s;
 }
 
-CommandData from_msg(const CommandMsg& m) noexcept {
-  CommandData s;
+CommandSample from_msg(const CommandMsg& m) noexcept {
+  CommandSample s;
   s.robot_id = m.robot_id;
   s.tick = m.tick;
   s.stamp_ns = m.stamp_ns;
@@ -116,8 +125,8 @@ CommandData from_msg(const CommandMsg& m) noexcept {
   return s;
 }
 
-TickData from_msg(const TickMsg& m) noexcept {
-  TickData s;
+TickSample from_msg(const TickMsg& m) noexcept {
+  TickSample s;
   s.tick = m.tick;
   s.t = m.t;
   s.stamp_ns = m.stamp_ns;
@@ -127,17 +136,26 @@ TickData from_msg(const TickMsg& m) noexcept {
 
 // ---- typed endpoints ----
 
-template <class P>
-ReturnCode TypedWriter<P>::write(const P& sample) const noexcept {
+template <class S>
+dds::ReturnCode SampleWriter<S>::write(const S& sample) const noexcept {
   const auto m = to_msg(sample);
   return this->write_raw(&m);
 }
 
-template <class P>
-ReturnCode TypedReader<P>::take(std::span<P> out, std::span<SampleInfo> infos,
-                                StateMask mask) const noexcept {
-  const auto loan = loan_raw<typename WireOf<P>::type>(std::min(out.size(), infos.size()), mask,
-                                                       true);
+template <class S>
+dds::ReturnCode SampleReader<S>::take_each_erased(Erased visit, void* ctx,
+                                                  dds::StateMask mask) const {
+  auto convert = [&](const typename WireOf<S>::type& m, const dds::SampleInfo& info) {
+    visit(ctx, from_msg(m), info);
+  };
+  return this->template take_each_of<typename WireOf<S>::type>(convert, mask, dds::kTakeBatch);
+}
+
+namespace {
+
+// One take or read call into the caller's buffers, converting each sample.
+template <class S, class R>
+dds::ReturnCode copy_out(const R& loan, std::span<S> out, std::span<dds::SampleInfo> infos) {
   for (std::size_t j = 0; j < loan.size(); ++j) {
     out[j] = from_msg(loan[j]);
     infos[j] = loan.info(j);
@@ -145,25 +163,29 @@ ReturnCode TypedReader<P>::take(std::span<P> out, std::span<SampleInfo> infos,
   return loan.status();
 }
 
-template <class P>
-ReturnCode TypedReader<P>::read(std::span<P> out, std::span<SampleInfo> infos,
-                                StateMask mask) const noexcept {
-  const auto loan = loan_raw<typename WireOf<P>::type>(std::min(out.size(), infos.size()), mask,
-                                                       false);
-  for (std::size_t j = 0; j < loan.size(); ++j) {
-    out[j] = from_msg(loan[j]);
-    infos[j] = loan.info(j);
-  }
-  return loan.status();
+}  // namespace
+
+template <class S>
+dds::ReturnCode SampleReader<S>::take(std::span<S> out, std::span<dds::SampleInfo> infos,
+                                      dds::StateMask mask) const noexcept {
+  using W = typename WireOf<S>::type;
+  return copy_out(this->template loan_raw<W>(std::min(out.size(), infos.size()), mask, true), out, infos);
 }
 
-template class TypedWriter<RobotStateData>;
-template class TypedWriter<PoseData>;
-template class TypedWriter<CommandData>;
-template class TypedWriter<TickData>;
-template class TypedReader<RobotStateData>;
-template class TypedReader<PoseData>;
-template class TypedReader<CommandData>;
-template class TypedReader<TickData>;
+template <class S>
+dds::ReturnCode SampleReader<S>::read(std::span<S> out, std::span<dds::SampleInfo> infos,
+                                      dds::StateMask mask) const noexcept {
+  using W = typename WireOf<S>::type;
+  return copy_out(this->template loan_raw<W>(std::min(out.size(), infos.size()), mask, false), out, infos);
+}
 
-}  // namespace cefc::dds
+template class SampleWriter<StateSample>;
+template class SampleWriter<PoseSample>;
+template class SampleWriter<CommandSample>;
+template class SampleWriter<TickSample>;
+template class SampleReader<StateSample>;
+template class SampleReader<PoseSample>;
+template class SampleReader<CommandSample>;
+template class SampleReader<TickSample>;
+
+}  // namespace cefc::idl

@@ -7,14 +7,20 @@
 #include "cefc.h"  // generated
 
 namespace cefc::dds {
-
-using ReadyMsg = cefc_msgs_Ready;
-
 template <>
-struct TopicTraits<ReadyMsg> {
-  static constexpr const char* kTopicName = kReadyTopicName;
+struct TopicTraits<cefc_msgs_Ready> {
+  static constexpr const char* kTopicName = idl::kReadyTopicName;
   static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_Ready_desc); }
 };
+}  // namespace cefc::dds
+
+namespace cefc::idl {
+
+using dds::Durability;
+using dds::Participant;
+using dds::Qos;
+using dds::Topic;
+using ReadyMsg = cefc_msgs_Ready;
 
 namespace {
 
@@ -29,7 +35,7 @@ Qos ready_qos() {
 struct ReadyAnnouncement::Impl {
   explicit Impl(const Participant& p) : topic(p), writer(p, topic, ready_qos()) {}
   Topic<ReadyMsg> topic;
-  Writer<ReadyMsg> writer;
+  dds::Writer<ReadyMsg> writer;
 };
 
 ReadyAnnouncement::ReadyAnnouncement(const Participant& participant, ReadyRole role, int id)
@@ -37,10 +43,10 @@ ReadyAnnouncement::ReadyAnnouncement(const Participant& participant, ReadyRole r
   ReadyMsg m{};
   m.role = static_cast<std::int32_t>(role);
   m.id = id;
-  m.stamp_ns = monotonic_ns();
-  const ReturnCode rc = impl_->writer.write(m);
-  if (rc != kRetOk) {
-    throw std::runtime_error("announcing readiness failed: " + retcode_text(rc));
+  m.stamp_ns = dds::monotonic_ns();
+  const dds::ReturnCode rc = impl_->writer.write(m);
+  if (rc != dds::kRetOk) {
+    throw std::runtime_error("announcing readiness failed: " + dds::retcode_text(rc));
   }
 }
 
@@ -54,7 +60,7 @@ std::unique_ptr<ReadyAnnouncement> announce_ready(const Participant& participant
 struct ReadyWatch::Impl {
   explicit Impl(const Participant& p) : topic(p), reader(p, topic, ready_qos()) {}
   Topic<ReadyMsg> topic;
-  Reader<ReadyMsg> reader;
+  dds::Reader<ReadyMsg> reader;
 };
 
 ReadyWatch::ReadyWatch(const Participant& participant)
@@ -64,19 +70,15 @@ ReadyWatch::~ReadyWatch() = default;
 
 int ReadyWatch::poll() noexcept {
   int fresh = 0;
-  for (;;) {
-    auto loan = impl_->reader.take_loan();
-    if (loan.empty()) break;
-    for (const auto& [m, info] : loan) {
-      if (!info.valid_data) continue;
-      if (m.role == static_cast<std::int32_t>(ReadyRole::kPlant)) {
-        fresh += plant_ ? 0 : 1;
-        plant_ = true;
-      } else if (m.role == static_cast<std::int32_t>(ReadyRole::kAgent)) {
-        fresh += agents_.insert(m.id).second ? 1 : 0;
-      }
+  impl_->reader.take_each([&](const ReadyMsg& m, const dds::SampleInfo& info) {
+    if (!info.valid_data) return;
+    if (m.role == static_cast<std::int32_t>(ReadyRole::kPlant)) {
+      fresh += plant_ ? 0 : 1;
+      plant_ = true;
+    } else if (m.role == static_cast<std::int32_t>(ReadyRole::kAgent)) {
+      fresh += agents_.insert(m.id).second ? 1 : 0;
     }
-  }
+  });
   return fresh;
 }
 
@@ -94,4 +96,4 @@ std::vector<int> ReadyWatch::missing_agents(int n) const {
   return missing_agents(ids);
 }
 
-}  // namespace cefc::dds
+}  // namespace cefc::idl

@@ -17,7 +17,7 @@
 
 #include "dds/dds.hpp"
 
-namespace cefc::dds {
+namespace cefc::idl {
 
 enum class ReadyRole : int { kPlant = 0, kAgent = 1 };
 
@@ -28,7 +28,7 @@ inline constexpr const char* kReadyTopicName = "cefc_Ready";
 /// this object lives; destroy it when the process ends (or let the participant go).
 class ReadyAnnouncement {
  public:
-  ReadyAnnouncement(const Participant& participant, ReadyRole role, int id);
+  ReadyAnnouncement(const dds::Participant& participant, ReadyRole role, int id);
   ~ReadyAnnouncement();
   ReadyAnnouncement(const ReadyAnnouncement&) = delete;
   ReadyAnnouncement& operator=(const ReadyAnnouncement&) = delete;
@@ -39,13 +39,13 @@ class ReadyAnnouncement {
 };
 
 /// Announces (role, id) on `participant` now; the returned owner keeps it alive.
-std::unique_ptr<ReadyAnnouncement> announce_ready(const Participant& participant, ReadyRole role,
+std::unique_ptr<ReadyAnnouncement> announce_ready(const dds::Participant& participant, ReadyRole role,
                                                   int id);
 
 /// Collects announcements. poll() never blocks and never throws.
 class ReadyWatch {
  public:
-  explicit ReadyWatch(const Participant& participant);
+  explicit ReadyWatch(const dds::Participant& participant);
   ~ReadyWatch();
   ReadyWatch(const ReadyWatch&) = delete;
   ReadyWatch& operator=(const ReadyWatch&) = delete;
@@ -66,4 +66,4 @@ class ReadyWatch {
   std::set<int> agents_;
 };
 
-}  // namespace cefc::dds
+}  // namespace cefc::idl

@@ -2,8 +2,6 @@
 
 namespace cefc::plant::detail {
 
-using dds::kTakeBatch;
-
 std::string join(const std::vector<int>& v) {
   std::string s;
   for (int x : v) {
@@ -46,11 +44,11 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
   pose_pubs_.reserve(followers_.size());
   pose_writers_.reserve(followers_.size());
   for (int r : followers_) {
-    pose_pubs_.emplace_back(participant_, std::vector<std::string>{dds::robot_partition(r)});
+    pose_pubs_.emplace_back(participant_, std::vector<std::string>{idl::robot_partition(r)});
     pose_writers_.emplace_back(pose_pubs_.back(), topics_.pose, stream_qos());
   }
   if (serves0_) {
-    state0_pub_.emplace(participant_, std::vector<std::string>{dds::robot_partition(0)});
+    state0_pub_.emplace(participant_, std::vector<std::string>{idl::robot_partition(0)});
     // Batching: lockstep sends robot 0's states kState0Ahead steps ahead in one datagram
     // (begin_step); every other write is flushed at once.
     state0_writer_.emplace(*state0_pub_, topics_.state, state_qos(), dds::Batching::kOn);
@@ -71,7 +69,7 @@ int Plant::run() {
   }
   const double run_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   // The stop tick also on errors, so agents exit rather than wait for their timeout.
-  dds::TickData stop;
+  agent::TickSample stop;
   stop.tick = steps_;
   stop.t = core::step_time(steps_, sc_.dt);
   stop.stamp_ns = dds::monotonic_ns();
@@ -95,7 +93,7 @@ int Plant::wait_start() {
         std::filesystem::create_directories(opt_.ready_dir);
         write_file_atomic(opt_.ready_dir / "plant", "ready\n");
       }
-      ready_announcement_ = dds::announce_ready(participant_, dds::ReadyRole::kPlant, 0);
+      ready_announcement_ = idl::announce_ready(participant_, idl::ReadyRole::kPlant, 0);
       log_->info("ready: robots {} ({} agents matched), starting", join(opt_.robots),
                  followers_.size());
       return kExitOk;
@@ -116,47 +114,42 @@ int Plant::wait_start() {
 
 // Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
 void Plant::drain_commands() {
-  std::array<dds::CommandData, kTakeBatch> buf;
-  std::array<dds::SampleInfo, kTakeBatch> infos;
-  for (;;) {
-    const dds::ReturnCode m = cmd_reader_.take(buf, infos);
-    if (m <= 0) return;
-    for (int j = 0; j < m; ++j) {
-      const auto& c = buf[static_cast<std::size_t>(j)];
-      if (!infos[static_cast<std::size_t>(j)].valid_data) continue;
-      if (c.robot_id < 1 || c.robot_id > n_ ||
-          std::find(followers_.begin(), followers_.end(), c.robot_id) == followers_.end()) {
-        ++foreign_commands_;
-        continue;
-      }
-      const auto r = static_cast<std::size_t>(c.robot_id);
-      // Realtime: tick = the pose tick the command was computed from; an agent that saw
-      // no new pose sends a newer command for the same tick (command_guard.hpp).
-      const std::int64_t previous = guard_.last_tick(c.robot_id);
-      Vec2 v = c.v_world;
-      const CommandVerdict verdict =
-          guard_.check(c.robot_id, c.tick, v, expected_tick_, dds::monotonic_ns());
-      if (!applied(verdict)) {
-        warn_limited(fmt::format("dropped a command of robot {} (tick {}): {}", c.robot_id,
-                                 c.tick, to_string(verdict)));
-        continue;
-      }
-      if (verdict == CommandVerdict::kClamped) {
-        warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
-      }
-      if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
-      ++command_counts_[r];
-      if (opt_.mode == Mode::kLockstep) {
-        if (c.tick == expected_tick_) {
-          prof_.last_stamp = std::max(prof_.last_stamp, c.stamp_ns);
-          prof_.last_take = dds::monotonic_ns();
-        }
-        pending_[c.tick][c.robot_id] = v;
-      } else {
-        v_[r] = v;
-      }
+  cmd_reader_.take_each([&](const agent::CommandSample& c, const dds::SampleInfo& info) {
+    if (info.valid_data) take_command(c);
+  });
+}
+
+void Plant::take_command(const agent::CommandSample& c) {
+  if (c.robot_id < 1 || c.robot_id > n_ ||
+      std::find(followers_.begin(), followers_.end(), c.robot_id) == followers_.end()) {
+    ++foreign_commands_;
+    return;
+  }
+  const auto r = static_cast<std::size_t>(c.robot_id);
+  // Realtime: tick = the pose tick the command was computed from; an agent that saw
+  // no new pose sends a newer command for the same tick (command_guard.hpp).
+  const std::int64_t previous = guard_.last_tick(c.robot_id);
+  Vec2 v = c.v_world;
+  const CommandVerdict verdict =
+      guard_.check(c.robot_id, c.tick, v, expected_tick_, dds::monotonic_ns());
+  if (!applied(verdict)) {
+    warn_limited(fmt::format("dropped a command of robot {} (tick {}): {}", c.robot_id,
+                             c.tick, to_string(verdict)));
+    return;
+  }
+  if (verdict == CommandVerdict::kClamped) {
+    warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
+  }
+  if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
+  ++command_counts_[r];
+  if (opt_.mode == Mode::kLockstep) {
+    if (c.tick == expected_tick_) {
+      prof_.last_stamp = std::max(prof_.last_stamp, c.stamp_ns);
+      prof_.last_take = dds::monotonic_ns();
     }
-    if (m < static_cast<dds::ReturnCode>(kTakeBatch)) return;  // drained: no empty take
+    pending_[c.tick][c.robot_id] = v;
+  } else {
+    v_[r] = v;
   }
 }
 
@@ -166,7 +159,7 @@ void Plant::publish(std::int64_t k) {
   if (opt_.mode == Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
   for (std::size_t j = 0; j < followers_.size(); ++j) {
     const auto r = static_cast<std::size_t>(followers_[j]);
-    dds::PoseData pd;
+    agent::PoseSample pd;
     pd.robot_id = followers_[j];
     pd.tick = k;
     pd.stamp_ns = now;
@@ -178,7 +171,7 @@ void Plant::publish(std::int64_t k) {
 
 void Plant::publish_state0(std::int64_t tick, const core::Pose2& pose, const Vec2& v_prev, bool flush) {
   if (!serves0_) return;
-  dds::RobotStateData s;
+  agent::StateSample s;
   s.robot_id = 0;
   s.tick = tick;
   s.stamp_ns = dds::monotonic_ns();

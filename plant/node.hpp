@@ -75,7 +75,7 @@ class Plant {
   static std::vector<std::string> follower_partitions(const std::vector<int>& robots) {
     std::vector<std::string> p;
     for (int r : robots) {
-      if (r > 0) p.push_back(dds::robot_partition(r));
+      if (r > 0) p.push_back(idl::robot_partition(r));
     }
     // A subscriber with no partition would sit in the default one: give it a private name.
     if (p.empty()) p.push_back("cefc/plant-without-followers");
@@ -120,11 +120,13 @@ class Plant {
 
   // Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
   void drain_commands();
+  // One valid command: checked by the guard, then kept (drain_commands).
+  void take_command(const agent::CommandSample& c);
 
   // Realtime control-loop latency of the first command computed from pose tick c.tick:
   // pose published -> command taken here (drained on arrival), and the command's own
   // one-way trip (its stamp_ns -> taken here).
-  void note_latency(const dds::CommandData& c) {
+  void note_latency(const agent::CommandSample& c) {
     const std::int64_t now = dds::monotonic_ns();
     const auto& [tick, pub_ns] = pose_pub_ns_[static_cast<std::size_t>(c.tick) % pose_pub_ns_.size()];
     if (tick == c.tick) {
@@ -188,16 +190,16 @@ class Plant {
   core::ReferenceProfile ref_;
   runtime::FifoScheduling sched_;  // before participant_: Cyclone's threads inherit it
   dds::Participant participant_;
-  dds::Topics topics_;
+  idl::Topics topics_;
   dds::Subscriber cmd_sub_;
-  dds::CommandReader cmd_reader_;
-  dds::TickWriter tick_writer_;
-  dds::ReadyWatch ready_watch_;  // the agents' announcements (idl/ready.hpp)
-  std::unique_ptr<dds::ReadyAnnouncement> ready_announcement_;  // ours, once started
+  idl::CommandReader cmd_reader_;
+  idl::TickWriter tick_writer_;
+  idl::ReadyWatch ready_watch_;  // the agents' announcements (idl/ready.hpp)
+  std::unique_ptr<idl::ReadyAnnouncement> ready_announcement_;  // ours, once started
   std::vector<dds::Publisher> pose_pubs_;
-  std::vector<dds::PoseWriter> pose_writers_;
+  std::vector<idl::PoseWriter> pose_writers_;
   std::optional<dds::Publisher> state0_pub_;
-  std::optional<dds::StateWriter> state0_writer_;
+  std::optional<idl::StateWriter> state0_writer_;
   std::optional<dds::ReadCondition> cmd_cond_;
   std::optional<dds::WaitSet> waitset_;
   std::unique_ptr<io::TrajectoryCsvWriter> csv_;

@@ -4,7 +4,7 @@
 //   dds_sample_probe pub --domain D --config XML --count N --hz R [--match-timeout S]
 //   dds_sample_probe sub --domain D --config XML --count N --timeout S --out FILE
 //
-// pub: RobotStateData robot_id 1 in partition robot/1, best-effort keep-last 1
+// pub: StateSample robot_id 1 in partition robot/1, best-effort keep-last 1
 // (Qos::realtime(1/R)); waits (up to --match-timeout, default 30 s) for one matched
 // reader, then writes ticks 0..N-1 at R Hz, tick = sequence number, stamp_ns =
 // dds::monotonic_ns() right before the write. Exit 0, or 3 when no reader matched.
@@ -75,15 +75,15 @@ std::chrono::nanoseconds seconds(double s) {
 int run_pub(const Args& a) {
   const auto period = runtime::period_from_hz(a.hz);
   dds::Participant p(a.domain, runtime::read_text_file(a.config, "--config"));
-  dds::StateTopic topic(p);
-  dds::Publisher pub(p, {dds::robot_partition(1)});
-  dds::StateWriter w(pub, topic, dds::Qos::realtime(period));
+  idl::StateTopic topic(p);
+  dds::Publisher pub(p, {idl::robot_partition(1)});
+  idl::StateWriter w(pub, topic, dds::Qos::realtime(period));
   if (w.wait_for_readers(1, seconds(a.match_timeout_s)) < 1) {
     std::fprintf(stderr, "dds_sample_probe pub: no reader matched\n");
     return 3;
   }
   std::fprintf(stderr, "dds_sample_probe pub: reader matched, writing %ld samples\n", a.count);
-  dds::RobotStateData s;
+  agent::StateSample s;
   s.robot_id = 1;
   const auto t0 = std::chrono::steady_clock::now();
   long failed = 0;
@@ -101,9 +101,9 @@ int run_pub(const Args& a) {
 
 int run_sub(const Args& a) {
   dds::Participant p(a.domain, runtime::read_text_file(a.config, "--config"));
-  dds::StateTopic topic(p);
-  dds::Subscriber sub(p, {dds::robot_partition(1)});
-  dds::StateReader r(sub, topic, dds::Qos().best_effort().keep_last(64));
+  idl::StateTopic topic(p);
+  dds::Subscriber sub(p, {idl::robot_partition(1)});
+  idl::StateReader r(sub, topic, dds::Qos().best_effort().keep_last(64));
   dds::ReadCondition data(r);
   dds::WaitSet ws(p);
   ws.attach(data, 1);
@@ -111,7 +111,7 @@ int run_sub(const Args& a) {
   const std::int64_t end = dds::monotonic_ns() + seconds(a.timeout_s).count();
   std::int64_t last_rx = 0;
   bool done = false;
-  std::vector<dds::RobotStateData> buf(dds::kMaxBatch);
+  std::vector<agent::StateSample> buf(dds::kMaxBatch);
   std::vector<dds::SampleInfo> infos(dds::kMaxBatch);
   while (!done) {
     const std::int64_t now = dds::monotonic_ns();

@@ -56,8 +56,8 @@ int main(int argc, char** argv) {
   return runtime::run_guarded("cefc_hostile_peer", [&] {
     const runtime::Mode m = runtime::mode_from_string(mode);
     dds::Participant participant(domain, runtime::read_text_file(config, "--dds-config"));
-    dds::Topics topics(participant);
-    dds::Publisher pub(participant, {dds::robot_partition(robot)});
+    idl::Topics topics(participant);
+    dds::Publisher pub(participant, {idl::robot_partition(robot)});
     const auto period = std::chrono::microseconds(period_us);
     const auto state_qos = dds::state_qos(m, std::chrono::milliseconds(20));
     auto wait_match = [&](const dds::WriterBase& w) {
@@ -74,10 +74,10 @@ int main(int argc, char** argv) {
       std::cout << "hostile: " << kind << " x" << count << " matched " << matched << std::endl;
     };
     if (kind == "command") {
-      dds::CommandWriter w(pub, topics.cmd, dds::stream_qos(m));
+      idl::CommandWriter w(pub, topics.cmd, dds::stream_qos(m));
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
-        dds::CommandData c;
+        agent::CommandSample c;
         c.robot_id = robot;
         c.tick = fixed_tick ? tick : tick + j;
         c.stamp_ns = runtime::monotonic_now_ns();
@@ -87,10 +87,10 @@ int main(int argc, char** argv) {
       }
       report(w);
     } else if (kind == "state") {
-      dds::StateWriter w(pub, topics.state, state_qos);
+      idl::StateWriter w(pub, topics.state, state_qos);
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
-        dds::RobotStateData s;
+        agent::StateSample s;
         s.robot_id = claim >= 0 ? claim : robot;
         s.tick = fixed_tick ? tick : tick + j;
         s.stamp_ns = runtime::monotonic_now_ns();
@@ -100,10 +100,10 @@ int main(int argc, char** argv) {
       }
       report(w);
     } else {
-      dds::TickWriter w(participant, topics.tick, dds::Qos::lockstep());
+      idl::TickWriter w(participant, topics.tick, dds::Qos::lockstep());
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
-        dds::TickData t;
+        agent::TickSample t;
         t.tick = fixed_tick ? tick : tick + j;
         t.stop = stop;
         t.stamp_ns = runtime::monotonic_now_ns();

@@ -22,6 +22,7 @@
 #include <cstring>
 #include <memory>
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -91,10 +92,10 @@ void make_endpoint(const dds::Participant& p, const Args& a) {
   const std::vector<std::string> parts{a.partition};
   if (a.kind == "writer") {
     dds::Publisher pub(p, parts);
-    dds::TypedWriter<T> w(pub, topic, dds::Qos::lockstep());
+    idl::SampleWriter<T> w(pub, topic, dds::Qos::lockstep());
   } else {
     dds::Subscriber sub(p, parts);
-    dds::TypedReader<T> r(sub, topic, dds::Qos::lockstep());
+    idl::SampleReader<T> r(sub, topic, dds::Qos::lockstep());
   }
 }
 
@@ -107,10 +108,10 @@ int endpoint(const Args& a, const std::string& xml) {
     return 4;
   }
   try {
-    if (a.topic == "state") make_endpoint<dds::RobotStateData>(*p, a);
-    else if (a.topic == "pose") make_endpoint<dds::PoseData>(*p, a);
-    else if (a.topic == "cmd") make_endpoint<dds::CommandData>(*p, a);
-    else if (a.topic == "tick") make_endpoint<dds::TickData>(*p, a);
+    if (a.topic == "state") make_endpoint<agent::StateSample>(*p, a);
+    else if (a.topic == "pose") make_endpoint<agent::PoseSample>(*p, a);
+    else if (a.topic == "cmd") make_endpoint<agent::CommandSample>(*p, a);
+    else if (a.topic == "tick") make_endpoint<agent::TickSample>(*p, a);
     else throw std::invalid_argument("--topic " + a.topic);
   } catch (const std::runtime_error& e) {
     std::printf("endpoint: %s\n", e.what());
@@ -124,60 +125,49 @@ int hostile(const Args& a, const std::string& xml) {
   runtime::install_stop_handlers();
   dds::Participant p(a.domain, xml);
   const dds::Guid own = p.guid();
-  dds::Topics t(p);
+  idl::Topics t(p);
   std::vector<dds::Publisher> pubs;
   std::vector<dds::Subscriber> subs;
-  std::vector<dds::StateReader> state_r;
-  std::vector<dds::PoseReader> pose_r;
-  std::vector<dds::CommandReader> cmd_r;
-  std::vector<dds::StateWriter> state_w;
-  std::vector<dds::PoseWriter> pose_w;
-  std::vector<dds::CommandWriter> cmd_w;
+  std::vector<idl::StateReader> state_r;
+  std::vector<idl::PoseReader> pose_r;
+  std::vector<idl::CommandReader> cmd_r;
+  std::vector<idl::StateWriter> state_w;
+  std::vector<idl::PoseWriter> pose_w;
+  std::vector<idl::CommandWriter> cmd_w;
   pubs.reserve(static_cast<size_t>(a.robots) + 1);
   subs.reserve(static_cast<size_t>(a.robots) + 1);
   for (int r = 0; r <= a.robots; ++r) {
-    subs.emplace_back(p, std::vector<std::string>{dds::robot_partition(r)});
+    subs.emplace_back(p, std::vector<std::string>{idl::robot_partition(r)});
     state_r.emplace_back(subs.back(), t.state, dds::Qos::lockstep());
     pose_r.emplace_back(subs.back(), t.pose, dds::Qos::lockstep());
     cmd_r.emplace_back(subs.back(), t.cmd, dds::Qos::lockstep());
     if (!a.listen_only) {
-      pubs.emplace_back(p, std::vector<std::string>{dds::robot_partition(r)});
+      pubs.emplace_back(p, std::vector<std::string>{idl::robot_partition(r)});
       state_w.emplace_back(pubs.back(), t.state, dds::Qos::lockstep());
       pose_w.emplace_back(pubs.back(), t.pose, dds::Qos::lockstep());
       cmd_w.emplace_back(pubs.back(), t.cmd, dds::Qos::lockstep());
     }
   }
-  dds::TickReader tick_r(p, t.tick, dds::Qos::lockstep());
-  std::unique_ptr<dds::TickWriter> tick_w;
-  if (!a.listen_only) tick_w = std::make_unique<dds::TickWriter>(p, t.tick, dds::Qos::lockstep());
+  idl::TickReader tick_r(p, t.tick, dds::Qos::lockstep());
+  std::unique_ptr<idl::TickWriter> tick_w;
+  if (!a.listen_only) tick_w = std::make_unique<idl::TickWriter>(p, t.tick, dds::Qos::lockstep());
 
   long received = 0, written = 0;
   std::uint32_t matched_r = 0, matched_w = 0;
-  auto drain = [&received](const auto& readers, auto sample) {
-    std::vector<decltype(sample)> buf(16);
-    std::vector<dds::SampleInfo> info(16);
+  auto drain = [&received](const auto& readers) {
     for (const auto& r : readers) {
-      for (;;) {
-        const auto n = r.take(std::span(buf), std::span(info));
-        if (n <= 0) break;
-        for (int k = 0; k < n; ++k) {
-          const auto j = static_cast<size_t>(k);
-          received += info[j].valid_data && buf[j].stamp_ns != kForgedStamp ? 1 : 0;
-        }
-      }
+      r.take_each([&](const auto& s, const dds::SampleInfo& info) {
+        received += info.valid_data && s.stamp_ns != kForgedStamp ? 1 : 0;
+      });
     }
   };
   const auto end = Clock::now() + std::chrono::duration<double>(a.seconds);
   std::int64_t k = 0;
   while (Clock::now() < end && !runtime::stop_requested()) {
-    drain(state_r, dds::RobotStateData{});
-    drain(pose_r, dds::PoseData{});
-    drain(cmd_r, dds::CommandData{});
-    {
-      dds::TickData td;
-      dds::SampleInfo si;
-      while (tick_r.take_one(td, si) > 0) received += si.valid_data && td.stamp_ns != kForgedStamp ? 1 : 0;
-    }
+    drain(state_r);
+    drain(pose_r);
+    drain(cmd_r);
+    drain(std::span(&tick_r, 1));
     std::uint32_t mr = foreign_matches(tick_r, own), mw = 0;
     for (const auto& r : state_r) mr += foreign_matches(r, own);
     for (const auto& r : cmd_r) mr += foreign_matches(r, own);
@@ -185,17 +175,17 @@ int hostile(const Args& a, const std::string& xml) {
     if (!a.listen_only) {
       for (int r = 0; r <= a.robots; ++r) {
         const auto i = static_cast<size_t>(r);
-        dds::RobotStateData s;
+        agent::StateSample s;
         s.robot_id = r;
         s.tick = k;
         s.stamp_ns = kForgedStamp;
         s.pose.x = 100.0;  // far from any formation
-        dds::PoseData ps;
+        agent::PoseSample ps;
         ps.robot_id = r;
         ps.tick = k;
         ps.stamp_ns = kForgedStamp;
         ps.pose.x = -100.0;
-        dds::CommandData c;
+        agent::CommandSample c;
         c.robot_id = r;
         c.tick = k;
         c.stamp_ns = kForgedStamp;
@@ -205,7 +195,7 @@ int hostile(const Args& a, const std::string& xml) {
         mw += foreign_matches(state_w[i], own) + foreign_matches(pose_w[i], own) +
               foreign_matches(cmd_w[i], own);
       }
-      dds::TickData stop;
+      agent::TickSample stop;
       stop.tick = k;
       stop.stamp_ns = kForgedStamp;
       stop.stop = true;

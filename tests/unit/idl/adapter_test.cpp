@@ -10,10 +10,15 @@
 #include "idl/wire.hpp"
 #include "test_support.hpp"
 
-namespace cefc::dds {
+namespace cefc::idl {
 namespace {
 
-using test::bits;
+using agent::CommandSample;
+using agent::PoseSample;
+using agent::StateSample;
+using agent::TickSample;
+using dds::TopicTraits;
+using dds::test::bits;
 
 // Awkward doubles, each distinct in its bits.
 double awkward(int i) {
@@ -39,7 +44,7 @@ void expect_same(const core::Vec2& a, const core::Vec2& b) {
 
 TEST(Adapter, RobotStateRoundTripIsBitExact) {
   for (int s = 0; s < 12; ++s) {
-    RobotStateData in;
+    StateSample in;
     in.robot_id = 7;
     in.tick = std::numeric_limits<std::int64_t>::max() - s;
     in.stamp_ns = -123456789012345LL;
@@ -56,7 +61,7 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
 
     const RobotStateMsg m = to_msg(in);
     EXPECT_EQ(bits(m.coupled_ex), bits(law.E.x()));
-    const RobotStateData out = from_msg(m);
+    const StateSample out = from_msg(m);
     EXPECT_EQ(out.robot_id, 7);
     EXPECT_EQ(out.tick, in.tick);
     EXPECT_EQ(out.stamp_ns, in.stamp_ns);
@@ -74,13 +79,13 @@ TEST(Adapter, RobotStateRoundTripIsBitExact) {
 }
 
 TEST(Adapter, PoseRoundTripIsBitExact) {
-  PoseData in;
+  PoseSample in;
   in.robot_id = -1;
   in.tick = 42;
   in.stamp_ns = 99;
   in.pose = {awkward(0), awkward(1), awkward(4)};
   in.v = {awkward(2), awkward(3)};
-  const PoseData out = from_msg(to_msg(in));
+  const PoseSample out = from_msg(to_msg(in));
   EXPECT_EQ(out.robot_id, -1);
   EXPECT_EQ(out.tick, 42);
   EXPECT_EQ(out.stamp_ns, 99);
@@ -91,7 +96,7 @@ TEST(Adapter, PoseRoundTripIsBitExact) {
 }
 
 TEST(Adapter, CommandRoundTripIsBitExact) {
-  CommandData in;
+  CommandSample in;
   in.robot_id = 3;
   in.tick = 1000;
   in.stamp_ns = 5;
@@ -99,7 +104,7 @@ TEST(Adapter, CommandRoundTripIsBitExact) {
   in.omega = awkward(7);
   const CommandMsg m = to_msg(in);
   EXPECT_EQ(bits(m.vy), bits(in.v_world.y()));
-  const CommandData out = from_msg(m);
+  const CommandSample out = from_msg(m);
   EXPECT_EQ(out.robot_id, 3);
   EXPECT_EQ(out.tick, 1000);
   EXPECT_EQ(out.stamp_ns, 5);
@@ -108,8 +113,8 @@ TEST(Adapter, CommandRoundTripIsBitExact) {
 }
 
 TEST(Adapter, TickRoundTripIsBitExact) {
-  TickData in{123, core::step_time(123, 0.02), 77, true};
-  const TickData out = from_msg(to_msg(in));
+  TickSample in{123, core::step_time(123, 0.02), 77, true};
+  const TickSample out = from_msg(to_msg(in));
   EXPECT_EQ(out.tick, 123);
   EXPECT_EQ(bits(out.t), bits(in.t));
   EXPECT_EQ(out.stamp_ns, 77);
@@ -122,13 +127,13 @@ TEST(Adapter, PartitionNames) {
 }
 
 TEST(Adapter, PlainAndWireTypesShareTopicAndDescriptor) {
-  EXPECT_STREQ(TopicTraits<RobotStateData>::kTopicName, TopicTraits<RobotStateMsg>::kTopicName);
-  EXPECT_EQ(TopicTraits<RobotStateData>::descriptor().get(), TopicTraits<RobotStateMsg>::descriptor().get());
-  EXPECT_EQ(TopicTraits<TickData>::descriptor().get(), &cefc_msgs_LockstepTick_desc);
+  EXPECT_STREQ(TopicTraits<StateSample>::kTopicName, TopicTraits<RobotStateMsg>::kTopicName);
+  EXPECT_EQ(TopicTraits<StateSample>::descriptor().get(), TopicTraits<RobotStateMsg>::descriptor().get());
+  EXPECT_EQ(TopicTraits<TickSample>::descriptor().get(), &cefc_msgs_LockstepTick_desc);
   // Fixed-size wire types: no pointers to free (the descriptor's flag says so).
   EXPECT_NE(cefc_msgs_RobotState_desc.m_flagset & DDS_TOPIC_FIXED_SIZE, 0u);
   EXPECT_NE(cefc_msgs_VelocityCommand_desc.m_flagset & DDS_TOPIC_FIXED_SIZE, 0u);
 }
 
 }  // namespace
-}  // namespace cefc::dds
+}  // namespace cefc::idl

@@ -3,7 +3,7 @@
 //   idl_dds_peer partitions D : writers of RobotState in robot/1, robot/3 and robot/5
 //                               (transient-local, one sample each with robot_id = the
 //                               partition's index), until a Tick with stop arrives
-//   idl_dds_peer pong D       : echoes every TickData on cefc_test_ping to cefc_test_pong
+//   idl_dds_peer pong D       : echoes every TickSample on cefc_test_ping to cefc_test_pong
 //                               until one with stop arrives
 // Exits 0 on stop, 3 when 10 s pass without it, 2 on bad usage or a DDS error.
 #include <array>
@@ -18,6 +18,9 @@
 #include "dds/dds.hpp"
 
 using namespace cefc::dds;
+using namespace cefc::idl;
+using cefc::agent::StateSample;
+using cefc::agent::TickSample;
 
 namespace {
 
@@ -31,7 +34,7 @@ int run_partitions(const Participant& p) {
   for (int i : {1, 3, 5}) {
     pubs.emplace_back(p, std::vector<std::string>{robot_partition(i)});
     writers.emplace_back(pubs.back(), topic, qos);
-    RobotStateData s;
+    StateSample s;
     s.robot_id = i;
     s.tick = 10 * i;
     if (writers.back().write(s) != kRetOk) return 2;
@@ -44,7 +47,7 @@ int run_partitions(const Participant& p) {
   const auto end = std::chrono::steady_clock::now() + kLifetime;
   while (std::chrono::steady_clock::now() < end) {
     ws.wait(std::chrono::milliseconds(100));
-    TickData t;
+    TickSample t;
     SampleInfo info;
     while (stop_reader.take_one(t, info) == 1) {
       if (info.valid_data && t.stop) return 0;
@@ -64,7 +67,7 @@ int run_pong(const Participant& p) {
   const auto end = std::chrono::steady_clock::now() + kLifetime;
   while (std::chrono::steady_clock::now() < end) {
     ws.wait(std::chrono::milliseconds(100));
-    std::array<TickData, kMaxBatch> buf;
+    std::array<TickSample, kMaxBatch> buf;
     std::array<SampleInfo, kMaxBatch> infos;
     const ReturnCode n = reader.take(buf, infos);
     for (ReturnCode j = 0; j < n; ++j) {

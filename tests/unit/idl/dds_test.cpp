@@ -33,6 +33,11 @@ using namespace std::chrono_literals;
 using test::bits;
 using test::eventually;
 using test::loopback_config;
+using namespace cefc::idl;
+using agent::CommandSample;
+using agent::PoseSample;
+using agent::StateSample;
+using agent::TickSample;
 
 // Takes one valid sample within timeout (polling, bounded).
 template <class R, class P>
@@ -102,7 +107,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   ASSERT_EQ(cr.wait_for_writers(1, 3s), 1);
   ASSERT_EQ(tr.wait_for_writers(1, 3s), 1);
 
-  RobotStateData s;
+  StateSample s;
   s.robot_id = 2;
   s.tick = 1234567890123LL;
   s.stamp_ns = monotonic_ns();
@@ -112,7 +117,7 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   s.E = {-std::numeric_limits<double>::infinity(), 2.5};
   s.q = 5.000000000000001;
   ASSERT_EQ(sw.write(s), kRetOk);
-  RobotStateData s2;
+  StateSample s2;
   ASSERT_TRUE(take_within(sr, s2));
   EXPECT_EQ(s2.robot_id, s.robot_id);
   EXPECT_EQ(s2.tick, s.tick);
@@ -128,14 +133,14 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   EXPECT_EQ(bits(s2.E.y()), bits(s.E.y()));
   EXPECT_EQ(bits(s2.q), bits(s.q));
 
-  PoseData p;
+  PoseSample p;
   p.robot_id = 2;
   p.tick = 9;
   p.stamp_ns = 11;
   p.pose = {1.0 / 7.0, -2.0 / 9.0, 0.7};
   p.v = {1e-310, -0.0};
   ASSERT_EQ(pwr.write(p), kRetOk);
-  PoseData p2;
+  PoseSample p2;
   ASSERT_TRUE(take_within(prd, p2));
   EXPECT_EQ(p2.tick, 9);
   EXPECT_EQ(p2.stamp_ns, 11);
@@ -145,22 +150,22 @@ TEST(DdsRoundTrip, EveryPlainTypeKeepsItsBits) {
   EXPECT_EQ(bits(p2.v.x()), bits(p.v.x()));
   EXPECT_EQ(bits(p2.v.y()), bits(p.v.y()));
 
-  CommandData c;
+  CommandSample c;
   c.robot_id = 2;
   c.tick = 8;
   c.stamp_ns = 12;
   c.v_world = {0.3, -0.4};
   c.omega = -0.05;
   ASSERT_EQ(cw.write(c), kRetOk);
-  CommandData c2;
+  CommandSample c2;
   ASSERT_TRUE(take_within(cr, c2));
   EXPECT_EQ(bits(c2.v_world.x()), bits(c.v_world.x()));
   EXPECT_EQ(bits(c2.v_world.y()), bits(c.v_world.y()));
   EXPECT_EQ(bits(c2.omega), bits(c.omega));
 
-  const TickData t{77, core::step_time(77, 0.02), 13, true};
+  const TickSample t{77, core::step_time(77, 0.02), 13, true};
   ASSERT_EQ(tw.write(t), kRetOk);
-  TickData t2;
+  TickSample t2;
   ASSERT_TRUE(take_within(tr, t2));
   EXPECT_EQ(t2.tick, 77);
   EXPECT_EQ(bits(t2.t), bits(t.t));
@@ -246,16 +251,16 @@ TEST(DdsPartitions, ReaderInRobot1And3MatchesOnlyThoseWritersInProcess) {
 
   // Data follows the matching: robot 5's sample never reaches r13.
   for (std::size_t k = 0; k < 3; ++k) {
-    RobotStateData s;
+    StateSample s;
     s.robot_id = std::array{1, 3, 5}[k];
     ASSERT_EQ(writers[k].write(s), kRetOk);
   }
-  RobotStateData got5;
+  StateSample got5;
   ASSERT_TRUE(take_within(probe5, got5));
   EXPECT_EQ(got5.robot_id, 5);
   std::set<int> ids;
   ASSERT_TRUE(eventually([&] {
-    RobotStateData s;
+    StateSample s;
     SampleInfo info;
     while (r13.take_one(s, info) == 1) ids.insert(s.robot_id);
     return ids.size() >= 2;
@@ -285,7 +290,7 @@ TEST(DdsPartitions, AcrossProcessesOverLoopbackUnicast) {
   EXPECT_EQ(r13.matched_publications().size(), 2u);
   std::set<int> ids;
   ASSERT_TRUE(eventually([&] {  // transient-local: the samples written before we matched
-    RobotStateData s;
+    StateSample s;
     SampleInfo info;
     while (r13.take_one(s, info) == 1) {
       if (info.valid_data) ids.insert(s.robot_id);
@@ -303,7 +308,7 @@ TEST(DdsPartitions, AcrossProcessesOverLoopbackUnicast) {
   TickTopic ticks(p);
   TickWriter stop(p, ticks, Qos::lockstep());
   ASSERT_EQ(stop.wait_for_readers(1, 3s), 1);
-  ASSERT_EQ(stop.write(TickData{1, 0.0, monotonic_ns(), true}), kRetOk);
+  ASSERT_EQ(stop.write(TickSample{1, 0.0, monotonic_ns(), true}), kRetOk);
   EXPECT_EQ(peer.wait_exit(3s), 0);  // a clean shutdown, not a timeout or a crash
 }
 
@@ -325,11 +330,11 @@ TEST(DdsLatency, CrossProcessRoundTripOnLoopback) {
   std::vector<double> rtt_us;
   for (int k = 0; k < kRounds; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    ASSERT_EQ(w.write(TickData{k, 0.0, monotonic_ns(), false}), kRetOk);
+    ASSERT_EQ(w.write(TickSample{k, 0.0, monotonic_ns(), false}), kRetOk);
     bool got = false;
     while (!got) {
       ASSERT_GT(ws.wait(1s), 0) << "no pong for round " << k;
-      TickData t;
+      TickSample t;
       SampleInfo info;
       while (r.take_one(t, info) == 1) got = got || (info.valid_data && t.tick == k);
     }
@@ -348,7 +353,7 @@ TEST(DdsLatency, CrossProcessRoundTripOnLoopback) {
   RecordProperty("rtt_median_us", std::to_string(median));
   RecordProperty("rtt_p99_us", std::to_string(p99));
   EXPECT_LT(median, 5000.0);  // a lockstep step costs a few of these
-  ASSERT_EQ(w.write(TickData{-1, 0.0, 0, true}), kRetOk);
+  ASSERT_EQ(w.write(TickSample{-1, 0.0, 0, true}), kRetOk);
   EXPECT_EQ(peer.wait_exit(3s), 0);
 }
 
@@ -481,14 +486,14 @@ TEST(DdsWaitSet, WakesOnDataOnGuardAndTimesOut) {
 
   std::thread writer([&] {
     std::this_thread::sleep_for(20ms);
-    w.write(TickData{5, 0.1, monotonic_ns(), false});
+    w.write(TickSample{5, 0.1, monotonic_ns(), false});
   });
   t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(ws.wait(fired, 2s), 1);
   EXPECT_EQ(fired[0], 1);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
   writer.join();
-  TickData t;
+  TickSample t;
   SampleInfo info;
   ASSERT_EQ(r.take_one(t, info), 1);
   EXPECT_EQ(t.tick, 5);
@@ -529,11 +534,11 @@ TEST(DdsLifetime, ChildrenOutliveTheirParentObjectsWithoutDoubleDelete) {
   }  // participant, topic, publisher, subscriber objects gone; entities alive
   EXPECT_EQ(dds_get_parent(w->handle()) > 0, true);
   ASSERT_EQ(r->wait_for_writers(1, 3s), 1);
-  RobotStateData s;
+  StateSample s;
   s.robot_id = 1;
   s.tick = 3;
   ASSERT_EQ(w->write(s), kRetOk);
-  RobotStateData got;
+  StateSample got;
   ASSERT_TRUE(take_within(*r, got));
   EXPECT_EQ(got.tick, 3);
 
@@ -562,8 +567,8 @@ TEST(DdsLifetime, IgnoresCycloneddsUriEnvironment) {
   TickWriter w(p, topic, Qos::lockstep());
   TickReader r(p, topic, Qos::lockstep());
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);
-  ASSERT_EQ(w.write(TickData{1, 0.0, 0, false}), kRetOk);
-  TickData t;
+  ASSERT_EQ(w.write(TickSample{1, 0.0, 0, false}), kRetOk);
+  TickSample t;
   EXPECT_TRUE(take_within(r, t));
   unsetenv("CYCLONEDDS_URI");
 }
@@ -581,7 +586,7 @@ TEST(DdsStatus, MatchedDeadlineAndLiveliness) {
   EXPECT_EQ(w->wait_for_readers(1, 3s), 1);
   EXPECT_EQ(r.subscription_matched().current_count, 1u);
   EXPECT_EQ(w->matched_subscriptions().size(), 1u);
-  RobotStateData s;
+  StateSample s;
   s.robot_id = 4;
   ASSERT_EQ(w->write(s), kRetOk);
   EXPECT_TRUE(eventually([&] { return r.liveliness_changed().alive_count == 1; }));
@@ -606,7 +611,7 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   StateReader r(p, topic, q);
   StateWriter w(p, topic, q);
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);
-  RobotStateData s;
+  StateSample s;
   s.robot_id = 4;
   const auto write_for = [&](std::chrono::milliseconds d) {
     const auto end = std::chrono::steady_clock::now() + d;

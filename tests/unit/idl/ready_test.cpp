@@ -8,8 +8,12 @@
 #include "idl/ready.hpp"
 #include "test_support.hpp"
 
-namespace cefc::dds::test {
+namespace cefc::idl {
 namespace {
+
+using dds::Participant;
+using dds::test::eventually;
+using dds::test::loopback_config;
 
 TEST(Ready, LateReaderSeesEarlierAnnouncementsAndNamesTheMissing) {
   constexpr int kDomain = 228;
@@ -49,4 +53,4 @@ TEST(Ready, NoAnnouncementNoReadiness) {
 }
 
 }  // namespace
-}  // namespace cefc::dds::test
+}  // namespace cefc::idl
