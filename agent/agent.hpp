@@ -27,7 +27,7 @@
 //   nonfinite_poses         own pose measurements with a NaN/inf, dropped
 //   plant_silent            1 when the agent stopped its robot (zero command) because
 //                           the plant was silent past plant_silence_ms or gone; then
-//                           plant_silent_bound_ms (0: gone) and exit code 1.
+//                           the top-level plant_silent_bound_ms (0: gone) and exit code 1.
 // Returns the exit code: 0 done, 4 lockstep timeout (no pose or neighbour state within
 // step_timeout_ms) or no first pose in realtime, 1 plant silent or gone (robot stopped)
 // or a DDS write failed.

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "agent/samples.hpp"
+#include "io/run_events.hpp"
 #include "netem/network.hpp"
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
@@ -119,20 +120,23 @@ void FileSink::on_summary(const Summary& s) {
     restarts += n.counters.writer_restarts;
     losses += n.counters.writer_losses;
   }
-  nlohmann::json ev = {{"foreign_writer_samples", sum.foreign_writer},
-                       {"foreign_partition_samples", sum.wrong_partition},
-                       {"implausible_samples", sum.implausible},
-                       {"nonfinite_samples", sum.dropped_nonfinite},
-                       {"out_of_order_samples", sum.dropped_out_of_order},
-                       {"foreign_robot_samples", s.foreign_samples},
-                       {"writer_restarts", restarts},
-                       {"writer_losses", losses},
-                       {"rejected_stop_ticks", s.rejected_stop_ticks},
-                       {"nonfinite_poses", s.pose_nonfinite},
-                       {"plant_silent", s.plant_silent ? 1 : 0}};
-  if (s.plant_silent) ev["plant_silent_bound_ms"] = s.plant_silent_ms;
-  if (!rt) ev["prediction_misses"] = s.prediction_misses;  // a fault: the plant moved otherwise
-  j["events"] = ev;
+  using io::event_key;
+  using K = io::EventKind;
+  nlohmann::json ev = {{event_key(K::kForeignWriterSamples), sum.foreign_writer},
+                       {event_key(K::kForeignPartitionSamples), sum.wrong_partition},
+                       {event_key(K::kImplausibleSamples), sum.implausible},
+                       {event_key(K::kNonfiniteSamples), sum.dropped_nonfinite},
+                       {event_key(K::kOutOfOrderSamples), sum.dropped_out_of_order},
+                       {event_key(K::kForeignRobotSamples), s.foreign_samples},
+                       {event_key(K::kWriterRestarts), restarts},
+                       {event_key(K::kWriterLosses), losses},
+                       {event_key(K::kRejectedStopTicks), s.rejected_stop_ticks},
+                       {event_key(K::kNonfinitePoses), s.pose_nonfinite},
+                       {event_key(K::kPlantSilent), s.plant_silent ? 1 : 0}};
+  // A fault: the plant moved otherwise than the model.
+  if (!rt) ev[event_key(K::kPredictionMisses)] = s.prediction_misses;
+  j["events"] = ev;  // counters only (io/run_events.hpp): the bound is beside them
+  if (s.plant_silent) j["plant_silent_bound_ms"] = s.plant_silent_ms;
   nlohmann::json links = nlohmann::json::object();
   for (const auto& l : s.links) {
     const auto& c = l.counters;

@@ -5,11 +5,24 @@
 
 namespace cefc::io {
 
-EventClass classify_event(std::string_view kind) {
-  for (const std::string_view word : {"foreign", "implausible", "rejected"}) {
-    if (kind.find(word) != std::string_view::npos) return EventClass::kAttack;
+// The table is indexed by kind: each entry must sit at its own EventKind's place.
+static_assert([] {
+  for (std::size_t i = 0; i < kEventKinds.size(); ++i) {
+    if (static_cast<std::size_t>(kEventKinds[i].kind) != i) return false;
   }
-  return EventClass::kFault;
+  return kEventKinds.back().kind == EventKind::kDroppedOutOfOrderSamples;
+}(), "kEventKinds must list every EventKind once, in order");
+
+std::optional<EventKind> find_event(std::string_view name) {
+  for (const EventKindInfo& e : kEventKinds) {
+    if (e.name == name) return e.kind;
+  }
+  return std::nullopt;
+}
+
+EventClass classify_event(std::string_view name) {
+  const auto k = find_event(name);
+  return k ? event_class(*k) : EventClass::kAttack;
 }
 
 void add_numeric_counters(const nlohmann::json& obj, EventCounts& counts) {
@@ -35,10 +48,11 @@ nlohmann::json events_json(const std::map<std::string, EventCounts>& processes) 
     }
     procs[name] = std::move(p);
   }
-  std::set<std::string> attack_kinds, fault_kinds;
+  std::set<std::string> attack_kinds, fault_kinds, unknown_kinds;
   std::int64_t attack = 0, fault = 0;
   json kinds = json::object();
   for (const auto& [k, c] : by_kind) {
+    if (!find_event(k)) unknown_kinds.insert(k);
     const bool is_attack = classify_event(k) == EventClass::kAttack;
     (is_attack ? attack_kinds : fault_kinds).insert(k);
     (is_attack ? attack : fault) += c;
@@ -47,6 +61,7 @@ nlohmann::json events_json(const std::map<std::string, EventCounts>& processes) 
   json j;
   j["attack_kinds"] = attack_kinds;
   j["fault_kinds"] = fault_kinds;
+  j["unknown_kinds"] = unknown_kinds;
   j["processes"] = std::move(procs);
   j["totals"] = {{"attack", attack}, {"fault", fault}, {"by_kind", std::move(kinds)}};
   return j;

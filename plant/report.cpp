@@ -1,8 +1,12 @@
 #include "plant/node.hpp"
 
+#include "io/run_events.hpp"
+
 namespace cefc::plant::detail {
 
 nlohmann::json Plant::safety_json() const {
+  using io::event_key;
+  using io::EventKind;
   nlohmann::json robots = nlohmann::json::object();
   CommandCounters total;
   for (int r : followers_) {
@@ -24,13 +28,13 @@ nlohmann::json Plant::safety_json() const {
   return {{"watchdog_bound_ms", 1e-6 * static_cast<double>(guard_.config().watchdog_ns)},
           {"watchdog_active", opt_.mode == Mode::kRealtime},
           {"implausible_factor", CommandGuard::kImplausibleFactor},
-          {"events", {{"clamped_commands", total.clamped},
-                      {"nonfinite_commands", total.nonfinite},
-                      {"implausible_commands", total.implausible},
-                      {"ticks_rejected", total.tick_rejected},
-                      {"out_of_order_commands", total.out_of_order},
-                      {"foreign_commands", foreign_commands_},
-                      {"watchdog_stops", total.watchdog_stops}}},
+          {"events", {{event_key(EventKind::kClampedCommands), total.clamped},
+                      {event_key(EventKind::kNonfiniteCommands), total.nonfinite},
+                      {event_key(EventKind::kImplausibleCommands), total.implausible},
+                      {event_key(EventKind::kTicksRejected), total.tick_rejected},
+                      {event_key(EventKind::kOutOfOrderCommands), total.out_of_order},
+                      {event_key(EventKind::kForeignCommands), foreign_commands_},
+                      {event_key(EventKind::kWatchdogStops), total.watchdog_stops}}},
           {"robots", robots}};
 }
 

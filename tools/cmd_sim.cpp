@@ -107,7 +107,9 @@ int run_sim(const SimOptions& o) {
       metrics = r.metrics;
       info.nonfinite_steps = r.nonfinite_steps;
       info.events = io::events_json(
-          {{"sim", {{"hold_periods", r.hold_steps}, {"tail_periods", r.tail_steps}, {"law_nonfinite", r.nonfinite_steps}}}});
+          {{"sim", {{io::event_key(io::EventKind::kHoldPeriods), r.hold_steps},
+                    {io::event_key(io::EventKind::kTailPeriods), r.tail_steps},
+                    {io::event_key(io::EventKind::kLawNonfinite), r.nonfinite_steps}}}});
     } catch (const Interrupted& stop) {
       info.interrupted = true;
       info.steps_completed = stop.k;

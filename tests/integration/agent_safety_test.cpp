@@ -197,7 +197,7 @@ void killed_plant_stops_the_agents(const std::string& mode, int domain, int boun
     const auto j = agent_json(out, i);
     EXPECT_EQ(j["exit_code"].get<int>(), 1) << j.dump(2);
     EXPECT_EQ(j["events"]["plant_silent"].get<int>(), 1) << j.dump(2);
-    EXPECT_EQ(j["events"]["plant_silent_bound_ms"].get<int>(), bound_ms) << j.dump(2);
+    EXPECT_EQ(j["plant_silent_bound_ms"].get<int>(), bound_ms) << j.dump(2);
     const std::string log = file_text(out / "logs" / ("agent_" + std::to_string(i) + ".log"));
     EXPECT_NE(log.find("robot stopped (zero command)"), std::string::npos) << log;
   }

@@ -21,13 +21,17 @@ io::EventCounts process_events(const nlohmann::json& j, bool is_plant) {
     if (j.contains("safety") && j["safety"].is_object()) io::add_numeric_counters(j["safety"].value("events", nlohmann::json::object()), c);
     return c;
   }
-  for (const char* k : {"hold_periods", "tail_periods", "law_nonfinite", "pose_nonfinite", "foreign_samples"}) {
-    if (j.contains(k) && j[k].is_number()) c[k] += j[k].get<std::int64_t>();
+  using K = io::EventKind;
+  for (const K k : {K::kHoldPeriods, K::kTailPeriods, K::kLawNonfinite, K::kPoseNonfinite, K::kForeignSamples}) {
+    const std::string name = io::event_key(k);  // the agent's top-level counter of that name
+    if (j.contains(name) && j[name].is_number()) c[name] += j[name].get<std::int64_t>();
   }
   if (j.contains("neighbours") && j["neighbours"].is_array()) {
     for (const auto& nb : j["neighbours"]) {
-      for (const char* k : {"dropped_nonfinite", "dropped_out_of_order"}) {
-        if (nb.is_object() && nb.contains(k) && nb[k].is_number()) c[std::string(k) + "_samples"] += nb[k].get<std::int64_t>();
+      const std::pair<const char*, K> per_link[] = {{"dropped_nonfinite", K::kDroppedNonfiniteSamples},
+                                                    {"dropped_out_of_order", K::kDroppedOutOfOrderSamples}};
+      for (const auto& [field, k] : per_link) {
+        if (nb.is_object() && nb.contains(field) && nb[field].is_number()) c[io::event_key(k)] += nb[field].get<std::int64_t>();
       }
     }
   }

@@ -161,8 +161,44 @@ TEST(Events, ClassifiedByKindAndTotalled) {
   EXPECT_EQ(e["totals"]["fault"].get<long>(), 8);
   EXPECT_EQ(e["processes"]["agent_1"]["plant_silent"].get<long>(), 5);
   EXPECT_FALSE(e["processes"]["agent_1"].contains("note"));
+  EXPECT_TRUE(e["unknown_kinds"].empty());
   EXPECT_EQ(attack_events(e), 7);
   EXPECT_EQ(attack_events(nullptr), 0);
+}
+
+// The class of a kind is the table's (kEventKinds), not a word in its name: each kind
+// alone gives exactly its class's total; names are unique and find their kind.
+TEST(Events, TheTableDecidesEveryKind) {
+  int attacks = 0;
+  for (const EventKindInfo& k : kEventKinds) {
+    EXPECT_EQ(find_event(k.name), k.kind) << k.name;
+    EXPECT_EQ(event_name(k.kind), k.name);
+    const auto e = events_json({{"p", {{std::string(k.name), 3}}}});
+    const bool attack = k.cls == EventClass::kAttack;
+    EXPECT_EQ(e["totals"]["attack"].get<long>(), attack ? 3 : 0) << k.name;
+    EXPECT_EQ(e["totals"]["fault"].get<long>(), attack ? 0 : 3) << k.name;
+    attacks += attack ? 1 : 0;
+  }
+  // By hand: implausible_commands, ticks_rejected, foreign_commands, the four foreign_*
+  // and the implausible samples, rejected_stop_ticks = 9 attack kinds of 26.
+  EXPECT_EQ(attacks, 9);
+  EXPECT_EQ(kEventKinds.size(), 26u);
+  EXPECT_EQ(event_class(EventKind::kNonfiniteCommands), EventClass::kFault);
+  EXPECT_EQ(event_class(EventKind::kForeignPartitionSamples), EventClass::kAttack);
+  EXPECT_EQ(event_class(EventKind::kWriterLosses), EventClass::kFault);
+}
+
+// A counter renamed by hand in one producer (not in the table) cannot turn an attack
+// into a fault: it is counted as an attack and named in unknown_kinds.
+TEST(Events, AnUnknownCounterFailsClosed) {
+  EXPECT_FALSE(find_event("commands_from_strangers"));
+  EXPECT_EQ(classify_event("commands_from_strangers"), EventClass::kAttack);
+  // No word decides: a made-up name with "fault"-looking words is still no fault.
+  EXPECT_EQ(classify_event("clamped_commands_v2"), EventClass::kAttack);
+  const auto e = events_json({{"plant", {{"commands_from_strangers", 2}, {"watchdog_stops", 1}}}});
+  EXPECT_EQ(e["totals"]["attack"].get<long>(), 2);
+  EXPECT_EQ(e["totals"]["fault"].get<long>(), 1);
+  EXPECT_EQ(e["unknown_kinds"], nlohmann::json::array({"commands_from_strangers"}));
 }
 
 core::Metrics finite_metrics() {
