@@ -8,7 +8,7 @@ add_library(cefc_samples INTERFACE)
 target_include_directories(cefc_samples INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_samples INTERFACE cefc_core)
 
-add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp lockstep_driver.cpp
+add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp loop_shell.cpp lockstep_driver.cpp
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)

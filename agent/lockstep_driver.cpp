@@ -11,8 +11,7 @@ LockstepDriver::LockstepDriver(const core::Scenario& sc, int robot, Transport& t
       i_(robot),
       tr_(transport),
       sink_(sink),
-      tracker_(sc, robot, TimeMode::kLockstep, &sink),
-      follower_(FollowerConfig::from_scenario(sc, robot)),
+      shell_(sc, robot, TimeMode::kLockstep, FollowerConfig::from_scenario(sc, robot), transport, sink),
       body_(sc.plant, sc.robots.at(static_cast<std::size_t>(robot))) {
   poses_.reserve(16);
 }
@@ -24,61 +23,29 @@ bool same_pose(const core::Pose2& a, const core::Pose2& b) {
 }  // namespace
 
 bool LockstepDriver::send_state(std::int64_t tick, const core::Pose2& pose) {
-  StateSample s;
-  s.robot_id = i_;
-  s.tick = tick;
-  s.stamp_ns = clock_.now_ns();
-  s.pose = pose;
-  s.v = v_prev_;
-  s.set_law(out_);  // step tick-1's diagnostics and meet relay, as v
-  if (tr_.send_state(s)) return true;
+  if (tr_.send_state(shell_.state(tick, clock_.now_ns(), pose))) return true;
   sink_.on_event({EventKind::kSendFailed, i_, tick, 0, "state"});
   return false;
 }
 
 void LockstepDriver::on_pose(const PoseSample& p) {
-  if (p.robot_id != i_) return;
-  if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
-    ++pose_nonfinite_;
-    return;
-  }
+  if (!shell_.accept_pose(p)) return;
   const auto at = std::lower_bound(poses_.begin(), poses_.end(), p.tick,
                                    [](const PoseSample& a, std::int64_t t) { return a.tick < t; });
   if (at == poses_.end() || at->tick != p.tick) poses_.insert(at, p);
 }
 
-void LockstepDriver::on_stop(std::uint64_t writer) {
-  const std::uint64_t plant = tr_.plant_tick_writer();
-  if (plant != 0 && writer != plant) {
-    ++rejected_stops_;
-    sink_.on_event({EventKind::kStopRejected, i_, k_});
-    return;
-  }
-  stop_signal_ = true;
-}
-
-void LockstepDriver::stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
-  CommandSample c;
-  c.robot_id = i_;
-  c.tick = k_;
-  c.stamp_ns = clock_.now_ns();
-  c.v_world = core::Vec2::Zero();
-  tr_.send_command(c);  // best effort: the plant may be gone
-  plant_silent_ = true;
-  plant_silent_ms_ = bound_ms;
-  sink_.on_event({EventKind::kPlantSilent, i_, silent_ms, bound_ms});
-}
-
 LockstepDriver::Progress LockstepDriver::advance() { return advance_with(kAll); }
 
 LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
+  const auto waiting = [this] { return shell_.stop_signal() ? Progress::kStopped : Progress::kWaiting; };
   for (;;) {
     if (channels != 0) tr_.poll(*this, channels);
     if (!have_pose_) {
       // (1) the pose of tick k
       const auto at = std::lower_bound(poses_.begin(), poses_.end(), k_,
                                        [](const PoseSample& a, std::int64_t t) { return a.tick < t; });
-      if (at == poses_.end() || at->tick != k_) return stop_signal_ ? Progress::kStopped : Progress::kWaiting;
+      if (at == poses_.end() || at->tick != k_) return waiting();
       pose_ = *at;
       poses_.erase(poses_.begin(), at + 1);
       have_pose_ = true;
@@ -99,39 +66,37 @@ LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
       continue;  // the neighbours' states may be waiting already
     }
     // (3) the neighbours' s_j(k)
-    if (!tracker_.has_tick(k_)) return stop_signal_ ? Progress::kStopped : Progress::kWaiting;
-    tracker_.take_lockstep(k_);
-    const FollowerOutput& r = follower_.step(pose_.pose.position(), tracker_, k_);
-    // (4) the command
-    CommandSample c;
-    c.robot_id = i_;
-    c.tick = k_;
-    c.stamp_ns = clock_.now_ns();
-    c.v_world = r.v_world;
-    if (!tr_.send_command(c)) {
-      sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "command"});
-      return Progress::kFailed;
-    }
-    v_prev_ = r.v_world;
-    out_ = r.law;
-    have_pose_ = false;
-    const std::int64_t k = k_++;
-    // (5) s_i(k+1) at once, with the pose the plant will report for it (the model of
-    // its own plant), so the neighbours need not wait for it after pose k+1; none after
-    // the scenario's last step (should the plant run on, it goes out on the pose).
-    if (predicting_ && k_ < sc_.steps()) {
-      body_.step(sc_.swerve, v_prev_, sc_.dt);
-      if (!send_state(k_, body_.pose())) return Progress::kFailed;
-      state_sent_ = true;
-      ++predicted_states_;
-    }
-    // (6) the record, after what the others wait for
-    const int every = sc_.record_every;
-    if (every > 0 && k % every == 0) {
-      sink_.on_row(Row{core::step_time(k, sc_.dt), i_, pose_.pose, r.v_world, r.law});
-    }
-    return Progress::kStepped;
+    if (!shell_.tracker().has_tick(k_)) return waiting();
+    shell_.tracker().take_lockstep(k_);
+    return step_and_send();
   }
+}
+
+LockstepDriver::Progress LockstepDriver::step_and_send() {
+  const FollowerOutput& r = shell_.step(pose_.pose.position(), k_);
+  // (4) the command
+  if (!tr_.send_command(shell_.command(k_, clock_.now_ns(), r.v_world))) {
+    sink_.on_event({EventKind::kSendFailed, i_, k_, 0, "command"});
+    return Progress::kFailed;
+  }
+  shell_.applied(r);
+  have_pose_ = false;
+  const std::int64_t k = k_++;
+  // (5) s_i(k+1) at once, with the pose the plant will report for it (the model of
+  // its own plant), so the neighbours need not wait for it after pose k+1; none after
+  // the scenario's last step (should the plant run on, it goes out on the pose).
+  if (predicting_ && k_ < sc_.steps()) {
+    body_.step(sc_.swerve, shell_.v_prev(), sc_.dt);
+    if (!send_state(k_, body_.pose())) return Progress::kFailed;
+    state_sent_ = true;
+    ++predicted_states_;
+  }
+  // (6) the record, after what the others wait for
+  const int every = sc_.record_every;
+  if (every > 0 && k % every == 0) {
+    sink_.on_row(Row{core::step_time(k, sc_.dt), i_, pose_.pose, r.v_world, r.law});
+  }
+  return Progress::kStepped;
 }
 
 void LockstepDriver::on_data(unsigned channel) {
@@ -152,7 +117,7 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
   std::unique_lock<std::mutex> lock(mu_);
   auto wait_start = Steady::now();
   auto deadline = wait_start + step_timeout;
-  for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
+  shell_.pin_writers();
   // The callback may start at once: it waits for mu_, held until the first wait below.
   driven_ = true;
   failed_ = false;
@@ -219,17 +184,9 @@ RunEnd LockstepDriver::run(const std::atomic<bool>& stop, std::chrono::milliseco
 
 Summary LockstepDriver::summary() const {
   Summary s;
-  s.robot = i_;
   s.mode = TimeMode::kLockstep;
   s.steps = k_;
-  tracker_.report(s);
-  s.hold_periods = follower_.hold_steps();
-  s.tail_periods = follower_.tail_steps();
-  s.law_nonfinite = follower_.law_nonfinite();
-  s.pose_nonfinite = pose_nonfinite_;
-  s.rejected_stop_ticks = rejected_stops_;
-  s.plant_silent = plant_silent_;
-  s.plant_silent_ms = plant_silent_ms_;
+  shell_.report(s);
   s.predicted_states = predicted_states_;
   s.prediction_misses = prediction_misses_;
   return s;

@@ -47,6 +47,7 @@
 
 #include "agent/chain_follower.hpp"
 #include "agent/diagnostics.hpp"
+#include "agent/loop_shell.hpp"
 #include "agent/neighbour_tracker.hpp"
 #include "agent/transport.hpp"
 #include "core/plant_step.hpp"
@@ -97,49 +98,47 @@ class LockstepDriver final : private Inbox {
   std::int64_t step() const { return k_; }
   bool waiting_for_neighbours() const { return have_pose_; }
   Summary summary() const;
-  const NeighbourTracker& tracker() const { return tracker_; }
-  const ChainFollower& follower() const { return follower_; }
+  const NeighbourTracker& tracker() const { return shell_.tracker(); }
+  const ChainFollower& follower() const { return shell_.follower(); }
 
  private:
   void on_pose(const PoseSample& p) override;
-  void on_state(const StateSample& s) override { tracker_.on_sample(s); }
+  void on_state(const StateSample& s) override { shell_.tracker().on_sample(s); }
   void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
-    tracker_.on_writer_lost(robot_id, why, writer);
+    shell_.tracker().on_writer_lost(robot_id, why, writer);
   }
-  void on_stop(std::uint64_t writer) override;
+  void on_stop(std::uint64_t writer) override { shell_.on_stop(writer, k_); }
   /// Zero command for the current step (the plant is silent or gone).
-  void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms);
+  void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
+    shell_.stop_robot(k_, clock_.now_ns(), silent_ms, bound_ms);
+  }
   /// The transport's data callback (receive thread): polls `channel`, then steps as
   /// far as the samples taken so far allow (each arrival has its own callback).
   void on_data(unsigned channel);
   /// advance() with a poll of `channels` before each attempt (0: no poll).
   Progress advance_with(unsigned channels);
-  /// Sends s_i(tick) = (pose, v_prev_, out_); false (and kSendFailed) when refused.
+  /// Sends s_i(tick) = (pose, v_i(tick-1), law of tick-1); false (and kSendFailed) when
+  /// refused.
   bool send_state(std::int64_t tick, const core::Pose2& pose);
+  /// Step k_ once its pose and the neighbours' states are there: the command, s_i(k+1)
+  /// from the model, the row.
+  Progress step_and_send();
 
   const core::Scenario& sc_;
   int i_;
   Transport& tr_;
   MonotonicClock clock_;  // stamps only (the arithmetic does not depend on time)
   DiagnosticsSink& sink_;
-  NeighbourTracker tracker_;
-  ChainFollower follower_;
+  LoopShell shell_;
   std::vector<PoseSample> poses_;  // by tick, ascending
   PoseSample pose_;                // the pose of step k_ once have_pose_
   bool have_pose_ = false;
-  bool stop_signal_ = false;
   std::int64_t k_ = 0;
-  core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
-  core::LawOutput out_;                      // step k-1's law output
   core::RobotBody body_;            // the model of the robot's plant, at step k_
   bool predicting_ = true;         // the model held so far: states go out one step early
   bool state_sent_ = false;        // s_i(k_) is out (sent at the end of step k_-1)
   std::int64_t predicted_states_ = 0;
   std::int64_t prediction_misses_ = 0;
-  std::int64_t pose_nonfinite_ = 0;
-  std::int64_t rejected_stops_ = 0;
-  bool plant_silent_ = false;
-  std::int64_t plant_silent_ms_ = 0;
   // run() with a data callback: mu_ guards every member above between run()'s thread and
   // the callback; cv_ wakes run() on a stop or a failure.
   std::mutex mu_;

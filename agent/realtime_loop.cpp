@@ -34,8 +34,8 @@ RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& trans
       opt_(opt),
       period_ns_(period_ns_from_hz(opt.control_hz, "control_hz")),
       plant_period_ns_(period_ns_from_hz(opt.plant_hz, "plant_hz")),
-      tracker_(sc, robot, TimeMode::kRealtime, &sink),
-      follower_(realtime_config(sc, robot, opt.control_hz)) {
+      shell_(sc, robot, TimeMode::kRealtime, realtime_config(sc, robot, opt.control_hz), transport,
+             sink) {
   stats_.robot = robot;
   stats_.mode = TimeMode::kRealtime;
   if (opt.plant_silence.count() <= 0) {
@@ -45,25 +45,11 @@ RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& trans
 }
 
 void RealtimeLoop::on_pose(const PoseSample& p) {
-  if (p.robot_id != i_) return;
-  if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
-    ++stats_.pose_nonfinite;
-    return;
-  }
+  if (!shell_.accept_pose(p)) return;
   if (!latest_pose_ || p.tick > latest_pose_->tick) {
     latest_pose_ = p;
     last_pose_rx_ns_ = clock_.now_ns();
   }
-}
-
-void RealtimeLoop::on_stop(std::uint64_t writer) {
-  const std::uint64_t plant = tr_.plant_tick_writer();
-  if (plant != 0 && writer != plant) {
-    ++stats_.rejected_stop_ticks;
-    sink_.on_event({EventKind::kStopRejected, i_, period_});
-    return;
-  }
-  stop_signal_ = true;
 }
 
 // The plant owes a pose every plant period: silent past the bound, the robot is stopped.
@@ -84,21 +70,13 @@ bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
   now_ns = clock_.now_ns();
   const std::int64_t silent_ns = now_ns - std::max(last_pose_rx_ns_, resumed_ns_);
   if (silent_ns <= bound_ns) return false;
-  CommandSample c;
-  c.robot_id = i_;
-  c.tick = latest_pose_->tick;
-  c.stamp_ns = now_ns;
-  c.v_world = core::Vec2::Zero();
-  tr_.send_command(c);  // best effort: the plant may be gone
-  stats_.plant_silent = true;
-  stats_.plant_silent_ms = opt_.plant_silence.count();
-  sink_.on_event({EventKind::kPlantSilent, i_, silent_ns / 1000000, opt_.plant_silence.count()});
+  shell_.stop_robot(latest_pose_->tick, now_ns, silent_ns / 1000000, opt_.plant_silence.count());
   return true;
 }
 
 void RealtimeLoop::intake(unsigned channels) {
   tr_.poll(*this, channels);
-  if (channels & kStates) tracker_.release(period_, net_now_s());
+  if (channels & kStates) shell_.tracker().release(period_, net_now_s());
 }
 
 bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic<bool>& stop) {
@@ -114,7 +92,7 @@ bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic
       ++stats_.pose_triggered;
       return true;
     }
-    if (stop.load(std::memory_order_relaxed) || stop_signal_) return false;
+    if (stop.load(std::memory_order_relaxed) || shell_.stop_signal()) return false;
     const std::int64_t left = deadline - clock_.now_ns();
     if (left <= 0) {
       ++stats_.pose_wait_timeouts;
@@ -127,30 +105,22 @@ bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic
 
 void RealtimeLoop::step_period(std::int64_t p) {
   const std::int64_t now_ns = clock_.now_ns();
-  tracker_.note_ages(now_ns, p, period_ns_);
+  shell_.tracker().note_ages(now_ns, p, period_ns_);
   if (!latest_pose_) {
     ++stats_.periods_without_pose;
     return;
   }
   const PoseSample& pose = *latest_pose_;
-  // This period's state: the pose and the previous step's applied velocity and law output.
-  StateSample s;
-  s.robot_id = i_;
-  s.tick = p;
-  s.stamp_ns = now_ns;
-  s.pose = pose.pose;
-  s.v = v_prev_;
-  s.set_law(out_);  // the previous step's diagnostics and meet relay, as v
-  const FollowerOutput& r = follower_.step(pose.pose.position(), tracker_, p);
+  // This period's state: the pose and the previous step's applied velocity, diagnostics
+  // and meet relay.
+  const StateSample s = shell_.state(p, now_ns, pose.pose);
+  const FollowerOutput& r = shell_.step(pose.pose.position(), p);
   // Age of a new pose when the loop uses it (its wait for the period + transport).
   if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.add(now_ns - pose.stamp_ns);
   last_used_pose_tick_ = pose.tick;
-  CommandSample c;
-  c.robot_id = i_;
-  c.tick = pose.tick;  // the plant's pose tick it was computed from (latency probe)
-  c.stamp_ns = clock_.now_ns();
-  c.v_world = r.v_world;
-  tr_.send_command(c);  // best effort: a lost command is the plant's to notice
+  // tick = the plant's pose tick it was computed from (latency probe); best effort: a
+  // lost command is the plant's to notice.
+  tr_.send_command(shell_.command(pose.tick, clock_.now_ns(), r.v_world));
   // The state after the command: its datagrams are not on the pose -> command path the
   // plant waits for; neighbours read it next period.
   tr_.send_state(s);
@@ -161,28 +131,27 @@ void RealtimeLoop::step_period(std::int64_t p) {
                      1e-9 * static_cast<double>(now_ns - pose.stamp_ns);
     sink_.on_row(Row{t, i_, pose.pose, r.v_world, r.law});
   }
-  v_prev_ = r.v_world;
-  out_ = r.law;
+  shell_.applied(r);
   stats_.steps = p + 1;
 }
 
 bool RealtimeLoop::update(std::int64_t p) {
   period_ = p;
   intake(kAll);
-  if (stop_signal_) return false;
+  if (shell_.stop_signal()) return false;
   step_period(p);
   return true;
 }
 
 RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
-  for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
+  shell_.pin_writers();
   // The control loop starts with the plant: its first pose.
   const std::int64_t first_deadline =
       clock_.now_ns() + std::chrono::nanoseconds(opt_.start_timeout).count();
   for (;;) {
     intake(kAll);
     if (latest_pose_) break;
-    if (stop.load(std::memory_order_relaxed) || stop_signal_) return RunEnd::kDone;
+    if (stop.load(std::memory_order_relaxed) || shell_.stop_signal()) return RunEnd::kDone;
     if (clock_.now_ns() > first_deadline) {
       sink_.on_event({EventKind::kTimeout, i_, 0, 0, "the plant's first pose"});
       return RunEnd::kTimeout;
@@ -199,7 +168,7 @@ RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     period_ = p;
     intake(kAll);
-    if (stop_signal_) break;
+    if (shell_.stop_signal()) break;
     if (!wait_fresh_pose(next + period_ns_, stop)) break;
     if (plant_silent(clock_.now_ns())) return RunEnd::kPlantSilent;
     intake(kStates);
@@ -226,10 +195,7 @@ RunEnd RealtimeLoop::run(const std::atomic<bool>& stop) {
 
 Summary RealtimeLoop::summary() const {
   Summary s = stats_;
-  tracker_.report(s);
-  s.hold_periods = follower_.hold_steps();
-  s.tail_periods = follower_.tail_steps();
-  s.law_nonfinite = follower_.law_nonfinite();
+  shell_.report(s);
   return s;
 }
 

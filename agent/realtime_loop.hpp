@@ -35,6 +35,7 @@
 #include "agent/chain_follower.hpp"
 #include "agent/diagnostics.hpp"
 #include "agent/lockstep_driver.hpp"
+#include "agent/loop_shell.hpp"
 #include "agent/neighbour_tracker.hpp"
 #include "agent/transport.hpp"
 
@@ -66,17 +67,19 @@ class RealtimeLoop final : private Inbox {
   bool update(std::int64_t p);
 
   Summary summary() const;
-  const NeighbourTracker& tracker() const { return tracker_; }
-  const ChainFollower& follower() const { return follower_; }
+  const NeighbourTracker& tracker() const { return shell_.tracker(); }
+  const ChainFollower& follower() const { return shell_.follower(); }
   std::int64_t period_ns() const { return period_ns_; }
 
  private:
   void on_pose(const PoseSample& p) override;
-  void on_state(const StateSample& s) override { tracker_.on_sample(s, period_, net_now_s()); }
-  void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
-    tracker_.on_writer_lost(robot_id, why, writer);
+  void on_state(const StateSample& s) override {
+    shell_.tracker().on_sample(s, period_, net_now_s());
   }
-  void on_stop(std::uint64_t writer) override;
+  void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
+    shell_.tracker().on_writer_lost(robot_id, why, writer);
+  }
+  void on_stop(std::uint64_t writer) override { shell_.on_stop(writer, period_); }
   bool plant_silent(std::int64_t now_ns);
 
   double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
@@ -91,14 +94,10 @@ class RealtimeLoop final : private Inbox {
   DiagnosticsSink& sink_;
   RealtimeOptions opt_;
   std::int64_t period_ns_, plant_period_ns_;
-  NeighbourTracker tracker_;
-  ChainFollower follower_;
+  LoopShell shell_;
   std::optional<PoseSample> latest_pose_;
-  bool stop_signal_ = false;
   std::int64_t period_ = 0;      // received = this period for states taken now
   std::int64_t start_ns_ = 0;
-  core::Vec2 v_prev_ = core::Vec2::Zero();
-  core::LawOutput out_;
   std::int64_t last_used_pose_tick_ = -1;
   std::int64_t last_pose_rx_ns_ = 0;  // when the newest pose arrived (loop clock)
   std::int64_t last_silence_check_ns_ = 0;  // the loop's previous plant_silent() (0: none)

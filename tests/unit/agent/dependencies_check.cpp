@@ -29,7 +29,7 @@ TEST(AgentLibraryDependencies, LibrarySourcesIncludeNoMiddleware) {
   const std::vector<std::string> lib = {
       "samples.hpp", "transport.hpp", "transport.cpp", "diagnostics.hpp",
       "neighbour_tracker.hpp", "neighbour_tracker.cpp", "chain_follower.hpp",
-      "chain_follower.cpp", "lockstep_driver.hpp", "lockstep_driver.cpp",
+      "chain_follower.cpp", "loop_shell.hpp", "loop_shell.cpp", "lockstep_driver.hpp", "lockstep_driver.cpp",
       "realtime_loop.hpp", "realtime_loop.cpp", "in_memory_transport.hpp",
       "in_memory_transport.cpp"};
   const std::vector<std::string> forbidden = {"dds", "idl/", "runtime/", "spdlog", "nlohmann",
