@@ -2,8 +2,9 @@
 // semantics") for the whole chain on structure-of-arrays state, with the ideal plant and
 // no network. It is the arithmetic of core::compute_law + core::saturate +
 // MetricsAccumulator::add_robot + Simulator::integrate, operation for operation in the
-// same order for every robot, so its results are bit-identical to that path
-// (tests/sim/fast_path_test.cpp checks it). The per-robot loop has no branches, so the
+// same order for every robot, so its results are bit-identical to the per-robot path
+// (agent::ChainFollower::step on fresh samples, Simulator::step_followers;
+// tests/sim/fast_path_test.cpp checks it). The per-robot loop has no branches, so the
 // compiler vectorises it; the kernels are compiled for AVX-512, AVX2 and baseline x86-64
 // and picked at load time (GCC target_clones).
 //

@@ -18,46 +18,19 @@ RunResult simulate(const core::Scenario& scenario, StepSink* sink) {
   return Simulator(scenario).run(sink);
 }
 
-void Simulator::step_delayed(std::int64_t k, core::MetricsAccumulator& metrics) {
-  // Robot i uses its neighbours' applied velocities of step k-1 and their current
-  // positions (README, discrete semantics, step 2, delayed reading).
-  const auto& off = chain_.offsets();
-  core::RobotView view;
-  view.now = k;  // meet_delay: every sample of this step (age 0)
-  view.chain_n = n_;
-  view.period_s = sc_.dt;
-  view.reference = &ref_;
-  for (int i = 1; i <= n_; ++i) {
-    view.p_self = p_[i];
-    view.p_pred = p_[i - 1];
-    view.v_pred = v_prev_[i - 1];
-    view.offset = off[i];
-    view.has_follower = i < n_;
-    if (view.has_follower) {
-      view.p_follower = p_[i + 1];
-      view.v_follower = v_prev_[i + 1];
-      view.offset_follower = off[i + 1];
-    }
-    view.is_leader = i == 1;  // the meet law's relays, as published at step k-1
-    view.pred_relay = relay_prev_[i - 1];
-    if (view.has_follower) view.follower_relay = relay_prev_[i + 1];
-    if (core::compute_law(sc_.law, view, out_[i]) != core::LawStatus::kOk) ++result_.nonfinite_steps;
-    v_[i] = core::saturate(out_[i].v, sc_.limits);
-    metrics.add_robot(i, out_[i]);
-  }
-  for (int i = 1; i <= n_; ++i) relay_prev_[i] = out_[i].relay;
-}
-
-void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
-  // Each robot's step is the agent's (agent::ChainFollower), on the samples it holds.
+void Simulator::step_followers(std::int64_t k, SampleNetwork* net) {
+  // Robot i uses its neighbours' applied velocities of step k-1 and their positions of
+  // step k (README, discrete semantics, step 2, delayed reading): each robot's step is
+  // the agent's (agent::ChainFollower) on the samples it holds, which a network may
+  // delay or drop; without one each sample arrives in the step it was published.
   const auto& off = chain_.offsets();
   for (int i = 1; i <= n_; ++i) {
     const core::HeldSample pub_pred{p_[i - 1], v_prev_[i - 1], k, k, -1, relay_prev_[i - 1]};
-    held_[2 * i] = net.deliver(i - 1, i, k, pub_pred);
+    held_[2 * i] = net != nullptr ? net->deliver(i - 1, i, k, pub_pred) : pub_pred;
     const core::HeldSample* follower = nullptr;
     if (i < n_) {
       const core::HeldSample pub_f{p_[i + 1], v_prev_[i + 1], k, k, -1, relay_prev_[i + 1]};
-      held_[2 * i + 1] = net.deliver(i + 1, i, k, pub_f);
+      held_[2 * i + 1] = net != nullptr ? net->deliver(i + 1, i, k, pub_f) : pub_f;
       follower = &held_[2 * i + 1];
     }
     const agent::FollowerOutput& r =
@@ -67,7 +40,8 @@ void Simulator::step_networked(std::int64_t k, SampleNetwork& net) {
     if (r.status != core::LawStatus::kOk) ++result_.nonfinite_steps;
     out_[i] = r.law;
     v_[i] = r.v_world;
-    truth_[i] = core::with_true_error(out_[i], p_[i - 1], off[i], p_[i]);
+    // The robots' e is from the samples they hold: the metrics take the true one.
+    if (net != nullptr) truth_[i] = core::with_true_error(out_[i], p_[i - 1], off[i], p_[i]);
   }
   for (int i = 1; i <= n_; ++i) relay_prev_[i] = out_[i].relay;  // published with s_i(k+1)
 }
@@ -204,7 +178,7 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   for (size_t i = 0; i < m; ++i) swerve_[i].pose = pose_[i];
   held_.assign(2 * m, core::HeldSample{});
   followers_.clear();
-  if (network != nullptr) {
+  if (sc_.reading == core::Reading::kDelayed) {
     followers_.reserve(static_cast<size_t>(n_));
     for (int i = 1; i <= n_; ++i) followers_.emplace_back(agent::FollowerConfig::from_scenario(sc_, i));
   }
@@ -222,17 +196,11 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
     }
     const double t = core::step_time(k, sc_.dt);
     v_[0] = ref_.velocity(t);
-    if (sc_.reading == core::Reading::kDelayed && network == nullptr) {
-      metrics.begin_step();
-      step_delayed(k, metrics);  // the per-robot reference of run_fast's kernel
-      metrics.end_step(k);
+    if (sc_.reading == core::Reading::kExact) {
+      step_exact(k, metrics);
     } else {
-      if (sc_.reading == core::Reading::kExact) {
-        step_exact(k, metrics);
-      } else {
-        step_networked(k, *network);
-        metrics.add(k, truth_.data());  // the robots' e is from stale samples
-      }
+      step_followers(k, network);  // without a network: the reference of run_fast's kernel
+      metrics.add(k, network != nullptr ? truth_.data() : out_.data());
     }
     if (sink != nullptr && every > 0 && k % every == 0) {
       sync_poses();

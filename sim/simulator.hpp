@@ -88,7 +88,7 @@ class Simulator {
 
   /// The delayed reading with the ideal plant and no network runs on a vectorised
   /// structure-of-arrays kernel (delayed_kernel.hpp) that is bit-identical to the
-  /// per-robot core::compute_law path. kAuto uses it from kFastPathMinRobots robots on
+  /// per-robot path (agent::ChainFollower, as every other user of the step). kAuto uses it from kFastPathMinRobots robots on
   /// (below, its per-step overhead makes it slower than the per-robot loop); kAlways and
   /// kNever force one path (tests compare the two; benchmarks measure both).
   enum class FastPath : std::uint8_t { kAuto, kAlways, kNever };
@@ -96,9 +96,9 @@ class Simulator {
   void set_fast_path(FastPath mode) { fast_path_ = mode; }
 
  private:
-  void step_delayed(std::int64_t k, core::MetricsAccumulator& metrics);
   void sync_poses();
-  void step_networked(std::int64_t k, SampleNetwork& net);
+  // The delayed reading, robot by robot through agent::ChainFollower (net: optional).
+  void step_followers(std::int64_t k, SampleNetwork* net);
   void step_exact(std::int64_t k, core::MetricsAccumulator& metrics);
   void integrate(std::int64_t k);
   bool fast_path_applies(const SampleNetwork* network) const;
@@ -119,7 +119,7 @@ class Simulator {
   std::vector<LawOutput> truth_;  // out_ with the true e, for the metrics (networked runs)
   std::vector<core::SwerveState> swerve_;
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
-  std::vector<agent::ChainFollower> followers_;  // networked: robot i at [i - 1]
+  std::vector<agent::ChainFollower> followers_;  // robot i at [i - 1]
   RunResult result_;
   FastPath fast_path_ = FastPath::kAuto;
   std::atomic<bool> stop_{false};
