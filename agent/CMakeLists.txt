@@ -1,6 +1,6 @@
 # cefc_agent: one robot's control logic as a DDS-free library (neighbour tracker, chain
 #   follower, lockstep driver, realtime loop, transport and sink interfaces, in-memory
-#   transport). Links cefc_core and cefc_netem only.
+#   transport). Links cefc_core, cefc_netem and cefc_runtime_stats only.
 # cefc_agent_dds: the daemon's side: the DDS transport, the file sink and run_agent;
 #   cefc-agent its thin main (CLI).
 # cefc_samples: agent/samples.hpp, the message set (header only; idl/ maps it to the wire).
@@ -11,7 +11,10 @@ target_link_libraries(cefc_samples INTERFACE cefc_core)
 add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp loop_shell.cpp lockstep_driver.cpp
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime Threads::Threads PRIVATE cefc_options)
+# Its real dependencies only (no spdlog, no JSON): cefc_runtime_stats is the bounded
+# latency histogram of the summary.
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime_stats
+                      Threads::Threads PRIVATE cefc_options)
 
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

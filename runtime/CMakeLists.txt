@@ -1,12 +1,19 @@
 # cefc_runtime: process plumbing every cefc program shares, without DDS: the exit-code
 # contract and time mode, the realtime time grid, SCHED_FIFO, latency percentiles, atomic
 # file writes, stop signals, the named logger and the child-process supervisor.
+# cefc_runtime_stats (below) is its dependency-free part.
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-add_library(cefc_runtime options.cpp time_grid.cpp scheduling.cpp percentiles.cpp latency_histogram.cpp
-            files.cpp stop_signal.cpp log.cpp supervisor.cpp progress.cpp format.cpp)
+# cefc_runtime_stats: percentiles and the bounded latency histograms, plain C++ with no
+# dependency (no logging, no JSON): what the DDS-free agent library links.
+add_library(cefc_runtime_stats percentiles.cpp latency_histogram.cpp)
+target_include_directories(cefc_runtime_stats PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cefc_runtime_stats PRIVATE cefc_options)
+
+add_library(cefc_runtime options.cpp time_grid.cpp scheduling.cpp files.cpp stop_signal.cpp
+            log.cpp supervisor.cpp progress.cpp format.cpp)
 target_include_directories(cefc_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 # nlohmann::json: json_blocks.hpp is header-only and part of the API.
-target_link_libraries(cefc_runtime PUBLIC spdlog::spdlog nlohmann_json::nlohmann_json
-                      PRIVATE cefc_options)
+target_link_libraries(cefc_runtime PUBLIC cefc_runtime_stats spdlog::spdlog
+                      nlohmann_json::nlohmann_json PRIVATE cefc_options)

@@ -6,4 +6,7 @@ foreach(t tracker follower host_follower lockstep realtime safety fallback)
   cefc_add_test(NAME cefc_agent_${t}_test SOURCES ${t}_test.cpp dependencies_check.cpp
                 LIBS cefc_agent cefc_sim LABELS unit)
   target_compile_definitions(cefc_agent_${t}_test PRIVATE CEFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Every linked library is loaded (as under -fsanitize, where gcc drops --as-needed), so
+  # the no-DDS check proves the link dependencies, not the linker's pruning.
+  target_link_options(cefc_agent_${t}_test PRIVATE -Wl,--no-as-needed)
 endforeach()
