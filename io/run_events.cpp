@@ -10,7 +10,7 @@ static_assert([] {
   for (std::size_t i = 0; i < kEventKinds.size(); ++i) {
     if (static_cast<std::size_t>(kEventKinds[i].kind) != i) return false;
   }
-  return kEventKinds.back().kind == EventKind::kDroppedOutOfOrderSamples;
+  return kEventKinds.back().kind == EventKind::kAgentRestarts;
 }(), "kEventKinds must list every EventKind once, in order");
 
 std::optional<EventKind> find_event(std::string_view name) {

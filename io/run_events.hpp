@@ -42,13 +42,18 @@ enum class EventKind : std::uint8_t {
   // plant.json safety.events (plant/command_guard.hpp)
   kClampedCommands, kNonfiniteCommands, kImplausibleCommands, kTicksRejected,
   kOutOfOrderCommands, kForeignCommands, kWatchdogStops,
+  kForeignPartitionCommands, kImplausibleCommandRate, kCommandWriterRestarts,
+  kForeignAgentAnnouncements, kForeignPlantAnnouncements, kScenarioMismatches,
   // agent_<i>.json events (agent/neighbour_tracker.hpp, the loops)
   kForeignWriterSamples, kForeignPartitionSamples, kImplausibleSamples, kNonfiniteSamples,
   kOutOfOrderSamples, kForeignRobotSamples, kWriterRestarts, kWriterLosses,
   kRejectedStopTicks, kNonfinitePoses, kPlantSilent, kPredictionMisses,
+  kForeignPoses, kImplausiblePoses,
   // agent_<i>.json top level and cefc sim (the follower's fallback counters)
   kHoldPeriods, kTailPeriods, kLawNonfinite, kPoseNonfinite, kForeignSamples,
   kDroppedNonfiniteSamples, kDroppedOutOfOrderSamples,
+  // cefc run's supervisor
+  kAgentRestarts,
 };
 
 struct EventKindInfo {
@@ -58,7 +63,7 @@ struct EventKindInfo {
 };
 
 /// The table, in EventKind order.
-inline constexpr std::array<EventKindInfo, 26> kEventKinds{{
+inline constexpr std::array<EventKindInfo, 35> kEventKinds{{
     {EventKind::kClampedCommands, "clamped_commands", EventClass::kFault},
     {EventKind::kNonfiniteCommands, "nonfinite_commands", EventClass::kFault},
     {EventKind::kImplausibleCommands, "implausible_commands", EventClass::kAttack},
@@ -66,6 +71,12 @@ inline constexpr std::array<EventKindInfo, 26> kEventKinds{{
     {EventKind::kOutOfOrderCommands, "out_of_order_commands", EventClass::kFault},
     {EventKind::kForeignCommands, "foreign_commands", EventClass::kAttack},
     {EventKind::kWatchdogStops, "watchdog_stops", EventClass::kFault},
+    {EventKind::kForeignPartitionCommands, "foreign_partition_commands", EventClass::kAttack},
+    {EventKind::kImplausibleCommandRate, "implausible_command_rate", EventClass::kAttack},
+    {EventKind::kCommandWriterRestarts, "command_writer_restarts", EventClass::kFault},
+    {EventKind::kForeignAgentAnnouncements, "foreign_agent_announcements", EventClass::kAttack},
+    {EventKind::kForeignPlantAnnouncements, "foreign_plant_announcements", EventClass::kAttack},
+    {EventKind::kScenarioMismatches, "scenario_mismatches", EventClass::kFault},
     {EventKind::kForeignWriterSamples, "foreign_writer_samples", EventClass::kAttack},
     {EventKind::kForeignPartitionSamples, "foreign_partition_samples", EventClass::kAttack},
     {EventKind::kImplausibleSamples, "implausible_samples", EventClass::kAttack},
@@ -78,6 +89,8 @@ inline constexpr std::array<EventKindInfo, 26> kEventKinds{{
     {EventKind::kNonfinitePoses, "nonfinite_poses", EventClass::kFault},
     {EventKind::kPlantSilent, "plant_silent", EventClass::kFault},
     {EventKind::kPredictionMisses, "prediction_misses", EventClass::kFault},
+    {EventKind::kForeignPoses, "foreign_poses", EventClass::kAttack},
+    {EventKind::kImplausiblePoses, "implausible_poses", EventClass::kAttack},
     {EventKind::kHoldPeriods, "hold_periods", EventClass::kFault},
     {EventKind::kTailPeriods, "tail_periods", EventClass::kFault},
     {EventKind::kLawNonfinite, "law_nonfinite", EventClass::kFault},
@@ -85,6 +98,7 @@ inline constexpr std::array<EventKindInfo, 26> kEventKinds{{
     {EventKind::kForeignSamples, "foreign_samples", EventClass::kAttack},
     {EventKind::kDroppedNonfiniteSamples, "dropped_nonfinite_samples", EventClass::kFault},
     {EventKind::kDroppedOutOfOrderSamples, "dropped_out_of_order_samples", EventClass::kFault},
+    {EventKind::kAgentRestarts, "agent_restarts", EventClass::kFault},
 }};
 
 /// The counter name of a kind (kEventKinds).

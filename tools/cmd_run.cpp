@@ -314,7 +314,7 @@ int run_distributed(const RunOptions& o) {
       }
     }
     if (!ch.earlier.empty()) {
-      events[ch.name]["agent_restarts"] = static_cast<std::int64_t>(ch.earlier.size());
+      events[ch.name][io::event_key(io::EventKind::kAgentRestarts)] = static_cast<std::int64_t>(ch.earlier.size());
       nlohmann::json earlier = nlohmann::json::array();
       for (const auto& x : ch.earlier) earlier.push_back(x.describe());
       p["earlier_incarnations"] = earlier;

@@ -179,10 +179,13 @@ TEST(Events, TheTableDecidesEveryKind) {
     EXPECT_EQ(e["totals"]["fault"].get<long>(), attack ? 0 : 3) << k.name;
     attacks += attack ? 1 : 0;
   }
-  // By hand: implausible_commands, ticks_rejected, foreign_commands, the four foreign_*
-  // and the implausible samples, rejected_stop_ticks = 9 attack kinds of 26.
-  EXPECT_EQ(attacks, 9);
-  EXPECT_EQ(kEventKinds.size(), 26u);
+  // By hand: the commands' implausible, foreign, foreign_partition and
+  // implausible_command_rate, ticks_rejected, the two foreign announcements, the four
+  // foreign_* and the implausible samples, rejected_stop_ticks, the foreign and
+  // implausible poses = 15 attack kinds of 35.
+  EXPECT_EQ(attacks, 15);
+  EXPECT_EQ(kEventKinds.size(), 35u);
+  EXPECT_EQ(event_class(EventKind::kAgentRestarts), EventClass::kFault);
   EXPECT_EQ(event_class(EventKind::kNonfiniteCommands), EventClass::kFault);
   EXPECT_EQ(event_class(EventKind::kForeignPartitionSamples), EventClass::kAttack);
   EXPECT_EQ(event_class(EventKind::kWriterLosses), EventClass::kFault);
