@@ -5,7 +5,8 @@
 #   cefc-agent its thin main (CLI).
 # cefc_samples: agent/samples.hpp, the message set (header only; idl/ maps it to the wire).
 add_library(cefc_samples INTERFACE)
-target_include_directories(cefc_samples INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(cefc_samples INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(cefc_samples INTERFACE cefc_core)
 
 add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp loop_shell.cpp lockstep_driver.cpp
