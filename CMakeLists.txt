@@ -70,7 +70,7 @@ endif()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
 # The project's folders, in dependency order.
-set(CEFC_SOURCE_FOLDERS core runtime io netem sim dds security idl agent plant tools)
+set(CEFC_SOURCE_FOLDERS core runtime io netem sim dds security idl agent agent_dds plant tools)
 
 # Folders are added when present, so each component owns its own CMakeLists.
 foreach(dir ${CEFC_SOURCE_FOLDERS})

@@ -1,8 +1,7 @@
 # cefc_agent: one robot's control logic as a DDS-free library (neighbour tracker, chain
 #   follower, lockstep driver, realtime loop, transport and sink interfaces, in-memory
 #   transport). Links cefc_core, cefc_netem and cefc_runtime_stats only.
-# cefc_agent_dds: the daemon's side: the DDS transport, the file sink and run_agent;
-#   cefc-agent its thin main (CLI).
+# The daemon over DDS (cefc_agent_dds, cefc-agent) is agent_dds/.
 # cefc_samples: agent/samples.hpp, the message set (header only; idl/ maps it to the wire).
 add_library(cefc_samples INTERFACE)
 target_include_directories(cefc_samples INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
@@ -16,14 +15,3 @@ target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
 # latency histogram of the summary.
 target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime_stats
                       Threads::Threads PRIVATE cefc_options)
-
-find_package(spdlog REQUIRED)
-find_package(CLI11 REQUIRED)
-add_library(cefc_agent_dds agent.cpp dds_transport.cpp file_sink.cpp)
-target_include_directories(cefc_agent_dds PUBLIC ${PROJECT_SOURCE_DIR})
-# cefc_idl PUBLIC: agent.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
-target_link_libraries(cefc_agent_dds PUBLIC cefc_agent cefc_core cefc_idl PRIVATE cefc_netem
-                      cefc_io cefc_runtime spdlog::spdlog cefc_options)
-
-add_executable(cefc-agent main.cpp)
-target_link_libraries(cefc-agent PRIVATE cefc_agent_dds cefc_io CLI11::CLI11 cefc_options)

@@ -1,6 +1,6 @@
 // Diagnostics of one robot's control loop, handed to a sink instead of written by the
 // loop: rows (the trajectory, robot_<i>.csv), events (log lines) and the summary at the
-// end of a run (agent_<i>.json). The daemon's FileSink (agent/file_sink.hpp) writes the
+// end of a run (agent_<i>.json). The daemon's FileSink (agent_dds/file_sink.hpp) writes the
 // files `cefc run` merges; MemorySink keeps everything for tests and embeddings.
 // Sinks never throw into the loop except FileSink on a write error (disk full), which
 // ends the daemon with an error.

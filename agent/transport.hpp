@@ -3,7 +3,7 @@
 //
 //   Transport: samples in (own poses, neighbour states, writer-lost events, the stop
 //     signal), samples out (command, own state), and a bounded wait until something
-//     arrives. Implementations: agent/dds_transport.hpp (Cyclone DDS, the daemon) and
+//     arrives. Implementations: agent_dds/dds_transport.hpp (Cyclone DDS, the daemon) and
 //     agent/in_memory_transport.hpp (tests, embedding). A transport does no control
 //     logic: which sample is usable is the NeighbourTracker's decision.
 //   Clock: the loop's time base in ns and an absolute sleep (MonotonicClock:

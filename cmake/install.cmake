@@ -35,7 +35,7 @@ foreach(d ${CEFC_SOURCE_FOLDERS})
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${PROJECT_BINARY_DIR}/include/cefc/${d} SYMBOLIC)
 endforeach()
 set(CEFC_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
-set(_cefc_header_dirs core netem runtime agent dds idl io)
+set(_cefc_header_dirs core netem runtime agent agent_dds dds idl io)
 
 # target -> exported name, per export set.
 set(_cefc_core_targets cefc_options:options cefc_core:core cefc_netem:netem

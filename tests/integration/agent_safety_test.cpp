@@ -2,7 +2,7 @@
 // (cefc_hostile_peer, the run's domain and dds.xml) forging robot 1's state or the stop
 // tick, and faults of the run's own processes (kill -9 of `cefc run`, kill -9 of the
 // plant in realtime and lockstep, kill -9 of an agent under --supervise restart). Each asserts what the robots did, what the agents' JSON counted ("events",
-// agent/agent.hpp) and that no process is left. Domains 44-49.
+// agent_dds/agent.hpp) and that no process is left. Domains 44-49.
 #include <signal.h>
 #include <sys/types.h>
 

@@ -1,6 +1,6 @@
 // Linked into every agent unit test: the process has no DDS library mapped (the tests
-// link the DDS-free cefc_agent only), and cefc_agent's sources include nothing of DDS,
-// logging, JSON or the daemon.
+// link the DDS-free cefc_agent only), and no source under agent/ includes anything of
+// DDS, logging, JSON or the daemon (agent_dds/).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -23,19 +23,19 @@ TEST(AgentLibraryDependencies, NoDdsLibraryInTheProcess) {
   EXPECT_GT(lines, 0);
 }
 
+// agent/ holds the DDS-free library only (the daemon is agent_dds/): every source there.
 TEST(AgentLibraryDependencies, LibrarySourcesIncludeNoMiddleware) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(CEFC_SOURCE_DIR) / "agent";
-  const std::vector<std::string> lib = {
-      "samples.hpp", "transport.hpp", "transport.cpp", "diagnostics.hpp",
-      "neighbour_tracker.hpp", "neighbour_tracker.cpp", "chain_follower.hpp",
-      "chain_follower.cpp", "loop_shell.hpp", "loop_shell.cpp", "lockstep_driver.hpp", "lockstep_driver.cpp",
-      "realtime_loop.hpp", "realtime_loop.cpp", "in_memory_transport.hpp",
-      "in_memory_transport.cpp"};
   const std::vector<std::string> forbidden = {"dds", "idl/", "runtime/", "spdlog", "nlohmann",
                                               "io/", "sim/", "yaml"};
-  for (const auto& f : lib) {
-    std::ifstream in(dir / f);
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".hpp" && ext != ".cpp") continue;
+    ++files;
+    const std::string f = entry.path().filename().string();
+    std::ifstream in(entry.path());
     ASSERT_TRUE(in.good()) << f;
     std::string line;
     for (int no = 1; std::getline(in, line); ++no) {
@@ -47,6 +47,7 @@ TEST(AgentLibraryDependencies, LibrarySourcesIncludeNoMiddleware) {
       }
     }
   }
+  EXPECT_GE(files, 16);  // the library's sources were found
 }
 
 }  // namespace

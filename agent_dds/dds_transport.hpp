@@ -30,7 +30,12 @@
 #include "dds/listener.hpp"
 #include "idl/adapter.hpp"
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
+
+using agent::CommandSample;
+using agent::Inbox;
+using agent::StateSample;
+using agent::Transport;
 
 class DdsTransport final : public Transport {
  public:
@@ -102,4 +107,4 @@ class DdsTransport final : public Transport {
   std::vector<std::unique_ptr<dds::DataListener>> listeners_;  // set_data_callback
 };
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds

@@ -1,4 +1,4 @@
-#include "agent/file_sink.hpp"
+#include "agent_dds/file_sink.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -8,7 +8,9 @@
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
+
+using namespace agent;  // the diagnostics types
 
 FileSink::FileSink(const std::filesystem::path& out_dir, int robot,
                    std::shared_ptr<spdlog::logger> log)
@@ -169,4 +171,4 @@ void FileSink::on_summary(const Summary& s) {
   runtime::write_file_atomic(out_ / ("agent_" + std::to_string(robot_) + ".json"), j.dump(2) + "\n");
 }
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds

@@ -1,4 +1,4 @@
-#include "agent/dds_transport.hpp"
+#include "agent_dds/dds_transport.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,9 @@
 
 #include "core/neighbours.hpp"
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
+
+using namespace agent;  // the samples, channels and the transport interface
 
 // The DDS lease is the realtime agents' liveness bound (core/neighbours.hpp).
 static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
@@ -254,4 +256,4 @@ std::int64_t DdsTransport::deadline_misses() const {
   return state_reader_.requested_deadline_missed().total_count;
 }
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds

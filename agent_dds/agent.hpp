@@ -1,8 +1,8 @@
 // cefc-agent's daemon entry: robot i's control loop as its own process on Cyclone DDS,
 // a thin layer over the DDS-free agent library (agent/neighbour_tracker.hpp,
 // chain_follower.hpp, lockstep_driver.hpp, realtime_loop.hpp: the control logic and its
-// contract) with agent/dds_transport.hpp (which topics and partitions, QoS) and
-// agent/file_sink.hpp (the files).
+// contract) with agent_dds/dds_transport.hpp (which topics and partitions, QoS) and
+// agent_dds/file_sink.hpp (the files).
 //
 // run_agent: creates the DDS entities (SCHED_FIFO first when realtime.priority > 0, so
 // Cyclone's threads inherit it), waits until DDS matched exactly the neighbours' state
@@ -43,7 +43,7 @@
 #include "dds/daemon_options.hpp"
 #include "runtime/options.hpp"
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
 
 // Exit codes (the `cefc run` contract) and the time mode, shared with cefc-plant.
 using runtime::kExitBadInput;
@@ -75,4 +75,4 @@ struct AgentOptions : dds::CommonOptions {
 /// std::runtime_error when DDS entities cannot be created.
 int run_agent(const core::Scenario& sc, const AgentOptions& opt);
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds

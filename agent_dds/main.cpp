@@ -10,14 +10,14 @@
 #include <stdexcept>
 #include <string>
 
-#include "agent/agent.hpp"
+#include "agent_dds/agent.hpp"
 #include "dds/daemon_cli.hpp"
 #include "runtime/options.hpp"
 #include "runtime/stop_signal.hpp"
 #include "io/scenario_io.hpp"
 
 int main(int argc, char** argv) {
-  using namespace cefc::agent;
+  using namespace cefc::agent_dds;
   CLI::App app{"cefc-agent: robot I's control loop over Cyclone DDS"};
   cefc::dds::CommonArgs common;
   int id = 0;

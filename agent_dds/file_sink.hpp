@@ -25,7 +25,12 @@ namespace spdlog {
 class logger;
 }
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
+
+using agent::DiagnosticsSink;
+using agent::Event;
+using agent::Row;
+using agent::Summary;
 
 class FileSink final : public DiagnosticsSink {
  public:
@@ -48,4 +53,4 @@ class FileSink final : public DiagnosticsSink {
   runtime::RateLimiter warn_limit_;  // one warning line a second
 };
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds

@@ -1,4 +1,4 @@
-#include "agent/agent.hpp"
+#include "agent_dds/agent.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "agent/dds_transport.hpp"
-#include "agent/file_sink.hpp"
+#include "agent_dds/dds_transport.hpp"
+#include "agent_dds/file_sink.hpp"
 #include "agent/lockstep_driver.hpp"
 #include "agent/realtime_loop.hpp"
 #include "idl/ready.hpp"
@@ -22,7 +22,10 @@
 #include "runtime/stop_signal.hpp"
 #include "runtime/time_grid.hpp"
 
-namespace cefc::agent {
+namespace cefc::agent_dds {
+
+using namespace agent;  // the loops, the samples, the transport interface
+
 namespace {
 
 static_assert(exit_code(RunEnd::kDone) == kExitOk && exit_code(RunEnd::kTimeout) == kExitCommandTimeout &&
@@ -159,4 +162,4 @@ void AgentOptions::validate(const core::Scenario& sc) const {
 }
 
 
-}  // namespace cefc::agent
+}  // namespace cefc::agent_dds
