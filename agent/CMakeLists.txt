@@ -12,6 +12,7 @@ add_library(cefc_agent neighbour_tracker.cpp chain_follower.cpp follower.cpp loo
             realtime_loop.cpp in_memory_transport.cpp transport.cpp)
 target_include_directories(cefc_agent PUBLIC ${PROJECT_SOURCE_DIR})
 # Its real dependencies only (no spdlog, no JSON): cefc_runtime_stats is the bounded
-# latency histogram of the summary.
-target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_netem cefc_runtime_stats
-                      Threads::Threads PRIVATE cefc_options)
+# latency histogram of the summary; the network emulator (cefc_netem) is used inside
+# neighbour_tracker.cpp only, not part of the interface.
+target_link_libraries(cefc_agent PUBLIC cefc_core cefc_samples cefc_runtime_stats Threads::Threads
+                      PRIVATE cefc_netem cefc_options)

@@ -13,7 +13,6 @@
 
 #include "core/laws.hpp"
 #include "core/types.hpp"
-#include "netem/link_model.hpp"
 #include "runtime/latency_histogram.hpp"
 
 namespace cefc::agent {
@@ -82,10 +81,20 @@ struct NeighbourReport {
   NeighbourCounters counters;
 };
 
+/// The sample-level network's counters of one link (netem::LinkCounters' own).
+struct LinkCounters {
+  std::uint64_t sent = 0;        ///< samples offered to the link
+  std::uint64_t delivered = 0;   ///< copies released (sent + duplicated - dropped)
+  std::uint64_t dropped = 0;     ///< copies lost (loss or queue limit)
+  std::uint64_t duplicated = 0;  ///< extra copies created
+  std::uint64_t reordered = 0;   ///< copies sent at once by the reorder rule
+  std::uint64_t delayed = 0;     ///< copies released after the step/time they were sent
+};
+
 /// The sample-level network's counters of one link into the robot.
 struct LinkReport {
   int from = -1, to = -1;
-  netem::LinkCounters counters;
+  LinkCounters counters;
   std::optional<std::size_t> queued_at_exit;  ///< realtime: copies not released at exit
 };
 

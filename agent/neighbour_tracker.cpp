@@ -5,7 +5,26 @@
 #include <stdexcept>
 #include <string>
 
+#include "netem/delivery_queue.hpp"
+#include "netem/link_receiver.hpp"
+#include "netem/network.hpp"
+
 namespace cefc::agent {
+
+struct NeighbourTracker::Net {
+  Net(const netem::NetworkConfig& config, int n) : network(config, n) {}
+  netem::Network network;
+};
+
+struct NeighbourTracker::SlotNet {
+  struct Queued {
+    StateSample s;
+    std::uint64_t epoch = 0;
+  };
+  std::unique_ptr<netem::LinkReceiver> rx;  // lockstep
+  netem::DeliveryQueue<Queued> queue;       // realtime
+};
+
 namespace {
 
 bool finite_state(const StateSample& s) {
@@ -67,11 +86,17 @@ NeighbourTracker::NeighbourTracker(const core::Scenario& sc, int self, TimeMode 
   }
   // Each directed link has its own stream seeded by (seed, from, to): owning only the
   // links into this robot draws exactly the simulator's decisions for them.
-  net_ = std::make_unique<netem::Network>(netem::network_config(sc), n);
-  if (mode_ != TimeMode::kLockstep) return;
-  pred_.rx = std::make_unique<netem::LinkReceiver>(*net_, pred_.id, self_, sc.dt);
-  if (foll_) foll_->rx = std::make_unique<netem::LinkReceiver>(*net_, foll_->id, self_, sc.dt);
+  net_ = std::make_unique<Net>(netem::network_config(sc), n);
+  for (Slot* nb : {&pred_, foll_.get()}) {
+    if (nb == nullptr) continue;
+    nb->net = std::make_unique<SlotNet>();
+    if (mode_ == TimeMode::kLockstep) {
+      nb->net->rx = std::make_unique<netem::LinkReceiver>(net_->network, nb->id, self_, sc.dt);
+    }
+  }
 }
+
+NeighbourTracker::~NeighbourTracker() = default;
 
 NeighbourTracker::Slot* NeighbourTracker::find(int robot_id) {
   if (robot_id == pred_.id) return &pred_;
@@ -134,8 +159,8 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
     if (at == nb->pending.end() || at->tick != s.tick) nb->pending.insert(at, s);
   } else if (net_) {
     // Through the model at the time the transport handed the sample over.
-    nb->queue.push(Queued{s, nb->epoch},
-                   net_->decide(nb->id, self_, net_now_s, netem::kStateSampleBytes));
+    nb->net->queue.push(SlotNet::Queued{s, nb->epoch},
+                        net_->network.decide(nb->id, self_, net_now_s, netem::kStateSampleBytes));
   } else {
     hold(*nb, s, now_period);
   }
@@ -193,7 +218,7 @@ void NeighbourTracker::take_lockstep(std::int64_t k) {
     if (at == nb.pending.end() || at->tick != k) return;  // caller broke has_tick(k)
     const core::HeldSample h{at->pose.position(), at->v, k, k, -1, at->relay};
     nb.pending.erase(nb.pending.begin(), at + 1);
-    nb.held = nb.rx ? nb.rx->on_step(k, h) : h;
+    nb.held = nb.net && nb.net->rx ? nb.net->rx->on_step(k, h) : h;
   };
   take(pred_);
   if (foll_) take(*foll_);
@@ -204,13 +229,13 @@ void NeighbourTracker::release(std::int64_t now_period, double net_now_s) {
     // Liveness (core/neighbours.hpp): the writer is alive in this period unless DDS
     // reported it lost or the sample-level network cuts the link (netem::is_cut, the
     // lockstep receiver's heartbeat model).
-    if (!nb.lost && !(net_ && netem::is_cut(net_->spec_at(nb.id, self_, net_now_s)))) {
+    if (!nb.lost && !(net_ && netem::is_cut(net_->network.spec_at(nb.id, self_, net_now_s)))) {
       nb.held.alive = now_period;
     }
-    if (!net_ || nb.queue.empty()) return;
+    if (!net_ || nb.net->queue.empty()) return;
     // A late, reordered or duplicate copy of an older tick never replaces a newer one
     // (the lockstep receiver's freshest rule); a copy of an older writer epoch is stale.
-    for (Queued& q : nb.queue.pop_ready(net_now_s)) {
+    for (SlotNet::Queued& q : nb.net->queue.pop_ready(net_now_s)) {
       const bool newer =
           q.epoch > nb.held_epoch || (q.epoch == nb.held_epoch && q.s.tick > nb.held.tick);
       if (!newer) continue;
@@ -259,8 +284,10 @@ void NeighbourTracker::report(Summary& s) const {
   const auto add = [&](const Slot& nb) {
     s.neighbours.push_back({nb.id, nb.c});
     if (!net_) return;
-    LinkReport l{nb.id, self_, net_->link(nb.id, self_).counters(), std::nullopt};
-    if (mode_ == TimeMode::kRealtime) l.queued_at_exit = nb.queue.size();
+    const netem::LinkCounters& c = net_->network.link(nb.id, self_).counters();
+    LinkReport l{nb.id, self_, LinkCounters{c.sent, c.delivered, c.dropped, c.duplicated, c.reordered, c.delayed},
+                 std::nullopt};
+    if (mode_ == TimeMode::kRealtime) l.queued_at_exit = nb.net->queue.size();
     s.links.push_back(l);
   };
   add(pred_);

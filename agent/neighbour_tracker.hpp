@@ -54,9 +54,6 @@
 #include "agent/samples.hpp"
 #include "core/neighbours.hpp"
 #include "core/scenario.hpp"
-#include "netem/delivery_queue.hpp"
-#include "netem/link_receiver.hpp"
-#include "netem/network.hpp"
 
 namespace cefc::agent {
 
@@ -90,6 +87,7 @@ class NeighbourTracker {
   /// (optional, must outlive the tracker) gets the lost/back/dropped events.
   NeighbourTracker(const core::Scenario& sc, int self, TimeMode mode,
                    DiagnosticsSink* sink = nullptr);
+  ~NeighbourTracker();
   NeighbourTracker(const NeighbourTracker&) = delete;
   NeighbourTracker& operator=(const NeighbourTracker&) = delete;
 
@@ -143,16 +141,15 @@ class NeighbourTracker {
   void report(Summary& s) const;
 
  private:
-  struct Queued {
-    StateSample s;
-    std::uint64_t epoch = 0;
-  };
+  // The sample-level network (netem, internal to neighbour_tracker.cpp): the links into
+  // this robot, and per neighbour its lockstep LinkReceiver or realtime DeliveryQueue.
+  struct Net;
+  struct SlotNet;
   struct Slot {
     int id = -1;
     std::vector<StateSample> pending;          // lockstep: by tick, ascending
     core::HeldSample held;                     // what the step uses
-    std::unique_ptr<netem::LinkReceiver> rx;   // lockstep with a network
-    netem::DeliveryQueue<Queued> queue;        // realtime with a network
+    std::unique_ptr<SlotNet> net;              // with a network
     std::uint64_t epoch = 0;                   // writer generation of new samples
     std::uint64_t held_epoch = 0;              // writer generation of `held`
     std::int64_t last_tick = -1;               // newest accepted tick of this writer
@@ -176,7 +173,7 @@ class NeighbourTracker {
   core::FallbackPolicy fallback_;
   StateBounds bounds_;
   DiagnosticsSink* sink_;
-  std::unique_ptr<netem::Network> net_;  // nullptr: perfect delivery
+  std::unique_ptr<Net> net_;  // nullptr: perfect delivery
   Slot pred_;
   std::unique_ptr<Slot> foll_;
   std::int64_t foreign_ = 0;
