@@ -4,22 +4,22 @@
 
 #include "idl/wire.hpp"
 
-namespace cefc::dds {
+namespace cefc {
 
-TypeDescriptor TopicTraits<agent::StateSample>::descriptor() {
+dds::TypeDescriptor dds::TopicTraits<agent::StateSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_RobotState_desc);
 }
-TypeDescriptor TopicTraits<agent::PoseSample>::descriptor() {
+dds::TypeDescriptor dds::TopicTraits<agent::PoseSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_PoseMeasurement_desc);
 }
-TypeDescriptor TopicTraits<agent::CommandSample>::descriptor() {
+dds::TypeDescriptor dds::TopicTraits<agent::CommandSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_VelocityCommand_desc);
 }
-TypeDescriptor TopicTraits<agent::TickSample>::descriptor() {
+dds::TypeDescriptor dds::TopicTraits<agent::TickSample>::descriptor() {
   return TypeDescriptor(&cefc_msgs_LockstepTick_desc);
 }
 
-}  // namespace cefc::dds
+}  // namespace cefc
 
 namespace cefc::idl {
 

@@ -24,29 +24,29 @@
 #include "dds/dds.hpp"
 
 // Topic names and descriptors of the samples (the same topics as the wire types).
-// Specialisations of dds's template, so declared in its namespace.
-namespace cefc::dds {
+// (Specialisations of dds's template, named from the enclosing namespace.)
+namespace cefc {
 template <>
-struct TopicTraits<agent::StateSample> {
+struct dds::TopicTraits<agent::StateSample> {
   static constexpr const char* kTopicName = "cefc_RobotState";
-  static TypeDescriptor descriptor();
+  static dds::TypeDescriptor descriptor();
 };
 template <>
-struct TopicTraits<agent::PoseSample> {
+struct dds::TopicTraits<agent::PoseSample> {
   static constexpr const char* kTopicName = "cefc_PoseMeasurement";
-  static TypeDescriptor descriptor();
+  static dds::TypeDescriptor descriptor();
 };
 template <>
-struct TopicTraits<agent::CommandSample> {
+struct dds::TopicTraits<agent::CommandSample> {
   static constexpr const char* kTopicName = "cefc_VelocityCommand";
-  static TypeDescriptor descriptor();
+  static dds::TypeDescriptor descriptor();
 };
 template <>
-struct TopicTraits<agent::TickSample> {
+struct dds::TopicTraits<agent::TickSample> {
   static constexpr const char* kTopicName = "cefc_Tick";
-  static TypeDescriptor descriptor();
+  static dds::TypeDescriptor descriptor();
 };
-}  // namespace cefc::dds
+}  // namespace cefc
 
 namespace cefc::idl {
 

@@ -6,13 +6,13 @@
 
 #include "cefc.h"  // generated
 
-namespace cefc::dds {
+namespace cefc {
 template <>
-struct TopicTraits<cefc_msgs_Ready> {
+struct dds::TopicTraits<cefc_msgs_Ready> {
   static constexpr const char* kTopicName = idl::kReadyTopicName;
-  static TypeDescriptor descriptor() { return TypeDescriptor(&cefc_msgs_Ready_desc); }
+  static dds::TypeDescriptor descriptor() { return dds::TypeDescriptor(&cefc_msgs_Ready_desc); }
 };
-}  // namespace cefc::dds
+}  // namespace cefc
 
 namespace cefc::idl {
 

@@ -47,18 +47,13 @@ agent::TickSample from_msg(const TickMsg& m) noexcept;
 }  // namespace cefc::idl
 
 // The wire types' topics: the samples' names and descriptors.
-namespace cefc::dds {
-template <class S>
-struct WireTopicTraits {
-  static constexpr const char* kTopicName = TopicTraits<S>::kTopicName;
-  static TypeDescriptor descriptor() { return TopicTraits<S>::descriptor(); }
-};
+namespace cefc {
 template <>
-struct TopicTraits<idl::RobotStateMsg> : WireTopicTraits<agent::StateSample> {};
+struct dds::TopicTraits<idl::RobotStateMsg> : dds::TopicTraits<agent::StateSample> {};
 template <>
-struct TopicTraits<idl::PoseMsg> : WireTopicTraits<agent::PoseSample> {};
+struct dds::TopicTraits<idl::PoseMsg> : dds::TopicTraits<agent::PoseSample> {};
 template <>
-struct TopicTraits<idl::CommandMsg> : WireTopicTraits<agent::CommandSample> {};
+struct dds::TopicTraits<idl::CommandMsg> : dds::TopicTraits<agent::CommandSample> {};
 template <>
-struct TopicTraits<idl::TickMsg> : WireTopicTraits<agent::TickSample> {};
-}  // namespace cefc::dds
+struct dds::TopicTraits<idl::TickMsg> : dds::TopicTraits<agent::TickSample> {};
+}  // namespace cefc
