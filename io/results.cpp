@@ -73,7 +73,59 @@ FigureResult run_python(const std::vector<std::string>& args, const fs::path& lo
   return r;
 }
 
+std::string gt(double value, double threshold) { return value > threshold ? " > " : " >= "; }
+
 }  // namespace
+
+std::vector<ConvergenceFailure> why_not_converged(const core::Scenario& sc, const std::optional<core::Metrics>& metrics,
+                                                  const RunInfo& info) {
+  std::vector<ConvergenceFailure> f;
+  const double thr = sc.threshold;
+  if (!metrics) {
+    f.push_back({"metrics", 0, 0.0, 0.0,
+                 "no metrics: no step with every robot was recorded (record.every = 0, or the run ended first)"});
+  } else if (!metrics->finite || info.nonfinite_steps > 0) {
+    f.push_back({"finite", 0, static_cast<double>(info.nonfinite_steps), 0.0,
+                 info.nonfinite_steps > 0 ? "not finite: " + std::to_string(info.nonfinite_steps) +
+                                                " law call(s) rejected non-finite input"
+                                          : std::string("not finite: a non-finite error or V in the rows")});
+  } else {
+    const core::Metrics& m = *metrics;
+    for (size_t i = 2; !m.formation_time_s && i < m.final_error.size(); ++i) {
+      const double e = m.final_error[i];
+      if (e < thr) continue;
+      const std::string r = std::to_string(i);
+      f.push_back({"formation", static_cast<int>(i), e, thr,
+                   "robot " + r + " final |e_" + r + "| " + num(e, 3) + " m" + gt(e, thr) + "threshold " + num(thr) +
+                       " m (the formation never completed)"});
+    }
+    if (m.final_error.size() > 1 && !(m.final_error[1] < thr)) {
+      const double e = m.final_error[1];
+      f.push_back({"leader", 1, e, thr, "leader final |e_1| " + num(e, 3) + " m" + gt(e, thr) + "threshold " +
+                                            num(thr) + " m"});
+    }
+  }
+  if (const std::int64_t a = attack_events(info.events); a > 0) {
+    f.push_back({"attack", 0, static_cast<double>(a), 0.0,
+                 std::to_string(a) + " safety event(s) of attack kinds (summary.json events)"});
+  }
+  return f;
+}
+
+std::string result_sentence(const core::Scenario& sc, const std::optional<core::Metrics>& metrics,
+                            const RunInfo& info) {
+  if (!metrics) return "";
+  const core::Metrics& m = *metrics;
+  std::string p = m.formation_time_s ? "Formation completed at t = " + num(*m.formation_time_s) +
+                                           " s (every follower within " + num(sc.threshold) + " m from then on); "
+                                     : "Formation never completed (threshold " + num(sc.threshold) + " m); ";
+  p += "leader IAE " + num(m.leader_iae) + " m s, leader RMS error " + num(m.leader_rms) + " m; converged: ";
+  const auto why = why_not_converged(sc, metrics, info);
+  if (why.empty()) return p + "yes.";
+  p += "no (";
+  for (size_t i = 0; i < why.size(); ++i) p += (i > 0 ? "; " : "") + why[i].text;
+  return p + ").";
+}
 
 json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& metrics,
                   const RunInfo& info) {
@@ -131,6 +183,12 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
       j["finite"] = false;
     }
   }
+  json why = json::array();
+  for (const ConvergenceFailure& f : why_not_converged(sc, metrics, info)) {
+    why.push_back({{"criterion", f.criterion}, {"robot", f.robot}, {"value", f.value}, {"threshold", f.threshold},
+                   {"text", f.text}});
+  }
+  j["why_not_converged"] = why;
   j["nonfinite_steps"] = info.nonfinite_steps;
   j["events"] = json(info.events);
   j["network"] = json(info.network);
@@ -194,8 +252,16 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
       << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
     r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
       << ", " << num(m.V_max_increase) << " m^2 |\n";
-    r << "| converged | " << (m.converged && attack_events(info.events) == 0 ? "yes" : "no") << (m.finite ? "" : " (non-finite values)")
-      << " |\n";
+    const auto why = why_not_converged(sc, metrics, info);
+    r << "| converged | " << (why.empty() ? "yes" : "no");
+    for (size_t i = 0; i < why.size(); ++i) {
+      r << (i == 0 ? ": " : "; ");
+      for (const char ch : why[i].text) {  // a table cell: its |e_i| bars escaped
+        if (ch == '|') r << '\\';
+        r << ch;
+      }
+    }
+    r << " |\n";
     const core::FormationBounds b = core::formation_bounds(sc);
     const bool conv = m.converged && m.finite;
     const auto ratio = [&](const std::optional<double>& bound) {
@@ -252,24 +318,26 @@ FigureResult make_figures(const fs::path& dir, const std::string& python, const 
   return run_python({python, script, dir.string()}, dir / "figures" / "plot.log");
 }
 
-std::string write_results(const fs::path& dir, const core::Scenario& scenario,
-                          const std::optional<core::Metrics>& metrics, const RunInfo& info,
-                          const std::optional<Plotter>& figures) {
+ResultsWritten write_results(const fs::path& dir, const core::Scenario& scenario,
+                             const std::optional<core::Metrics>& metrics, const RunInfo& info,
+                             const std::optional<Plotter>& figures) {
   write_summary_json(dir, scenario, metrics, info);
-  std::string note = "no figures";
+  ResultsWritten w{"no figures", false};
   if (figures && scenario.record_every == 0) {
     // No trajectory rows: nothing to plot, so Python is not started.
-    note = "no figures: record.every = 0 writes no trajectory";
+    w.figures = "no figures: record.every = 0 writes no trajectory";
   } else if (figures) {
     const FigureResult fr = make_figures(dir, figures->python, figures->script);
     if (fr.ok) {
-      note = "figures/";
+      w.figures = "figures/";
     } else {
+      w.figures = "no figures (they failed: figures/plot.log)";
+      w.figures_failed = true;
       std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
     }
   }
   write_report_md(dir, scenario, metrics, info);
-  return note;
+  return w;
 }
 
 FigureResult make_compare_figures(const fs::path& out,

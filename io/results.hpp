@@ -12,7 +12,8 @@
 //   control_period_s = dt in cefc sim and lockstep, 1/realtime.control_hz in realtime),
 //   control_period_s, simulated_time_s (steps * control_period_s),
 //   formation_time_s (null if never), converged (formation completed, finite, and no
-//   event of an attack kind), finite,
+//   event of an attack kind), finite, why_not_converged (why_not_converged() below:
+//   [] when converged, else each criterion that failed and by how much),
 //   leader_iae [m s], leader_rms [m], leader_max_error [m], max_error [m] (1..n),
 //   final_error [m] (1..n), string_ratio (max|e_{i+1}|/max|e_i|, i = 1..n-1),
 //   string_amplification (null for n = 1), V_initial, V_final, V_max_increase [m^2],
@@ -54,6 +55,31 @@ struct RunInfo {
   nlohmann::json extra = nlohmann::json::object();  ///< free-form (distributed details, ...)
 };
 
+/// One convergence criterion a run failed. criterion: "metrics" (none: no period with
+/// every robot recorded), "finite" (a non-finite value or law input), "formation"
+/// (follower `robot` >= 2 not within the threshold at the end: the formation never
+/// completed), "leader" (robot 1's final |e_1| not below the threshold), "attack"
+/// (events of attack kinds; value = their count). value / threshold: [m] for
+/// formation and leader, else counts (threshold 0).
+struct ConvergenceFailure {
+  std::string criterion;
+  int robot = 0;
+  double value = 0.0;
+  double threshold = 0.0;
+  std::string text;  ///< e.g. "leader final |e_1| 0.165 m > threshold 0.05 m"
+};
+
+/// Every criterion of summary.json's `converged` that the run failed (empty: converged).
+std::vector<ConvergenceFailure> why_not_converged(const core::Scenario& scenario,
+                                                  const std::optional<core::Metrics>& metrics, const RunInfo& info);
+
+/// The run's result in one sentence for the final printed line: "Formation completed at
+/// t = 14.4 s (every follower within 0.05 m from then on); leader IAE 49.9 m s, leader
+/// RMS error 1.56 m; converged: yes." or "...; converged: no (leader final |e_1| ...)."
+/// Empty without metrics.
+std::string result_sentence(const core::Scenario& scenario, const std::optional<core::Metrics>& metrics,
+                            const RunInfo& info);
+
 /// The summary.json document (keys in the order above).
 nlohmann::ordered_json summary_json(const core::Scenario& scenario,
                             const std::optional<core::Metrics>& metrics, const RunInfo& info);
@@ -91,13 +117,20 @@ struct Plotter {
 FigureResult make_figures(const std::filesystem::path& dir, const std::string& python,
                           const std::string& script);
 
+/// What write_results made of the figures.
+struct ResultsWritten {
+  std::string figures;          ///< "figures/" or a short "no figures..." note
+  bool figures_failed = false;  ///< asked for and not made (a warning went to stderr)
+};
+
 /// The whole results directory of a run after its trajectory: summary.json, then the
 /// figures (with `figures`' script, when given, and record.every > 0: without trajectory
-/// rows Python is not started; a failure is a warning on stderr, the run stays valid),
-/// then report.md linking what exists. Returns "figures/" or a short "no figures..." note.
-std::string write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
-                          const std::optional<core::Metrics>& metrics, const RunInfo& info,
-                          const std::optional<Plotter>& figures);
+/// rows Python is not started; a failure is a warning on stderr "cefc: warning: figures
+/// not made: ..." and figures_failed, the files stay valid), then report.md linking what
+/// exists. The callers' exit is non-zero when figures_failed (docs/results.md).
+ResultsWritten write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
+                             const std::optional<core::Metrics>& metrics, const RunInfo& info,
+                             const std::optional<Plotter>& figures);
 
 /// Overlays several runs: `python plot_compare.py OUT LABEL=RUN_DIR ...`, the
 /// same figure kinds with one line per run (for the paper's Figs. 5-8). `runs` are

@@ -6,10 +6,21 @@ find_package(yaml-cpp REQUIRED)
 add_library(cefc_study study.cpp study_spec.cpp study_csv.cpp)
 target_link_libraries(cefc_study PUBLIC cefc_io cefc_sim cefc_runtime PRIVATE yaml-cpp cefc_options)
 
-add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_wait_ready.cpp
-  cmd_reproduce.cpp reproduce.cpp delay_table.cpp loss_table.cpp scripts.cpp run/launcher.cpp run/packet_net.cpp run/merge.cpp run/run_options.cpp run/process_counters.cpp
-  cmd_keys.cpp secure_run.cpp)
-target_link_libraries(cefc PRIVATE cefc_study cefc_io cefc_sim cefc_idl cefc_security cefc_runtime CLI11::CLI11 cefc_options)
+# The run pipeline's collect and report stages (tools/run/: records, merge, collect,
+# report), a library so their tests need not start a process or link the front end.
+add_library(cefc_run_collect run/records.cpp run/merge.cpp run/process_counters.cpp run/collect.cpp
+  run/launch_record.cpp run/report.cpp)
+target_link_libraries(cefc_run_collect PUBLIC cefc_io cefc_core cefc_runtime PRIVATE cefc_options)
+# Its plan and launch stages (plan, launch, launcher, packet router, options).
+add_library(cefc_run_launch run/plan.cpp run/launch.cpp run/launcher.cpp run/packet_net.cpp run/run_options.cpp
+  secure_run.cpp)
+target_link_libraries(cefc_run_launch PUBLIC cefc_run_collect cefc_io cefc_idl cefc_security cefc_runtime
+  CLI11::CLI11 PRIVATE cefc_options)
+
+add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_collect.cpp cmd_wait_ready.cpp
+  cmd_reproduce.cpp reproduce.cpp delay_table.cpp loss_table.cpp scripts.cpp cmd_keys.cpp)
+target_link_libraries(cefc PRIVATE cefc_run_launch cefc_run_collect cefc_study cefc_io cefc_sim cefc_idl
+  cefc_security cefc_runtime CLI11::CLI11 cefc_options)
 # The plotting scripts' fallback location (tools/scripts.hpp): this source tree. An
 # installed cefc finds them in ../share/cefc/scripts beside its bin/ (cmake/install.cmake).
 set_source_files_properties(scripts.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -9,23 +9,18 @@
 //   DIR/agent_<i>.json, DIR/plant.json   per-process counters
 //   DIR/trajectory.csv, summary.json, figures/, report.md   merged, as `cefc sim`
 //
-// Stages (tools/run/): launcher.hpp starts the plant + n agents and `cefc wait-ready`
-// (readiness over DDS, no ready files), runs until the plant ends (progress of simulated
-// time on stderr), stops everyone (SIGTERM, SIGKILL after 3 s); merge.hpp merges the
-// processes' own rows and writes. Ctrl-C at any stage stops every child and still writes
-// what was recorded. --mode is parsed once (runtime::Mode); `reading: exact` is rejected
-// before any process starts (the agents run the delayed reading only: exit 2).
+//   DIR/launch.json      the launcher's record (tools/run/launch.hpp)
 //
-// Metrics are on TRUE errors whenever a network is configured (a network section, or
-// --net packet): e_i recomputed from the merged rows' positions (core::with_true_error), as
-// `cefc sim` does, so lockstep `cefc run` and `cefc sim` give identical metrics.
-// Safety events (io/run_events.hpp): every process's counters (plant.json "safety"
-// "events"; agent_<i>.json hold_periods, tail_periods, law_nonfinite, pose_nonfinite,
-// foreign_samples, the neighbours' dropped_* and any "events" object, every numeric key)
-// go to summary.json "events" per process and in totals; a run with an event of an
-// attack kind is not converged and exits kExitAttack (tools/commands.hpp).
-// `steps`: control steps completed (lockstep: the plant's steps of dt; realtime: its
-// control ticks, period 1/realtime.control_hz). The run is written into a temporary
+// Stages (tools/run/, plain data between them): plan.hpp (the processes, their configs,
+// domain, enclaves, namespaces) -> launch.hpp (starts the plant + n agents and `cefc
+// wait-ready`: readiness over DDS, no ready files; runs until the plant ends, progress of
+// simulated time on stderr; stops everyone: SIGTERM, SIGKILL after 3 s) -> collect.hpp
+// (the records -> one run, exactly what `cefc collect DIR` does) -> report.hpp (the
+// results files, the final line, the exit code). Ctrl-C at any stage stops every child
+// and still writes what was recorded. --mode is parsed once (runtime::Mode); `reading:
+// exact` is rejected before any process starts (the agents run the delayed reading
+// only: exit 2). Metrics, `steps`, events: tools/run/collect.hpp; lockstep `cefc run`
+// and `cefc sim` give identical trajectories and metrics. The run is written into a temporary
 // directory beside DIR and renamed into DIR at the end (io/results_dir.hpp): DIR holds
 // the previous run or this one, never a mix; a trajectory estimated above
 // io::kMaxTrajectoryBytes is refused before any process starts unless --force.
@@ -60,380 +55,89 @@
 // datagrams as any others). Packet mode's summary.json network: the specs, "level":
 // "packet", the router's per-link counters (every pair that exchanged packets) and its
 // raw file.
-#include <unistd.h>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
-#include <vector>
 
-#include "dds/config.hpp"
-#include "io/network_summary.hpp"
-#include "tools/secure_run.hpp"
-#include "io/results.hpp"
 #include "io/results_dir.hpp"
-#include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/options.hpp"
 #include "runtime/stop_signal.hpp"
 #include "tools/commands.hpp"
-#include "tools/run/launcher.hpp"
-#include "tools/run/merge.hpp"
-#include "tools/run/process_counters.hpp"
-#include "tools/run/run_options.hpp"
+#include "tools/run/collect.hpp"
+#include "tools/run/launch.hpp"
 #include "tools/run/packet_net.hpp"
+#include "tools/run/plan.hpp"
+#include "tools/run/report.hpp"
+#include "tools/run/run_options.hpp"
 #include "tools/scripts.hpp"
+#include "tools/secure_run.hpp"
 
 namespace cefc::tools {
 namespace {
 
 namespace fs = std::filesystem;
-using run::fmt;
-using run::seconds_since;
 using run::RunOptions;
-using run::check_options;
-using run::process_json;
-using run::process_events;
 
-// Counts the rows of a growing CSV incrementally (newlines after the header).
-class RowCounter {
- public:
-  explicit RowCounter(fs::path file) : file_(std::move(file)) {}
-  std::int64_t rows() {
-    std::FILE* f = std::fopen(file_.c_str(), "rb");
-    if (f == nullptr) return 0;
-    if (std::fseek(f, offset_, SEEK_SET) == 0) {
-      char buf[65536];
-      size_t got = 0;
-      while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) {
-        lines_ += std::count(buf, buf + got, '\n');
-        offset_ += static_cast<long>(got);
-      }
-    }
-    std::fclose(f);
-    return lines_ > 0 ? lines_ - 1 : 0;
+// The plan's inputs from the machine: the executables, a free domain, the router's
+// layout (--net packet: `cefc-netem layout`, logs in DIR/logs).
+run::PlanInputs plan_inputs(const RunOptions& o, const core::Scenario& sc, const fs::path& out, run::PacketNet& pnet) {
+  run::PlanInputs in;
+  in.out = out;
+  std::error_code ec;
+  fs::create_directories(out / "logs", ec);
+  if (ec) throw std::runtime_error("cannot create " + (out / "logs").string() + ": " + ec.message());
+  in.agent_exe = run::find_executable("cefc-agent", "agent", "CEFC_AGENT");
+  in.plant_exe = run::find_executable("cefc-plant", "plant", "CEFC_PLANT");
+  in.self_exe = fs::read_symlink("/proc/self/exe", ec);
+  in.domain = run::pick_domain(o.domain_opt != nullptr && o.domain_opt->count() > 0 ? o.domain : -1);
+  if (o.net == "packet") {
+    in.ip_exe = run::find_ip();
+    in.layout = pnet.prepare(sc.n() + 1, out);
   }
+  return in;
+}
 
- private:
-  fs::path file_;
-  long offset_ = 0;
-  std::int64_t lines_ = 0;
-};
-
-// Per robot 0..n (robot 0: the plant): how its process is started. The one place a
-// launcher option adds per-process configuration (--net packet: a namespace prefix and
-// an own Cyclone XML; a security option would add its own XML here the same way).
-struct ChildLayout {
-  std::vector<fs::path> dds_config;
-  std::vector<std::vector<std::string>> prefix;
-};
-
-
-// Checks everything that needs no process, so bad input exits 2 before anything starts.
-
+run::LaunchSettings launch_settings(const RunOptions& o, const core::Scenario& sc, const run::RunPlan& plan,
+                                    const std::optional<SecureRun>& secure, run::Clock::time_point t0) {
+  run::LaunchSettings s;
+  s.start_timeout_s = o.start_timeout_s;
+  s.timeout_s = o.timeout_s;
+  s.stop_grace_s = o.stop_grace_s;
+  s.progress = !o.quiet && (sc.record_every > 0 || plan.mode == runtime::Mode::kRealtime);
+  s.supervision = run::supervision_from_string(o.supervise);
+  s.max_restarts = o.max_restarts;
+  if (secure) s.secure_text = secure->temporary() ? "temporary keystore" : secure->keystore().string();
+  s.t0 = t0;
+  return s;
+}
 
 int run_distributed(const RunOptions& o) {
   const auto t0 = run::Clock::now();
   const runtime::Mode mode = runtime::mode_from_string(o.mode_name);
-  const bool realtime = mode == runtime::Mode::kRealtime;
-  const bool packet = o.net == "packet";
   const core::Scenario sc = io::load_scenario(o.scenario, o.sets);
   sc.validate();
-  check_options(o, sc, mode, packet);
-  const int n = sc.n();
+  run::check_options(o, sc, mode, o.net == "packet");
 
   io::ResultsDir results(o.out);  // an empty directory; a previous run is kept aside
   const fs::path out = results.path();
-  const fs::path logs = out / "logs";
-  std::error_code ec;
-  fs::create_directories(logs, ec);
-  if (ec) throw std::runtime_error("cannot create " + logs.string() + ": " + ec.message());
-
-  const fs::path agent_exe = run::find_executable("cefc-agent", "agent", "CEFC_AGENT");
-  const fs::path plant_exe = run::find_executable("cefc-plant", "plant", "CEFC_PLANT");
-  const fs::path self_exe = fs::read_symlink("/proc/self/exe", ec);
-
-  // One scenario file for every child: the loaded one, overrides applied (exact round
-  // trip, io/scenario_io.hpp). In packet mode without its network section: the packets
-  // carry the impairment, so the agents' sample-level model is off.
-  core::Scenario child_sc = sc;
-  if (packet) child_sc.network = core::NetworkSection{};
-  const fs::path scenario_file = out / "scenario.yaml";
-  {
-    std::ofstream f(scenario_file);
-    f << io::scenario_to_yaml(child_sc);
-    if (!f) throw std::runtime_error("cannot write " + scenario_file.string());
-  }
-  const int domain = run::pick_domain(o.domain_opt != nullptr && o.domain_opt->count() > 0 ? o.domain : -1);
-  dds::ConfigOptions cfg;
-  cfg.domain_id = domain;
-  cfg.participants = std::min(n + 2, dds::kMaxParticipantIndex);  // plant + n agents + cefc wait-ready
-  const fs::path dds_xml = out / "dds.xml";
-  dds::write_config_file(dds_xml.string(), cfg);
-
   runtime::install_stop_handlers();
-  // Destroyed in reverse order: the children first (launcher), then the router
-  // (net_sup), then `cefc-netem down` (pnet), whatever way this function is left.
+  // Destroyed last: `cefc-netem down` after the launch stopped children and router.
   run::PacketNet pnet;
-  runtime::ProcessSupervisor net_sup;
-  ChildLayout layout{std::vector<fs::path>(static_cast<size_t>(n) + 1, dds_xml),
-                     std::vector<std::vector<std::string>>(static_cast<size_t>(n) + 1)};
-  // --secure: every process its own identity and permissions (tools/secure_run.hpp);
-  // `cefc wait-ready` reads as the supervisor. --net packet: each process its
-  // namespace's address and peers (plain DIR/dds/r<r>.xml, or secure, same options).
   std::optional<SecureRun> secure;
-  if (o.secure) secure.emplace(o.keystore, n);
-  if (packet) {
-    pnet.start(sc, out, net_sup);
-    const fs::path ip = run::find_ip();
-    for (int r = 0; r <= n; ++r) {
-      layout.prefix[static_cast<size_t>(r)] = {ip.string(), "netns", "exec", pnet.netns[static_cast<size_t>(r)]};
-    }
-  }
-  auto config_of = [&](int r) { return packet ? pnet.child_config(cfg, r) : cfg; };
-  for (int r = 0; r <= n; ++r) {
-    fs::path& xml = layout.dds_config[static_cast<size_t>(r)];
-    if (secure) {
-      xml = secure->write_config(config_of(r), SecureRun::enclave_of_robot(r), out / "dds");
-    } else if (packet) {
-      fs::create_directories(out / "dds", ec);
-      std::string file = "r";  // (not "r" + to_string: GCC 12 -Wrestrict false positive)
-      file += std::to_string(r);
-      xml = out / "dds" / (file + ".xml");
-      dds::write_config_file(xml.string(), config_of(r));
-    }
-  }
-  const fs::path waiter_xml = secure ? secure->write_config(config_of(0), "supervisor", out / "dds")
-                                     : layout.dds_config[0];
-  auto child_argv = [&](int robot, const fs::path& exe) {
-    std::vector<std::string> argv = layout.prefix[static_cast<size_t>(robot)];
-    argv.insert(argv.end(), {exe.string(), "--scenario", scenario_file.string(), "--out", out.string(), "--mode",
-                             runtime::to_string(mode), "--domain", std::to_string(domain), "--dds-config",
-                             layout.dds_config[static_cast<size_t>(robot)].string()});
-    return argv;
-  };
+  if (o.secure) secure.emplace(o.keystore, sc.n());
+  const run::RunPlan plan = run::plan_run(o, sc, plan_inputs(o, sc, out, pnet));
+  run::write_plan_files(plan, secure ? &*secure : nullptr);
+  run::launch_run(plan, sc, launch_settings(o, sc, plan, secure, t0), pnet, results.final_path());
 
-  run::LaunchOptions lo;
-  lo.start_timeout_s = o.start_timeout_s;
-  lo.timeout_s = o.timeout_s;
-  lo.stop_grace_s = o.stop_grace_s;
-  lo.progress = !o.quiet && (sc.record_every > 0 || realtime);
-  lo.total_s = static_cast<double>(sc.steps()) * sc.dt;
-  lo.t0 = t0;
-  lo.supervision = run::supervision_from_string(o.supervise);
-  lo.max_restarts = o.max_restarts;
-  // A restarted agent starts its files afresh: the dead incarnation's rows and counters
-  // move to robot_<i>.run<k>.csv / agent_<i>.run<k>.json (merged with the rest).
-  lo.before_restart = [&out](const runtime::Child& ch, int k) {
-    const std::string robot = ch.name.substr(ch.name.find('_') + 1);
-    for (const std::string& from : {"robot_" + robot + ".csv", ch.name + ".json"}) {
-      const std::string to = run::incarnation_file(from, k);
-      std::error_code e;
-      if (fs::exists(out / from, e)) fs::rename(out / from, out / to, e);
-    }
-  };
-  run::Launcher launcher(lo);
-  {
-    std::vector<std::string> argv = child_argv(0, plant_exe);
-    argv.insert(argv.end(), {"--robots", "all", "--start-timeout-ms",
-                             std::to_string(static_cast<long>(o.start_timeout_s * 1000.0) + 5000)});
-    launcher.spawn("plant", argv, logs / "plant.log");
-  }
-  for (int i = 1; i <= n; ++i) {
-    std::vector<std::string> argv = child_argv(i, agent_exe);
-    argv.insert(argv.end(), {"--id", std::to_string(i)});
-    launcher.spawn("agent_" + std::to_string(i), argv, logs / ("agent_" + std::to_string(i) + ".log"),
-                   /*restartable=*/true);
-  }
-  {  // readiness over DDS: `cefc wait-ready` where the plant is (robot 0's namespace)
-    std::vector<std::string> argv = layout.prefix[0];
-    argv.insert(argv.end(), {self_exe.string(), "wait-ready", "--domain", std::to_string(domain), "--robots",
-                             std::to_string(n), "--dds-config", waiter_xml.string(), "--timeout",
-                             fmt(o.start_timeout_s, 6)});
-    launcher.spawn_ready_waiter(argv, logs / "wait_ready.log");
-  }
-  if (packet) launcher.watch(net_sup, "cefc-netem (the packet router)", logs / "router.log");
-  launcher.write_pids(logs / "pids.txt");
-
-  // Realtime rows are recorded on the agents' control grid, lockstep rows on dt.
-  const double dt_rec = (realtime ? 1.0 / sc.realtime.control_hz : sc.dt) * std::max(sc.record_every, 1);
-  // Simulated time: the plant's recorded rows in lockstep; the wall clock in realtime.
-  RowCounter plant_rows(out / "robot_0.csv");
-  run::LaunchOutcome st = launcher.run([&](double wall_s) {
-    return realtime ? wall_s : static_cast<double>(plant_rows.rows()) * dt_rec;
-  });
-  launcher.stop();
-  // Then the router (SIGTERM: it writes its counters and removes the namespaces), then
-  // `cefc-netem down` for whatever a crashed router left.
-  std::optional<nlohmann::json> router_counters;
-  if (packet) {
-    if (net_sup.child(0).running()) net_sup.stop(0, std::chrono::milliseconds(10000));
-    pnet.down();
-    router_counters = run::read_json(out / "router.json");
-    const runtime::ChildExit rx = net_sup.child(0).exit.value_or(runtime::ChildExit{});
-    if (!rx.ok() && !st.failed && !st.interrupted) {
-      st.failed = true;
-      st.error = "cefc-netem did not exit cleanly (" + rx.describe() + "; see " + (logs / "router.log").string() + ")";
-    }
-  }
-  if (runtime::stop_requested()) st.interrupted = true;
-
-  // Merge and write, whatever happened.
-  run::Merged merged = run::merge_rows(out, n);
-  run::write_trajectory(out, merged);
-  // Realtime without a network keeps the robots' own e: rows of neighbours are up to one
-  // control period apart in time there, and that skew (v * 20 ms) would count as error.
-  const bool true_errors = !sc.network.empty() || packet;
-  const std::optional<core::Metrics> metrics = run::metrics_of(sc, dt_rec, true_errors, merged);
-
-  nlohmann::json procs = nlohmann::json::array();
-  std::int64_t plant_steps = -1;
-  std::map<std::string, io::EventCounts> events;
-  std::int64_t law_nonfinite = 0;
-  const runtime::ProcessSupervisor& sup = launcher.children();
-  for (size_t c = 0; c < sup.children().size(); ++c) {
-    const runtime::Child& ch = sup.child(c);
-    nlohmann::json p = process_json(ch, out);
-    const bool is_plant = c == run::Launcher::kPlant;
-    const auto j = run::read_json(out / (is_plant ? std::string("plant.json") : ch.name + ".json"));
-    p["counters"] = j ? *j : nlohmann::json(nullptr);
-    if (j && (is_plant || ch.name.rfind("agent_", 0) == 0)) {
-      events[ch.name] = process_events(*j, is_plant);
-    }
-    // A restarted agent: its earlier incarnations' counters (when they lived to write
-    // them) and the restarts themselves (a fault).
-    for (size_t k = 1; k <= ch.earlier.size(); ++k) {
-      if (const auto e = run::read_json(out / run::incarnation_file(ch.name + ".json", static_cast<int>(k)))) {
-        for (const auto& [kind, count] : process_events(*e, false)) events[ch.name][kind] += count;
-      }
-    }
-    if (!ch.earlier.empty()) {
-      events[ch.name][io::event_key(io::EventKind::kAgentRestarts)] = static_cast<std::int64_t>(ch.earlier.size());
-      nlohmann::json earlier = nlohmann::json::array();
-      for (const auto& x : ch.earlier) earlier.push_back(x.describe());
-      p["earlier_incarnations"] = earlier;
-    }
-    if (!is_plant && events.count(ch.name) > 0) law_nonfinite += events[ch.name]["law_nonfinite"];
-    if (is_plant && j && j->is_object()) {
-      for (const char* key : {"steps", "steps_completed", "ticks"}) {
-        if (j->contains(key) && (*j)[key].is_number_integer()) {
-          plant_steps = (*j)[key].get<std::int64_t>();
-          break;
-        }
-      }
-    }
-    // Stopped at our request: a clean exit (0) is expected; a SIGKILL after the grace
-    // period means it did not stop by itself.
-    if (ch.exit && !ch.exit->ok() && !st.failed && !st.interrupted) {
-      st.failed = true;
-      st.error = ch.name + " did not exit cleanly (" + ch.exit->describe() + "; see " + ch.log.string() + ")";
-    }
-    procs.push_back(std::move(p));
-  }
-  for (const auto& ch : net_sup.children()) procs.push_back(process_json(ch, out));
-  if (!merged.problems.empty() && !st.failed && !st.interrupted) {
-    st.failed = true;
-    st.error = "records incomplete: " + merged.problems.front();
-  }
-
-  // Paths in the error name where the files will be once committed.
-  for (size_t at = 0; (at = st.error.find(out.string(), at)) != std::string::npos;) {
-    st.error.replace(at, out.string().size(), results.final_path().string());
-    at += results.final_path().string().size();
-  }
-
-  io::RunInfo info;
-  info.command = "run";
-  info.wall_time_s = seconds_since(t0);
-  info.interrupted = st.interrupted;
-  const std::int64_t steps_recorded = merged.recorded_steps * std::max(sc.record_every, 1);
-  // The plant counts its own periods; in realtime they are 1/plant_hz, the control
-  // steps every plant_hz / control_hz of them.
-  const std::int64_t ratio =
-      realtime ? std::max<std::int64_t>(1, std::llround(sc.realtime.plant_hz / sc.realtime.control_hz)) : 1;
-  const std::int64_t control_steps = plant_steps >= 0 ? plant_steps / ratio : steps_recorded;
-  info.steps_completed = control_steps;
-  info.control_period_s = realtime ? 1.0 / sc.realtime.control_hz : sc.dt;
-  info.nonfinite_steps = law_nonfinite;
-  info.events = io::events_json(events);
-  const std::int64_t attacks = io::attack_events(info.events);
-  const double steps_run = static_cast<double>(plant_steps >= 0 ? plant_steps : steps_recorded);
-  if (packet) {
-    // Packet level: the router's counters per directed link (packets in = sent; every
-    // pair that exchanged packets, DDS discovery between non-neighbours included), the
-    // scenario's specs as given to the router, and the router's whole counters file.
-    nlohmann::json net = io::network_summary(sc, router_counters ? run::router_link_counters(*router_counters)
-                                                                 : std::map<std::string, netem::LinkCounters>{});
-    net["level"] = "packet";
-    net["run"] = pnet.run;
-    net["netns"] = pnet.netns;
-    net["addresses"] = pnet.address;
-    net["plant_links_unimpaired"] = "0->i (i >= 2) and i->0: the plant's poses and commands";
-    net["router"] = router_counters ? *router_counters : nlohmann::json(nullptr);
-    info.network = std::move(net);
-  } else if (!sc.network.empty()) {
-    // The sample-level model ran in the agents' receive paths: the union of their links
-    // (i-1 -> i, i+1 -> i) is exactly the simulator's set, same layout as `cefc sim`'s.
-    info.network = io::network_summary(sc, run::agent_link_counters(out, n));
-  }
-  info.extra["distributed"] = {
-      {"mode", runtime::to_string(mode)},
-      {"net", o.net},
-      {"domain", domain},
-      {"dds_config", secure ? std::string("dds") : dds_xml.lexically_relative(out).string()},
-      {"secure", secure ? nlohmann::json(secure->temporary() ? "temporary keystore"
-                                                             : secure->keystore().string())
-                        : nlohmann::json(false)},
-      {"processes", procs},
-      {"readiness", "dds"},
-      {"supervise", run::to_string(lo.supervision)},
-      {"start_to_ready_s", st.ready_s >= 0 ? nlohmann::json(st.ready_s) : nlohmann::json(nullptr)},
-      {"run_s", st.run_s},
-      {"steps_per_s", st.run_s > 0 ? steps_run / st.run_s : 0.0},
-      {"rows", merged.rows.size()},
-      // The metrics are computed from the merged rows, on this grid (the recorded steps).
-      {"metrics_dt_s", dt_rec},
-      // e recomputed from the rows' positions (true errors); V, q, E are the robots' own.
-      {"metrics_true_errors", true_errors},
-      {"problems", merged.problems},
-      {"error", st.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.error)}};
-  const bool figures = !o.no_figures && !merged.rows.empty();
-  const std::string figs =
-      io::write_results(out, sc, metrics, info, figures ? std::optional(plotter("plot_run.py")) : std::nullopt);
-
-  if (st.failed) std::fprintf(stderr, "cefc run: %s\n", st.error.c_str());
-  if (!o.quiet) {
-    std::string p = "cefc run: " + std::string(core::to_string(sc.law.kind)) + " law, n = " + std::to_string(n) +
-                    ", " + runtime::to_string(mode) + " over DDS (domain " + std::to_string(domain) + ", " +
-                    std::to_string(n + 1) + " processes): ";
-    p += st.ready_s >= 0 ? "ready in " + fmt(st.ready_s, 3) + " s, " : "";
-    p += fmt(steps_run, 6) + " steps in " + fmt(st.run_s, 3) + " s";
-    if (st.run_s > 0 && !realtime) p += " (" + fmt(steps_run / st.run_s, 4) + " steps/s)";
-    p += ", " + fmt(info.wall_time_s, 3) + " s wall. ";
-    if (st.interrupted) p += "Interrupted. ";
-    if (metrics) {
-      const core::Metrics& m = *metrics;
-      p += m.formation_time_s ? "Formation completed at t = " + fmt(*m.formation_time_s) + " s; "
-                              : "Formation never completed (threshold " + fmt(sc.threshold) + " m); ";
-      p += "leader IAE " + fmt(m.leader_iae) + " m s; converged: " + (m.converged ? "yes" : "no") + ".";
-    }
-    std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s, logs/).\n", p.c_str(),
-                results.final_path().string().c_str(), figs.c_str());
-  }
+  // Collect and report, whatever happened: the same code as `cefc collect DIR`.
+  run::CollectedRun c = run::collect_run(sc, run::find_records({out}));
+  c.info.wall_time_s = run::seconds_since(t0);
+  const io::ResultsWritten w =
+      run::report_run(out, c, o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
   results.commit();
-  if (attacks > 0) {
-    std::fprintf(stderr, "cefc run: %lld safety event(s) of attack kinds (summary.json events): not converged\n",
-                 static_cast<long long>(attacks));
-  }
-  if (st.failed) return kExitRunFailed;
-  if (st.interrupted) return kExitInterrupted;
-  return attacks > 0 ? kExitAttack : kExitOk;
+  return run::finish_run("cefc run", c, results.final_path(), w, o.quiet);
 }
 
 }  // namespace

@@ -119,8 +119,8 @@ int run_sim(const SimOptions& o) {
   }
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (network) info.network = io::network_summary(sc, network->counters());
-  const std::string figures = io::write_results(out, sc, metrics, info,
-                                                o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
+  const io::ResultsWritten written = io::write_results(
+      out, sc, metrics, info, o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
   results.commit();
 
   if (!o.quiet) {
@@ -130,19 +130,17 @@ int run_sim(const SimOptions& o) {
     if (info.interrupted) {
       p += "Interrupted after " + std::to_string(info.steps_completed) + " steps. ";
     }
-    if (metrics) {
-      const core::Metrics& m = *metrics;
-      p += m.formation_time_s
-               ? "Formation completed at t = " + fmt(*m.formation_time_s) + " s (every follower within " +
-                     fmt(sc.threshold) + " m from then on); "
-               : "Formation never completed (threshold " + fmt(sc.threshold) + " m); ";
-      p += "leader IAE " + fmt(m.leader_iae) + " m s, leader RMS error " + fmt(m.leader_rms) +
-           " m; converged: " + (m.converged ? "yes" : "no") + ".";
-    }
+    p += io::result_sentence(sc, metrics, info);
     std::printf("%s\nResults in %s (trajectory.csv, summary.json, report.md, %s).\n", p.c_str(),
-                results.final_path().string().c_str(), figures.c_str());
+                results.final_path().string().c_str(), written.figures.c_str());
   }
-  return info.interrupted ? kExitInterrupted : kExitOk;
+  if (info.interrupted) return kExitInterrupted;
+  if (written.figures_failed) {
+    std::fprintf(stderr, "cefc sim: figures were asked for and not made: exit %d (--no-figures to skip them)\n",
+                 kExitRunFailed);
+    return kExitRunFailed;
+  }
+  return kExitOk;
 }
 
 }  // namespace

@@ -3,8 +3,9 @@
 //
 // Exit codes, for every subcommand: 0 success, 1 the run failed, 2 bad input (an
 // invalid scenario or option: std::invalid_argument), 3 `cefc wait-ready` timed out,
-// 5 `cefc run` completed and wrote its results but a process counted safety events of
-// an attack kind (io/run_events.hpp; summary.json events.totals.attack > 0), 130
+// 5 `cefc run` / `cefc collect` completed and wrote its results but a process counted
+// safety events of an attack kind (io/run_events.hpp; summary.json events.totals.attack
+// > 0); 1 also when a run's figures were asked for and not made; 130
 // stopped by SIGINT/SIGTERM after writing what had run.
 #pragma once
 
@@ -39,6 +40,9 @@ Command add_reproduce_command(CLI::App& app);
 /// `cefc run SCENARIO.yaml --out DIR [--mode lockstep|realtime] [--set ...] [--domain D]
 /// [--timeout S] [--no-figures]` (cmd_run.cpp)
 Command add_run_command(CLI::App& app);
+
+/// `cefc collect DIR [--records PATH ...] [--scenario FILE] [--set ...]` (cmd_collect.cpp)
+Command add_collect_command(CLI::App& app);
 
 /// `cefc wait-ready --domain D --robots N [--dds-config F] [--timeout S]` (cmd_wait_ready.cpp)
 Command add_wait_ready_command(CLI::App& app);

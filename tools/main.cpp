@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
                                         cefc::io::git_commit() + ")");
   app.require_subcommand(1);
   // Register new subcommands here (cmd_run.cpp, cmd_reproduce.cpp, cmd_study.cpp, ...).
-  std::vector<Command> commands{add_sim_command(app), add_reproduce_command(app), add_run_command(app), add_study_command(app),
+  std::vector<Command> commands{add_sim_command(app), add_reproduce_command(app), add_run_command(app), add_collect_command(app),
+                                add_study_command(app),
                                 add_wait_ready_command(app), add_keys_command(app)};
 
   try {

@@ -10,9 +10,11 @@
 # processes over ssh, waits until they announced readiness over DDS (`cefc wait-ready`
 # on the plant's host; the plant itself reads the agents' announcements, so nothing is
 # relayed between hosts), waits for the plant's stop
-# tick, collects each host's results into OUT/hosts/<host>/ and merges the robots' rows
-# into OUT/trajectory.csv. Ctrl-C (or any failure) stops every process by the pid it
-# recorded on its host (`ssh host kill -TERM PID`).
+# tick, copies each host's records into OUT/hosts/<host>/ and ends with `cefc collect
+# OUT --records OUT/hosts` (the local cefc): OUT/trajectory.csv, summary.json, report.md
+# and figures/, the results directory `cefc run` writes (docs/results.md). Ctrl-C (or
+# any failure) stops every process by the pid it recorded on its host (`ssh host kill
+# -TERM PID`) and still collects what was recorded.
 #
 # Inventory, text form: one host per line, `#` comments,
 #   HOST  ADDRESS  ROBOTS  [SSH_TARGET]
@@ -41,7 +43,9 @@
 #                        a CMake build tree is accepted in --local-netns mode
 #   --dds-config-bin F   the local cefc-dds-config (default: --bin-dir's, PATH, ../../build*/dds)
 #   --cefc-bin F         the local cefc, which checks the scenario first (`cefc sim --check`)
-#                        (default: --bin-dir's, PATH, ../../build*/tools)
+#                        (default: --bin-dir's, PATH, ../../build*/tools) and ends
+#                        with `cefc collect`
+#   --no-figures         `cefc collect --no-figures`
 #   --remote-dir DIR     working directory on every host (default /tmp/cefc-<run>)
 #   --ssh-opt OPT        extra ssh/scp option (repeatable), e.g. --ssh-opt -i --ssh-opt key
 #                        or --ssh-opt -F --ssh-opt CONFIG; they come before the defaults
@@ -57,7 +61,8 @@
 # (`cefc sim --check` on this machine: the same errors as `cefc sim`); the inventory runs
 # the plant on exactly one host and each robot 1..n of the scenario on exactly one host;
 # every host answers over ssh and has the programs it runs (command -v on the host).
-# Exit: 0 when every process exited 0 and the rows were collected; 1 otherwise;
+# Exit: 0 when every process exited 0 and `cefc collect` made the results (figures
+# included, unless --no-figures); 1 otherwise;
 # 2 bad usage, inventory or scenario, or a pre-check failed (nothing was started);
 # 130 interrupted.
 set -euo pipefail
@@ -70,7 +75,7 @@ die() { echo "$prog: $*" >&2; exit 2; }
 log() { echo "$prog: $*" >&2; }
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; }
 
-out="" domain="" mode=lockstep tag="" keystore="" bin_dir="" dds_bin="" cefc_bin="" remote_dir=""
+out="" domain="" mode=lockstep tag="" keystore="" bin_dir="" dds_bin="" cefc_bin="" remote_dir="" no_figures=0
 start_timeout=60 timeout=0 dry=0 local_netns=0 keep_netns=0
 sets=() ssh_opts=() pos=()
 while [ $# -gt 0 ]; do
@@ -85,6 +90,7 @@ while [ $# -gt 0 ]; do
     --bin-dir) bin_dir=$2; shift 2 ;;
     --dds-config-bin) dds_bin=$2; shift 2 ;;
     --cefc-bin) cefc_bin=$2; shift 2 ;;
+    --no-figures) no_figures=1; shift ;;
     --remote-dir) remote_dir=$2; shift 2 ;;
     --ssh-opt) ssh_opts+=("$2"); shift 2 ;;
     --start-timeout) start_timeout=$2; shift 2 ;;
@@ -327,6 +333,14 @@ netns_teardown() {
 }
 
 # ---------------------------------------------------------------- run
+# OUT/hosts/<host>/ -> the results directory: `cefc collect` (scenario and --set as the
+# processes had them; exit 1 when a record is missing or torn, naming it).
+collect_results() {
+  local args=("$out" --records "$out/hosts" --scenario "$out/scenario.yaml" "${set_args[@]+"${set_args[@]}"}")
+  [ "$no_figures" -eq 0 ] || args+=(--no-figures)
+  if [ "$dry" -eq 1 ]; then show "$(q "$cefc_bin" collect "${args[@]}")"; return 0; fi
+  "$cefc_bin" collect "${args[@]}"
+}
 collect() {  # each host's out/ and logs/ into OUT/hosts/<host>/
   local h d l rc=0
   for ((h = 0; h < nh; h++)); do
@@ -345,7 +359,7 @@ cleanup() {
   if [ "$finished" -eq 0 ]; then
     stop_all || true
     # What was recorded until the interruption is still worth having.
-    [ "$dry" -eq 1 ] || [ ${#names[@]} -eq 0 ] || collect 2> /dev/null || true
+    [ "$dry" -eq 1 ] || [ ${#names[@]} -eq 0 ] || { collect 2> /dev/null && collect_results > /dev/null; } || true
   fi
   [ "$dry" -eq 1 ] || [ "$local_netns" -eq 0 ] || netns_teardown
   [ "$interrupted" -eq 0 ] || exit 130
@@ -497,21 +511,9 @@ fi
 stop_all
 finished=1
 
-# 6. collect and merge.
+# 6. the records of every host, then the results directory (cefc collect).
 collect || failed=1
-[ "$dry" -eq 1 ] && exit 0
-for ((r = 0; r <= n; r++)); do
-  if [ "$r" -eq 0 ]; then h=$plant_host; else h=${robot_host[$r]}; fi
-  f="$out/hosts/${hosts[h]}/robot_$r.csv"
-  [ -s "$f" ] || { log "robot_$r.csv missing from ${hosts[h]}"; failed=1; continue; }
-  cp "$f" "$out/"
-done
-if [ "$failed" -eq 0 ]; then
-  # Rows by step then robot, the order of `cefc sim`'s trajectory.csv.
-  { head -1 "$out/robot_0.csv"
-    for ((r = 0; r <= n; r++)); do tail -n +2 "$out/robot_$r.csv"; done | sort -s -t, -k1,1g -k2,2n
-  } > "$out/trajectory.csv"
-fi
+if [ "$dry" -eq 1 ]; then collect_results; exit 0; fi
 {
   echo "name,host,exit_code"
   for ((j = 0; j < ${#names[@]}; j++)); do echo "${names[j]},${hosts[${name_host[j]}]},${codes[j]}"; done
@@ -519,5 +521,6 @@ fi
 for ((j = 0; j < ${#names[@]}; j++)); do
   [ "${codes[j]}" = 0 ] || { log "${names[j]} on ${hosts[${name_host[j]}]} exited ${codes[j]} (log: $out/hosts/${hosts[${name_host[j]}]}/logs/${names[j]}.log)"; failed=1; }
 done
+collect_results || { log "cefc collect failed (see above)"; failed=1; }
 log "done in $((SECONDS - t_start)) s: $([ "$failed" -eq 0 ] && echo ok || echo FAILED); results in $out"
 exit "$failed"

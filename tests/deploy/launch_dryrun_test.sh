@@ -3,8 +3,8 @@
 # not run, one cefc-dds-config per host (its own address, every host as a peer), the
 # copies, one ssh start per process (plant once, each robot once, on its host), the
 # readiness wait over DDS (`cefc wait-ready` on the plant's host, no relay), the
-# stop-by-pid commands and the collection; with --keystore one secure config per
-# process and each enclave copied to its host only; the dry run does not claim readiness.
+# stop-by-pid commands, the collection and `cefc collect` of the hosts' records; with
+# --keystore one secure config per process and each enclave copied to its host only; the dry run does not claim readiness.
 # Before anything: a bad scenario exits 2 with `cefc sim`'s own error, and inventories that
 # do not run the plant once and robots 1..n of the scenario once each exit 2 naming the
 # problem.
@@ -47,6 +47,8 @@ check() {  # check FILE DOMAIN
   [ "$(grep -c 'kill -TERM $(cat ' "$o")" -eq 4 ] || fail "$o: stop by pid for 4 processes"
   grep -q "^+ scp .*scenario.yaml robot@pc1.lan:" "$o" || fail "$o: scenario copied"
   grep -Eq "^\+ (scp -q -r|rsync -a).*robot@pc1.lan:.*/out" "$o" || fail "$o: results collected"
+  grep -Eq "^\+ [^ ]*cefc collect [^ ]*/never --records [^ ]*/never/hosts --scenario " "$o" \
+    || fail "$o: does not end with cefc collect of the hosts' records"
   [ ! -e "$tmp/never" ] || fail "dry run created its output directory"
   ! grep -q "ready (DDS)" "$o" || fail "$o: the dry run claims readiness"
   grep -q "readiness not checked" "$o" || fail "$o: the dry run does not say readiness was not checked"

@@ -3,7 +3,9 @@
 # plant and the two agents on three "hosts" (network namespaces, veths to a private
 # bridge namespace, 10.x addresses), equal to `cefc sim` row for row and bit for bit
 # (the CSVs print doubles in the shortest form that reads back to the same bits); every
-# process exits 0 and no namespace of the run is left. Root only, else skipped (77).
+# process exits 0, the launcher's `cefc collect` made the results directory (summary.json
+# with the run's steps and converged as `cefc sim`'s, report.md, the five figures) and
+# no namespace of the run is left. Root only, else skipped (77).
 #   launch_netns_test.sh BUILD_DIR [DURATION_S]
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -41,5 +43,18 @@ fi
 cat "$tmp/run/exit_codes.csv"
 "$build/tools/cefc" sim "$repo/scenarios/paper.yaml" --set time.duration="$duration" \
   --out "$tmp/sim" --no-figures > /dev/null
+for f in summary.json report.md figures/routes.png figures/errors.png figures/d.png figures/q.png figures/V.png; do
+  [ -s "$tmp/run/$f" ] || { echo "FAIL: no $f in the launcher's results directory"; ls -R "$tmp/run" | head -40; exit 1; }
+done
+/usr/bin/python3 - "$tmp/run/summary.json" "$tmp/sim/summary.json" <<'EOF'
+import json, sys
+run, sim = (json.load(open(p)) for p in sys.argv[1:3])
+for k in ("steps", "converged", "formation_time_s", "leader_iae", "max_error", "final_error"):
+    if run[k] != sim[k]:
+        sys.exit(f"FAIL: summary.json {k}: launcher {run[k]}, sim {sim[k]}")
+if run["command"] != "collect" or run["extra"]["distributed"]["problems"]:
+    sys.exit(f"FAIL: summary.json: command {run['command']}, problems {run['extra']['distributed']['problems']}")
+print(f"OK: the launcher's summary.json equals cefc sim's (steps {run['steps']}, converged {run['converged']})")
+EOF
 /usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
   3 distributed OK "3 namespaced hosts, "

@@ -90,27 +90,19 @@ void PacketNet::down() {
   }
 }
 
-// The router's per-link counters file (Router::dump_counters): {"links": {"i->j": {...}}}.
-std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::json& j) {
-  std::map<std::string, netem::LinkCounters> links;
-  if (!j.is_object() || !j.contains("links") || !j["links"].is_object()) return links;
-  for (const auto& [key, c] : j["links"].items()) {
-    if (!c.is_object()) continue;
-    const netem::LinkCounters l = counters_from_json(c);
-    links[key] = l;
-  }
-  return links;
+PacketLayout PacketNet::prepare(int robots, const fs::path& out) {
+  logs = out / "logs";
+  netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
+  run = pick_run_id();
+  read_layout(*this, robots);
+  return PacketLayout{netns, address};
 }
 
 void PacketNet::start(const core::Scenario& sc, const fs::path& out, runtime::ProcessSupervisor& net_sup) {
   PacketNet& net = *this;
   const int n = sc.n();
-  logs = out / "logs";
-  net.netem = find_executable("cefc-netem", "netem/router", "CEFC_NETEM");
-  net.run = pick_run_id();
-
   const int robots = n + 1;
-  read_layout(net, robots);
+  if (net.address.size() != static_cast<size_t>(robots)) prepare(robots, out);
   std::vector<std::string> argv{net.netem.string(), "up", "--robots", std::to_string(robots), "--run",
                                 net.run, "--seed", std::to_string(sc.seed), "--counters",
                                 (out / "router.json").string()};
@@ -145,13 +137,5 @@ void PacketNet::start(const core::Scenario& sc, const fs::path& out, runtime::Pr
   }
 }
 
-dds::ConfigOptions PacketNet::child_config(const dds::ConfigOptions& base, int r) const {
-  dds::ConfigOptions c = base;
-  c.interface_address = address.at(static_cast<size_t>(r));
-  c.allow_multicast = false;
-  c.peers = address;
-  c.participants = 2;  // one process per namespace (robot 0's: the plant and cefc wait-ready)
-  return c;
-}
 
 }  // namespace cefc::tools::run

@@ -7,11 +7,12 @@
 // i >= 2, i->0) is left unimpaired; 0->1 is robot 0's state link and so also carries
 // robot 1's poses.
 //
-// start(): `cefc-netem layout`, then `cefc-netem up` as net_sup's child 0 ("router"),
-// waits until its state file says "routing" (20 s). child_config(base, r): robot r's
-// Cyclone options (its address, no multicast, peers = every robot; the caller writes
-// them, plain as DIR/dds/r<r>.xml or with its enclave's <Security>: the router only
-// relays datagrams, so DDS Security works through it unchanged). Throws
+// prepare(): a free run id and `cefc-netem layout` (the namespaces and addresses, for
+// the plan: tools/run/plan.hpp writes each robot's Cyclone config with its address, no
+// multicast, peers = every robot, plain or with its enclave's <Security>: the router
+// only relays datagrams, so DDS Security works through it unchanged). start(): `cefc-netem
+// up` as net_sup's child 0 ("router"), waits until its state file says "routing"
+// (20 s). Throws
 // std::runtime_error naming the step that failed (with the log's tail). Teardown:
 // down() (`cefc-netem down --run RUN`, idempotent) runs in every path once `up` was
 // started, from the destructor at the latest.
@@ -28,6 +29,7 @@
 #include "dds/config.hpp"
 #include "netem/link_model.hpp"
 #include "runtime/supervisor.hpp"
+#include "tools/run/plan.hpp"
 
 namespace cefc::tools::run {
 
@@ -37,10 +39,10 @@ struct PacketNet {
   std::filesystem::path logs;                ///< DIR/logs
   std::vector<std::string> netns, address;   ///< by robot 0..n
   bool up = false;
-  /// Starts the router (see above).
+  /// A run id and the router's layout of `robots` robots (see above).
+  PacketLayout prepare(int robots, const std::filesystem::path& out);
+  /// Starts the router (see above); prepare() first when it was not called.
   void start(const core::Scenario& sc, const std::filesystem::path& out, runtime::ProcessSupervisor& net_sup);
-  /// Robot r's (0..n) options: `base` with its namespace's address and the peers.
-  dds::ConfigOptions child_config(const dds::ConfigOptions& base, int r) const;
   void down();
   ~PacketNet() { down(); }
 };
@@ -48,7 +50,5 @@ struct PacketNet {
 /// The ip tool (iproute2); throws std::runtime_error when it is not found.
 std::filesystem::path find_ip();
 
-/// The router's per-link counters file (Router::dump_counters): {"links": {"i->j": {...}}}.
-std::map<std::string, netem::LinkCounters> router_link_counters(const nlohmann::json& j);
 
 }  // namespace cefc::tools::run

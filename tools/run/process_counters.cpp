@@ -4,15 +4,6 @@
 
 namespace cefc::tools::run {
 
-namespace fs = std::filesystem;
-
-nlohmann::json process_json(const runtime::Child& ch, const fs::path& out) {
-  const runtime::ChildExit ex = ch.exit.value_or(runtime::ChildExit{});
-  return {{"name", ch.name},         {"pid", ch.pid},           {"exit", ex.describe()},
-          {"exit_code", ex.code},    {"signal", ex.signal},     {"stopped_by_run", ch.signalled_by_us},
-          {"log", ch.log.lexically_relative(out).string()}};
-}
-
 // One process's safety events from its counters file (io/run_events.hpp).
 io::EventCounts process_events(const nlohmann::json& j, bool is_plant) {
   io::EventCounts c;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "io/build_info.hpp"
+#include "io/run_events.hpp"
 #include "io/scenario_io.hpp"
 
 namespace cefc::io {
@@ -88,6 +89,64 @@ TEST(Summary, FileParsesAndItsScenarioReloads) {
   EXPECT_EQ(back.law.kd, 20.0);
   EXPECT_EQ(back.seed, 9u);
   EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+}
+
+// Why not converged (summary.json why_not_converged, the final line, report.md): each
+// failed criterion with its value and the threshold, checked against hand numbers.
+TEST(WhyNotConverged, NamesTheLeadersFinalErrorAgainstTheThreshold) {
+  core::Metrics m = some_metrics();
+  m.final_error = {0.0, 0.165, 0.01};
+  m.converged = false;  // formation completed (robot 2 within 0.05 m), the leader is not
+  const core::Scenario sc;  // threshold 0.05 m
+  const auto why = why_not_converged(sc, m, RunInfo{});
+  ASSERT_EQ(why.size(), 1u);
+  EXPECT_EQ(why[0].criterion, "leader");
+  EXPECT_EQ(why[0].robot, 1);
+  EXPECT_EQ(why[0].value, 0.165);
+  EXPECT_EQ(why[0].threshold, 0.05);
+  EXPECT_EQ(why[0].text, "leader final |e_1| 0.165 m > threshold 0.05 m");
+  const auto j = summary_json(sc, m, RunInfo{});
+  EXPECT_FALSE(j["converged"].get<bool>());
+  ASSERT_EQ(j["why_not_converged"].size(), 1u);
+  EXPECT_EQ(j["why_not_converged"][0]["text"], "leader final |e_1| 0.165 m > threshold 0.05 m");
+  EXPECT_NE(result_sentence(sc, m, RunInfo{}).find("converged: no (leader final |e_1| 0.165 m > threshold 0.05 m)."),
+            std::string::npos);
+  const fs::path dir = temp_dir("why");
+  std::ifstream in(write_report_md(dir, sc, m, RunInfo{}));
+  std::stringstream r;
+  r << in.rdbuf();
+  EXPECT_NE(r.str().find("| converged | no: leader final \\|e_1\\| 0.165 m > threshold 0.05 m |"), std::string::npos)
+      << r.str();
+}
+
+TEST(WhyNotConverged, NamesEveryFollowerOutsideTheThresholdAndAttacks) {
+  core::Metrics m = some_metrics();
+  m.formation_time_s.reset();
+  m.max_error = {0.0, 1.0, 1.0, 1.0, 1.0};
+  m.final_error = {0.0, 0.01, 0.05, 0.02, 0.3};  // robot 2 exactly at it: not within
+  m.converged = false;
+  core::Scenario sc;
+  sc.robots = {{0, 0, 0}, {-1, 0, 0}, {-2, 0, 0}, {-3, 0, 0}, {-4, 0, 0}};
+  sc.formation = {{1.0, 0.0}, {1.0, 0.0}, {1.0, 0.0}};
+  RunInfo info;
+  info.events = events_json({{"plant", {{"foreign_commands", 2}}}});
+  const auto why = why_not_converged(sc, m, info);
+  ASSERT_EQ(why.size(), 3u);
+  EXPECT_EQ(why[0].text, "robot 2 final |e_2| 0.05 m >= threshold 0.05 m (the formation never completed)");
+  EXPECT_EQ(why[1].text, "robot 4 final |e_4| 0.3 m > threshold 0.05 m (the formation never completed)");
+  EXPECT_EQ(why[2].criterion, "attack");
+  EXPECT_EQ(why[2].value, 2.0);
+  m.converged = true;
+  m.formation_time_s = 3.0;
+  m.final_error = {0.0, 0.01, 0.01, 0.01, 0.01};
+  EXPECT_TRUE(why_not_converged(sc, m, RunInfo{}).empty());
+  EXPECT_TRUE(summary_json(sc, m, RunInfo{})["why_not_converged"].empty());
+  RunInfo nonfinite;
+  nonfinite.nonfinite_steps = 4;
+  const auto nf = why_not_converged(sc, m, nonfinite);
+  ASSERT_EQ(nf.size(), 1u);
+  EXPECT_EQ(nf[0].text, "not finite: 4 law call(s) rejected non-finite input");
+  EXPECT_EQ(why_not_converged(sc, std::nullopt, RunInfo{})[0].criterion, "metrics");
 }
 
 TEST(Report, NamesTheMetrics) {

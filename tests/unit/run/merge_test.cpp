@@ -52,7 +52,7 @@ core::Scenario one_follower() {
 TEST(RunMerge, KeepsTheAgentsOwnVInTrajectoryAndMetrics) {
   const fs::path d = fresh_dir("v");
   write_robots(d, 7.25);
-  Merged m = merge_rows(d, 1);
+  Merged m = merge_rows(find_records({d}), 1, Grid::kSteps, 0.01);
   ASSERT_TRUE(m.problems.empty());
   ASSERT_EQ(m.rows.size(), 4u);
   EXPECT_EQ(m.rows[0].robot, 0);
@@ -74,7 +74,7 @@ TEST(RunMerge, KeepsTheAgentsOwnVInTrajectoryAndMetrics) {
 TEST(RunMerge, TrueErrorsReplaceEButNotV) {
   const fs::path d = fresh_dir("true");
   write_robots(d, 7.25);
-  Merged m = merge_rows(d, 1);
+  Merged m = merge_rows(find_records({d}), 1, Grid::kSteps, 0.01);
   const auto metrics = metrics_of(one_follower(), 0.01, /*true_errors=*/true, m);
   ASSERT_TRUE(metrics.has_value());
   EXPECT_EQ(metrics->V_initial, 7.25);
@@ -87,7 +87,7 @@ TEST(RunMerge, AMissingRobotFileIsAProblem) {
   const fs::path d = fresh_dir("missing");
   write_robots(d, 1.0);
   fs::remove(d / "robot_1.csv");
-  const Merged m = merge_rows(d, 1);
+  const Merged m = merge_rows(find_records({d}), 1, Grid::kSteps, 0.01);
   ASSERT_EQ(m.problems.size(), 1u);
   EXPECT_NE(m.problems[0].find("robot_1.csv missing"), std::string::npos);
   EXPECT_EQ(m.rows.size(), 2u);
