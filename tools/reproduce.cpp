@@ -145,22 +145,13 @@ Verdicts judge(const std::map<std::string, Outcome>& o) {
 
 const char* yn(bool b) { return b ? "holds" : "FAILS"; }
 
-}  // namespace
+namespace fs = std::filesystem;
+using Runs = std::vector<std::pair<std::string, fs::path>>;
 
-int run_reproduce(const ReproduceOptions& opt) {
-  namespace fs = std::filesystem;
-  const auto t0 = std::chrono::steady_clock::now();
-  fs::create_directories(opt.out / "cases");
-  json doc;
-  std::ostringstream md;
-  md << "# The paper reproduced (`cefc reproduce`)\n\n"
-     << "Paper scenario (docs/paper.md): n = 2, L = 1, psi = pi/2, |v| < 1 m/s per axis. Gains the\n"
-     << "paper does not give, chosen here: k = 1 1/s, dt = 0.01 s, 80 s, completion threshold\n"
-     << "0.05 m, delayed reading (neighbour velocities one step old, as a network delivers).\n\n";
-
-  // 1. The paper's six runs at the documented gains, with every output of `cefc sim`.
+// 1. The paper's six runs at the documented gains, with every output of `cefc sim`.
+Runs paper_cases(const ReproduceOptions& opt, std::ostringstream& md, json& doc) {
   md << "## The paper's cases\n\n| case | formation time [s] | leader IAE [m s] | max leader error [m] | converged |\n|---|---|---|---|---|\n";
-  std::vector<std::pair<std::string, fs::path>> dirs;
+  Runs dirs;
   for (const auto& c : kCases) {
     core::Scenario s = paper_case(c, 1.0, 0.01, core::Reading::kDelayed);
     s.record_every = 1;
@@ -189,7 +180,12 @@ int run_reproduce(const ReproduceOptions& opt) {
     if (!opt.quiet) std::fprintf(stderr, "reproduce: case %-14s done\n", c.name.c_str());
   }
 
-  // 2. The claims at the documented gains and over a sweep of k, dt and the reading.
+  return dirs;
+}
+
+// 2. The claims at the documented gains and over a sweep of k, dt and the reading;
+// returns the settings swept.
+int claims_sweep(const ReproduceOptions& opt, std::ostringstream& md, json& doc) {
   md << "\n## The claims, setting by setting\n\n"
      << "Claim 1: q = 5 faster than the baseline and the leader first moves toward the follower. "
      << "Claim 2: formation time falls and leader IAE rises along q = 1, 5, 10, 50. "
@@ -239,7 +235,11 @@ int run_reproduce(const ReproduceOptions& opt) {
   }
   md << "\nThe numbers behind each verdict:\n\n" << details.str();
 
-  // 3. Longer chains at the paper's spacing and saturation.
+  return settings;
+}
+
+// 3. Longer chains at the paper's spacing and saturation.
+void longer_chains(std::ostringstream& md, json& doc) {
   md << "\n## Longer chains (delayed reading, k = 1, 200 s; robot i starts 4 m behind i-1)\n\n"
      << "| law | n = 2 | n = 5 | n = 10 | n = 20 |\n|---|---|---|---|---|\n";
   for (double dt : {0.01, 0.001}) {
@@ -258,7 +258,10 @@ int run_reproduce(const ReproduceOptions& opt) {
     }
   }
 
-  // 4. Beyond the paper: the long-chain table with both lower bounds (core/bounds.hpp).
+}
+
+// 4. Beyond the paper: the long-chain table with both lower bounds (core/bounds.hpp).
+void long_chain_bounds(std::ostringstream& md, json& doc) {
   md << "\n## Beyond the paper\n\n### Long chains (docs/long_chains.md)\n\n"
      << "Paper spacing (robot i starts at (-4 i, 2), L = 1, psi = pi/2), per-axis saturation 1 m/s,\n"
      << "k = 1, dt = 0.01 s, delayed reading, 400 s, threshold 0.05 m. meet: beta = 1, v_track = 0.8 m/s.\n"
@@ -294,16 +297,10 @@ int run_reproduce(const ReproduceOptions& opt) {
            {"final_leader_error", r.metrics.final_error[1]}});
     }
   }
-  // Beyond the paper: long chains under delay (the meet laws against the baseline).
-  write_delay_table(md, doc);
-  if (!opt.quiet) std::fprintf(stderr, "reproduce: delay table done\n");
-  // Beyond the paper: loss with the old and the new default neighbour fallback.
-  write_loss_table(md, doc);
-  if (!opt.quiet) std::fprintf(stderr, "reproduce: loss table done\n");
-  doc["beyond"]["loss"] = nullptr;  // placeholder, see above
-  if (!opt.quiet) std::fprintf(stderr, "reproduce: beyond the paper done\n");
+}
 
-  // 5. Figures equivalent to the paper's Figs. 5-8.
+// 5. Figures equivalent to the paper's Figs. 5-8.
+void compare_figures(const ReproduceOptions& opt, const Runs& dirs, std::ostringstream& md) {
   if (opt.figures) {
     auto pick = [&](std::initializer_list<const char*> names) {
       std::vector<std::pair<std::string, fs::path>> sel;
@@ -329,6 +326,32 @@ int run_reproduce(const ReproduceOptions& opt) {
     }
     if (!opt.quiet) std::fprintf(stderr, "reproduce: figures done\n");
   }
+}
+
+}  // namespace
+
+int run_reproduce(const ReproduceOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  fs::create_directories(opt.out / "cases");
+  json doc;
+  std::ostringstream md;
+  md << "# The paper reproduced (`cefc reproduce`)\n\n"
+     << "Paper scenario (docs/paper.md): n = 2, L = 1, psi = pi/2, |v| < 1 m/s per axis. Gains the\n"
+     << "paper does not give, chosen here: k = 1 1/s, dt = 0.01 s, 80 s, completion threshold\n"
+     << "0.05 m, delayed reading (neighbour velocities one step old, as a network delivers).\n\n";
+  const Runs dirs = paper_cases(opt, md, doc);
+  const int settings = claims_sweep(opt, md, doc);
+  longer_chains(md, doc);
+  long_chain_bounds(md, doc);
+  // Beyond the paper: long chains under delay (the meet laws against the baseline).
+  write_delay_table(md, doc);
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: delay table done\n");
+  // Beyond the paper: loss with the old and the new default neighbour fallback.
+  write_loss_table(md, doc);
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: loss table done\n");
+  doc["beyond"]["loss"] = nullptr;  // placeholder, see above
+  if (!opt.quiet) std::fprintf(stderr, "reproduce: beyond the paper done\n");
+  compare_figures(opt, dirs, md);
   doc["settings"] = settings;
   doc["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ofstream(opt.out / "reproduce.md") << md.str();

@@ -5,7 +5,10 @@
 #   podman-compose --podman-args "--runtime runc --cgroup-manager cgroupfs" \
 #     --podman-run-args "--ulimit nofile=1024:1024 --ulimit nproc=1024:1024" up
 #   podman-compose down                      # removes the containers and the network
-#   results: results/{plant,agent1,agent2,agent3}/robot_<i>.csv
+#   cefc collect results-dir --records results --scenario scenario.yaml
+#                                            # the records -> results-dir/trajectory.csv,
+#                                            # summary.json, report.md, figures/
+#   records: results/{plant,agent1,agent2,agent3}/robot_<i>.csv, agent_<i>.json, plant.json
 # (--podman-args/--podman-run-args are this machine's: runc, cgroupfs, explicit limits;
 # elsewhere plain `podman-compose up` or `docker compose up`.) `up` returns when all
 # four have exited: the agents stop at the plant's stop tick.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # deploy/container/compose.yaml with podman-compose (Debian's), the way its header says:
 # configs and scenario from make-configs.sh, `podman-compose ... up` with the podman
-# flags of deploy/container/podman.sh, every service exits 0 and the merged rows equal
-# the host's `cefc sim` of the same scenario bit for bit; `down` and a trap remove the
+# flags of deploy/container/podman.sh, every service exits 0, `cefc collect` of the
+# records (as the compose header says) gives rows equal to the host's `cefc sim` of the
+# same scenario bit for bit; `down` and a trap remove the
 # project's containers, pod and network (project name cefct<pid>, checked afterwards).
 # The compose file is copied to a temp dir with the generated files, so the source
 # tree is not written. Skips (77) where podman or podman-compose cannot run.
@@ -46,9 +47,9 @@ if [ "$codes" != "0 0 0 0 " ]; then
   tail -n 40 "$tmp/up.log"
   echo "FAIL: exit codes (plant, agent1..3): $codes"; exit 1
 fi
-merge_container_rows "$tmp/results" "$tmp/trajectory.csv"
+collect_container_results "$build/tools/cefc" "$tmp/results" "$tmp/run" "$tmp/scenario.yaml"
 "$build/tools/cefc" sim "$tmp/scenario.yaml" --out "$tmp/sim" --no-figures > /dev/null
-/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
+/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
   4 compose "OK: podman-compose up" ""
 cleanup
 trap - EXIT

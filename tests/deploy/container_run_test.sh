@@ -14,8 +14,8 @@
 #             creates (--internal: no route out) with a fixed 10.89.x.y address; each
 #             config pins that address, multicast off, the 4 addresses as unicast peers.
 # Every container, pod and network has a name made here (cefct<pid>-...) and is
-# removed on any exit (trap), checked afterwards. Rows of robot_<i>.csv from the
-# shared results volume are merged by step then robot, as launch.sh does.
+# removed on any exit (trap), checked afterwards. The records on the shared results
+# volume become a results directory with the host's `cefc collect`, as launch.sh does.
 # Skips (77) only where podman cannot run. Exit 1 on any difference.
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -138,9 +138,9 @@ if [ "$mode" = pod-secure ]; then
   done
   echo "OK: each container had only its enclave of the cefc keys keystore, read-only"
 fi
-merge_container_rows "$tmp/results" "$tmp/trajectory.csv"
+collect_container_results "$cefc" "$tmp/results" "$tmp/run" "$tmp/scenario.yaml" --set time.duration="$duration"
 "$cefc" sim "$tmp/scenario.yaml" --set time.duration="$duration" --out "$tmp/sim" --no-figures > /dev/null
-/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
+/usr/bin/python3 "$repo/tests/deploy/same_rows.py" "$tmp/run/trajectory.csv" "$tmp/sim/trajectory.csv" "$t0" "$t1" \
   4 containers "OK ($mode)" "plant + 3 agent containers, "
 # No leftovers: everything named here is gone after the trap; check it now explicitly.
 cleanup

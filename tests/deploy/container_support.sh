@@ -1,17 +1,19 @@
 # shellcheck shell=bash
 # Helpers of the container tests (container_run_test.sh, container_compose_test.sh),
 # sourced (bash) after deploy/container/podman.sh (for `pm`):
-#   merge_container_rows RESULTS OUT   the rows of RESULTS/plant/robot_0.csv and
-#       RESULTS/agent<i>/robot_<i>.csv (i = 1..3) in one CSV, one header, ordered by time
-#       then robot as `cefc run` merges them.
+#   collect_container_results CEFC RESULTS OUT SCENARIO [--set k=v ...]   the host's
+#       `cefc collect OUT --records RESULTS --scenario SCENARIO` (RESULTS/plant/,
+#       RESULTS/agent<i>/: the containers' records), as deploy/README.md says to end a
+#       container run, without figures; fails (exit 1) when collect does.
 #   expect_no_podman_leftovers PATTERN WHAT   fails (exit 1, naming them) if a container,
 #       pod or network whose name matches the grep PATTERN is left; else prints
 #       "OK: no container, pod or network of WHAT left".
-merge_container_rows() {
-  { head -1 "$1/plant/robot_0.csv"
-    { tail -n +2 "$1/plant/robot_0.csv"
-      for i in 1 2 3; do tail -n +2 "$1/agent$i/robot_$i.csv"; done; } | sort -s -t, -k1,1g -k2,2n
-  } > "$2"
+collect_container_results() {
+  local cefc=$1 results=$2 out=$3 scenario=$4
+  shift 4
+  "$cefc" collect "$out" --records "$results" --scenario "$scenario" --no-figures --quiet "$@" \
+    || { echo "FAIL: cefc collect of the containers' records (exit $?)"; exit 1; }
+  [ -s "$out/summary.json" ] || { echo "FAIL: cefc collect wrote no summary.json"; exit 1; }
 }
 
 expect_no_podman_leftovers() {

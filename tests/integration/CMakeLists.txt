@@ -45,7 +45,8 @@ cefc_process_test(agent_netem_test 120 SOURCES agent_netem_test.cpp
                   LIBS cefc_sim cefc_io RUNS cefc-agent cefc-plant)
 
 # `cefc run` end to end: lockstep equals `cefc sim`, chains of 3/6/10 processes,
-# realtime, a killed and restarted agent, SIGTERM/SIGINT; domains 0-9. The test
+# realtime (whole: rows by period, figures, `cefc collect` gives its summary), a killed
+# and restarted agent, SIGTERM/SIGINT; domains 0-9, 13, 14, 20. The test
 # links cefc_runtime: the same supervisor as `cefc run`, so it signals only its own
 # children.
 cefc_process_test(run_distributed_test 120

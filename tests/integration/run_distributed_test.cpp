@@ -1,12 +1,14 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (0-9, 13, 20, 57, 58; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9, 13, 14, 20, 57, 58; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <thread>
@@ -170,6 +172,61 @@ void expect_realtime_run_converges(int domain, int priority) {
 }
 TEST(RunRealtime, ShortRunConverges) { expect_realtime_run_converges(5, 0); }
 TEST(RunRealtime, ShortRunUnderFifoSchedulingConverges) { expect_realtime_run_converges(6, 5); }
+
+// (c'') A realtime run of a 3-follower chain is whole: trajectory.csv's rows come by
+// control period, robots 0..3 in each (robot 0 on the plant's grid t = k / 50 Hz), so
+// plot_run.py makes the five figures, no warning is printed, the final line's step
+// count is summary.json's steps (600 = 12 s x 50 Hz), and `cefc collect` on a copy of
+// the processes' records gives the same summary.json (but wall_time_s, created_utc).
+TEST(RunRealtime, RowsByPeriodFiveFiguresAndCollectGivesTheRunsSummary) {
+  TempDir dir("realtime_whole");
+  const int n = 3;
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(n, 12.0));
+  const fs::path out = dir.path() / "run";
+  runtime::ProcessSupervisor sup;
+  const std::vector<std::string> args{kCefc,      "run",      sc.string(), "--out",     out.string(),
+                                      "--mode",   "realtime", "--domain",  "14",        "--timeout", "100"};
+  const auto ex = run_to_end(sup, "run", args, dir.path() / "run.log", milliseconds(100000));
+  const std::string log = file_text(dir.path() / "run.log");
+  ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << log;
+  EXPECT_EQ(log.find("warning"), std::string::npos) << log;
+  for (const char* f : {"routes", "errors", "d", "q", "V"}) {
+    EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + ".png"))) << f << "\n" << log;
+  }
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["steps"].get<std::int64_t>(), 600);
+  EXPECT_NE(log.find(", 600 steps in "), std::string::npos) << log;
+  const auto rows = io::read_trajectory_csv(out / "trajectory.csv");
+  ASSERT_GT(rows.size(), 400u * (n + 1));
+  ASSERT_EQ(rows.size() % (n + 1), 0u);
+  const auto k0 = std::llround(rows[0].t / 0.02);
+  for (size_t j = 0; j < rows.size(); ++j) {
+    ASSERT_EQ(rows[j].robot, static_cast<int>(j % (n + 1))) << "row " << j;
+    if (j % (n + 1) == 0) {  // robot 0: the plant's control tick of this period
+      ASSERT_EQ(std::llround(rows[j].t / 0.02), k0 + static_cast<std::int64_t>(j / (n + 1))) << "row " << j;
+    }
+  }
+  // The processes' records alone (what any deployment leaves), collected elsewhere.
+  const fs::path copy = dir.path() / "records";
+  fs::create_directories(copy);
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name == "summary.json" || name == "trajectory.csv" || name == "report.md" || name == "figures") continue;
+    fs::copy(e.path(), copy / name, fs::copy_options::recursive);
+  }
+  const auto cx = run_to_end(sup, "collect", {kCefc, "collect", copy.string(), "--no-figures", "--quiet"},
+                             dir.path() / "collect.log", milliseconds(60000));
+  ASSERT_TRUE(cx.ok()) << cx.describe() << "\n" << file_text(dir.path() / "collect.log");
+  auto a = s, b = read_json(copy / "summary.json");
+  for (auto* j : {&a, &b}) {
+    j->erase("wall_time_s");
+    j->erase("created_utc");
+  }
+  EXPECT_EQ(a, b) << "run:\n" << a.dump(1) << "\ncollect:\n" << b.dump(1);
+  EXPECT_EQ(io::read_trajectory_csv(copy / "trajectory.csv").size(), rows.size());
+  expect_run_children_gone(out);
+  expect_all_gone(sup);
+}
 
 // The row of `rows` (sorted by t) at or just after t (the last one beyond the end).
 const io::TrajectoryRow& row_at(const std::vector<io::TrajectoryRow>& rows, double t) {
