@@ -179,7 +179,6 @@ Runs paper_cases(const ReproduceOptions& opt, std::ostringstream& md, json& doc)
                             {"converged", m.converged}};
     if (!opt.quiet) std::fprintf(stderr, "reproduce: case %-14s done\n", c.name.c_str());
   }
-
   return dirs;
 }
 
@@ -303,7 +302,7 @@ void long_chain_bounds(std::ostringstream& md, json& doc) {
 void compare_figures(const ReproduceOptions& opt, const Runs& dirs, std::ostringstream& md) {
   if (opt.figures) {
     auto pick = [&](std::initializer_list<const char*> names) {
-      std::vector<std::pair<std::string, fs::path>> sel;
+      Runs sel;
       for (const auto* nm : names) {
         for (const auto& d : dirs) {
           if (d.first == nm) sel.push_back(d);
@@ -313,7 +312,7 @@ void compare_figures(const ReproduceOptions& opt, const Runs& dirs, std::ostring
     };
     struct Fig {
       const char* dir;
-      std::vector<std::pair<std::string, fs::path>> runs;
+      Runs runs;
     };
     const std::vector<Fig> figs = {{"fig5_6", pick({"baseline", "coupled_q5"})},
                                    {"fig7", pick({"coupled_q1", "coupled_q5", "coupled_q10", "coupled_q50"})},

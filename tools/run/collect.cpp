@@ -170,7 +170,8 @@ CollectedRun collect_run(const core::Scenario& sc, const Records& records) {
   c.scenario = sc;
   c.launch = launch_record_of(records);
   const int n = sc.n();
-  const auto plant = records.json("plant.json", c.problems);
+  std::vector<std::string> named_below;  // add_process names a bad plant.json
+  const auto plant = records.json("plant.json", named_below);
   c.mode = mode_of(c, plant, records);
   const bool realtime = c.mode == "realtime";
   const bool packet = c.launch ? c.launch->net == "packet" : records.find("router.json").has_value();
@@ -179,9 +180,10 @@ CollectedRun collect_run(const core::Scenario& sc, const Records& records) {
   c.merged = merge_rows(records, n, realtime ? Grid::kPeriods : Grid::kSteps, dt_rec);
   const bool true_errors = !sc.network.empty() || packet;
   c.metrics = metrics_of(sc, dt_rec, true_errors, c.merged);
-  if (c.launch) {
+  if (c.launch) {  // the launcher's verdict first (a failure wins over an interruption)
     c.interrupted = c.launch->interrupted;
-    if (c.launch->failed) fail_once(c, c.launch->error);
+    c.failed = c.launch->failed;
+    c.error = c.launch->error;
   }
   ProcessCounters pc;
   for (int i = 0; i <= n; ++i) add_process(c, records, i == 0 ? "plant" : "agent_" + std::to_string(i), pc);

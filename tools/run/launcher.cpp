@@ -233,6 +233,7 @@ LaunchOutcome Launcher::run(const std::function<double(double)>& sim_time) {
     bar.show(o_.total_s > 0 ? t / o_.total_s : 0.0, "t = " + fmt(t, 4) + " / " + fmt(o_.total_s, 4) + " s", force);
   };
   if (!r.failed && !r.interrupted) {
+    show(true);  // the bar starts with the run, at the plant's t (0 in lockstep)
     for (;;) {
       if (runtime::stop_requested()) {
         r.interrupted = true;

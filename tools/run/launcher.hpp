@@ -93,7 +93,8 @@ class Launcher {
   /// Restarts so far per child name (kRestart); children never restarted are absent.
   std::map<std::string, int> restarts() const;
   /// Waits for readiness, then until the plant ends; `sim_time` gives the simulated time
-  /// for the progress bar.
+  /// for the progress bar, drawn first when the run is ready (t = 0 in lockstep: the
+  /// plant starts stepping then) and last at the plant's end.
   LaunchOutcome run(const std::function<double(double run_wall_s)>& sim_time);
   /// Stops the plant, then every other child (SIGTERM, SIGKILL after the grace).
   void stop();
