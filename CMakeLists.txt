@@ -58,7 +58,7 @@ find_package(Threads REQUIRED)
 
 enable_testing()
 
-# The commit recorded in every summary.json: taken when CMake configures, so a build
+# The commit recorded in every summary.json and --version (runtime/build_info.cpp): taken when CMake configures, so a build
 # after new commits without re-configuring reports the configure-time commit.
 execute_process(COMMAND git rev-parse HEAD
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -70,7 +70,7 @@ endif()
 set(CEFC_PY /usr/bin/python3 CACHE FILEPATH "Python with matplotlib (Debian's)")
 
 # The project's folders, in dependency order.
-set(CEFC_SOURCE_FOLDERS core runtime io netem sim dds security idl agent agent_dds plant tools)
+set(CEFC_SOURCE_FOLDERS core runtime cli io netem sim dds daemon security idl agent agent_dds plant tools)
 
 # Folders are added when present, so each component owns its own CMakeLists.
 foreach(dir ${CEFC_SOURCE_FOLDERS})

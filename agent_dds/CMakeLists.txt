@@ -6,9 +6,9 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 add_library(cefc_agent_dds agent.cpp dds_transport.cpp file_sink.cpp)
 target_include_directories(cefc_agent_dds PUBLIC ${PROJECT_SOURCE_DIR})
-# cefc_idl PUBLIC: agent.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
-target_link_libraries(cefc_agent_dds PUBLIC cefc_agent cefc_core cefc_idl PRIVATE cefc_netem
+# cefc_daemon PUBLIC: agent.hpp includes daemon/options.hpp (Mode, exit codes, options).
+target_link_libraries(cefc_agent_dds PUBLIC cefc_agent cefc_core cefc_idl cefc_daemon PRIVATE cefc_netem
                       cefc_io cefc_runtime spdlog::spdlog cefc_options)
 
 add_executable(cefc-agent main.cpp)
-target_link_libraries(cefc-agent PRIVATE cefc_agent_dds cefc_io CLI11::CLI11 cefc_options)
+target_link_libraries(cefc-agent PRIVATE cefc_agent_dds cefc_io cefc_cli cefc_options)

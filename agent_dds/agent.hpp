@@ -40,7 +40,7 @@
 #include <string>
 
 #include "core/scenario.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "runtime/options.hpp"
 
 namespace cefc::agent_dds {
@@ -56,7 +56,7 @@ using runtime::mode_from_string;
 
 /// out_dir: robot_<i>.csv and agent_<i>.json; ready_dir: the readiness file agent_<i>;
 /// plant_hz bounds the pose-triggered wait (2 plant periods).
-struct AgentOptions : dds::CommonOptions {
+struct AgentOptions : daemon::CommonOptions {
   int id = 1;                          ///< robot index, [1, n]
   /// Lockstep: how long to wait for the plant's pose or a neighbour's state before
   /// giving up (the plant's command timeout normally fires first) [ms].

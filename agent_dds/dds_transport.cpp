@@ -13,7 +13,7 @@ namespace cefc::agent_dds {
 using namespace agent;  // the samples, channels and the transport interface
 
 // The DDS lease is the realtime agents' liveness bound (core/neighbours.hpp).
-static_assert(dds::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
+static_assert(daemon::kStateLeasePeriods == core::FallbackPolicy{}.alive_lease,
               "the RobotState lease and the default fallback.alive_lease must agree");
 
 namespace {
@@ -47,10 +47,10 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
       own_sub_(participant_, {idl::robot_partition(robot)}),
       nb_sub_(participant_, neighbour_partitions(robot, n)),
       tick_sub_(participant_),
-      state_writer_(own_pub_, topics_.state, dds::state_qos(mode, control_period)),
-      cmd_writer_(own_pub_, topics_.cmd, dds::stream_qos(mode)),
-      state_reader_(nb_sub_, topics_.state, dds::state_qos(mode, control_period)),
-      pose_reader_(own_sub_, topics_.pose, dds::stream_qos(mode)),
+      state_writer_(own_pub_, topics_.state, daemon::state_qos(mode, control_period)),
+      cmd_writer_(own_pub_, topics_.cmd, daemon::stream_qos(mode)),
+      state_reader_(nb_sub_, topics_.state, daemon::state_qos(mode, control_period)),
+      pose_reader_(own_sub_, topics_.pose, daemon::stream_qos(mode)),
       tick_reader_(tick_sub_, topics_.tick, dds::Qos::lockstep()),
       state_cond_(state_reader_),
       pose_cond_(pose_reader_),

@@ -3,7 +3,7 @@
 // and the plant's LockstepTick (the stop tick), reads RobotState only in partitions
 // robot/<i-1> and robot/<i+1> (so DDS matches its neighbours and nobody else), and
 // writes its RobotState (robot/<i>) and VelocityCommand (robot/<i>). QoS: the mode's
-// profiles (dds/daemon_options.hpp: lockstep reliable keep-last 16; realtime best
+// profiles (daemon/options.hpp: lockstep reliable keep-last 16; realtime best
 // effort, state deadline one control period, MANUAL_BY_TOPIC liveliness).
 // StateSample::writer is the DDS publication handle; a disposed/unregistered instance
 // or a writer whose liveliness went not-alive is reported as on_writer_lost with that
@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "agent/transport.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "dds/dds.hpp"
 #include "dds/listener.hpp"
 #include "idl/adapter.hpp"

@@ -5,13 +5,12 @@
 // Exit codes: 0 done (stop tick or SIGTERM/SIGINT), 2 bad input, 4 lockstep timeout,
 // 1 plant silent (robot stopped) and other errors.
 // Dies with its launcher: runtime::ProcessSupervisor sets PR_SET_PDEATHSIG (SIGTERM).
-#include <CLI/CLI.hpp>
-
 #include <stdexcept>
 #include <string>
 
 #include "agent_dds/agent.hpp"
-#include "dds/daemon_cli.hpp"
+#include "cli/program.hpp"
+#include "daemon/cli.hpp"
 #include "runtime/options.hpp"
 #include "runtime/stop_signal.hpp"
 #include "io/scenario_io.hpp"
@@ -19,11 +18,12 @@
 int main(int argc, char** argv) {
   using namespace cefc::agent_dds;
   CLI::App app{"cefc-agent: robot I's control loop over Cyclone DDS"};
-  cefc::dds::CommonArgs common;
+  cefc::cli::setup(app, "cefc-agent");
+  cefc::daemon::CommonArgs common;
   int id = 0;
   std::int64_t step_timeout_ms = 60000;
   std::int64_t plant_silence_ms = 0;
-  cefc::dds::add_common_options(
+  cefc::daemon::add_common_options(
       app, common, "directory for robot_<I>.csv and agent_<I>.json",
       "directory for the readiness file agent_<I>",
       "realtime control rate [Hz] (default: scenario realtime.control_hz)",
@@ -34,7 +34,11 @@ int main(int argc, char** argv) {
   app.add_option("--plant-silence-ms", plant_silence_ms,
                  "no pose for this long: stop the robot and exit 1 [ms] (0: lockstep 8000, "
                  "realtime 1000)");
-  if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
+  cefc::cli::finish(app, {{0, "done (stop tick, or SIGTERM/SIGINT)"},
+                          {1, "the plant fell silent (robot stopped) or another error"},
+                          {2, "bad input (an option or the scenario)"},
+                          {4, "lockstep: no pose or neighbour state within --step-timeout-ms"}});
+  if (const auto rc = cefc::cli::parse(app, argc, argv)) return *rc;
   cefc::runtime::install_stop_handlers(cefc::runtime::SecondSignal::kStopAgain);
   return cefc::runtime::run_guarded("cefc-agent", [&] {
     if (step_timeout_ms <= 0) {
@@ -42,7 +46,7 @@ int main(int argc, char** argv) {
     }
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     AgentOptions o;
-    cefc::dds::fill_common(common, sc, o);
+    cefc::daemon::fill_common(common, sc, o);
     o.id = id;
     o.step_timeout_ms = step_timeout_ms;
     o.plant_silence_ms = plant_silence_ms;

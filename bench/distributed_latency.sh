@@ -22,7 +22,7 @@ secs=${2:-20}
 prio=${CEFC_BENCH_RT_PRIORITY:-0}
 rt=
 [ "$prio" -gt 0 ] && rt="chrt -f $prio"
-ddscfg=$build/dds/cefc-dds-config
+ddscfg=$build/tools/cefc-dds-config
 [ -x "$ddscfg" ] || { echo "distributed_latency.sh: build $ddscfg first" >&2; exit 1; }
 command -v ddsperf > /dev/null || { echo "distributed_latency.sh: ddsperf missing (cyclonedds-tools)" >&2; exit 1; }
 

@@ -24,7 +24,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 . "$root/bench/lib.sh"
 bench_init lockstep_rtt.sh "${1:-}"
 reps=${2:-5}
-ddscfg=$build/dds/cefc-dds-config
+ddscfg=$build/tools/cefc-dds-config
 for x in "$ddscfg" "$CEFC_AGENT" "$CEFC_PLANT"; do
   [ -x "$x" ] || { echo "lockstep_rtt.sh: build $x first" >&2; exit 1; }
 done

@@ -17,7 +17,7 @@
 # Components: `runtime` (the Debian package cefc) and `dev` (libcefc-dev).
 # Exported targets (namespace cefc::): the DDS-free side in cefcTargets.cmake (core,
 # netem, runtime_stats, runtime, samples: the message set, agent: the follower library), the DDS side in cefcDdsTargets.cmake
-# (dds, idl, io, agent_dds), loaded when Cyclone DDS is found or the component `dds` is
+# (dds, daemon, idl, io, agent_dds), loaded when Cyclone DDS is found or the component `dds` is
 # asked for. In the build tree the same names exist as ALIAS targets, so examples/
 # builds the same way in-tree and against an installed prefix.
 # CMAKE_INSTALL_LIBDIR: the multiarch folder (the top-level CMakeLists.txt).
@@ -35,12 +35,12 @@ foreach(d ${CEFC_SOURCE_FOLDERS})
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${PROJECT_BINARY_DIR}/include/cefc/${d} SYMBOLIC)
 endforeach()
 set(CEFC_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
-set(_cefc_header_dirs core netem runtime agent agent_dds dds idl io)
+set(_cefc_header_dirs core netem runtime agent agent_dds dds daemon idl io)
 
 # target -> exported name, per export set.
 set(_cefc_core_targets cefc_options:options cefc_core:core cefc_netem:netem
     cefc_runtime_stats:runtime_stats cefc_runtime:runtime cefc_samples:samples cefc_agent:agent)
-set(_cefc_dds_targets cefc_dds:dds cefc_idl_types:idl_types cefc_idl:idl cefc_io:io
+set(_cefc_dds_targets cefc_dds:dds cefc_daemon:daemon cefc_idl_types:idl_types cefc_idl:idl cefc_io:io
     cefc_agent_dds:agent_dds)
 
 function(_cefc_export set_name file_name)

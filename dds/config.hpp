@@ -13,7 +13,7 @@
 // ports are 7400 + 250 D + 10 + 2 index, so index <= 119 keeps a domain's ports below
 // the next domain's.
 //
-// With ConfigOptions::security set (a keystore enclave, security/keystore.hpp), the
+// With ConfigOptions::security set (a keystore enclave's files, made by `cefc keys`), the
 // Domain also gets DDS Security 1.1 (docs/security.md):
 //
 //   <Security><Authentication> IdentityCA, IdentityCertificate, PrivateKey </Authentication>

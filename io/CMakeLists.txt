@@ -5,13 +5,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 add_library(cefc_io scenario_load.cpp scenario_echo.cpp scenario_yaml_util.cpp scenario_doc.cpp trajectory_csv.cpp
-            results.cpp results_dir.cpp run_events.cpp build_info.cpp network_summary.cpp law_text.cpp)
+            results.cpp results_dir.cpp run_events.cpp network_summary.cpp law_text.cpp)
 target_include_directories(cefc_io PUBLIC ${PROJECT_SOURCE_DIR})
 # nlohmann::json is part of the results API (the caller's free-form "extra" object).
 target_link_libraries(cefc_io PUBLIC cefc_core cefc_netem nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp cefc_runtime cefc_options)
-
-# CEFC_GIT_COMMIT: the top-level CMakeLists.txt (also named in the Debian packages).
-# Only build_info.cpp sees these, so a new commit recompiles one file.
-set_source_files_properties(build_info.cpp PROPERTIES COMPILE_DEFINITIONS
-  "CEFC_GIT_COMMIT=\"${CEFC_GIT_COMMIT}\";CEFC_VERSION=\"${PROJECT_VERSION}\"")

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "core/bounds.hpp"
-#include "io/build_info.hpp"
+#include "runtime/build_info.hpp"
 #include "io/law_text.hpp"
 #include "runtime/files.hpp"
 #include "runtime/format.hpp"
@@ -131,9 +131,9 @@ json summary_json(const core::Scenario& sc, const std::optional<core::Metrics>& 
                   const RunInfo& info) {
   json j;
   j["tool"] = "cefc";
-  j["version"] = tool_version();
+  j["version"] = runtime::tool_version();
   j["command"] = info.command;
-  j["git_commit"] = git_commit();
+  j["git_commit"] = runtime::git_commit();
   j["created_utc"] = runtime::format_utc(std::time(nullptr));
   j["wall_time_s"] = info.wall_time_s;
   j["interrupted"] = info.interrupted;
@@ -304,7 +304,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   } else if (!any) {
     r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
   }
-  r << "---\ncefc " << tool_version() << ", commit " << git_commit() << ", wall time "
+  r << "---\ncefc " << runtime::tool_version() << ", commit " << runtime::git_commit() << ", wall time "
     << num(info.wall_time_s) << " s; data in `trajectory.csv` and `summary.json`.\n";
   const fs::path file = dir / "report.md";
   runtime::write_file_atomic(file, r.str());

@@ -3,14 +3,19 @@
 // Every key, its type, default, range, unit and meaning is in one table,
 // core/scenario_schema.cpp; docs/scenario.md is generated from it (scenario_reference_md).
 //
-// Every error is one line, thrown as std::invalid_argument, starting with the source
-// (file name, or the --set that caused it), naming the key path, the value and what is
-// allowed, e.g.
-//   scenario.yaml: law.q = -1 (must be a finite number > 0)
-//   scenario.yaml: unknown key "law.gain" (allowed: name, q, k, kd, beta, vtrack)
-//   scenario.yaml: unknown key "law.kk" (did you mean "k"? allowed: name, q, k, kd, beta, vtrack)
-//   scenario.yaml: time.dt = "fast" (expected a number)
+// Every mistake of a file is reported at once, in the file's order: one
+// std::invalid_argument whose message has one line per mistake (at most 20, then
+// "... and N more mistakes"). Each line starts with the source -- the file name with the
+// line and column of the value or key, or the --set that caused it -- and names the key
+// path, the value and what is allowed, e.g.
+//   scenario.yaml:1:10: law.q = -1 (must be a finite number > 0)
+//   scenario.yaml:2:7: unknown key "law.gain" (allowed: name, q, k, kd, beta, vtrack)
+//   scenario.yaml:2:7: unknown key "law.kk" (did you mean "k"? allowed: name, q, k, kd, beta, vtrack)
+//   scenario.yaml:3:12: time.dt = "fast" (expected a number)
 //   --set law.gain=3: unknown key "law.gain" (allowed: name, q, k, kd, beta, vtrack)
+// A rule between keys (Scenario::check) is a mistake too, except beside a key of its
+// section that has a mistake of its own (that key kept its default). YAML syntax errors
+// and --set paths that name no key stop at the first (one line, with its place).
 #pragma once
 
 #include <string>

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -152,80 +155,123 @@ std::string unknown_key(const std::string& shown, const std::string& name,
   return "unknown key \"" + shown + "\" (" + hint + "allowed: " + list + ")";
 }
 
-void check_map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& allowed) {
+// Reports every unknown or repeated key of n; false (reported) when n is not a map.
+bool check_map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& allowed,
+               Mistakes& m) {
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  if (!n.IsMap()) bad(path.empty() ? "scenario" : path, n, "expected a map with keys " + list);
+  if (!n.IsMap()) {
+    const std::string key = path.empty() ? "scenario" : path;
+    m.add({key, key + " = " + show(n) + " (expected a map with keys " + list + ")", mark_of(n)});
+    return false;
+  }
   std::set<std::string> seen;
   for (const auto& kv : n) {
     const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : show(kv.first);
     if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-      fail(join(path, k), unknown_key(join(path, k), k, allowed));
+      m.add({join(path, k), unknown_key(join(path, k), k, allowed), mark_of(kv.first)});
+    } else if (!seen.insert(k).second) {
+      m.add({join(path, k), "duplicate key \"" + join(path, k) + "\"", mark_of(kv.first)});
     }
-    if (!seen.insert(k).second) fail(join(path, k), "duplicate key \"" + join(path, k) + "\"");
+  }
+  return true;
+}
+
+void load_map(const YAML::Node& n, const std::string& schema, const std::string& shown, Scenario& s,
+              size_t idx, bool last, Mistakes& m);
+
+// A list key: every item is read, each item's mistakes reported on their own.
+void load_list(const YAML::Node& v, const schema::List& l, const std::string& sp, const std::string& sh,
+               Scenario& s, Mistakes& m) {
+  if (!v.IsSequence()) bad(sh, v, std::string("expected a list: ") + l.description);
+  l.resize(s, 0);
+  l.resize(s, v.size());
+  const std::string item = sp + "[]";
+  for (size_t j = 0; j < v.size(); ++j) {
+    try {
+      if (const schema::Param* leaf = schema::find_param(item)) {
+        leaf->set(s, j, parse_leaf(*leaf, v[j], index(sh, j)));
+      } else {
+        load_map(v[j], item, index(sh, j), s, j, j + 1 == v.size(), m);
+      }
+    } catch (const KeyError& e) {
+      m.add(e);
+    }
+  }
+}
+
+// One key `name` of the map n (see load_map).
+void load_key(const YAML::Node& n, const std::string& name, const std::string& schema, const std::string& shown,
+              Scenario& s, size_t idx, bool last, Mistakes& m) {
+  const std::string sp = join(schema, name);
+  const std::string sh = join(shown, name);
+  const schema::Param* p = schema::find_param(sp);
+  const YAML::Node v = n[name];
+  if (!v) {
+    if (p && ((p->flags & schema::kRequired) || ((p->flags & schema::kRequiredButLast) && !last))) {
+      fail(sh, sh + " missing (required on every item" +
+                   ((p->flags & schema::kRequired) ? std::string(")") : " but the last)"), mark_of(n));
+    }
+    return;
+  }
+  if (sp == "chain") return;  // the generator, read by convert()
+  if (p) {
+    p->set(s, idx, parse_leaf(*p, v, sh));
+  } else if (const schema::List* l = schema::find_list(sp)) {
+    load_list(v, *l, sp, sh, s, m);
+  } else {
+    load_map(v, sp, sh, s, idx, last, m);
   }
 }
 
 // One map of the tree at `schema` (its path with "[]" for indices), shown as `shown`;
 // `idx` is the index of the list item it belongs to, `last` whether that item is the last.
+// Every key is read; each mistake is added to m and the key keeps its default.
 void load_map(const YAML::Node& n, const std::string& schema, const std::string& shown, Scenario& s,
-              size_t idx, bool last) {
+              size_t idx, bool last, Mistakes& m) {
   const auto keys = schema::children(schema);
-  check_map(n, shown, keys);
+  if (!check_map(n, shown, keys, m)) return;
   for (const auto& name : keys) {
-    const std::string sp = join(schema, name);
-    const std::string sh = join(shown, name);
-    const schema::Param* p = schema::find_param(sp);
-    const YAML::Node v = n[name];
-    if (!v) {
-      if (p && ((p->flags & schema::kRequired) || ((p->flags & schema::kRequiredButLast) && !last))) {
-        fail(sh, sh + " missing (required on every item" +
-                     ((p->flags & schema::kRequired) ? std::string(")") : " but the last)"));
-      }
-      continue;
-    }
-    if (sp == "chain") continue;  // the generator, read by convert()
-    if (p) {
-      p->set(s, idx, parse_leaf(*p, v, sh));
-    } else if (const schema::List* l = schema::find_list(sp)) {
-      if (!v.IsSequence()) bad(sh, v, std::string("expected a list: ") + l->description);
-      l->resize(s, 0);
-      l->resize(s, v.size());
-      const std::string item = sp + "[]";
-      for (size_t j = 0; j < v.size(); ++j) {
-        if (const schema::Param* leaf = schema::find_param(item)) {
-          leaf->set(s, j, parse_leaf(*leaf, v[j], index(sh, j)));
-        } else {
-          load_map(v[j], item, index(sh, j), s, j, j + 1 == v.size());
-        }
-      }
-    } else {
-      load_map(v, sp, sh, s, idx, last);
+    try {
+      load_key(n, name, schema, shown, s, idx, last, m);
+    } catch (const KeyError& e) {
+      m.add(e);
     }
   }
 }
 
-Scenario convert(const YAML::Node& root_in) {
+// The chain generator's section: every key read (mistakes added to m), then the chain
+// made when all were good.
+void load_chain(const YAML::Node& root, Scenario& s, Mistakes& m) {
+  const YAML::Node c = root["chain"];
+  if (root["robots"] || root["formation"]) {
+    m.add({"chain", "chain cannot be combined with robots or formation (chain generates both)", mark_of(c)});
+    return;
+  }
+  if (!check_map(c, "chain", schema::children("chain"), m)) return;
+  const size_t before = m.list.size();
+  auto get = [&](const char* name) {
+    const std::string key = std::string("chain.") + name;
+    const schema::Param& p = *schema::find_param(key);
+    try {
+      return c[name] ? parse_leaf(p, c[name], key) : parse_leaf(p, YAML::Load(p.fixed_default), key);
+    } catch (const KeyError& e) {
+      m.add(e);
+      return parse_leaf(p, YAML::Load(p.fixed_default), key);
+    }
+  };
+  const auto n = std::get<std::int64_t>(get("n"));
+  const core::Link link{std::get<double>(get("spacing")), std::get<double>(get("psi"))};
+  const auto leader = std::get<core::Pose2>(get("leader"));
+  const auto step = std::get<core::Vec2>(get("step"));
+  if (m.list.size() == before) core::generate_chain(s, static_cast<int>(n), leader, step, link);
+}
+
+Scenario convert(const YAML::Node& root_in, Mistakes& m) {
   Scenario s;
   const YAML::Node root = root_in.IsNull() ? YAML::Node(YAML::NodeType::Map) : root_in;
-  load_map(root, "", "", s, 0, true);
-  if (const auto c = root["chain"]) {
-    if (root["robots"] || root["formation"]) {
-      fail("chain", "chain cannot be combined with robots or formation (chain generates both)");
-    }
-    check_map(c, "chain", schema::children("chain"));
-    auto get = [&](const char* name, const char* fallback) {
-      const std::string key = std::string("chain.") + name;
-      const schema::Param& p = *schema::find_param(key);
-      return c[name] ? parse_leaf(p, c[name], key) : parse_leaf(p, YAML::Load(fallback), key);
-    };
-    const auto n = std::get<std::int64_t>(get("n", schema::find_param("chain.n")->fixed_default));
-    const core::Link link{std::get<double>(get("spacing", schema::find_param("chain.spacing")->fixed_default)),
-                          std::get<double>(get("psi", schema::find_param("chain.psi")->fixed_default))};
-    const auto leader = std::get<core::Pose2>(get("leader", schema::find_param("chain.leader")->fixed_default));
-    const auto step = std::get<core::Vec2>(get("step", schema::find_param("chain.step")->fixed_default));
-    core::generate_chain(s, static_cast<int>(n), leader, step, link);
-  }
+  load_map(root, "", "", s, 0, true, m);
+  if (root["chain"]) load_chain(root, s, m);
   return s;
 }
 
@@ -369,13 +415,95 @@ bool under(const std::string& key, const std::string& path) {
   return key.size() == path.size() || key[path.size()] == '.' || key[path.size()] == '[';
 }
 
-std::string attribute(const std::string& key, const std::string& text, const std::string& source,
-                      const std::vector<Override>& ovs) {
+// Where key lies in the file: its node's mark, else its nearest ancestor's in `root`.
+YAML::Mark mark_at(const YAML::Node& root, const std::string& key) {
+  YAML::Node at;
+  at.reset(root);
+  YAML::Mark best = mark_of(root);
+  size_t i = 0;
+  while (i < key.size() && at.IsDefined()) {
+    const YAML::Node cur = at;  // const: a lookup never adds a key
+    size_t j = i;
+    YAML::Node next;
+    if (key[i] == '[') {
+      j = key.find(']', i);
+      if (j == std::string::npos || !cur.IsSequence()) break;
+      const size_t idx = std::strtoul(key.c_str() + i + 1, nullptr, 10);
+      if (idx >= cur.size()) break;
+      next.reset(cur[idx]);
+      ++j;
+    } else {
+      while (j < key.size() && key[j] != '.' && key[j] != '[') ++j;
+      const std::string name = key.substr(i, j - i);
+      if (!cur.IsMap() || !cur[name]) break;
+      next.reset(cur[name]);
+    }
+    at.reset(next);
+    if (!mark_of(at).is_null()) best = mark_of(at);
+    i = j < key.size() && key[j] == '.' ? j + 1 : j;
+  }
+  return best;
+}
+
+// The message of one mistake: blamed on the --set that wrote its key, else on the file
+// with its line and column ("scenario.yaml:3:7: ..."), on one line.
+std::string attribute(const KeyError& e, const std::string& source, const std::vector<Override>& ovs) {
+  std::string text = e.text;
+  std::replace(text.begin(), text.end(), '\n', ' ');
   for (auto it = ovs.rbegin(); it != ovs.rend(); ++it) {
     // The key is what the --set wrote, lies below it, or is the section it edited.
-    if (under(key, it->path) || under(it->path, key)) return "--set " + it->text + ": " + text;
+    if (under(e.key, it->path) || under(it->path, e.key)) return "--set " + it->text + ": " + text;
   }
-  return source + ": " + text;
+  if (e.mark.is_null()) return source + ": " + text;
+  return source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " + text;
+}
+
+// "time" of "time.dt", "robots" of "robots[1][0]".
+std::string section(const std::string& key) { return key.substr(0, key.find_first_of(".[")); }
+
+// The cross-key rules broken (Scenario::check), except those in the section of a key that
+// already has a mistake: that key kept its default, which may be what breaks the rule.
+void add_rule_mistakes(const Scenario& s, const YAML::Node& root, Mistakes& m) {
+  const size_t per_key = m.list.size();
+  for (const auto& err : s.check()) {
+    bool related = false;
+    for (size_t i = 0; i < per_key && !related; ++i) related = section(err.key) == section(m.list[i].key);
+    if (!related) m.add({err.key, core::to_string(err), mark_at(root, err.key)});
+  }
+}
+
+constexpr size_t kMaxMistakesShown = 20;
+
+// The line of one mistake and where it sorts: the file's mistakes by place, then those
+// without one, then those of the --set options.
+struct Shown {
+  std::tuple<int, int, int> order;
+  std::string text;
+};
+
+Shown shown(const KeyError& e, const std::string& source, const std::vector<Override>& ovs) {
+  std::string text = attribute(e, source, ovs);
+  if (text.rfind("--set ", 0) == 0) return {{2, 0, 0}, std::move(text)};
+  if (e.mark.is_null()) return {{1, 0, 0}, std::move(text)};
+  return {{0, e.mark.line, e.mark.column}, std::move(text)};
+}
+
+// Every mistake, one line each, in the order of the file (then those without a place,
+// then the --set options').
+[[noreturn]] void throw_mistakes(const Mistakes& m, const std::string& source, const std::vector<Override>& ovs) {
+  std::vector<Shown> lines;
+  for (const auto& e : m.list) lines.push_back(shown(e, source, ovs));
+  std::stable_sort(lines.begin(), lines.end(), [](const Shown& a, const Shown& b) { return a.order < b.order; });
+  std::string text;
+  for (size_t i = 0; i < lines.size() && i < kMaxMistakesShown; ++i) {
+    if (i > 0) text += '\n';
+    text += lines[i].text;
+  }
+  if (lines.size() > kMaxMistakesShown) {
+    text += '\n';
+    text += source + ": ... and " + std::to_string(lines.size() - kMaxMistakesShown) + " more mistakes";
+  }
+  throw std::invalid_argument(text);
 }
 
 }  // namespace
@@ -400,16 +528,10 @@ core::Scenario load_scenario_string(const std::string& yaml_text, const std::vec
     const YAML::Node defaults = YAML::Load(scenario_to_yaml(core::Scenario{}));
     for (const auto& o : ovs) set_at(root, defaults, o, 0);
   }
-  core::Scenario s;
-  try {
-    s = convert(root);
-  } catch (const KeyError& e) {
-    throw std::invalid_argument(attribute(e.key, e.text, source, ovs));
-  }
-  const auto errors = s.check();
-  if (!errors.empty()) {
-    throw std::invalid_argument(attribute(errors.front().key, core::to_string(errors.front()), source, ovs));
-  }
+  Mistakes m;
+  const core::Scenario s = convert(root, m);
+  add_rule_mistakes(s, root, m);
+  if (!m.empty()) throw_mistakes(m, source, ovs);
   return s;
 }
 

@@ -67,7 +67,7 @@ std::string show(const YAML::Node& n) {
 }
 
 void bad(const std::string& key, const YAML::Node& n, const std::string& allowed) {
-  fail(key, key + " = " + show(n) + " (" + allowed + ")");
+  fail(key, key + " = " + show(n) + " (" + allowed + ")", mark_of(n));
 }
 
 }  // namespace detail

@@ -10,9 +10,9 @@ target_link_libraries(cefc_plant_guard PUBLIC cefc_core PRIVATE cefc_options)
 
 add_library(cefc_plant plant.cpp node.cpp loops.cpp report.cpp)
 target_include_directories(cefc_plant PUBLIC ${PROJECT_SOURCE_DIR})
-# cefc_idl PUBLIC: plant.hpp includes dds/daemon_options.hpp (Mode, exit codes, options).
-target_link_libraries(cefc_plant PUBLIC cefc_core cefc_idl PRIVATE cefc_plant_guard cefc_io
+# cefc_daemon PUBLIC: plant.hpp includes daemon/options.hpp (Mode, exit codes, options).
+target_link_libraries(cefc_plant PUBLIC cefc_core cefc_idl cefc_daemon PRIVATE cefc_plant_guard cefc_io
                       spdlog::spdlog cefc_options)
 
 add_executable(cefc-plant main.cpp)
-target_link_libraries(cefc-plant PRIVATE cefc_plant cefc_io CLI11::CLI11 cefc_options)
+target_link_libraries(cefc-plant PRIVATE cefc_plant cefc_io cefc_cli cefc_options)

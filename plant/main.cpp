@@ -4,8 +4,6 @@
 //            [--plant-hz HZ] [--control-hz HZ]   (defaults: the scenario's `realtime`)
 // Exit codes: 0 done (or SIGTERM/SIGINT), 2 bad input, 3 start timeout, 4 command
 // timeout in lockstep, 1 other errors.
-#include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -14,7 +12,8 @@
 #include <utility>
 
 #include "io/scenario_io.hpp"
-#include "dds/daemon_cli.hpp"
+#include "cli/program.hpp"
+#include "daemon/cli.hpp"
 #include "runtime/options.hpp"
 #include "runtime/stop_signal.hpp"
 #include "plant/plant.hpp"
@@ -35,11 +34,12 @@ void reject_repeated_robots(const std::string& list) {
 int main(int argc, char** argv) {
   using namespace cefc::plant;
   CLI::App app{"cefc-plant: the robots' kinematics, robot 0's reference and the lockstep clock"};
-  cefc::dds::CommonArgs common;
+  cefc::cli::setup(app, "cefc-plant");
+  cefc::daemon::CommonArgs common;
   std::string robots = "all";
   std::int64_t command_timeout_ms = 5000, start_timeout_ms = 30000;
   double watchdog_periods = PlantOptions{}.watchdog_periods;
-  cefc::dds::add_common_options(
+  cefc::daemon::add_common_options(
       app, common, "directory for robot_0.csv and plant.json",
       "also create the file plant here once started (the agents' readiness comes over DDS)",
       "realtime control rate [Hz] (default: realtime.control_hz)",
@@ -49,7 +49,12 @@ int main(int argc, char** argv) {
   app.add_option("--start-timeout-ms", start_timeout_ms, "longest wait for the agents [ms]");
   app.add_option("--watchdog-periods", watchdog_periods,
                  "realtime: stop a robot whose command is older than this many control periods");
-  if (const auto rc = cefc::dds::parse_args(app, argc, argv)) return *rc;
+  cefc::cli::finish(app, {{0, "done (the run's end, or SIGTERM/SIGINT)"},
+                          {1, "an error"},
+                          {2, "bad input (an option or the scenario)"},
+                          {3, "the agents did not start within --start-timeout-ms"},
+                          {4, "lockstep: a command did not come within --command-timeout-ms"}});
+  if (const auto rc = cefc::cli::parse(app, argc, argv)) return *rc;
   cefc::runtime::install_stop_handlers(cefc::runtime::SecondSignal::kStopAgain);
   return cefc::runtime::run_guarded("cefc-plant", [&] {
     for (const auto& [name, ms] : {std::pair{"--command-timeout-ms", command_timeout_ms},
@@ -63,7 +68,7 @@ int main(int argc, char** argv) {
     reject_repeated_robots(robots);
     const auto sc = cefc::io::load_scenario(common.scenario, common.sets);
     PlantOptions o;
-    cefc::dds::fill_common(common, sc, o);
+    cefc::daemon::fill_common(common, sc, o);
     o.robots = parse_robot_list(robots, sc.n());
     o.command_timeout_ms = command_timeout_ms;
     o.start_timeout_ms = start_timeout_ms;

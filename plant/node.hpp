@@ -12,8 +12,7 @@
 #include "plant/command_guard.hpp"
 #include "plant/plant.hpp"
 #include "runtime/latency_histogram.hpp"
-#include "dds/daemon_cli.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
 #include "runtime/log.hpp"
@@ -82,9 +81,9 @@ class Plant {
     return p;
   }
   dds::Qos state_qos() const {
-    return dds::state_qos(opt_.mode, runtime::period_from_hz(opt_.control_hz));
+    return daemon::state_qos(opt_.mode, runtime::period_from_hz(opt_.control_hz));
   }
-  dds::Qos stream_qos() const { return dds::stream_qos(opt_.mode); }
+  dds::Qos stream_qos() const { return daemon::stream_qos(opt_.mode); }
 
   static CommandGuardConfig guard_config(const core::Scenario& sc, const PlantOptions& opt) {
     CommandGuardConfig c;

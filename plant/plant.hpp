@@ -40,7 +40,7 @@
 #include <vector>
 
 #include "core/scenario.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "runtime/options.hpp"
 
 namespace cefc::plant {
@@ -58,7 +58,7 @@ using runtime::mode_from_string;
 /// `plant` there once started ("" = none); control_hz: the rate of robot 0's state.
 /// Start: every served agent announced readiness over DDS (idl/ready.hpp) and every
 /// writer matched; then the plant announces its own (role plant, id 0).
-struct PlantOptions : dds::CommonOptions {
+struct PlantOptions : daemon::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
   std::int64_t command_timeout_ms = 5000;
   std::int64_t start_timeout_ms = 30000;

@@ -1,6 +1,7 @@
 // What every cefc process shares about how it runs: the exit-code contract of
 // cefc-agent, cefc-plant and `cefc run`, the time mode, and main()'s exception guard.
-// No DDS and no third-party header here (the DDS daemons' options are dds/daemon_options.hpp).
+// No DDS and no third-party header here (the DDS daemons' options are daemon/options.hpp,
+// every program's command line cli/program.hpp).
 #pragma once
 
 #include <cstdint>
@@ -22,9 +23,13 @@ Mode mode_from_string(const std::string& name);
 /// "lockstep" | "realtime".
 const char* to_string(Mode mode);
 
+/// "<program>: <prefix><line>" on stderr for every line of `what` (a message listing
+/// several mistakes has one per line; blank lines are skipped).
+void print_error(const std::string& program, const std::string& what, const std::string& prefix = "");
+
 /// Runs body() and maps its exceptions to the exit-code contract: std::invalid_argument
-/// -> "<program>: <what>" on stderr, kExitBadInput; any other std::exception ->
-/// "<program>: error: <what>", kExitError. Otherwise body()'s own return value.
+/// -> "<program>: <what>" on stderr (print_error), kExitBadInput; any other
+/// std::exception -> "<program>: error: <what>", kExitError. Otherwise body()'s own return value.
 int run_guarded(const char* program, const std::function<int()>& body);
 
 }  // namespace cefc::runtime

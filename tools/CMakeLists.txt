@@ -20,7 +20,12 @@ target_link_libraries(cefc_run_launch PUBLIC cefc_run_collect cefc_io cefc_idl c
 add_executable(cefc main.cpp cmd_study.cpp cmd_sim.cpp cmd_run.cpp cmd_collect.cpp cmd_wait_ready.cpp
   cmd_reproduce.cpp reproduce.cpp delay_table.cpp loss_table.cpp scripts.cpp cmd_keys.cpp)
 target_link_libraries(cefc PRIVATE cefc_run_launch cefc_run_collect cefc_study cefc_io cefc_sim cefc_idl
-  cefc_security cefc_runtime CLI11::CLI11 cefc_options)
+  cefc_daemon cefc_security cefc_runtime cefc_cli CLI11::CLI11 cefc_options)
+
+# cefc-dds-config: the one Cyclone config generator (dds/config.hpp) for deploy scripts;
+# here, not in dds/, because --keystore needs the keystore layout (security/, above dds/).
+add_executable(cefc-dds-config dds_config_main.cpp)
+target_link_libraries(cefc-dds-config PRIVATE cefc_dds cefc_security cefc_runtime cefc_cli cefc_options)
 # The plotting scripts' fallback location (tools/scripts.hpp): this source tree. An
 # installed cefc finds them in ../share/cefc/scripts beside its bin/ (cmake/install.cmake).
 set_source_files_properties(scripts.cpp PROPERTIES COMPILE_DEFINITIONS

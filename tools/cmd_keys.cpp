@@ -69,9 +69,9 @@ security::InitOptions init_options(const KeysOptions& o) {
 }
 
 void add_validity(CLI::App* s, KeysOptions& o) {
-  s->add_option("--days", o.days, "Validity of the certificate and permissions from now [days] (default 365)");
-  s->add_option("--not-before", o.not_before, "Start of the window, UTC YYYY-MM-DDTHH:MM:SSZ");
-  s->add_option("--not-after", o.not_after, "End of the window, UTC YYYY-MM-DDTHH:MM:SSZ");
+  s->add_option("--days", o.days, "Validity of the certificate and permissions from now [days]");
+  s->add_option("--not-before", o.not_before, "Start of the window, UTC YYYY-MM-DDTHH:MM:SSZ (default: now)");
+  s->add_option("--not-after", o.not_after, "End of the window, UTC YYYY-MM-DDTHH:MM:SSZ (default: the start + --days)");
   s->add_flag("--new-key", o.new_key, "Generate a new private key (default: keep the enclave's)");
   s->add_flag("--permissions-only", o.permissions_only,
               "Re-sign only the permissions (new window); keep the certificate");
@@ -93,9 +93,9 @@ Command add_keys_command(CLI::App& app) {
   sub->require_subcommand(1);
   CLI::App* init = sub->add_subcommand("init", "Create the identity CA, the permissions CA and the signed governance");
   init->add_option("dir", o->dir, "Keystore directory")->required();
-  init->add_option("--data", o->data, "Data protection of every topic: encrypt (default) or sign")
+  init->add_option("--data", o->data, "Data protection of every topic: encrypt or sign")
       ->check(CLI::IsMember({"encrypt", "sign"}));
-  init->add_option("--ca-days", o->ca_days, "CA certificates' validity [days] (default 3650)");
+  init->add_option("--ca-days", o->ca_days, "CA certificates' validity [days]");
   init->add_flag("--force", o->force, "Replace an existing keystore's CAs");
   CLI::App* robot = sub->add_subcommand("robot", "Issue (or re-issue) robot I's identity and permissions");
   robot->add_option("dir", o->dir, "Keystore directory")->required();

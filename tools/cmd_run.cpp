@@ -152,31 +152,32 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--mode", o->mode_name, "lockstep (deterministic, equals cefc sim) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   sub->add_option("--net", o->net,
-                  "sample: the scenario's network section in each agent's receive path (default); packet "
+                  "sample: the scenario's network section in each agent's receive path; packet "
                   "(realtime, root): every robot in its own network namespace behind cefc-netem, which "
                   "applies the network section to the real DDS packets")
       ->check(CLI::IsMember({"sample", "packet"}));
   sub->add_option("--set", o->sets,
-                  "Override one scenario value, key.path=value with a YAML value; repeatable")
+                  "Override one scenario value, key.path=value with a YAML value; repeatable (default: none)")
       ->allow_extra_args(false)
       ->take_all();
   o->domain_opt = sub->add_option("--domain", o->domain,
-                  "DDS domain id (default: a free one in 20..89 derived from the pid)");
+                                  "DDS domain id (default: a free one in 20..89 derived from the pid)")
+                      ->default_str("");
   sub->add_option("--timeout", o->timeout_s, "Stop everything after S seconds of wall time (0: no limit)");
   sub->add_option("--start-timeout", o->start_timeout_s,
-                  "Seconds to wait until every agent has matched its neighbours (default 30)");
+                  "Seconds to wait until every agent has matched its neighbours");
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_run.py");
   sub->add_flag("--quiet,-q", o->quiet, "Print nothing but errors and warnings");
   sub->add_flag("--force", o->force, "Write a trajectory larger than 4 GB (refused otherwise)");
   sub->add_option("--supervise", o->supervise,
-                  "abort (default): a failed process ends the run; restart (realtime): an agent that "
+                  "abort: a failed process ends the run; restart (realtime): an agent that "
                   "dies mid-run is started again, its neighbours fall back meanwhile")
       ->check(CLI::IsMember({"abort", "restart"}));
-  sub->add_option("--max-restarts", o->max_restarts, "With --supervise restart: restarts per agent (default 3)");
+  sub->add_option("--max-restarts", o->max_restarts, "With --supervise restart: restarts per agent");
   CLI::Option* secure = sub->add_option("--secure", o->keystore,
                                         "DDS Security: each process its own identity and permissions from "
                                         "KEYSTORE (cefc keys), or a fresh temporary keystore without a value "
-                                        "(docs/security.md)")
+                                        "(docs/security.md; default: a plain run)")
                             ->expected(0, 1);
   return {sub, [o, secure] {
             o->secure = secure->count() > 0;

@@ -152,7 +152,7 @@ Command add_sim_command(CLI::App& app) {
   sub->add_option("--out,-o", o->out, "Results directory (created; files in it are replaced); required but with --check");
   sub->add_option("--set", o->sets,
                   "Override one scenario value, key.path=value with a YAML value "
-                  "(law.q=10, reading=exact, formation[0].psi=0); repeatable")
+                  "(law.q=10, reading=exact, formation[0].psi=0); repeatable (default: none)")
       ->allow_extra_args(false)
       ->take_all();
   sub->add_flag("--check", o->check, "Load and check the scenario, print its n and steps, run nothing");

@@ -21,7 +21,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/build_info.hpp"
 #include "io/scenario_io.hpp"
 #include "runtime/supervisor.hpp"
 #include "io/results.hpp"
@@ -156,10 +155,10 @@ Command add_study_command(CLI::App& app) {
   sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml)")->required();
   sub->add_option("--out,-o", o->study.out, "Results directory; runs already in its runs.csv are skipped")
       ->required();
-  sub->add_option("--jobs,-j", o->study.jobs, "Parallel runs (default: the number of cores)")
+  sub->add_option("--jobs,-j", o->study.jobs, "Parallel runs (0: the number of cores)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: each run as a `cefc run` child (serial); packet: realtime "
-                  "over the packet router (root)")
+                  "over the packet router (root) (default: every run in this process)")
       ->check(CLI::IsMember({"lockstep", "realtime", "packet"}));
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");

@@ -16,7 +16,7 @@
 
 #include "dds/config.hpp"
 #include "dds/config_check.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "idl/ready.hpp"
 #include "runtime/files.hpp"
 #include "runtime/options.hpp"
@@ -47,7 +47,7 @@ int wait_ready(const WaitReadyOptions& o) {
   }
   if (o.robots < 0) throw std::invalid_argument("--robots = " + std::to_string(o.robots) + " (must be >= 0)");
   if (!(o.timeout_s > 0)) throw std::invalid_argument("--timeout = " + std::to_string(o.timeout_s) + " (must be > 0)");
-  const std::string xml = o.dds_config.empty() ? dds::default_config_xml(o.domain, o.robots)
+  const std::string xml = o.dds_config.empty() ? daemon::default_config_xml(o.domain, o.robots)
                                                : runtime::read_text_file(o.dds_config, "--dds-config");
   if (!o.dds_config.empty()) dds::check_config_xml(xml, "--dds-config", o.dds_config);
   runtime::install_stop_handlers();
@@ -85,7 +85,7 @@ Command add_wait_ready_command(CLI::App& app) {
   sub->add_option("--domain", o->domain, "DDS domain id of the run")->required();
   sub->add_option("--robots", o->robots, "N: agents 1..N must announce")->required();
   sub->add_option("--dds-config", o->dds_config, "Cyclone XML of this host (default: loopback, N + 2 participants)");
-  sub->add_option("--timeout", o->timeout_s, "Seconds to wait (default 30)");
+  sub->add_option("--timeout", o->timeout_s, "Seconds to wait");
   sub->add_flag("--no-plant", o->no_plant, "Wait for the agents only");
   return {sub, [o] { return wait_ready(*o); }};
 }

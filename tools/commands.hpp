@@ -10,20 +10,35 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "cli/program.hpp"
 
 namespace cefc::tools {
 
 constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;
 constexpr int kExitBadInput = 2;
+constexpr int kExitNotReady = 3;  ///< = runtime::kExitStartTimeout
 constexpr int kExitAttack = 5;
 constexpr int kExitInterrupted = 130;
 
+/// The codes above with their meaning, as --help lists them.
+inline std::vector<cli::ExitCode> exit_codes() {
+  return {{kExitOk, "success"},
+          {kExitRunFailed, "the run failed (a process crashed, records missing, a write failed)"},
+          {kExitBadInput, "bad input (an option, a scenario or study file), before any work"},
+          {kExitNotReady, "cefc wait-ready timed out"},
+          {kExitAttack, "cefc run finished, results written, but a process counted attack events"},
+          {kExitInterrupted, "stopped by SIGINT/SIGTERM; the results of what ran are written"}};
+}
+
 /// What a subcommand does once its options are parsed; returns the exit code. May
 /// throw: main() turns std::invalid_argument into exit 2, any other std::exception
-/// into exit 1, each with one line `cefc: <message>` on stderr.
+/// into exit 1, each with `cefc: <message>` on stderr (one line per line of the message:
+/// a scenario with several mistakes lists each).
 using Runner = std::function<int()>;
 
 struct Command {

@@ -142,7 +142,7 @@ struct StudySummary {
 };
 
 /// Runs the study: DIR/runs.csv (appended, resumable), then DIR/report.md and the
-/// heatmaps. Stops between runs when a stop was requested (tools/stop_signal.hpp).
+/// heatmaps. Stops between runs when a stop was requested (runtime/stop_signal.hpp).
 StudySummary run_study(const StudyOptions& options);
 /// The same with each run measured by `runner` instead of simulate_outcome (in process);
 /// law_label, n, network and silent_after are filled in from the scenario.

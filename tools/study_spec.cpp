@@ -23,7 +23,6 @@
 
 #include "core/formation.hpp"
 #include "core/laws.hpp"
-#include "io/build_info.hpp"
 #include "io/scenario_io.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"

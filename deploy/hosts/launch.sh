@@ -41,7 +41,7 @@
 #   --bin-dir DIR        where cefc-agent, cefc-plant (and cefc, on the plant's host) are
 #                        on the hosts (default: PATH);
 #                        a CMake build tree is accepted in --local-netns mode
-#   --dds-config-bin F   the local cefc-dds-config (default: --bin-dir's, PATH, ../../build*/dds)
+#   --dds-config-bin F   the local cefc-dds-config (default: --bin-dir's, PATH, ../../build*/tools)
 #   --cefc-bin F         the local cefc, which checks the scenario first (`cefc sim --check`)
 #                        (default: --bin-dir's, PATH, ../../build*/tools) and ends
 #                        with `cefc collect`
@@ -128,7 +128,7 @@ local_tool() {  # local_tool NAME SUBDIR OPTION: this machine's NAME (--bin-dir,
   [ -n "$f" ] || die "$1 not found on this machine (give $3)"
   echo "$f"
 }
-[ -n "$dds_bin" ] || dds_bin=$(local_tool cefc-dds-config dds --dds-config-bin)
+[ -n "$dds_bin" ] || dds_bin=$(local_tool cefc-dds-config tools --dds-config-bin)
 [ -n "$cefc_bin" ] || cefc_bin=$(local_tool cefc tools --cefc-bin)
 set_args=()
 for s in "${sets[@]+"${sets[@]}"}"; do set_args+=(--set "$s"); done

@@ -1,7 +1,9 @@
 // Embedding cefc's follower in a foreign control loop (the PX4 PositionControl pattern:
-// the host owns the loop, the clock and the messaging; cefc's agent library does one
-// period per call). Robots 1..n of the paper's scenario each get an agent::RealtimeLoop
-// over the in-memory transport; this loop plays the fleet: its own clock (50 Hz, no
+// the host owns the loop, the clock and the drives; cefc's agent library does one period
+// per call). Robots 1..n of the paper's scenario each get an agent::RealtimeLoop over
+// cefc's in-memory transport (agent::InMemoryBus: the host publishes poses and robot 0's
+// state into it and takes the commands out; a host with its own messaging implements
+// agent::Transport instead). This loop plays the fleet: its own clock (50 Hz, no
 // sleeping), robot 0 moving with the reference, ideal drives. Prints the final formation
 // error and exits 0 when it is below 5 cm (the paper's threshold), 1 otherwise.
 //   embed_follower [SECONDS]   (default 40)

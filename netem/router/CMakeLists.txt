@@ -9,5 +9,5 @@ target_link_libraries(cefc_netem_router PUBLIC cefc_netem PRIVATE cefc_runtime n
                       cefc_options)
 
 add_executable(cefc-netem main.cpp)
-target_link_libraries(cefc-netem PRIVATE cefc_netem_router spdlog::spdlog CLI11::CLI11
+target_link_libraries(cefc-netem PRIVATE cefc_netem_router spdlog::spdlog cefc_cli
                       cefc_options)

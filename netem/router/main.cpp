@@ -9,12 +9,12 @@
 #include <sys/signalfd.h>
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 #include <spdlog/spdlog.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "cli/program.hpp"
 #include "netem/router/netns.hpp"
 #include "netem/router/router.hpp"
 
@@ -23,7 +23,7 @@ using namespace cefc::netem::router;
 namespace {
 
 int cmd_up(const Layout& layout, int mtu, const RouterOptions& opt) {
-  auto log = spdlog::get("netem");
+  auto log = spdlog::get("cefc-netem");
   // Block the termination signals first: they arrive through the signalfd, so set-up
   // and teardown are never interrupted half-way.
   sigset_t set;
@@ -59,9 +59,10 @@ int cmd_up(const Layout& layout, int mtu, const RouterOptions& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto log = spdlog::stderr_color_mt("netem");
+  auto log = spdlog::stderr_color_mt("cefc-netem");
   spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
   CLI::App app{"cefc-netem: userspace TUN star router applying netem impairment per directed link"};
+  cefc::cli::setup(app, "cefc-netem");
   app.require_subcommand(1);
 
   int robots = 0, mtu = kDefaultMtu;
@@ -72,29 +73,27 @@ int main(int argc, char** argv) {
   up->add_option("--robots", robots, "number of robots (namespaces), 2..253")->required();
   up->add_option("--run", run, "run id, 1-6 chars of [0-9a-z] (default: 6 random hex)");
   up->add_option("--mtu", mtu, "TUN MTU [B] (65000: no fragmentation of Cyclone's 14720 B)");
-  up->add_option("--default", opt.default_spec, "tc netem spec for every link");
-  up->add_option("--link", link_args, "\"i->j=SPEC\" override for directed link i->j");
+  up->add_option("--default", opt.default_spec, "tc netem spec for every link (default: none, no impairment)");
+  up->add_option("--link", link_args, "\"i->j=SPEC\" override for directed link i->j (repeatable; default: none)");
   up->add_option("--seed", opt.seed, "seed of every link's stream");
-  up->add_option("--counters", opt.counters_path, "per-link counters JSON (periodic and at exit)");
+  up->add_option("--counters", opt.counters_path, "per-link counters JSON (periodic and at exit) (default: none)");
   up->add_option("--counters-interval", opt.counters_interval_s, "[s] between dumps");
-  up->add_option("--log-packets", opt.log_packets_path, "one line per decision");
+  up->add_option("--log-packets", opt.log_packets_path, "one line per decision (default: none)");
   up->add_option("--max-queued", opt.max_queued, "router heap cap [packets]");
 
   std::string down_run_id;
   bool all = false;
   auto* down = app.add_subcommand("down", "remove a run's namespaces (idempotent)");
-  down->add_option("--run", down_run_id, "run id");
+  down->add_option("--run", down_run_id, "run id (default: none; or --all)");
   down->add_flag("--all", all, "every cefc*_r* namespace and state file");
 
   auto* layout_cmd = app.add_subcommand("layout", "print a run's names and addresses");
-  layout_cmd->add_option("--robots", robots)->required();
-  layout_cmd->add_option("--run", run)->required();
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  layout_cmd->add_option("--robots", robots, "number of robots (namespaces), 2..253")->required();
+  layout_cmd->add_option("--run", run, "run id, 1-6 chars of [0-9a-z]")->required();
+  cefc::cli::finish(app, {{0, "done (up: routed until SIGTERM/SIGINT, then tore down)"},
+                          {1, "an error (not root, a namespace or TUN could not be made)"},
+                          {2, "bad input (an option, a netem spec, a link)"}});
+  if (const auto rc = cefc::cli::parse(app, argc, argv)) return *rc;
   try {
     if (*down) {
       if (all == !down_run_id.empty())
@@ -122,6 +121,9 @@ int main(int argc, char** argv) {
     }
     if (geteuid() != 0) throw std::runtime_error("up needs root (namespaces and TUN devices)");
     return cmd_up(layout, mtu, opt);
+  } catch (const std::invalid_argument& e) {
+    log->error("{}", e.what());
+    return 2;
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return 1;

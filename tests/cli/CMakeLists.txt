@@ -14,3 +14,21 @@ if(TARGET cefc)
                    ${PROJECT_SOURCE_DIR} --seed 1 --cases 300 --budget-s 60)
   set_tests_properties(cli.fuzz PROPERTIES LABELS "cli;unit" TIMEOUT 180)
 endif()
+
+# Every program's command line (cli/program.hpp): unknown words, bare commands, --version,
+# exit codes and defaults in --help, errors that name the program, several mistakes at once.
+if(TARGET cefc AND TARGET cefc-agent AND TARGET cefc-plant AND TARGET cefc-netem AND TARGET cefc-dds-config)
+  set(_programs $<TARGET_FILE:cefc> $<TARGET_FILE:cefc-agent> $<TARGET_FILE:cefc-plant>
+                $<TARGET_FILE:cefc-netem> $<TARGET_FILE:cefc-dds-config>)
+  foreach(case unknown_word bare_command version help daemon_errors mistakes dds_config layers)
+    add_test(NAME cli.programs.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs_test.sh ${case} ${_programs} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(cli.programs.${case} PROPERTIES LABELS "cli;unit" TIMEOUT 60)
+  endforeach()
+  # docs/reference/cli.md is the programs' --help (tests/cli/cli_reference.sh); this fails
+  # when it is not current. Regenerate: CEFC_REGENERATE_DOCS=1 ctest --test-dir build -R cli.reference
+  add_test(NAME cli.reference
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reference_test.sh ${PROJECT_SOURCE_DIR}/docs/reference/cli.md
+                   ${_programs})
+  set_tests_properties(cli.reference PROPERTIES LABELS "cli;unit" TIMEOUT 60)
+endif()

@@ -7,7 +7,8 @@ Mutates scenarios/paper.yaml (text and value mutations), netem spec strings (thr
 --set network.default=...) and the study files in studies/, runs `cefc sim` or
 `cefc study --check` on each (short runs: 0.5 s simulated, no figures), each under a timeout,
 and asserts for every case: no signal, no hang, exit 0 (and then the results were
-written) or exit 2 with exactly one stderr line, starting with `cefc:`. Stops adding
+written) or exit 2 with stderr lines that all start with `cefc:` (one per mistake; a
+file with several mistakes lists each). Stops adding
 cases when the time budget is spent (the cases done are still all checked).
 """
 import argparse
@@ -78,8 +79,8 @@ def check(case, argv, out_dir, timeout_s, failures):
         if want and not os.path.isfile(os.path.join(out_dir, want)):
             failures.append(f"{case}: exit 0 without {want}: {argv}")
     elif p.returncode == 2:
-        if len(lines) != 1 or not lines[0].startswith("cefc: "):
-            failures.append(f"{case}: exit 2 but stderr is not one 'cefc:' line: {argv}\n{err[-800:]}")
+        if not lines or not all(l.startswith("cefc: ") for l in lines):
+            failures.append(f"{case}: exit 2 but stderr is not 'cefc:' lines: {argv}\n{err[-800:]}")
     else:
         failures.append(f"{case}: exit {p.returncode} (allowed 0 or 2): {argv}\n{err[-800:]}")
     return p.returncode

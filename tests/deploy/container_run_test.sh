@@ -28,7 +28,7 @@ case $mode in pod|pod-secure|net) ;; *) echo "usage: $0 BUILD_DIR pod|pod-secure
 command -v podman > /dev/null || { echo "SKIP: podman is not installed (deploy/install-deps.sh installs it)"; exit 77; }
 err=$(pm info 2>&1 > /dev/null) || { echo "SKIP: podman cannot run here: $(echo "$err" | tail -1)"; exit 77; }
 cefc=$build/tools/cefc
-gen=$build/dds/cefc-dds-config
+gen=$build/tools/cefc-dds-config
 # (`cefc keys --help` exits 0 without the command too: CLI11 prints the main help.)
 if [ "$mode" = pod-secure ] && ! "$cefc" --help 2>&1 | grep -qE '^ +keys +'; then
   echo "FAIL: $cefc --help lists no 'keys' command (the DDS Security keystore; always built)"; exit 1

@@ -14,7 +14,7 @@ build=$(cd "$1" && pwd)
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-launch() { "$repo/deploy/hosts/launch.sh" --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/dds/cefc-dds-config" "$@"; }
+launch() { "$repo/deploy/hosts/launch.sh" --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/tools/cefc-dds-config" "$@"; }
 fail() { echo "FAIL: $*"; exit 1; }
 printf 'chain: {n: 3}\n' > "$tmp/s3.yaml"   # robots 1..3
 cat > "$tmp/inv.txt" <<'INV'

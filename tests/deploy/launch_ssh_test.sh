@@ -31,7 +31,7 @@ trap 'rig_down; rm -rf "$tmp"' EXIT
 rig_up h0 h1 h2
 bin="$RIG_DIR/bin"
 mkdir -p "$bin"
-for f in tools/cefc agent/cefc-agent plant/cefc-plant dds/cefc-dds-config; do
+for f in tools/cefc agent/cefc-agent plant/cefc-plant tools/cefc-dds-config; do
   install -m 0755 "$build/$f" "$bin/"
 done
 cat > "$tmp/inventory.txt" <<INV
@@ -125,7 +125,7 @@ fi
 printf 'h0 %s plant\nh1 %s 1\nh2 %s 2\n' "${RIG_ADDR[h0]}" "${RIG_ADDR[h1]}" "${RIG_ADDR[h2]}" > "$tmp/inv2.txt"
 rc=0
 rig_op "$repo/deploy/hosts/launch.sh" --ssh-opt -F --ssh-opt "$RIG_SSH_CONFIG" --bin-dir /nonexistent \
-  --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/dds/cefc-dds-config" --out "$tmp/bad1" \
+  --cefc-bin "$build/tools/cefc" --dds-config-bin "$build/tools/cefc-dds-config" --out "$tmp/bad1" \
   "$tmp/inv2.txt" "$repo/scenarios/paper.yaml" > "$tmp/bad1.err" 2>&1 || rc=$?
 [ "$rc" -eq 2 ] && grep -q "host h1: /nonexistent/cefc-agent: not found" "$tmp/bad1.err" \
   && grep -q "host h0: /nonexistent/cefc-plant: not found" "$tmp/bad1.err" \

@@ -79,7 +79,7 @@ gtest_discover_tests(netem_dds_sample_test PROPERTIES LABELS integration TIMEOUT
 # agent_safety_test below: 44-47).
 find_package(CLI11 REQUIRED)
 add_executable(cefc_hostile_peer hostile_peer.cpp)
-target_link_libraries(cefc_hostile_peer PRIVATE cefc_idl CLI11::CLI11 cefc_options)
+target_link_libraries(cefc_hostile_peer PRIVATE cefc_idl cefc_daemon CLI11::CLI11 cefc_options)
 cefc_process_test(safety_test 180 SOURCES safety_test.cpp
                   LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <thread>
 
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "dds/dds.hpp"
 #include "idl/adapter.hpp"
 #include "runtime/files.hpp"
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     idl::Topics topics(participant);
     dds::Publisher pub(participant, {idl::robot_partition(robot)});
     const auto period = std::chrono::microseconds(period_us);
-    const auto state_qos = dds::state_qos(m, std::chrono::milliseconds(20));
+    const auto state_qos = daemon::state_qos(m, std::chrono::milliseconds(20));
     auto wait_match = [&](const dds::WriterBase& w) {
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(match_ms);
       while (w.publication_matched().current_count == 0) {
@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
       std::cout << "hostile: " << kind << " x" << count << " matched " << matched << std::endl;
     };
     if (kind == "command") {
-      idl::CommandWriter w(pub, topics.cmd, dds::stream_qos(m));
+      idl::CommandWriter w(pub, topics.cmd, daemon::stream_qos(m));
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
         agent::CommandSample c;

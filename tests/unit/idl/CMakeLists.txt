@@ -9,7 +9,7 @@ cefc_add_test(NAME idl_adapter_test SOURCES adapter_test.cpp LIBS cefc_idl cefc_
 add_executable(idl_dds_peer dds_peer.cpp)
 target_link_libraries(idl_dds_peer PRIVATE cefc_idl cefc_options)
 
-cefc_add_test(NAME idl_dds_test SOURCES dds_test.cpp LIBS cefc_idl cefc_idl_types Threads::Threads
+cefc_add_test(NAME idl_dds_test SOURCES dds_test.cpp LIBS cefc_idl cefc_idl_types cefc_daemon Threads::Threads
               LABELS unit)
 target_compile_definitions(idl_dds_test PRIVATE CEFC_IDL_DDS_PEER="$<TARGET_FILE:idl_dds_peer>")
 add_dependencies(idl_dds_test idl_dds_peer)

@@ -19,7 +19,7 @@
 
 #include "idl/adapter.hpp"
 #include "dds/dds.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "runtime/options.hpp"
 #include "idl/wire.hpp"
 #include "test_support.hpp"
@@ -607,7 +607,7 @@ TEST(DdsStatus, RealtimeStateLivelinessFollowsTheWrites) {
   constexpr int kDomain = 229;
   Participant p(kDomain, loopback_config(kDomain));
   StateTopic topic(p);
-  const Qos q = dds::state_qos(runtime::Mode::kRealtime, 20ms);  // lease 200 ms
+  const Qos q = daemon::state_qos(runtime::Mode::kRealtime, 20ms);  // lease 200 ms
   StateReader r(p, topic, q);
   StateWriter w(p, topic, q);
   ASSERT_EQ(r.wait_for_writers(1, 3s), 1);

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "io/build_info.hpp"
 #include "io/run_events.hpp"
+#include "runtime/build_info.hpp"
 #include "io/scenario_io.hpp"
 
 namespace cefc::io {
@@ -62,7 +62,7 @@ TEST(Summary, HasTheKeysTheIssueAsksFor) {
   EXPECT_EQ(j["steps"].get<long>(), 8000);
   EXPECT_EQ(j["network"]["counters"]["0->1"]["dropped"].get<int>(), 3);
   EXPECT_EQ(j["extra"]["distributed"]["mode"], "lockstep");
-  EXPECT_EQ(j["git_commit"].get<std::string>(), git_commit());
+  EXPECT_EQ(j["git_commit"].get<std::string>(), runtime::git_commit());
 }
 
 TEST(Summary, NeverFormedIsNull) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -194,12 +195,12 @@ TEST(LoadScenario, ChainGenerator) {
 }
 
 TEST(LoadScenario, ExactMessages) {
-  EXPECT_EQ(error_of("law: {q: -1}"), "scenario.yaml: law.q = -1 (must be a finite number > 0)");
+  EXPECT_EQ(error_of("law: {q: -1}"), "scenario.yaml:1:10: law.q = -1 (must be a finite number > 0)");
   EXPECT_EQ(error_of("law: {gain: 2}"),
-            "scenario.yaml: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack, schedule)");
-  EXPECT_EQ(error_of("time: {dt: fast}"), "scenario.yaml: time.dt = \"fast\" (expected a number)");
+            "scenario.yaml:1:7: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack, schedule)");
+  EXPECT_EQ(error_of("time: {dt: fast}"), "scenario.yaml:1:12: time.dt = \"fast\" (expected a number)");
   EXPECT_EQ(error_of("reading: fast"),
-            "scenario.yaml: reading = \"fast\" (allowed: delayed | exact)");
+            "scenario.yaml:1:10: reading = \"fast\" (allowed: delayed | exact)");
   EXPECT_EQ(error_of("", {"law.gain=3"}),
             "--set law.gain=3: unknown key \"law.gain\" (allowed: name, q, k, kd, beta, vtrack, schedule)");
 }
@@ -385,7 +386,52 @@ TEST(Overrides, ValueErrorsNameTheSet) {
             "--set reading=fast: reading = \"fast\" (allowed: delayed | exact)");
   // A file error is still the file's, even with unrelated --set.
   EXPECT_EQ(error_of("law: {q: 0}", {"time.dt=0.1"}),
-            "scenario.yaml: law.q = 0 (must be a finite number > 0)");
+            "scenario.yaml:1:10: law.q = 0 (must be a finite number > 0)");
+}
+
+// A file with several mistakes gets all of them at once, one line each with its line and
+// column (1-based, counted by hand below), in the file's order: wrong values, unknown
+// keys, a bad list item and a rule between keys.
+TEST(LoadScenario, EveryMistakeAtOnceWithItsPlace) {
+  const std::string yaml =
+      "law: {name: coupled, q: -1}\n"                  // -1 at column 25
+      "time: {dt: 0.1, duration: 0.01}\n"              // 0.01 at column 27: duration < dt
+      "limits: {vmax: 2}\n"                            // vmax at column 10
+      "robots: [[0, 0, 0], [a, 2, 0], [-8, 2, 0]]\n"   // a at column 22
+      "reading: fast\n";                               // fast at column 10
+  EXPECT_EQ(error_of(yaml),
+            "scenario.yaml:1:25: law.q = -1 (must be a finite number > 0)\n"
+            "scenario.yaml:2:27: time.duration = 0.01 (must be >= time.dt)\n"
+            "scenario.yaml:3:10: unknown key \"limits.vmax\" (did you mean \"v_max\"? allowed: v_max, saturation)\n"
+            "scenario.yaml:4:22: robots[1][0] = \"a\" (expected a number)\n"
+            "scenario.yaml:5:10: reading = \"fast\" (allowed: delayed | exact)");
+}
+
+TEST(LoadScenario, MistakesOfTheFileAndOfTheSetsTogether) {
+  EXPECT_EQ(error_of("law: {q: -1}\n", {"time.dt=fast"}),
+            "scenario.yaml:1:10: law.q = -1 (must be a finite number > 0)\n"
+            "--set time.dt=fast: time.dt = \"fast\" (expected a number)");
+}
+
+TEST(LoadScenario, ManyMistakesAreCappedWithACount) {
+  std::string yaml = "robots: [[0, 0, 0]";
+  for (int i = 0; i < 25; ++i) yaml += ", [x, 0, 0]";
+  yaml += "]\nformation: [";
+  for (int i = 0; i < 24; ++i) yaml += std::string(i ? ", " : "") + "{L: 1, psi: 0}";
+  yaml += "]\n";
+  const std::string msg = error_of(yaml);
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 20) << msg;
+  EXPECT_EQ(msg.rfind("scenario.yaml:1:22: robots[1][0] = \"x\"", 0), 0u) << msg;
+  EXPECT_NE(msg.find("\nscenario.yaml: ... and 5 more mistakes"), std::string::npos) << msg;
+}
+
+// A key with a mistake keeps its default, so a rule between it and a key of its section
+// is not also reported (it would blame the default, not the file).
+TEST(LoadScenario, NoRuleMistakeBesideAKeyThatIsWrongItself) {
+  EXPECT_EQ(error_of("time: {dt: fast, duration: 0.001}"),
+            "scenario.yaml:1:12: time.dt = \"fast\" (expected a number)");
+  EXPECT_EQ(error_of("time: {dt: 0.1, duration: 0.001}"),
+            "scenario.yaml:1:27: time.duration = 0.001 (must be >= time.dt)");
 }
 
 Scenario unusual_scenario() {
@@ -452,7 +498,7 @@ TEST(Schema, DirectoryAndEmptyFileAreRejected) {
 
 TEST(Schema, UnknownKeyNamesTheNearestKeys) {
   EXPECT_EQ(error_of("law: {kk: 2}"),
-            "scenario.yaml: unknown key \"law.kk\" (did you mean \"k\" or \"kd\"? allowed: name, q, k, kd, beta, vtrack, schedule)");
+            "scenario.yaml:1:7: unknown key \"law.kk\" (did you mean \"k\" or \"kd\"? allowed: name, q, k, kd, beta, vtrack, schedule)");
   EXPECT_NE(error_of("raeding: exact").find("did you mean \"reading\""), std::string::npos);
   EXPECT_NE(error_of("", {"realtime.control_hzz=3"}).find("did you mean \"control_hz\""), std::string::npos);
 }

@@ -1,4 +1,4 @@
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 
 #include "dds/config.hpp"
 
-namespace cefc::dds {
+namespace cefc::daemon {
 
 void CommonOptions::validate_common() const {
-  if (domain < 0 || domain > kMaxDomainId) {
+  if (domain < 0 || domain > dds::kMaxDomainId) {
     throw std::invalid_argument("--domain = " + std::to_string(domain) + " (must be in [0, " +
-                                std::to_string(kMaxDomainId) + "])");
+                                std::to_string(dds::kMaxDomainId) + "])");
   }
   if (!(plant_hz > 0.0) || !std::isfinite(plant_hz) || plant_hz > 100000.0) {
     throw std::invalid_argument("--plant-hz = " + std::to_string(plant_hz) + " (must be in (0, 100000])");
@@ -27,22 +27,22 @@ std::string CommonOptions::config_or_default(int n) const {
 }
 
 std::string default_config_xml(int domain, int n) {
-  ConfigOptions c;
+  dds::ConfigOptions c;
   c.domain_id = domain;
-  c.participants = std::min(n + 2, kMaxParticipantIndex);
-  return make_config_xml(c);
+  c.participants = std::min(n + 2, dds::kMaxParticipantIndex);
+  return dds::make_config_xml(c);
 }
 
-Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period) {
-  if (mode == runtime::Mode::kLockstep) return Qos::lockstep();
-  Qos q = Qos::realtime(control_period);
-  q.liveliness(Liveliness::kManualByTopic, kStateLeasePeriods * control_period);
+dds::Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period) {
+  if (mode == runtime::Mode::kLockstep) return dds::Qos::lockstep();
+  dds::Qos q = dds::Qos::realtime(control_period);
+  q.liveliness(dds::Liveliness::kManualByTopic, kStateLeasePeriods * control_period);
   return q;
 }
 
-Qos stream_qos(runtime::Mode mode) {
-  if (mode == runtime::Mode::kLockstep) return Qos::lockstep();
-  return Qos().best_effort().keep_last(1);
+dds::Qos stream_qos(runtime::Mode mode) {
+  if (mode == runtime::Mode::kLockstep) return dds::Qos::lockstep();
+  return dds::Qos().best_effort().keep_last(1);
 }
 
-}  // namespace cefc::dds
+}  // namespace cefc::daemon

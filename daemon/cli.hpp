@@ -1,23 +1,23 @@
-// The command-line and JSON pieces cefc-agent and cefc-plant share (header-only: CLI11
-// is the two programs' dependency, not cefc_dds's).
-//   CommonArgs / add_common_options / parse_args / fill_common: the options both take
-//     (--scenario --out --mode --domain --dds-config --set --ready-dir --control-hz
-//     --plant-hz; the rates default to the scenario's `realtime`), and the exit-code
-//     contract on a parse error (2; 0 for --help).
+// The command-line options cefc-agent and cefc-plant share (header-only: CLI11 is the two
+// programs' dependency, not cefc_daemon's).
+//   CommonArgs / add_common_options / fill_common: the options both take (--scenario
+//     --out --mode --domain --dds-config --set --ready-dir --control-hz --plant-hz; the
+//     rates default to the scenario's `realtime`). Parsing, --version, the exit codes in
+//     --help and the one-line parse errors are every program's (cli/program.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/scenario.hpp"
+#include "dds/config.hpp"
 #include "dds/config_check.hpp"
-#include "dds/daemon_options.hpp"
+#include "daemon/options.hpp"
 #include "runtime/files.hpp"
 
-namespace cefc::dds {
+namespace cefc::daemon {
 
 struct CommonArgs {
   std::string scenario, out, mode = "lockstep", dds_config, ready_dir;
@@ -36,23 +36,13 @@ inline void add_common_options(CLI::App& app, CommonArgs& a, const std::string& 
   app.add_option("--scenario", a.scenario, "scenario YAML")->required();
   app.add_option("--out", a.out, out_help)->required();
   app.add_option("--mode", a.mode, "lockstep | realtime");
-  app.add_option("--domain", a.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
-  app.add_option("--dds-config", a.dds_config, "Cyclone XML made by make_config_xml");
-  app.add_option("--set", a.sets, "scenario override key=value (repeatable)");
-  app.add_option("--ready-dir", a.ready_dir, ready_help);
-  a.control_hz_opt = app.add_option("--control-hz", a.control_hz, control_help);
-  a.plant_hz_opt = app.add_option("--plant-hz", a.plant_hz, plant_help);
-}
-
-/// Parses argv; returns the process exit code when the program should end now
-/// (runtime::kExitOk after --help, runtime::kExitBadInput on a parse error, CLI11's message printed).
-inline std::optional<int> parse_args(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? runtime::kExitOk : runtime::kExitBadInput;
-  }
-  return std::nullopt;
+  app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, dds::kMaxDomainId))->default_str("0");
+  app.add_option("--dds-config", a.dds_config, "Cyclone XML made by cefc-dds-config (default: loopback, generated)");
+  app.add_option("--set", a.sets, "scenario override key=value (repeatable; default: none)");
+  app.add_option("--ready-dir", a.ready_dir, ready_help + " (default: none)");
+  // Their defaults are the scenario's, which the help texts name.
+  a.control_hz_opt = app.add_option("--control-hz", a.control_hz, control_help)->default_str("");
+  a.plant_hz_opt = app.add_option("--plant-hz", a.plant_hz, plant_help)->default_str("");
 }
 
 /// The common fields of o from the arguments and the loaded scenario. Throws
@@ -63,11 +53,11 @@ inline void fill_common(const CommonArgs& a, const core::Scenario& sc, CommonOpt
   o.domain = a.domain < 0 ? 0 : a.domain;
   if (!a.dds_config.empty()) {
     o.config_xml = runtime::read_text_file(a.dds_config, "--dds-config");
-    check_config_xml(o.config_xml, "--dds-config", a.dds_config);
+    dds::check_config_xml(o.config_xml, "--dds-config", a.dds_config);
   }
   o.ready_dir = a.ready_dir;
   o.control_hz = a.control_hz_opt->count() > 0 ? a.control_hz : sc.realtime.control_hz;
   o.plant_hz = a.plant_hz_opt->count() > 0 ? a.plant_hz : sc.realtime.plant_hz;
 }
 
-}  // namespace cefc::dds
+}  // namespace cefc::daemon

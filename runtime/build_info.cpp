@@ -1,4 +1,4 @@
-#include "io/build_info.hpp"
+#include "runtime/build_info.hpp"
 
 #ifndef CEFC_GIT_COMMIT
 #define CEFC_GIT_COMMIT "unknown"
@@ -7,9 +7,9 @@
 #define CEFC_VERSION "0.0.0"
 #endif
 
-namespace cefc::io {
+namespace cefc::runtime {
 
 const char* git_commit() { return CEFC_GIT_COMMIT; }
 const char* tool_version() { return CEFC_VERSION; }
 
-}  // namespace cefc::io
+}  // namespace cefc::runtime

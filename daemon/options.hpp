@@ -1,5 +1,6 @@
 // What the two DDS daemons, cefc-agent and cefc-plant, share: their common options (with
 // validation), their default Cyclone config, and the QoS profiles of their topics.
+// (Their common command-line options are daemon/cli.hpp.)
 #pragma once
 
 #include <chrono>
@@ -9,7 +10,7 @@
 #include "dds/dds.hpp"
 #include "runtime/options.hpp"
 
-namespace cefc::dds {
+namespace cefc::daemon {
 
 /// What cefc-agent's and cefc-plant's options share (AgentOptions, PlantOptions).
 struct CommonOptions {
@@ -38,13 +39,13 @@ std::string default_config_xml(int domain, int n);
 /// loss -- is a false "gone"); equal to core::FallbackPolicy's default alive_lease.
 constexpr int kStateLeasePeriods = 10;
 
-/// RobotState: lockstep reliable keep-last 16 (Qos::lockstep()); realtime
+/// RobotState: lockstep reliable keep-last 16 (dds::Qos::lockstep()); realtime
 /// best-effort keep-last 1 with a deadline of one control period and MANUAL_BY_TOPIC
 /// liveliness with a lease of kStateLeasePeriods periods, asserted by every write (AUTOMATIC with so
 /// short a lease makes Cyclone send a reliable ParticipantMessageData to every other
 /// participant every 80 % of it: N^2 datagrams, 2/3 of a 50-agent run's traffic).
-Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period);
+dds::Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period);
 /// Poses and commands: lockstep as states; realtime best-effort keep-last 1.
-Qos stream_qos(runtime::Mode mode);
+dds::Qos stream_qos(runtime::Mode mode);
 
-}  // namespace cefc::dds
+}  // namespace cefc::daemon
