@@ -127,7 +127,7 @@ struct ResultsWritten {
 /// figures (with `figures`' script, when given, and record.every > 0: without trajectory
 /// rows Python is not started; a failure is a warning on stderr "cefc: warning: figures
 /// not made: ..." and figures_failed, the files stay valid), then report.md linking what
-/// exists. The callers' exit is non-zero when figures_failed (docs/results.md).
+/// exists. The callers' exit is non-zero when figures_failed (docs/reference/results.md).
 ResultsWritten write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
                              const std::optional<core::Metrics>& metrics, const RunInfo& info,
                              const std::optional<Plotter>& figures);

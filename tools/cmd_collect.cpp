@@ -4,7 +4,7 @@
 // deploy/hosts/launch.sh, a pod, compose, systemd units: robot_<i>.csv, agent_<i>.json,
 // plant.json, logs; found under the --records paths, default DIR, and their
 // subfolders), become the standard results directory in DIR, exactly as `cefc run`
-// writes it: DIR/trajectory.csv, summary.json, report.md, figures/ (docs/results.md).
+// writes it: DIR/trajectory.csv, summary.json, report.md, figures/ (docs/reference/results.md).
 //
 // The scenario: --scenario FILE; else the run's own from DIR's launch.json (`cefc run`
 // wrote it); else DIR/scenario.yaml. --set applies on top, as in `cefc run`. Missing or

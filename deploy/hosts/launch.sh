@@ -12,7 +12,7 @@
 # relayed between hosts), waits for the plant's stop
 # tick, copies each host's records into OUT/hosts/<host>/ and ends with `cefc collect
 # OUT --records OUT/hosts` (the local cefc): OUT/trajectory.csv, summary.json, report.md
-# and figures/, the results directory `cefc run` writes (docs/results.md). Ctrl-C (or
+# and figures/, the results directory `cefc run` writes (docs/reference/results.md). Ctrl-C (or
 # any failure) stops every process by the pid it recorded on its host (`ssh host kill
 # -TERM PID`) and still collects what was recorded.
 #
