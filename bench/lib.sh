@@ -21,7 +21,7 @@ bench_init() {
   case $build in /*) ;; *) build=$root/$build ;; esac
   cefc=$build/tools/cefc
   [ -x "$cefc" ] || { echo "$bench_prog: build $cefc first" >&2; exit 1; }
-  export CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
+  export CEFC_AGENT="$build/agent_dds/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant"
   dir=$(mktemp -d)
   trap bench_cleanup EXIT
   trap 'exit 130' INT TERM

@@ -53,7 +53,7 @@ base=${CEFC_BENCH_BASE:-}
 # base_step -> the step [us] of the base build's cefc run
 base_step() {
   rm -rf "$dir/brun"
-  CEFC_AGENT="$base/agent/cefc-agent" CEFC_PLANT="$base/plant/cefc-plant" \
+  CEFC_AGENT="$base/agent_dds/cefc-agent" CEFC_PLANT="$base/plant/cefc-plant" \
     "$base/tools/cefc" run "$root/scenarios/paper.yaml" --out "$dir/brun" --mode lockstep --domain 227 --no-figures -q
   cmp -s "$dir/sim/trajectory.csv" "$dir/brun/trajectory.csv" || echo "lockstep_rtt.sh: base trajectory differs from sim" >&2
   jq -r '1e6 * .run_time_s / .steps' "$dir/brun/plant.json"

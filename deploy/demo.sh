@@ -34,7 +34,7 @@ case_args() {
 has_command() { "$cefc" "$1" --help >/dev/null 2>&1; }
 
 mode=""
-if has_command run && [ -x "$(dirname "$cefc")/../agent/cefc-agent" -o -x "$(dirname "$cefc")/cefc-agent" ] \
+if has_command run && [ -x "$(dirname "$cefc")/../agent_dds/cefc-agent" -o -x "$(dirname "$cefc")/cefc-agent" ] \
    && [ "${CEFC_DEMO_MODE:-}" != "sim" ]; then
   mode=run
 elif has_command reproduce; then

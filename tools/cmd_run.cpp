@@ -88,7 +88,7 @@ run::PlanInputs plan_inputs(const RunOptions& o, const core::Scenario& sc, const
   std::error_code ec;
   fs::create_directories(out / "logs", ec);
   if (ec) throw std::runtime_error("cannot create " + (out / "logs").string() + ": " + ec.message());
-  in.agent_exe = run::find_executable("cefc-agent", "agent", "CEFC_AGENT");
+  in.agent_exe = run::find_executable("cefc-agent", "agent_dds", "CEFC_AGENT");
   in.plant_exe = run::find_executable("cefc-plant", "plant", "CEFC_PLANT");
   in.self_exe = fs::read_symlink("/proc/self/exe", ec);
   in.domain = run::pick_domain(o.domain_opt != nullptr && o.domain_opt->count() > 0 ? o.domain : -1);

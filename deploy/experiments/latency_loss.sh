@@ -45,7 +45,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$build" ] || die "--build DIR (the CMake build tree with cefc-agent, cefc-plant, cefc-netem, cefc)"
 build=$(cd "$build" && pwd)
-agent=$build/agent/cefc-agent plant=$build/plant/cefc-plant netem=$build/netem/router/cefc-netem
+agent=$build/agent_dds/cefc-agent plant=$build/plant/cefc-plant netem=$build/netem/router/cefc-netem
 cefc=$build/tools/cefc ddscfg=$build/tools/cefc-dds-config
 for b in "$agent" "$plant" "$netem" "$cefc" "$ddscfg"; do [ -x "$b" ] || die "$b: not built"; done
 [ "$(id -u)" -eq 0 ] || die "needs root (network namespaces and TUN devices)"

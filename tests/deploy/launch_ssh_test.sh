@@ -31,7 +31,7 @@ trap 'rig_down; rm -rf "$tmp"' EXIT
 rig_up h0 h1 h2
 bin="$RIG_DIR/bin"
 mkdir -p "$bin"
-for f in tools/cefc agent/cefc-agent plant/cefc-plant tools/cefc-dds-config; do
+for f in tools/cefc agent_dds/cefc-agent plant/cefc-plant tools/cefc-dds-config; do
   install -m 0755 "$build/$f" "$bin/"
 done
 cat > "$tmp/inventory.txt" <<INV

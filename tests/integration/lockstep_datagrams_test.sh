@@ -25,7 +25,7 @@ fail=0
 run() {
   local name=$1; shift
   "$build/tools/cefc" sim "$repo/scenarios/paper.yaml" "$@" --out "$tmp/${name}sim" --no-figures -q
-  CEFC_AGENT="$build/agent/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
+  CEFC_AGENT="$build/agent_dds/cefc-agent" CEFC_PLANT="$build/plant/cefc-plant" \
     timeout 120 ip netns exec "$ns" "$build/tools/cefc" run "$repo/scenarios/paper.yaml" "$@" \
     --out "$tmp/$name" --mode lockstep --domain 7 --no-figures -q
 }
