@@ -378,7 +378,7 @@ fi
 host_needs() {  # the programs host $1 runs
   [ "$1" -ne "$plant_host" ] || { bin cefc-plant plant; bin cefc tools; }
   for ((r = 1; r <= n; r++)); do
-    [ "${robot_host[$r]}" -ne "$1" ] || { bin cefc-agent agent; return 0; }
+    [ "${robot_host[$r]}" -ne "$1" ] || { bin cefc-agent agent_dds; return 0; }
   done
 }
 precheck_host() {  # precheck_host H: nothing on stdout when H is fine, else the problem
@@ -467,7 +467,7 @@ cfg() { if [ -n "$keystore" ]; then echo "dds-$1.xml"; else echo dds.xml; fi; }
 start_bg "$plant_host" plant "$(q "$(bin cefc-plant plant)" "${common[@]}" --dds-config "$(cfg plant)" \
   --robots all --start-timeout-ms $((start_timeout * 1000)))"
 for ((r = 1; r <= n; r++)); do
-  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent)" "${common[@]}" \
+  start_bg "${robot_host[$r]}" "agent_$r" "$(q "$(bin cefc-agent agent_dds)" "${common[@]}" \
     --dds-config "$(cfg "robot_$r")" --id "$r")"
 done
 
