@@ -154,6 +154,30 @@ FollowerCommand Follower::update(double t, double period) {
   return c;
 }
 
+const FollowerOutput& Follower::inactive_output() noexcept {
+  inactive_ = FollowerOutput{};
+  inactive_.mode = core::ViewMode::kHold;
+  return inactive_;
+}
+
+const FollowerOutput& Follower::step(const core::Vec2& p_self, NeighbourTracker& tracker,
+                                     std::int64_t period) noexcept {
+  if (state_ != State::kActive) return inactive_output();
+  return step_->step(p_self, tracker, period);
+}
+
+const FollowerOutput& Follower::step(const core::Vec2& p_self, const core::HeldSample& pred,
+                                     const core::HeldSample* follower, std::int64_t period) noexcept {
+  if (state_ != State::kActive) return inactive_output();
+  return step_->step(p_self, pred, follower, period);
+}
+
+const FollowerOutput& Follower::last() const { return step_ ? step_->last() : inactive_; }
+
+std::int64_t Follower::hold_steps() const { return step_ ? step_->hold_steps() : 0; }
+std::int64_t Follower::tail_steps() const { return step_ ? step_->tail_steps() : 0; }
+std::int64_t Follower::law_nonfinite() const { return step_ ? step_->law_nonfinite() : 0; }
+
 NeighbourState Follower::published() const {
   std::lock_guard<std::mutex> lock(m_);
   return published_;

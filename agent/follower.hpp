@@ -22,6 +22,13 @@
 // configured reference itself (FollowerSetup::robot0_from_reference), so a fleet without a
 // plant process can run the chain; on_predecessor is then not needed.
 //
+// Loops that pace themselves by period index and keep the neighbours' samples in their
+// own NeighbourTracker (the daemons' LockstepDriver and RealtimeLoop through LoopShell,
+// the simulator's per-robot delayed reading) run the same class through step(): the
+// same control step (ChainFollower::step) on the samples they hold. step() is for a
+// follower owned by one loop thread: it is not serialised with the host calls above,
+// and an inactive follower's step() commands zero (mode kHold).
+//
 // Contract: configure() copies everything it needs (no reference to the caller's
 // scenario is kept). Every method may be called from any thread; calls are serialised
 // by an internal mutex (a messaging thread may deliver while the control thread
@@ -93,11 +100,25 @@ class Follower {
   /// What this robot publishes after update(): its position and applied velocity.
   NeighbourState published() const;
 
+  /// The loops' path (see the header): the control step at period index `period` on
+  /// the tracker's held samples (the mode goes to tracker.note_mode), or on the held
+  /// samples given (`follower` nullptr for the last robot). Active only; never throws.
+  const FollowerOutput& step(const core::Vec2& p_self, NeighbourTracker& tracker, std::int64_t period) noexcept;
+  const FollowerOutput& step(const core::Vec2& p_self, const core::HeldSample& pred,
+                             const core::HeldSample* follower, std::int64_t period) noexcept;
+  /// Steps of each mode since configure() (both paths).
+  std::int64_t hold_steps() const;
+  std::int64_t tail_steps() const;
+  std::int64_t law_nonfinite() const;
+  /// The last step's output (either path; a default output before the first).
+  const FollowerOutput& last() const;
+
  private:
   std::int64_t period_index(double t) const;
   static core::HeldSample held(std::int64_t tick, std::int64_t received, const NeighbourState& s);
   std::int64_t arrival_period() const;
   FollowerCommand zero(std::string why);
+  const FollowerOutput& inactive_output() noexcept;
 
   mutable std::mutex m_;
   State state_ = State::kUnconfigured;
@@ -110,6 +131,7 @@ class Follower {
   core::HeldSample pred_, follower_;
   core::Vec2 robot0_ = core::Vec2::Zero();
   NeighbourState published_;
+  FollowerOutput inactive_;  // step()'s output while not active: zero command, hold
 };
 
 }  // namespace cefc::agent

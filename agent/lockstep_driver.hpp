@@ -99,7 +99,7 @@ class LockstepDriver final : private Inbox {
   bool waiting_for_neighbours() const { return have_pose_; }
   Summary summary() const;
   const NeighbourTracker& tracker() const { return shell_.tracker(); }
-  const ChainFollower& follower() const { return shell_.follower(); }
+  const Follower& follower() const { return shell_.follower(); }
 
  private:
   void on_pose(const PoseSample& p) override;

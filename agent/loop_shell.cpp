@@ -9,8 +9,12 @@ LoopShell::LoopShell(const core::Scenario& sc, int robot, TimeMode mode, const F
     : i_(robot),
       tr_(transport),
       sink_(sink),
-      tracker_(sc, robot, mode, &sink),
-      follower_(config) {}
+      tracker_(sc, robot, mode, &sink) {
+  FollowerSetup setup;
+  setup.follower = config;
+  follower_.configure(setup);  // throws std::invalid_argument on a bad config
+  follower_.activate(0.0);     // the loops count periods themselves: step() takes the index
+}
 
 void LoopShell::pin_writers() {
   for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);

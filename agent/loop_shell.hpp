@@ -1,5 +1,5 @@
 // LoopShell: what robot i's two control loops (LockstepDriver, RealtimeLoop) do alike
-// around the one control step (ChainFollower::step), whatever paces them:
+// around the one control step (agent::Follower::step), whatever paces them:
 //   - the neighbours: a NeighbourTracker (the mode's intake) and the writers pinned at
 //     readiness (pin_writers: Transport::neighbour_writers);
 //   - the pose filter: another robot's pose is ignored, a non-finite one dropped and
@@ -7,7 +7,8 @@
 //   - the stop-writer check: a stop tick counts only from the plant's tick writer
 //     (Transport::plant_tick_writer; any writer while none is pinned); any other is
 //     ignored and counted (rejected_stop_ticks, kStopRejected);
-//   - the step: ChainFollower::step on the tracker's samples; applied() keeps its
+//   - the step: agent::Follower (the class an embedding links), stepped on the tracker's
+//     samples (Follower::step, i.e. ChainFollower::step); applied() keeps its
 //     output, which the next state carries (v_i(k-1), the law's diagnostics and relay);
 //   - the messages: the state s_i = (pose, v_prev, law of the step before) and the
 //     command;
@@ -21,6 +22,7 @@
 #include <cstdint>
 
 #include "agent/chain_follower.hpp"
+#include "agent/follower.hpp"
 #include "agent/diagnostics.hpp"
 #include "agent/neighbour_tracker.hpp"
 #include "agent/samples.hpp"
@@ -37,7 +39,7 @@ class LoopShell {
   int robot() const { return i_; }
   NeighbourTracker& tracker() { return tracker_; }
   const NeighbourTracker& tracker() const { return tracker_; }
-  const ChainFollower& follower() const { return follower_; }
+  const Follower& follower() const { return follower_; }
 
   /// Pins the neighbours' writers the transport matched at readiness.
   void pin_writers();
@@ -78,7 +80,7 @@ class LoopShell {
   Transport& tr_;
   DiagnosticsSink& sink_;
   NeighbourTracker tracker_;
-  ChainFollower follower_;
+  Follower follower_;  // the one robot's controller an embedding links (agent/follower.hpp)
   core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
   core::LawOutput out_;                      // step k-1's law output
   bool stop_signal_ = false;

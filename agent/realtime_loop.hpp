@@ -68,7 +68,7 @@ class RealtimeLoop final : private Inbox {
 
   Summary summary() const;
   const NeighbourTracker& tracker() const { return shell_.tracker(); }
-  const ChainFollower& follower() const { return shell_.follower(); }
+  const Follower& follower() const { return shell_.follower(); }
   std::int64_t period_ns() const { return period_ns_; }
 
  private:

@@ -21,7 +21,7 @@ RunResult simulate(const core::Scenario& scenario, StepSink* sink) {
 void Simulator::step_followers(std::int64_t k, SampleNetwork* net) {
   // Robot i uses its neighbours' applied velocities of step k-1 and their positions of
   // step k (README, discrete semantics, step 2, delayed reading): each robot's step is
-  // the agent's (agent::ChainFollower) on the samples it holds, which a network may
+  // the agent's (agent::Follower, the class the daemons and embeddings run) on the samples it holds, which a network may
   // delay or drop; without one each sample arrives in the step it was published.
   const auto& off = chain_.offsets();
   for (int i = 1; i <= n_; ++i) {
@@ -179,8 +179,11 @@ RunResult Simulator::run(StepSink* sink, SampleNetwork* network) {
   held_.assign(2 * m, core::HeldSample{});
   followers_.clear();
   if (sc_.reading == core::Reading::kDelayed) {
-    followers_.reserve(static_cast<size_t>(n_));
-    for (int i = 1; i <= n_; ++i) followers_.emplace_back(agent::FollowerConfig::from_scenario(sc_, i));
+    for (int i = 1; i <= n_; ++i) {
+      agent::Follower& f = followers_.emplace_back();
+      f.configure(agent::FollowerSetup::from_scenario(sc_, i));
+      f.activate(0.0);  // stepped by index below (Follower::step)
+    }
   }
   result_ = RunResult{};
   core::MetricsAccumulator metrics(n_, sc_.dt, sc_.threshold);

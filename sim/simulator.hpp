@@ -13,10 +13,11 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <vector>
 
-#include "agent/chain_follower.hpp"
+#include "agent/follower.hpp"
 #include "core/chain_solver.hpp"
 #include "core/metrics.hpp"
 #include "core/neighbours.hpp"
@@ -88,7 +89,7 @@ class Simulator {
 
   /// The delayed reading with the ideal plant and no network runs on a vectorised
   /// structure-of-arrays kernel (delayed_kernel.hpp) that is bit-identical to the
-  /// per-robot path (agent::ChainFollower, as every other user of the step). kAuto uses it from kFastPathMinRobots robots on
+  /// per-robot path (agent::Follower, as every other user of the step). kAuto uses it from kFastPathMinRobots robots on
   /// (below, its per-step overhead makes it slower than the per-robot loop); kAlways and
   /// kNever force one path (tests compare the two; benchmarks measure both).
   enum class FastPath : std::uint8_t { kAuto, kAlways, kNever };
@@ -97,7 +98,7 @@ class Simulator {
 
  private:
   void sync_poses();
-  // The delayed reading, robot by robot through agent::ChainFollower (net: optional).
+  // The delayed reading, robot by robot through agent::Follower (net: optional).
   void step_followers(std::int64_t k, SampleNetwork* net);
   void step_exact(std::int64_t k, core::MetricsAccumulator& metrics);
   void integrate(std::int64_t k);
@@ -119,7 +120,7 @@ class Simulator {
   std::vector<LawOutput> truth_;  // out_ with the true e, for the metrics (networked runs)
   std::vector<core::SwerveState> swerve_;
   std::vector<core::HeldSample> held_;  // [2i]: i's predecessor sample, [2i+1]: follower's
-  std::vector<agent::ChainFollower> followers_;  // robot i at [i - 1]
+  std::deque<agent::Follower> followers_;  // robot i at [i - 1] (not movable: a deque)
   RunResult result_;
   FastPath fast_path_ = FastPath::kAuto;
   std::atomic<bool> stop_{false};

@@ -41,6 +41,40 @@ TEST(HostFollower, FirstCommandIsTheBaselineLawByHand) {
   EXPECT_DOUBLE_EQ(f.published().v.x(), 1.5);
 }
 
+// The loops' path (LoopShell, the simulator): step() by period index on held samples
+// gives the host path's numbers bit for bit: robot 0 at (0, 0) moving (0.5, 0), robot 1
+// at (-2, 0) -> e_1 = (1, 0), v = (1.5, 0), as above.
+TEST(HostFollower, LoopPathIsTheSameStepAsTheHostPath) {
+  FollowerSetup s = one_robot();
+  s.robot0_from_reference = false;
+  Follower f;
+  f.configure(s);
+  core::HeldSample r0;
+  r0.p = {0.0, 0.0};
+  r0.v = {0.5, 0.0};
+  r0.tick = 0;
+  r0.received = 0;
+  // Not active yet: zero command, held.
+  EXPECT_EQ(f.step({-2.0, 0.0}, r0, nullptr, 0).mode, core::ViewMode::kHold);
+  EXPECT_EQ(f.step({-2.0, 0.0}, r0, nullptr, 0).v_world, core::Vec2::Zero());
+  f.activate(0.0);
+  const FollowerOutput& o = f.step({-2.0, 0.0}, r0, nullptr, 0);
+  EXPECT_DOUBLE_EQ(o.v_world.x(), 1.5);
+  EXPECT_DOUBLE_EQ(o.v_world.y(), 0.0);
+  EXPECT_DOUBLE_EQ(o.law.e.x(), 1.0);
+  EXPECT_EQ(f.last().v_world, o.v_world);
+
+  Follower h;  // the host path on the same inputs
+  h.configure(s);
+  h.activate(0.0);
+  h.on_pose(0.0, {-2.0, 0.0});
+  h.on_predecessor(0.0, NeighbourState{r0.p, r0.v, {}});
+  const FollowerCommand c = h.update(0.0, 0.02);
+  ASSERT_TRUE(c.ok()) << c.error;
+  EXPECT_EQ(c.v, o.v_world);
+  EXPECT_EQ(h.hold_steps(), 0);
+}
+
 TEST(HostFollower, RobotZeroFromTheReferenceConvergesInAHostLoop) {
   Follower f;
   f.configure(one_robot());
