@@ -311,11 +311,14 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
   return file;
 }
 
-FigureResult make_figures(const fs::path& dir, const std::string& python, const std::string& script) {
+FigureResult make_figures(const fs::path& dir, const std::string& python, const std::string& script,
+                          const std::vector<std::string>& extra_args) {
   std::error_code ec;
   fs::create_directories(dir / "figures", ec);
   if (ec) return {false, "cannot create " + (dir / "figures").string() + ": " + ec.message()};
-  return run_python({python, script, dir.string()}, dir / "figures" / "plot.log");
+  std::vector<std::string> args{python, script, dir.string()};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  return run_python(args, dir / "figures" / "plot.log");
 }
 
 ResultsWritten write_results(const fs::path& dir, const core::Scenario& scenario,
@@ -327,7 +330,9 @@ ResultsWritten write_results(const fs::path& dir, const core::Scenario& scenario
     // No trajectory rows: nothing to plot, so Python is not started.
     w.figures = "no figures: record.every = 0 writes no trajectory";
   } else if (figures) {
-    const FigureResult fr = make_figures(dir, figures->python, figures->script);
+    const std::vector<std::string> as =
+        info.final_dir.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--as", info.final_dir.string()};
+    const FigureResult fr = make_figures(dir, figures->python, figures->script, as);
     if (fr.ok) {
       w.figures = "figures/";
     } else {

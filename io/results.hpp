@@ -53,6 +53,9 @@ struct RunInfo {
   /// summary.json's "events" section (io/run_events.hpp events_json; null: none known).
   nlohmann::json events = nullptr;
   nlohmann::json extra = nlohmann::json::object();  ///< free-form (distributed details, ...)
+  /// Where the results are once complete (io::ResultsDir::final_path) when written in a
+  /// temporary directory first; the figures' log and the pages name it. Empty: DIR.
+  std::filesystem::path final_dir;
 };
 
 /// One convergence criterion a run failed. criterion: "metrics" (none: no period with
@@ -112,10 +115,11 @@ struct Plotter {
   std::string script;  ///< e.g. .../plot_run.py
 };
 
-/// Runs `python script DIR` (plot_run.py writes DIR/figures/{routes,errors,d,q,V}.png)
-/// through runtime::run_child; its output goes to DIR/figures/plot.log.
+/// Runs `python script DIR [extra_args...]` (plot_run.py writes
+/// DIR/figures/{routes,errors,d,q,V}.png) through runtime::run_child; its output goes to
+/// DIR/figures/plot.log.
 FigureResult make_figures(const std::filesystem::path& dir, const std::string& python,
-                          const std::string& script);
+                          const std::string& script, const std::vector<std::string>& extra_args = {});
 
 /// What write_results made of the figures.
 struct ResultsWritten {

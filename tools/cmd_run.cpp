@@ -134,6 +134,7 @@ int run_distributed(const RunOptions& o) {
   // Collect and report, whatever happened: the same code as `cefc collect DIR`.
   run::CollectedRun c = run::collect_run(sc, run::find_records({out}));
   c.info.wall_time_s = run::seconds_since(t0);
+  c.info.final_dir = results.final_path();  // the figures' log and the pages name it
   const io::ResultsWritten w =
       run::report_run(out, c, o.no_figures ? std::nullopt : std::optional(plotter("plot_run.py")));
   results.commit();

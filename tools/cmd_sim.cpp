@@ -99,6 +99,7 @@ int run_sim(const SimOptions& o) {
   runtime::install_stop_handlers();
   io::RunInfo info;
   info.command = "sim";
+  info.final_dir = results.final_path();
   std::optional<core::Metrics> metrics;
   {
     CsvSink sink(out / "trajectory.csv", sc);

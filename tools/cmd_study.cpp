@@ -1,6 +1,8 @@
-// `cefc study STUDY.yaml --out DIR [--jobs N] [--distributed lockstep|realtime|packet]`:
-// a grid of scenarios (tools/study.hpp), DIR/runs.csv (resumable), heatmaps and
-// DIR/report.md (tools/plot_study.py). In process by default; with --distributed each
+// `cefc study STUDY.yaml --out DIR [--jobs N] [--distributed lockstep|realtime|packet]
+// [--figure-format png,svg,pdf] [--no-figures] [--check]`: a grid of scenarios
+// (tools/study.hpp, docs/study.md), DIR/runs.csv (resumable), DIR/study.json, the figures
+// of tools/plot_study.py and DIR/report.md (written here, after the figures, also with
+// --no-figures and after an interruption). In process by default; with --distributed each
 // run is a `cefc run` child (DIR/runs/<hash of the run key>/, its full results and
 // logs), one at a time (DDS domains, namespaces and wall-clock timing are not shared),
 // metrics read from the child's summary.json into the same runs.csv columns
@@ -16,6 +18,7 @@
 #include <chrono>
 #include <limits>
 #include <fstream>
+#include <sstream>
 #include <functional>
 #include <vector>
 
@@ -36,9 +39,24 @@ namespace fs = std::filesystem;
 struct CliOptions {
   StudyOptions study;
   std::string distributed;
+  std::string figure_format = "png";
   bool no_figures = false;
   bool quiet = false;
 };
+
+// "png,svg" -> "" when every format is known, else the message.
+std::string check_formats(const std::string& list) {
+  std::string item;
+  std::stringstream in(list);
+  bool any = false;
+  while (std::getline(in, item, ',')) {
+    if (item != "png" && item != "svg" && item != "pdf") {
+      return "--figure-format " + list + ": \"" + item + "\" (allowed: png, svg, pdf, comma-separated)";
+    }
+    any = true;
+  }
+  return any ? "" : "--figure-format: empty (allowed: png, svg, pdf, comma-separated)";
+}
 
 
 // One run as `cefc run` (this executable) in DIR/runs/<hash>/, its scenario in DIR/runs/<hash>.yaml.
@@ -126,20 +144,21 @@ int run(const CliOptions& o) {
     if (!o.quiet) std::printf("cefc study: %zu runs, every scenario valid.\n", s.total);
     return kExitOk;
   }
-  std::string figures = "heatmaps in figures/, report.md";
+  std::string figures = "figures/";
   if (!o.no_figures && !s.interrupted) {
     const io::Plotter p = plotter("plot_study.py");
-    const io::FigureResult fr = io::make_figures(so.out, p.python, p.script);
+    const io::FigureResult fr = io::make_figures(so.out, p.python, p.script, {"--format", o.figure_format});
     if (!fr.ok) {
-      std::fprintf(stderr, "cefc: warning: heatmaps and report not made: %s\n", fr.message.c_str());
-      figures = "no heatmaps";
+      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
+      figures = "no figures";
     }
   } else {
-    figures = "no heatmaps";
+    figures = "no figures";
   }
+  write_study_report(so.out, load_study(so.study));
   if (!o.quiet) {
     std::printf("cefc study: %zu runs (%zu already in runs.csv, %zu ran, %zu failed) in %.1f s wall%s.\n"
-                "Results in %s (runs.csv, %s).\n",
+                "Results in %s (runs.csv, report.md, %s).\n",
                 s.total, s.skipped, s.ran, s.failed, s.wall_s, s.interrupted ? ", interrupted" : "",
                 so.out.string().c_str(), figures.c_str());
   }
@@ -151,7 +170,7 @@ int run(const CliOptions& o) {
 
 Command add_study_command(CLI::App& app) {
   auto o = std::make_shared<CliOptions>();
-  CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, heatmaps, report.md");
+  CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, report.md, figures (docs/study.md)");
   sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml)")->required();
   sub->add_option("--out,-o", o->study.out, "Results directory; runs already in its runs.csv are skipped")
       ->required();
@@ -160,7 +179,9 @@ Command add_study_command(CLI::App& app) {
   sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: each run as a `cefc run` child (serial); packet: realtime "
                   "over the packet router (root) (default: every run in this process)")
       ->check(CLI::IsMember({"lockstep", "realtime", "packet"}));
-  sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py");
+  sub->add_option("--figure-format", o->figure_format, "Figure files, comma-separated: png, svg, pdf (default png)")
+      ->check(CLI::Validator(check_formats, "png,svg,pdf"));
+  sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py (report.md is still written)");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");
   sub->add_flag("--check", o->study.check_only, "Load and check every run's scenario, run nothing");
   return {sub, [o] { return run(*o); }};

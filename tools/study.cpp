@@ -51,13 +51,13 @@ std::string drop_robots(const std::string& text) {
 
 }  // namespace
 
-core::Scenario run_scenario(const StudyRun& run,
-                            const std::function<const std::string&(const fs::path&)>& read) {
-  const std::string& text = read(run.base);
+core::Scenario run_scenario(const StudySpec& spec, const StudyRun& run) {
+  const auto text = spec.texts.find(run.base);
+  if (text == spec.texts.end()) throw std::invalid_argument(run.base.string() + ": base file not read");
   std::vector<std::string> sets = run.sets;
   sets.push_back("record.every=0");
   const std::string source = run.base.string() + " [" + run.key + "]";
-  return io::load_scenario_string(run.chain ? drop_robots(text) : text, sets, source);
+  return io::load_scenario_string(run.chain ? drop_robots(text->second) : text->second, sets, source);
 }
 
 RunOutcome simulate_outcome(const core::Scenario& scenario) {
@@ -125,6 +125,95 @@ class Progress {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 
+// runs.csv's header line, and the keys of the runs it already holds (a torn last line
+// is not a run). Throws when the file holds another study's runs.
+std::string header_line(const StudySpec& spec) {
+  const auto header = csv_header(spec);
+  std::string line;
+  for (size_t j = 0; j < header.size(); ++j) {
+    if (j) line += ',';
+    line += csv_field(header[j]);
+  }
+  return line;
+}
+
+std::set<std::string> finished_runs(const fs::path& csv, const StudySpec& spec, bool& has_header) {
+  const std::string expected = header_line(spec);
+  const size_t columns = csv_header(spec).size();
+  std::set<std::string> done;
+  has_header = false;
+  std::ifstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    if (!has_header) {
+      if (line != expected) {
+        throw std::invalid_argument(csv.string() + " holds another study's runs (its header differs); "
+                                    "use another --out or remove it");
+      }
+      has_header = true;
+      continue;
+    }
+    const auto f = csv_split(line);
+    if (f.size() == columns) done.insert(f[0]);
+  }
+  return done;
+}
+
+// The metrics of one run: in process, or through `runner` with the run's identity as
+// in process.
+RunOutcome measure(const StudySpec& spec, const StudyRun& run, const StudyRunner& runner) {
+  const core::Scenario sc = run_scenario(spec, run);
+  if (!runner) return simulate_outcome(sc);
+  RunOutcome o = runner(sc, run);
+  o.law = io::law_label(sc.law);
+  o.n = sc.n();
+  o.network = sc.network.default_spec;
+  o.silent_after = sc.fallback.silent_after;
+  const core::FormationBounds b = core::formation_bounds(sc);
+  o.bound_ref_s = b.leader_on_reference_s;
+  o.bound_free_s = b.chain_free_s;
+  return o;
+}
+
+// Runs `todo` on `jobs` threads, each finished row appended to `out` and flushed.
+struct PoolResult {
+  size_t finished = 0, failed = 0;
+};
+PoolResult run_pool(const StudySpec& spec, const std::vector<const StudyRun*>& todo, const StudyRunner& runner,
+                    unsigned jobs, bool progress, std::FILE* out) {
+  std::atomic<size_t> next{0};
+  std::mutex mu;
+  PoolResult res;
+  std::vector<std::string> errors;
+  Progress bar(todo.size(), progress && !todo.empty());
+  auto worker = [&] {
+    while (!runtime::stop_requested()) {
+      const size_t j = next.fetch_add(1);
+      if (j >= todo.size()) return;
+      std::string row, err;
+      try {
+        row = csv_row(*todo[j], measure(spec, *todo[j], runner));
+      } catch (const std::exception& e) {
+        err = todo[j]->key + ": " + e.what();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      if (err.empty()) {
+        std::fprintf(out, "%s\n", row.c_str());
+        std::fflush(out);  // each finished run is on disk before the next is counted
+      } else if (++res.failed <= 5) {
+        errors.push_back(err);
+      }
+      bar.update(++res.finished, res.failed);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < jobs; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  bar.finish(res.finished, res.failed);
+  for (const auto& e : errors) std::fprintf(stderr, "cefc study: run failed: %s\n", e.c_str());
+  return res;
+}
+
 }  // namespace
 
 StudySummary run_study(const StudyOptions& opt) { return run_study(opt, StudyRunner{}); }
@@ -133,128 +222,39 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   const auto t0 = std::chrono::steady_clock::now();
   const StudySpec spec = load_study(opt.study);
   const std::vector<StudyRun> runs = expand(spec);
-  // Base files are read once, before the threads start.
-  std::map<fs::path, std::string> texts;
-  for (const auto& r : runs) {
-    if (texts.count(r.base)) continue;
-    std::ifstream in(r.base);
-    if (!in) throw std::invalid_argument(opt.study.string() + ": base " + r.base.string() + ": cannot read");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    texts[r.base] = ss.str();
-  }
-  const auto read = [&texts](const fs::path& p) -> const std::string& { return texts.at(p); };
-  // Every run's scenario (and its network specs) is checked before the first starts.
-  for (const StudyRun& r : runs) (void)sim::make_sample_network(run_scenario(r, read));
-  if (opt.check_only) {
-    StudySummary sum;
-    sum.total = runs.size();
-    return sum;
-  }
+  check_runs(spec, runs);  // every run's scenario before the first starts
+  StudySummary sum;
+  sum.total = runs.size();
+  if (opt.check_only) return sum;
 
   std::error_code ec;
   fs::create_directories(opt.out, ec);
   if (ec) throw std::runtime_error("cannot create " + opt.out.string() + ": " + ec.message());
-
-  // Resume: the keys already in runs.csv (with the same header) are done.
   const fs::path csv = opt.out / "runs.csv";
-  const auto header = csv_header(spec);
-  std::string header_line;
-  for (size_t j = 0; j < header.size(); ++j) {
-    if (j) header_line += ',';
-    header_line += csv_field(header[j]);
-  }
-  std::set<std::string> done;
   bool has_header = false;
-  if (std::ifstream in(csv); in) {
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      if (!has_header) {
-        if (line != header_line) {
-          throw std::invalid_argument(csv.string() + " holds another study's runs (its header differs); "
-                                      "use another --out or remove it");
-        }
-        has_header = true;
-        continue;
-      }
-      const auto f = csv_split(line);
-      if (f.size() == header.size()) done.insert(f[0]);  // a torn last line is run again
-    }
-  }
+  const std::set<std::string> done = finished_runs(csv, spec, has_header);
   std::vector<const StudyRun*> todo;
   for (const auto& r : runs) {
     if (!done.count(r.key)) todo.push_back(&r);
   }
-
+  write_study_json(opt.out, spec);
   std::FILE* out = std::fopen(csv.c_str(), "ab");
   if (out == nullptr) throw std::runtime_error("cannot write " + csv.string());
   if (!has_header) {
-    std::fprintf(out, "%s\n", header_line.c_str());
+    std::fprintf(out, "%s\n", header_line(spec).c_str());
     std::fflush(out);
   }
-
-  StudySummary sum;
-  sum.total = runs.size();
   sum.skipped = runs.size() - todo.size();
   runtime::install_stop_handlers();
   unsigned jobs = opt.jobs > 0 ? static_cast<unsigned>(opt.jobs) : std::max(1u, std::thread::hardware_concurrency());
   jobs = std::min<unsigned>(jobs, static_cast<unsigned>(std::max<size_t>(1, todo.size())));
-  std::atomic<size_t> next{0};
-  std::mutex mu;
-  size_t finished = 0, failed = 0;
-  std::vector<std::string> errors;
-  Progress bar(todo.size(), opt.progress && !todo.empty());
-  auto worker = [&] {
-    for (;;) {
-      if (runtime::stop_requested()) return;
-      const size_t j = next.fetch_add(1);
-      if (j >= todo.size()) return;
-      const StudyRun& run = *todo[j];
-      std::string row, err;
-      try {
-        const core::Scenario sc = run_scenario(run, read);
-        RunOutcome o;
-        if (runner) {
-          o = runner(sc, run);  // the metrics; the run's identity as in process
-          o.law = io::law_label(sc.law);
-          o.n = sc.n();
-          o.network = sc.network.default_spec;
-          o.silent_after = sc.fallback.silent_after;
-          const core::FormationBounds b = core::formation_bounds(sc);
-          o.bound_ref_s = b.leader_on_reference_s;
-          o.bound_free_s = b.chain_free_s;
-        } else {
-          o = simulate_outcome(sc);
-        }
-        row = csv_row(run, o);
-      } catch (const std::exception& e) {
-        err = run.key + ": " + e.what();
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      if (err.empty()) {
-        std::fprintf(out, "%s\n", row.c_str());
-        std::fflush(out);  // each finished run is on disk before the next is counted
-      } else {
-        ++failed;
-        if (errors.size() < 5) errors.push_back(err);
-      }
-      ++finished;
-      bar.update(finished, failed);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < jobs; ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  bar.finish(finished, failed);
+  const PoolResult pr = run_pool(spec, todo, runner, jobs, opt.progress, out);
   std::fclose(out);
-  for (const auto& e : errors) std::fprintf(stderr, "cefc study: run failed: %s\n", e.c_str());
-  sum.ran = finished - failed;
-  sum.failed = failed;
-  sum.interrupted = runtime::stop_requested() && finished < todo.size();
+  sum.ran = pr.finished - pr.failed;
+  sum.failed = pr.failed;
+  sum.interrupted = runtime::stop_requested() && pr.finished < todo.size();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }
 
 }  // namespace cefc::tools
-

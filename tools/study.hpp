@@ -1,30 +1,19 @@
 // Parameter studies: a grid over scenario keys, run in process, one CSV row per run.
 //
-// Study file (YAML):
-//   base: scenarios/paper.yaml          scenario file, relative to the study file, else
-//                                       to the current directory (the repo root)
-//   set: {fallback.silent_after: 100}   overrides applied to every run (optional)
-//   grid:                               --set-style key paths -> lists of values; the
-//     law.q: [1, 5]                     runs are the cross product, in the order written
-//     network.default: ["", "delay 50ms"]
-//     netem.delay: ["", "delay 20ms"]   netem.<name>: spec *fragments*: every netem.*
-//     netem.loss: ["", "loss 10%"]      value of a run is joined with spaces (in grid
-//                                       order) and appended to network.default
-//     seed: [1, 2, 3]
-//   cases:                              optional named override sets, crossed with the
-//     law:                              grid: a map of dimensions (each a list), or one
-//       - {name: baseline, set: {law.name: baseline}}     list (dimension "case")
-//       - {name: coupled-q5, set: {law.name: coupled, law.q: 5}}
-//     scenario:
-//       - {name: paper}
-//       - {name: chain6, base: scenarios/chain6.yaml}     a case may replace the base
+// The study file's keys are in one table (tools/study_schema.hpp; docs/study.md is
+// generated from it). load_study reports every mistake of a file at once
+// (runtime::InputErrors, one line each: file, line, case, key, value, what is allowed),
+// the values of `set`, of each case and of each grid value tried on the base scenario.
 //
 // A `chain.*` override makes the base drop its robots/formation (the chain generator
-// replaces both). Every run has a key (its case names and swept values); runs.csv keeps
-// it in its first column so a second invocation skips the runs already there. A case
-// name or grid value given twice in one list is rejected (two runs would share a key);
-// a study above kMaxStudyRuns runs is refused; run_study loads and checks every run's
-// scenario before the first run starts.
+// replaces both). Every run has a key (its case names and swept values) and an index
+// (its place in expand()'s order, which depends on the study file only, so a shard of
+// the runs can be named by index). runs.csv keeps the key in its first column so a
+// second invocation skips the runs already there. A study above kMaxStudyRuns runs is
+// refused; run_study loads and checks every run's scenario before the first run starts.
+//
+// Results: DIR/runs.csv, DIR/study.json (the shape: series, groups, axes), DIR/report.md
+// (always, tools/study_report.cpp) and the figures of tools/plot_study.py.
 #pragma once
 
 #include <cstdint>
@@ -43,16 +32,26 @@
 namespace cefc::tools {
 
 
+/// One override: a scenario key and its value as YAML text (as --set takes it).
+struct StudySet {
+  std::string key;
+  std::string value;
+  int line = 0;  ///< in the study file (1-based; 0: unknown)
+};
+
 struct StudyAxis {
   std::string key;                  ///< --set path, or netem.<name> for a spec fragment
   std::vector<std::string> values;  ///< YAML text of each value (as --set takes it)
   std::vector<std::string> labels;  ///< the value as written, for the CSV
+  std::vector<int> lines;           ///< each value's line in the study file
+  int line = 0;
 };
 
 struct StudyCase {
   std::string name;
   std::optional<std::filesystem::path> base;  ///< replaces the study's base
-  std::vector<std::pair<std::string, std::string>> sets;  ///< key, YAML text
+  std::vector<StudySet> sets;
+  int line = 0;
 };
 
 struct StudyDimension {
@@ -61,14 +60,19 @@ struct StudyDimension {
 };
 
 struct StudySpec {
+  std::string source;  ///< the study file's name, for messages
+  std::string title;   ///< `title`, else the file's stem
   std::filesystem::path base;
-  std::vector<std::pair<std::string, std::string>> sets;  ///< every run
+  std::vector<StudySet> sets;  ///< every run
   std::vector<StudyAxis> grid;
   std::vector<StudyDimension> dimensions;
+  /// The text of every base file (the study's and the cases'), read once by load_study.
+  std::map<std::filesystem::path, std::string> texts;
 };
 
 /// One run of the study: its key and the overrides that make its scenario.
 struct StudyRun {
+  std::size_t index = 0;             ///< place in expand()'s order
   std::string key;
   std::vector<std::string> columns;  ///< case names per dimension, then grid labels
   std::filesystem::path base;
@@ -76,10 +80,14 @@ struct StudyRun {
   bool chain = false;                ///< a chain.* override: drop robots/formation
 };
 
-/// Parses a study file. Throws std::invalid_argument naming the key.
+/// Parses and checks a study file, reading its base files. Throws runtime::InputErrors
+/// (an std::invalid_argument) listing every mistake.
 StudySpec load_study(const std::filesystem::path& file);
 StudySpec load_study_string(const std::string& yaml, const std::filesystem::path& dir,
                             const std::string& source = "study");
+/// Loads and checks every run's scenario (and its network specs). Throws
+/// runtime::InputErrors naming up to 10 failing runs and how many failed.
+void check_runs(const StudySpec& spec, const std::vector<StudyRun>& runs);
 
 /// The most runs one study may have (the product of its lists' lengths).
 inline constexpr std::size_t kMaxStudyRuns = 100000;
@@ -108,9 +116,8 @@ struct RunOutcome {
   double bound_free_s = 0;             ///< chain free to meet
 };
 
-/// Loads the scenario of a run (base file text cached by the caller through `read`).
-core::Scenario run_scenario(const StudyRun& run,
-                            const std::function<const std::string&(const std::filesystem::path&)>& read);
+/// Loads the scenario of a run (its base's text from spec.texts).
+core::Scenario run_scenario(const StudySpec& spec, const StudyRun& run);
 
 /// Simulates one scenario in process (no trajectory) and measures it.
 RunOutcome simulate_outcome(const core::Scenario& scenario);
@@ -128,7 +135,6 @@ struct StudyOptions {
   std::filesystem::path out;
   int jobs = 0;              ///< 0: hardware concurrency
   bool progress = true;      ///< progress bar on stderr
-  bool plots = true;         ///< tools/plot_study.py
   bool check_only = false;   ///< load and check every run, run none (--check)
 };
 
@@ -141,11 +147,36 @@ struct StudySummary {
   double wall_s = 0;
 };
 
-/// Runs the study: DIR/runs.csv (appended, resumable), then DIR/report.md and the
-/// heatmaps. Stops between runs when a stop was requested (runtime/stop_signal.hpp).
+/// Runs the study: DIR/runs.csv (appended, resumable) and DIR/study.json; the caller
+/// makes the figures and then report.md (write_study_report). Stops between runs when
+/// a stop was requested (runtime/stop_signal.hpp).
 StudySummary run_study(const StudyOptions& options);
 /// The same with each run measured by `runner` instead of simulate_outcome (in process);
 /// law_label, n, network and silent_after are filled in from the scenario.
 StudySummary run_study(const StudyOptions& options, const StudyRunner& runner);
+
+/// The study's shape for the plots and the report: the series column (the last case
+/// dimension, else law_label), the group columns (the other dimensions), the axes (grid
+/// keys with more than one value but `seed`, values in the file's order, with numbers
+/// when every value has one) and the repeats.
+struct StudyAxisShape {
+  std::string key;
+  std::vector<std::string> labels;
+  std::vector<double> numbers;  ///< empty: the values are categories
+  std::string unit;             ///< "ms", "%", "" (of the numbers)
+};
+struct StudyShape {
+  std::string series;
+  std::vector<std::string> groups;
+  std::vector<StudyAxisShape> axes;
+  std::vector<std::string> repeats;    ///< "seed" when swept
+  std::vector<std::string> constants;  ///< grid keys with one value
+};
+StudyShape study_shape(const StudySpec& spec);
+/// DIR/study.json: the shape, the title and the study file.
+void write_study_json(const std::filesystem::path& dir, const StudySpec& spec);
+/// DIR/report.md from DIR/runs.csv and the shape; links the figures in DIR/figures.
+/// Returns its path. Throws std::runtime_error on I/O errors.
+std::filesystem::path write_study_report(const std::filesystem::path& dir, const StudySpec& spec);
 
 }  // namespace cefc::tools

@@ -7,11 +7,9 @@
 
 #include "core/bounds.hpp"
 #include "runtime/format.hpp"
+#include "tools/study_schema.hpp"
 
 namespace cefc::tools {
-
-namespace fs = std::filesystem;
-using json = nlohmann::json;
 
 namespace {
 
@@ -33,13 +31,7 @@ std::string csv_field(const std::string& s) {
 std::vector<std::string> csv_header(const StudySpec& spec) {
   std::vector<std::string> h{"run_key"};
   for (const auto& c : swept_columns(spec)) h.push_back(c);
-  for (const char* c : {"law_label", "n", "network", "silent_after", "formation_time_s", "leader_iae",
-                        "leader_rms", "leader_max_error", "max_follower_error", "final_max_error",
-                        "converged", "finite", "steps", "hold_steps", "tail_steps", "nonfinite_steps",
-                        "samples_sent", "samples_delivered", "wall_ms", "bound_leader_on_reference_s",
-                        "bound_chain_free_s", "ratio_leader_on_reference", "ratio_chain_free"}) {
-    h.emplace_back(c);
-  }
+  for (const auto& c : study_schema::metric_columns()) h.emplace_back(c.name);
   return h;
 }
 

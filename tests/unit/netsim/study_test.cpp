@@ -1,14 +1,21 @@
 // The study runner (tools/study.hpp): the grid expands to the cross product with unique
-// keys, netem fragments join into network.default, chain.* works on a robots base, and a
-// second invocation skips every run already in runs.csv.
+// keys, netem fragments join into network.default, chain.* works on a robots base, a
+// second invocation skips every run already in runs.csv, every mistake of a file is
+// reported at once with its line, report.md is written for every shape, and
+// docs/study.md is the one generated from the key table.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <string>
 
+#include "runtime/input_errors.hpp"
 #include "tools/study.hpp"
+#include "tools/study_schema.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -38,17 +45,12 @@ TEST(Study, GridIsTheCrossProductWithUniqueKeys) {
   // last grid key fastest; fragments joined in grid order
   EXPECT_EQ(runs[0].key, "case=b;netem.delay=;netem.loss=;chain.n=2;seed=1");
   const StudyRun& r = runs[2 * 2 * 2 + 2 * 2];  // delay 50ms, loss 10%, n 2, seed 1
-  const auto read = [](const fs::path& p) -> const std::string& {
-    static std::string text;
-    std::ifstream in(p);
-    text.assign(std::istreambuf_iterator<char>(in), {});
-    return text;
-  };
-  const core::Scenario sc = run_scenario(r, read);
+  EXPECT_EQ(r.index, 12u);
+  const core::Scenario sc = run_scenario(spec, r);
   EXPECT_EQ(sc.network.default_spec, "delay 50ms loss 10%");
   EXPECT_EQ(sc.law.kind, core::LawKind::kBaseline);
   EXPECT_EQ(sc.n(), 2);
-  EXPECT_EQ(run_scenario(runs[2], read).n(), 3);  // chain.n replaces the base's robots
+  EXPECT_EQ(run_scenario(spec, runs[2]).n(), 3);  // chain.n replaces the base's robots
   EXPECT_EQ(sc.fallback.silent_after, 100);
 }
 
@@ -95,6 +97,123 @@ TEST(Study, ResumeSkipsFinishedRuns) {
   const StudySummary b = run_study(o);
   EXPECT_EQ(b.skipped, 27u);
   EXPECT_EQ(b.ran, 5u);
+  fs::remove_all(dir);
+}
+
+// Every mistake at once, each naming the file, the line, the case, the key, the value
+// and what is allowed.
+TEST(Study, ReportsEveryMistakeAtOnceWithItsLine) {
+  const std::string text = std::string("base: ") + CEFC_SCENARIO_DIR + R"(/paper.yaml
+titel: x
+set: {law.q: -1, time.duration: 2}
+cases:
+  law:
+    - {name: a, set: {law.name: coupled}}
+    - {name: b, set: {law.kd: -2, law.name: adaptive}}
+    - {name: a, sett: {law.q: 1}}
+grid:
+  law.k: [1, 1]
+  netem.delay: ["delay 20ms", "delay banana"]
+  seed: []
+)";
+  try {
+    (void)load_study_string(text, ".", "s.yaml");
+    FAIL() << "no error";
+  } catch (const runtime::InputErrors& e) {
+    const auto& l = e.lines();
+    std::string all;
+    for (const auto& x : l) all += x + "\n";
+    const auto has = [&all](const std::string& part) { return all.find(part) != std::string::npos; };
+    EXPECT_TRUE(has("s.yaml:2: titel: unknown key (allowed: title, base, set, grid, cases)")) << all;
+    EXPECT_TRUE(has("s.yaml:3: set law.q = -1 (")) << all;
+    EXPECT_TRUE(has("s.yaml:7: cases.law[1] (b): set law.kd = -2 (")) << all;
+    EXPECT_TRUE(has("s.yaml:8: cases.law[2] (a).sett: unknown key (allowed: name, set, base)")) << all;
+    EXPECT_TRUE(has("s.yaml:8: cases.law[2] (a).name = a: given twice in cases.law")) << all;
+    EXPECT_TRUE(has("s.yaml:10: grid.law.k = 1: the value is given twice")) << all;
+    EXPECT_TRUE(has("s.yaml:11: grid.netem.delay[1]: set network.default = \"delay banana\"")) << all;
+    EXPECT_TRUE(has("s.yaml:12: grid.seed = []: expected a non-empty list")) << all;
+    EXPECT_EQ(l.size(), 8u) << all;
+  }
+}
+
+TEST(Study, DocsAreCurrent) {
+  const std::string md = study_schema::study_reference_md();
+  const fs::path file = fs::path(CEFC_SOURCE_DIR) / "docs" / "study.md";
+  if (const char* r = std::getenv("CEFC_REGENERATE_DOCS"); r && std::string(r) == "1") {
+    std::ofstream(file) << md;
+  }
+  std::ifstream in(file);
+  const std::string committed((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(committed, md) << "docs/study.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build "
+                              "-R Study.Docs";
+  for (const auto& k : study_schema::keys()) EXPECT_NE(md.find(std::string("`") + k.key + "`"), std::string::npos);
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// A fresh temporary directory holding `yaml` as s.yaml.
+fs::path study_dir(const std::string& name, const std::string& yaml) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << yaml;
+  return dir;
+}
+
+// A one-axis study (a delay sweep, two laws, two seeds): study.json has the axis in ms,
+// report.md a row per delay with a column per law, and the degradation table.
+TEST(Study, OneAxisReport) {
+  const fs::path dir = study_dir("cefc_study_one_axis",
+                                 "title: delay sweep\nbase: " CEFC_SCENARIO_DIR "/paper.yaml\n"
+                                 "set: {time.duration: 30}\ncases:\n"
+                                 "  - {name: baseline, set: {law.name: baseline}}\n"
+                                 "  - {name: coupled-q5, set: {law.name: coupled, law.q: 5}}\n"
+                                 "grid:\n  netem.delay: [\"\", \"delay 100ms\", \"delay 1s\"]\n  seed: [1, 2]\n");
+  const StudySummary sum = run_study(StudyOptions{dir / "s.yaml", dir / "out", 2, false, false});
+  ASSERT_EQ(sum.ran, 12u);
+  const StudySpec spec = load_study(dir / "s.yaml");
+  const StudyShape shape = study_shape(spec);
+  EXPECT_EQ(shape.series, "case");
+  ASSERT_EQ(shape.axes.size(), 1u);
+  EXPECT_EQ(shape.axes[0].numbers, (std::vector<double>{0, 100, 1000}));
+  EXPECT_EQ(shape.axes[0].unit, "ms");
+  EXPECT_EQ(shape.repeats, std::vector<std::string>{"seed"});
+  write_study_report(dir / "out", spec);
+  const std::string md = read_all(dir / "out" / "report.md");
+  EXPECT_NE(md.find("# delay sweep"), std::string::npos) << md;
+  EXPECT_NE(md.find("| netem.delay | baseline | coupled-q5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| delay 100ms |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Where it degrades"), std::string::npos) << md;
+  EXPECT_NE(md.find("12 runs from `runs.csv`"), std::string::npos) << md;
+  EXPECT_NE(read_all(dir / "out" / "study.json").find("\"numbers\""), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The report's formation time over two seeds is their mean with the min-max range,
+// checked against runs.csv by hand (two runs that differ only by the seed under loss).
+TEST(Study, ReportCellsAreMeanMinMaxOverSeeds) {
+  const fs::path dir = study_dir("cefc_study_cells", "base: " CEFC_SCENARIO_DIR "/paper.yaml\n"
+                                                     "set: {time.duration: 30, network.default: \"loss 30%\"}\n"
+                                                     "grid:\n  seed: [1, 2]\n");
+  ASSERT_EQ(run_study(StudyOptions{dir / "s.yaml", dir / "out", 1, false, false}).ran, 2u);
+  std::ifstream in(dir / "out" / "runs.csv");
+  std::string line;
+  std::getline(in, line);
+  const auto header = csv_split(line);
+  const size_t ft = static_cast<size_t>(std::find(header.begin(), header.end(), "formation_time_s") - header.begin());
+  std::vector<double> v;
+  while (std::getline(in, line)) v.push_back(std::stod(csv_split(line)[ft]));
+  ASSERT_EQ(v.size(), 2u);
+  ASSERT_NE(v[0], v[1]);
+  char want[96];
+  std::snprintf(want, sizeof want, "| %.2f (%.2f-%.2f) |", (v[0] + v[1]) / 2, std::min(v[0], v[1]),
+                std::max(v[0], v[1]));
+  const fs::path report = write_study_report(dir / "out", load_study(dir / "s.yaml"));
+  const std::string md = read_all(report);
+  EXPECT_NE(md.find(want), std::string::npos) << want << "\n" << md;
   fs::remove_all(dir);
 }
 
