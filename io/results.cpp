@@ -14,6 +14,8 @@
 #include "core/bounds.hpp"
 #include "runtime/build_info.hpp"
 #include "io/law_text.hpp"
+#include "io/report_html.hpp"
+#include "io/run_mcap.hpp"
 #include "runtime/files.hpp"
 #include "runtime/format.hpp"
 #include "io/run_events.hpp"
@@ -321,10 +323,27 @@ FigureResult make_figures(const fs::path& dir, const std::string& python, const 
   return run_python(args, dir / "figures" / "plot.log");
 }
 
+void write_views(const fs::path& dir, const core::Scenario& scenario, const std::optional<core::Metrics>& metrics,
+                 const RunInfo& info) {
+  if (scenario.record_every == 0 || !fs::exists(dir / "trajectory.csv")) return;
+  const nlohmann::json summary = nlohmann::json::parse(summary_json(scenario, metrics, info).dump());
+  try {
+    write_run_mcap(dir, scenario, summary);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cefc: warning: run.mcap not written: %s\n", e.what());
+  }
+  try {
+    write_report_html(dir, scenario, summary);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cefc: warning: report.html not written: %s\n", e.what());
+  }
+}
+
 ResultsWritten write_results(const fs::path& dir, const core::Scenario& scenario,
                              const std::optional<core::Metrics>& metrics, const RunInfo& info,
                              const std::optional<Plotter>& figures) {
   write_summary_json(dir, scenario, metrics, info);
+  write_views(dir, scenario, metrics, info);
   ResultsWritten w{"no figures", false};
   if (figures && scenario.record_every == 0) {
     // No trajectory rows: nothing to plot, so Python is not started.

@@ -5,6 +5,8 @@
 //   DIR/summary.json     write_summary_json: metrics, the scenario as parsed, commit, ...
 //   DIR/figures/*.png    make_figures: the caller's plot_run.py (routes, errors, d, q, V)
 //   DIR/report.md        write_report_md: a short human report linking the figures
+//   DIR/run.mcap         write_views: the run for Foxglove (io/run_mcap.hpp)
+//   DIR/report.html      write_views: the replay page (io/report_html.hpp)
 //
 // summary.json keys (arrays over robots 1..n are in robot order, robot i at [i-1]):
 //   tool, version, command, git_commit, created_utc, wall_time_s, interrupted,
@@ -127,11 +129,17 @@ struct ResultsWritten {
   bool figures_failed = false;  ///< asked for and not made (a warning went to stderr)
 };
 
-/// The whole results directory of a run after its trajectory: summary.json, then the
-/// figures (with `figures`' script, when given, and record.every > 0: without trajectory
-/// rows Python is not started; a failure is a warning on stderr "cefc: warning: figures
-/// not made: ..." and figures_failed, the files stay valid), then report.md linking what
-/// exists. The callers' exit is non-zero when figures_failed (docs/reference/results.md).
+/// DIR/run.mcap and DIR/report.html from DIR/trajectory.csv and the summary, when the
+/// run recorded a trajectory; a failure is a warning on stderr (the run stays valid).
+void write_views(const std::filesystem::path& dir, const core::Scenario& scenario,
+                 const std::optional<core::Metrics>& metrics, const RunInfo& info);
+
+/// The whole results directory of a run after its trajectory: summary.json, run.mcap and
+/// report.html (write_views), then the figures (with `figures`' script, when given, and
+/// record.every > 0: without trajectory rows Python is not started; a failure is a
+/// warning on stderr "cefc: warning: figures not made: ..." and figures_failed, the files
+/// stay valid), then report.md linking what exists. The callers' exit is non-zero when
+/// figures_failed (docs/reference/results.md).
 ResultsWritten write_results(const std::filesystem::path& dir, const core::Scenario& scenario,
                              const std::optional<core::Metrics>& metrics, const RunInfo& info,
                              const std::optional<Plotter>& figures);

@@ -70,17 +70,17 @@ void TrajectoryCsvWriter::flush() {
   }
 }
 
-std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file, TornTail torn_tail) {
+void for_each_trajectory_row(const std::filesystem::path& file, const std::function<void(const TrajectoryRow&)>& each,
+                             TornTail torn_tail) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot open " + file.string());
   std::string line;
   const bool got_header = static_cast<bool>(std::getline(in, line));
-  if (torn_tail == TornTail::kDrop && (!got_header || in.eof())) return {};  // killed before any row
+  if (torn_tail == TornTail::kDrop && (!got_header || in.eof())) return;  // killed before any row
   if (!got_header || line != TrajectoryCsvWriter::kHeader) {
     throw std::runtime_error(file.string() + ":1: expected the header " +
                              TrajectoryCsvWriter::kHeader);
   }
-  std::vector<TrajectoryRow> rows;
   long lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
@@ -107,8 +107,13 @@ std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file
     r.E = {f[9], f[10]};
     r.q = f[11];
     r.V = f[12];
-    rows.push_back(r);
+    each(r);
   }
+}
+
+std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file, TornTail torn_tail) {
+  std::vector<TrajectoryRow> rows;
+  for_each_trajectory_row(file, [&rows](const TrajectoryRow& r) { rows.push_back(r); }, torn_tail);
   return rows;
 }
 

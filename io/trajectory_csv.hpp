@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -75,5 +76,8 @@ struct TrajectoryRow {
 /// row cut short and is dropped (not an error).
 enum class TornTail : bool { kError, kDrop };
 std::vector<TrajectoryRow> read_trajectory_csv(const std::filesystem::path& file, TornTail torn_tail = TornTail::kError);
+/// The same, one row at a time in file order (no copy of the whole file in memory).
+void for_each_trajectory_row(const std::filesystem::path& file, const std::function<void(const TrajectoryRow&)>& each,
+                             TornTail torn_tail = TornTail::kError);
 
 }  // namespace cefc::io

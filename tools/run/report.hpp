@@ -3,14 +3,14 @@
 //
 //   DIR/trajectory.csv   the merged rows (tools/run/merge.hpp order), written beside and
 //                        renamed into place (a reader never sees half a file)
-//   DIR/summary.json, DIR/report.md, DIR/figures/   io::write_results
+//   DIR/summary.json, DIR/run.mcap, DIR/report.html, DIR/figures/, DIR/report.md
+//                        io::write_results
 //
 // and the run's last words: the final printed line (what ran, the control steps, which
 // equal summary.json `steps`, the result sentence with why it did not converge) and the
 // exit code (tools/commands.hpp): 1 when the launch or the records failed, 130 when
 // interrupted, 5 with events of attack kinds, 1 when figures were asked for and not
-// made (a warning said why), else 0. Later files of a results directory (run.mcap,
-// report.html) are written here.
+// made (a warning said why), else 0.
 #pragma once
 
 #include <filesystem>

@@ -1,0 +1,17 @@
+# A run's views: run.mcap read by the MCAP project's TypeScript readers
+# (tools/js/check_mcap.mjs: @mcap/core, @foxglove/schemas from npm, installed into
+# tools/js by deploy/install-deps.sh) for `cefc sim` and a lockstep `cefc run`, and
+# report.html rendered by headless Chromium (Debian's chromium).
+if(TARGET cefc)
+  add_test(NAME views.mcap_sim
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh sim $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
+  add_test(NAME views.mcap_lockstep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh lockstep $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(views.mcap_lockstep PROPERTIES
+                       REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>")
+  add_test(NAME views.report_html
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.py $<TARGET_FILE:cefc>
+                   ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_html)
+  set_tests_properties(views.mcap_sim views.mcap_lockstep views.report_html PROPERTIES
+                       LABELS "unit;views" TIMEOUT 240)
+endif()
