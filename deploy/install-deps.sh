@@ -33,7 +33,6 @@ pkgs=(build-essential cmake make git pkg-config ccache
       # for processes with unsynchronised clocks. The tests start their own daemons
       # from configs under a temporary directory; the packages' own services are not used.
       openssh-server openssh-client ansible-core slurm-wlm munge faketime
-
       # run.mcap (io/mcap_writer.hpp): CRC-32 and zstd chunks; report.html's test:
       # headless Chromium.
       zlib1g-dev libzstd-dev chromium)
