@@ -145,6 +145,24 @@ std::string summary_rows(const core::Scenario& sc, const json& s, const ReplayFr
   return r.str();
 }
 
+// Why a finished, finite run did not converge, from the summary's metrics.
+std::vector<std::string> reasons(const json& s, double threshold) {
+  const std::string thr = num(threshold, 4) + " m";
+  std::vector<std::string> why;
+  if (!s.value("formation_time_s", json()).is_number()) {
+    why.push_back("the formation never completed (not every follower stayed within " + thr + " to the end)");
+  }
+  if (s.contains("final_error") && s["final_error"].is_array() && !s["final_error"].empty() &&
+      s["final_error"][0].is_number() && s["final_error"][0].get<double>() >= threshold) {
+    why.push_back("the leader ended " + num(s["final_error"][0].get<double>(), 3) + " m from robot 0 (threshold " + thr + ")");
+  }
+  if (s.contains("events") && s["events"].is_object() && s["events"].contains("totals") &&
+      s["events"]["totals"].value("attack", 0) > 0) {
+    why.push_back(std::to_string(s["events"]["totals"].value("attack", 0)) + " events of attack kinds");
+  }
+  return why;
+}
+
 void replace(std::string& s, const std::string& what, const std::string& with) {
   const auto at = s.find(what);
   if (at != std::string::npos) s.replace(at, what.size(), with);
@@ -165,15 +183,12 @@ std::string converged_why(const json& s, double threshold) {
            " from then on), the leader ended within " + thr + ", every value finite";
   }
   std::vector<std::string> why;
-  if (!ft.is_number()) why.push_back("the formation never completed (not every follower stayed within " + thr + " to the end)");
-  if (s.contains("final_error") && s["final_error"].is_array() && !s["final_error"].empty() &&
-      s["final_error"][0].is_number() && s["final_error"][0].get<double>() >= threshold) {
-    why.push_back("the leader ended " + num(s["final_error"][0].get<double>(), 3) + " m from robot 0 (threshold " + thr + ")");
+  if (s.contains("why_not_converged") && s["why_not_converged"].is_array()) {  // the summary's own reasons
+    for (const auto& w : s["why_not_converged"]) {
+      if (w.is_object() && w.contains("text") && w["text"].is_string()) why.push_back(w["text"].get<std::string>());
+    }
   }
-  if (s.contains("events") && s["events"].is_object() && s["events"].contains("totals") &&
-      s["events"]["totals"].value("attack", 0) > 0) {
-    why.push_back(std::to_string(s["events"]["totals"].value("attack", 0)) + " events of attack kinds");
-  }
+  if (why.empty()) why = reasons(s, threshold);
   if (why.empty()) return "see summary.json";
   std::string out;
   for (const auto& w : why) out += (out.empty() ? "" : "; ") + w;

@@ -4,10 +4,11 @@
 // of tools/plot_study.py and DIR/report.md (written here, after the figures, also with
 // --no-figures and after an interruption). In process by default; with --distributed each
 // run is a `cefc run` child (DIR/runs/<hash of the run key>/, its full results and
-// logs), one at a time (DDS domains, namespaces and wall-clock timing are not shared),
-// metrics read from the child's summary.json into the same runs.csv columns
-// (hold_steps/tail_steps: the agents' hold_periods/tail_periods; samples_sent/delivered:
-// the summary's network counters summed over links -- packets for `packet`).
+// logs; its scenario and console log beside it, <hash>.yaml and <hash>.log), one at a
+// time (DDS domains, namespaces and wall-clock timing are not shared), metrics read from
+// the child's summary.json into the same runs.csv columns (hold_steps/tail_steps: the
+// agents' hold_periods/tail_periods; samples_sent/delivered: the summary's network
+// counters summed over links -- packets for `packet`).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -67,11 +68,12 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   std::snprintf(h, sizeof h, "%016zx", std::hash<std::string>{}(run.key));
   const fs::path dir = fs::absolute(out) / "runs" / h;
   std::error_code ec;
-  fs::create_directories(dir, ec);
+  fs::create_directories(dir.parent_path(), ec);
   core::Scenario sc = scenario;
   sc.record_every = 1;  // cefc run computes its metrics from the merged rows
-  // Beside the run's directory, not in it: `cefc run` replaces its --out whole.
-  const fs::path file = dir.string() + ".yaml";
+  // Beside the run's directory, not in it: `cefc run` replaces its --out whole (and
+  // refuses a directory that holds anything but results).
+  const fs::path file = dir.string() + ".yaml", log = dir.string() + ".log";
   {
     std::ofstream f(file);
     f << "# " << run.key << "\n" << io::scenario_to_yaml(sc);
@@ -83,14 +85,13 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   // Wall-clock bound: lockstep is fast; realtime takes the scenario's duration.
   argv.insert(argv.end(), {"--timeout", std::to_string(static_cast<long>(60 + 3 * sc.duration))});
   runtime::ProcessSupervisor sup;
-  const size_t i = sup.spawn("run", argv, dir / "run.log");
+  const size_t i = sup.spawn("run", argv, log);
   sup.wait(i, std::chrono::milliseconds(static_cast<long>(1000 * (90 + 3 * sc.duration))));
   if (sup.child(i).running()) sup.stop(i, std::chrono::milliseconds(15000));
   const runtime::ChildExit ex = sup.child(i).exit.value_or(runtime::ChildExit{});
   // Exit 5: the run completed, with attack events (not converged, as its summary says).
   if (!ex.ok() && !(ex.signal == 0 && ex.code == kExitAttack)) {
-    throw std::runtime_error("cefc run " + ex.describe() + " (" + (dir / "run.log").string() + "):\n" +
-                             runtime::log_tail(dir / "run.log", 6));
+    throw std::runtime_error("cefc run " + ex.describe() + " (" + log.string() + "):\n" + runtime::log_tail(log, 6));
   }
   std::ifstream in(dir / "summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);

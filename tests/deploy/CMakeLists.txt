@@ -32,7 +32,8 @@ set_tests_properties(deploy_launch_ssh_realtime PROPERTIES RUN_SERIAL ON)
 add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"
-                     SKIP_RETURN_CODE 77 TIMEOUT 180)
+                     SKIP_RETURN_CODE 77 TIMEOUT 180
+                     REQUIRED_FILES "$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc-netem>")
 # Containers, for real (podman; skipped with 77 only where podman cannot run): one
 # fixture builds the image (cached by a hash of the sources: minutes once, seconds
 # after), then the lockstep runs in a pod, secure in a pod, on a per-container network

@@ -161,6 +161,9 @@ TEST(ReportHtml, SaysWhyARunDidNotConverge) {
   const std::string why = converged_why(never, 0.05);
   EXPECT_NE(why.find("the formation never completed"), std::string::npos) << why;
   EXPECT_NE(why.find("the leader ended 0.2 m from robot 0"), std::string::npos) << why;
+  nlohmann::json told = never;  // the summary's own reasons (why_not_converged) come first
+  told["why_not_converged"] = {{{"criterion", "leader"}, {"text", "leader final |e_1| 0.2 m > threshold 0.05 m"}}};
+  EXPECT_EQ(converged_why(told, 0.05), "leader final |e_1| 0.2 m > threshold 0.05 m");
   const nlohmann::json ok = {{"converged", true}, {"finite", true}, {"formation_time_s", 11.41}};
   EXPECT_NE(converged_why(ok, 0.05).find("completed at 11.41 s"), std::string::npos);
   EXPECT_NE(converged_why({{"converged", false}, {"finite", false}, {"nonfinite_steps", 3}}, 0.05).find("non-finite"),
