@@ -137,7 +137,7 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "python3-matplotlib, python3-numpy")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME libcefc-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-    "libeigen3-dev (>= 3.4), libspdlog-dev, nlohmann-json3-dev, cyclonedds-dev (>= 0.10), libyaml-cpp-dev")
+    "libeigen3-dev (>= 3.4), libspdlog-dev, nlohmann-json3-dev, cyclonedds-dev (>= 0.10), libyaml-cpp-dev, zlib1g-dev, libzstd-dev")
 set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
     "coupled-error formation control for omni-directional robot chains\n The agents, the plant, the packet router, the DDS config generator and the cefc\n front end (sim, run, collect, reproduce, study, keys). Built from git commit\n ${CEFC_GIT_COMMIT}.")
 set(CPACK_COMPONENT_DEV_DESCRIPTION
