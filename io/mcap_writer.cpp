@@ -86,12 +86,14 @@ McapWriter::McapWriter(const fs::path& file, Options options) : path_(file), opt
 }
 
 McapWriter::~McapWriter() {
-  if (file_ == nullptr) return;
-  try {
-    close();
-  } catch (...) {  // a destructor does not throw: the file is left incomplete
-    if (file_ != nullptr) std::fclose(file_);
+  if (file_ != nullptr) {
+    try {
+      close();
+    } catch (...) {  // a destructor does not throw: the file is left incomplete
+      if (file_ != nullptr) std::fclose(file_);
+    }
   }
+  ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(zstd_));
 }
 
 void McapWriter::emit(const std::string& bytes) {
@@ -148,7 +150,7 @@ void McapWriter::write(std::uint16_t channel, std::uint64_t log_time_ns, std::st
   if (chunk_.size() >= options_.chunk_bytes) flush_chunk();
 }
 
-std::string McapWriter::chunk_record(const std::string& compressed) {
+std::string McapWriter::chunk_record(std::string_view compressed) {
   const bool zstd = options_.compression == Compression::kZstd;
   Bytes c;
   c.u64(chunk_index_.empty() ? 0 : chunk_start_).u64(chunk_index_.empty() ? 0 : chunk_end_);
@@ -159,14 +161,16 @@ std::string McapWriter::chunk_record(const std::string& compressed) {
 
 void McapWriter::flush_chunk() {
   if (chunk_.empty()) return;
-  std::string packed;
+  std::string_view packed = chunk_;
   if (options_.compression == Compression::kZstd) {
-    packed.resize(ZSTD_compressBound(chunk_.size()));
-    const std::size_t n = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), 3);
+    if (zstd_ == nullptr) zstd_ = ZSTD_createCCtx();
+    if (zstd_ == nullptr) throw std::runtime_error(path_.string() + ": zstd: no compression context");
+    const std::size_t bound = ZSTD_compressBound(chunk_.size());
+    if (packed_.size() < bound) packed_.resize(bound);  // kept across chunks: no page faults per chunk
+    const std::size_t n = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(zstd_), packed_.data(), packed_.size(),
+                                            chunk_.data(), chunk_.size(), 1);
     if (ZSTD_isError(n)) throw std::runtime_error(path_.string() + ": zstd: " + ZSTD_getErrorName(n));
-    packed.resize(n);
-  } else {
-    packed = chunk_;
+    packed = std::string_view(packed_.data(), n);
   }
   ChunkIndex ix{chunk_index_.empty() ? 0 : chunk_start_, chunk_index_.empty() ? 0 : chunk_end_, offset_, 0, 0,
                 packed.size(), chunk_.size(), {}};

@@ -11,7 +11,8 @@
 //
 // Records: an opcode byte, a uint64 content length, the content; integers little-endian,
 // strings and maps uint32-length-prefixed. Times are uint64 nanoseconds. CRCs are the
-// CRC-32 of zlib. A chunk is closed when its records reach Options::chunk_bytes.
+// CRC-32 of zlib. A chunk is closed when its records reach Options::chunk_bytes; zstd
+// at level 1.
 // Messages must be written in non-decreasing log time (checked: std::invalid_argument).
 // Not thread-safe. Errors: std::runtime_error naming the file.
 #pragma once
@@ -81,7 +82,7 @@ class McapWriter {
 
   void emit(const std::string& bytes);  ///< to the file, counted, and into the data CRC
   void flush_chunk();
-  std::string chunk_record(const std::string& compressed);
+  std::string chunk_record(std::string_view compressed);
   void write_summary();
 
   std::filesystem::path path_;
@@ -101,6 +102,8 @@ class McapWriter {
   std::vector<MetadataIndex> metadata_index_;
   std::uint64_t message_count_ = 0, first_time_ = 0, last_time_ = 0;
   std::vector<std::uint32_t> sequence_;
+  void* zstd_ = nullptr;        // ZSTD_CCtx, reused for every chunk
+  std::vector<char> packed_;    // compressed chunk, reused
 };
 
 }  // namespace cefc::io

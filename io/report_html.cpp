@@ -7,7 +7,7 @@
 
 #include "core/bounds.hpp"
 #include "io/law_text.hpp"
-#include "io/polyline.hpp"
+#include "io/run_mcap.hpp"
 #include "runtime/files.hpp"
 #include "runtime/format.hpp"
 
@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 ReplayFrames::ReplayFrames(int n, std::int64_t expected_steps)
-    : n_(n), stride_(std::max<std::int64_t>(1, (expected_steps + static_cast<std::int64_t>(kMaxFrames) - 2) /
+    : current_(n), stride_(std::max<std::int64_t>(1, (expected_steps + static_cast<std::int64_t>(kMaxFrames) - 2) /
                                                     static_cast<std::int64_t>(kMaxFrames - 1))) {}
 
 void ReplayFrames::add(const TrajectoryRow& r) {
@@ -35,11 +35,10 @@ void ReplayFrames::add(const TrajectoryRow& r) {
     ymin = std::min(ymin, r.pose.y);
     ymax = std::max(ymax, r.pose.y);
   }
-  if (r.robot == 0) current_.clear();
-  current_.push_back(r);
-  if (r.robot != n_ || current_.size() != static_cast<size_t>(n_) + 1) return;
-  if (steps % stride_ == 0) kept_.push_back(current_);
-  last_ = current_;
+  current_.add(r);
+  if (!current_.complete()) return;
+  if (steps % stride_ == 0) kept_.push_back(current_.rows());
+  last_ = current_.rows();
   ++steps;
 }
 
@@ -108,12 +107,9 @@ std::string data_json(const ReplayFrames& fr, const core::Scenario& sc, const js
                                                                                    : core::Vec2::Zero();
     d << ",[" << num(o.x()) << "," << num(o.y()) << "]";
   }
-  StraightRuns ref;
-  for (const auto& rows : frames) ref.add({rows.front().pose.x, rows.front().pose.y});
+  const std::vector<core::Vec2> ref = reference_path(sc);
   d << "],\"ref\":[";
-  for (size_t j = 0; j < ref.points().size(); ++j) {
-    d << (j ? "," : "") << "[" << num(ref.points()[j].x(), 10) << "," << num(ref.points()[j].y(), 10) << "]";
-  }
+  for (size_t j = 0; j < ref.size(); ++j) d << (j ? "," : "") << "[" << num(ref[j].x(), 10) << "," << num(ref[j].y(), 10) << "]";
   d << "]}";
   return d.str();
 }

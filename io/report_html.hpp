@@ -2,7 +2,8 @@
 // fetch: it works from a file and from any static web server):
 //
 //   - the chain moving over time (play, pause, a time slider, speed): every robot (robot
-//     0, the reference, grey), the reference path (robot 0's), the formation links
+//     0, the reference, grey) with its path, the reference path (io::reference_path),
+//     the formation links
 //     p_{i-1} -- p_i and each follower's desired position p_i^d;
 //   - the error plots: |e_i|(t) with the threshold and the formation time, V(t) on a log
 //     axis floored at 1e-12 of its largest value; a cursor at the shown time;
@@ -28,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/scenario.hpp"
+#include "io/run_mcap.hpp"
 #include "io/trajectory_csv.hpp"
 
 namespace cefc::io {
@@ -50,10 +52,10 @@ class ReplayFrames {
   std::int64_t steps = 0;                         ///< complete steps seen
 
  private:
-  int n_;
+  StepRows current_;
   std::int64_t stride_;
   std::vector<std::vector<TrajectoryRow>> kept_;
-  std::vector<TrajectoryRow> current_, last_;
+  std::vector<TrajectoryRow> last_;
   bool any_ = false;
 };
 

@@ -327,16 +327,48 @@ void write_views(const fs::path& dir, const core::Scenario& scenario, const std:
                  const RunInfo& info) {
   if (scenario.record_every == 0 || !fs::exists(dir / "trajectory.csv")) return;
   const nlohmann::json summary = nlohmann::json::parse(summary_json(scenario, metrics, info).dump());
+  const auto warn = [](const char* what, const std::exception& e) {
+    std::fprintf(stderr, "cefc: warning: %s not written: %s\n", what, e.what());
+  };
+  // One pass over the rows feeds both; a failing run.mcap is removed, the page still made.
+  std::optional<RunMcapWriter> mcap;
   try {
-    write_run_mcap(dir, scenario, summary);
+    mcap.emplace(dir / "run.mcap", scenario, reference_path(scenario), summary);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "cefc: warning: run.mcap not written: %s\n", e.what());
+    warn("run.mcap", e);
+  }
+  ReplayFrames frames(scenario.n(), scenario.steps() / scenario.record_every + 1);
+  StepRows step(scenario.n());
+  bool read = false;
+  try {
+    for_each_trajectory_row(dir / "trajectory.csv", [&](const TrajectoryRow& r) {
+      frames.add(r);
+      if (!mcap) return;
+      try {
+        if (step.add(r), step.complete()) mcap->step(step.rows());
+      } catch (const std::exception& e) {
+        warn("run.mcap", e);
+        mcap.reset();
+      }
+    });
+    read = true;
+  } catch (const std::exception& e) {
+    warn("run.mcap and report.html", e);
+    mcap.reset();
   }
   try {
-    write_report_html(dir, scenario, summary);
+    if (mcap) mcap->close();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "cefc: warning: report.html not written: %s\n", e.what());
+    warn("run.mcap", e);
+    mcap.reset();
   }
+  try {
+    if (read) runtime::write_file_atomic(dir / "report.html", report_html(frames, scenario, summary));
+  } catch (const std::exception& e) {
+    warn("report.html", e);
+  }
+  std::error_code ec;
+  if (!mcap) fs::remove(dir / "run.mcap", ec);
 }
 
 ResultsWritten write_results(const fs::path& dir, const core::Scenario& scenario,

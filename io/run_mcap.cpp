@@ -1,12 +1,14 @@
 // run.mcap's channels and messages. Contract in io/run_mcap.hpp.
 #include "io/run_mcap.hpp"
 
+#include <charconv>
+#include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <stdexcept>
 
 #include "io/build_info.hpp"
 #include "io/foxglove_schemas.hpp"
-#include "io/polyline.hpp"
 
 namespace cefc::io {
 namespace {
@@ -14,41 +16,78 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-json stamp(std::uint64_t ns) { return {{"sec", ns / 1000000000u}, {"nsec", ns % 1000000000u}}; }
-json vec3(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
-json yaw(double theta) {
-  return {{"x", 0.0}, {"y", 0.0}, {"z", std::sin(theta / 2)}, {"w", std::cos(theta / 2)}};
-}
-json pose(double x, double y, double z, double theta = 0.0) { return {{"position", vec3(x, y, z)}, {"orientation", yaw(theta)}}; }
-json color(double r, double g, double b, double a) { return {{"r", r}, {"g", g}, {"b", b}, {"a", a}}; }
-
-// A SceneEntity in the world frame with every primitive list empty.
-json entity(const std::string& id, std::uint64_t ns) {
-  json e = {{"timestamp", stamp(ns)}, {"frame_id", "world"}, {"id", id}, {"lifetime", {{"sec", 0}, {"nsec", 0}}},
-            {"frame_locked", false}, {"metadata", json::array()}};
-  for (const char* k : {"arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models"}) {
-    e[k] = json::array();
+// JSON text written directly (a message per robot per step: no DOM). Numbers in the
+// shortest form that reads back to the same double (as trajectory.csv's), non-finite
+// ones as null.
+class Text {
+ public:
+  std::string s;
+  Text& raw(std::string_view t) {
+    s.append(t);
+    return *this;
   }
-  return e;
+  Text& num(double v) {
+    if (!std::isfinite(v)) return raw("null");
+    char b[32];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    s.append(b, r.ptr);
+    return *this;
+  }
+  Text& num(std::uint64_t v) { return raw(std::to_string(v)); }
+  Text& stamp(std::uint64_t ns) {
+    return raw("{\"sec\":").num(ns / 1000000000u).raw(",\"nsec\":").num(ns % 1000000000u).raw("}");
+  }
+  Text& vec3(double x, double y, double z) {
+    return raw("{\"x\":").num(x).raw(",\"y\":").num(y).raw(",\"z\":").num(z).raw("}");
+  }
+  Text& yaw(double theta) {
+    return raw("{\"x\":0,\"y\":0,\"z\":").num(std::sin(theta / 2)).raw(",\"w\":").num(std::cos(theta / 2)).raw("}");
+  }
+  Text& pose(double x, double y, double z, double theta = 0.0) {
+    return raw("{\"position\":").vec3(x, y, z).raw(",\"orientation\":").yaw(theta).raw("}");
+  }
+  Text& color(const char* rgba) { return raw(rgba); }
+  /// A SceneEntity in the world frame up to its primitive lists (the caller writes them,
+  /// each as ,"name":[...], all eight, then closes with }).
+  Text& entity(std::string_view id, std::uint64_t ns) {
+    return raw("{\"timestamp\":").stamp(ns).raw(",\"frame_id\":\"world\",\"id\":\"").raw(id)
+        .raw("\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[]");
+  }
+};
+
+constexpr const char* kWhite = "{\"r\":1,\"g\":1,\"b\":1,\"a\":1}";
+
+void line(Text& t, int type, const std::vector<core::Vec2>& points, double thickness, const char* color) {
+  t.raw("{\"type\":").num(static_cast<std::uint64_t>(type)).raw(",\"pose\":").pose(0, 0, 0);
+  t.raw(",\"thickness\":").num(thickness).raw(",\"scale_invariant\":false,\"points\":[");
+  for (size_t j = 0; j < points.size(); ++j) t.raw(j ? "," : "").vec3(points[j].x(), points[j].y(), 0.02);
+  t.raw("],\"color\":").color(color).raw(",\"colors\":[],\"indices\":[]}");
 }
 
-json line(int type, const std::vector<core::Vec2>& points, double thickness, const json& c) {
-  json pts = json::array();
-  for (const auto& p : points) pts.push_back(vec3(p.x(), p.y(), 0.02));
-  return {{"type", type}, {"pose", pose(0, 0, 0)}, {"thickness", thickness}, {"scale_invariant", false},
-          {"points", pts}, {"color", c}, {"colors", json::array()}, {"indices", json::array()}};
+// An entity with one line and no other primitive.
+std::string line_entity(std::string_view id, std::uint64_t ns, int type, const std::vector<core::Vec2>& points,
+                        double thickness, const char* color) {
+  Text t;
+  t.entity(id, ns).raw(",\"arrows\":[],\"cubes\":[],\"spheres\":[],\"cylinders\":[],\"lines\":[");
+  line(t, type, points, thickness, color);
+  t.raw("],\"triangles\":[],\"texts\":[],\"models\":[]}");
+  return t.s;
 }
 
-json robot_entity(const TrajectoryRow& r, std::uint64_t ns) {
-  json e = entity("robot_" + std::to_string(r.robot), ns);
-  const json c = r.robot == 0 ? color(0.6, 0.6, 0.6, 0.5) : r.robot == 1 ? color(0.9, 0.25, 0.2, 1) : color(0.25, 0.5, 0.95, 1);
+void robot_entity(Text& t, const TrajectoryRow& r, std::uint64_t ns) {
+  const char* c = r.robot == 0   ? "{\"r\":0.6,\"g\":0.6,\"b\":0.6,\"a\":0.5}"
+                  : r.robot == 1 ? "{\"r\":0.9,\"g\":0.25,\"b\":0.2,\"a\":1}"
+                                 : "{\"r\":0.25,\"g\":0.5,\"b\":0.95,\"a\":1}";
   const double x = r.pose.x, y = r.pose.y, th = r.pose.theta;
-  e["cubes"].push_back({{"pose", pose(x, y, 0.1, th)}, {"size", vec3(0.5, 0.5, 0.2)}, {"color", c}});
-  e["arrows"].push_back({{"pose", pose(x, y, 0.22, th)}, {"shaft_length", 0.35}, {"shaft_diameter", 0.06},
-                         {"head_length", 0.15}, {"head_diameter", 0.14}, {"color", color(1, 1, 1, 1)}});
-  e["texts"].push_back({{"pose", pose(x, y, 0.6)}, {"billboard", true}, {"font_size", 14.0}, {"scale_invariant", true},
-                        {"color", color(1, 1, 1, 1)}, {"text", r.robot == 0 ? "0 (reference)" : std::to_string(r.robot)}});
-  return e;
+  const std::string label = r.robot == 0 ? "0 (reference)" : std::to_string(r.robot);
+  t.entity("robot_" + std::to_string(r.robot), ns);
+  t.raw(",\"arrows\":[{\"pose\":").pose(x, y, 0.22, th);
+  t.raw(",\"shaft_length\":0.35,\"shaft_diameter\":0.06,\"head_length\":0.15,\"head_diameter\":0.14,\"color\":")
+      .color(kWhite);
+  t.raw("}],\"cubes\":[{\"pose\":").pose(x, y, 0.1, th).raw(",\"size\":").vec3(0.5, 0.5, 0.2).raw(",\"color\":").color(c);
+  t.raw("}],\"spheres\":[],\"cylinders\":[],\"lines\":[],\"triangles\":[],\"texts\":[{\"pose\":").pose(x, y, 0.6);
+  t.raw(",\"billboard\":true,\"font_size\":14,\"scale_invariant\":true,\"color\":").color(kWhite);
+  t.raw(",\"text\":\"").raw(label).raw("\"}],\"models\":[]}");
 }
 
 json control_schema() {
@@ -94,43 +133,45 @@ void RunMcapWriter::step(const std::vector<TrajectoryRow>& rows) {
   }
   const std::uint64_t ns = log_time_ns(rows[0].t);
   if (first_) {
-    json e = entity("reference", ns);
-    e["lines"].push_back(line(0, reference_, 0.04, color(1.0, 0.75, 0.1, 0.9)));
-    mcap_.write(reference_ch_, ns, json{{"deletions", json::array()}, {"entities", {e}}}.dump());
+    mcap_.write(reference_ch_, ns, "{\"deletions\":[],\"entities\":[" +
+                                       line_entity("reference", ns, 0, reference_, 0.04, "{\"r\":1,\"g\":0.75,\"b\":0.1,\"a\":0.9}") +
+                                       "]}");
     first_ = false;
   }
-  json entities = json::array();
+  Text scene, desired;
   std::vector<core::Vec2> links;
-  json desired = entity("desired", ns);
+  scene.raw("{\"deletions\":[],\"entities\":[");
+  desired.raw(",").entity("desired", ns).raw(",\"arrows\":[],\"cubes\":[],\"spheres\":[");
   for (int i = 0; i <= n_; ++i) {
     const TrajectoryRow& r = rows[i];
-    entities.push_back(robot_entity(r, ns));
+    if (i > 0) scene.raw(",");
+    robot_entity(scene, r, ns);
     if (i == 0) continue;
     const core::Vec2 pred(rows[i - 1].pose.x, rows[i - 1].pose.y);
     const core::Vec2 d = pred + offsets_[i];
-    desired["spheres"].push_back({{"pose", pose(d.x(), d.y(), 0.1)}, {"size", vec3(0.2, 0.2, 0.2)},
-                                  {"color", color(0.2, 0.9, 0.4, 0.8)}});
+    desired.raw(i > 1 ? "," : "").raw("{\"pose\":").pose(d.x(), d.y(), 0.1).raw(",\"size\":").vec3(0.2, 0.2, 0.2);
+    desired.raw(",\"color\":{\"r\":0.2,\"g\":0.9,\"b\":0.4,\"a\":0.8}}");
     links.push_back(pred);
     links.emplace_back(r.pose.x, r.pose.y);
   }
-  entities.push_back(desired);
-  json link_entity = entity("links", ns);
-  link_entity["lines"].push_back(line(2, links, 0.03, color(0.85, 0.85, 0.85, 0.9)));
-  entities.push_back(link_entity);
-  mcap_.write(scene_, ns, json{{"deletions", json::array()}, {"entities", entities}}.dump());
+  desired.raw("],\"cylinders\":[],\"lines\":[],\"triangles\":[],\"texts\":[],\"models\":[]}");
+  scene.raw(desired.s).raw(",").raw(line_entity("links", ns, 2, links, 0.03, "{\"r\":0.85,\"g\":0.85,\"b\":0.85,\"a\":0.9}"));
+  mcap_.write(scene_, ns, scene.raw("]}").s);
   for (const TrajectoryRow& r : rows) {
-    mcap_.write(tf_, ns, json{{"timestamp", stamp(ns)}, {"parent_frame_id", "world"},
-                              {"child_frame_id", "robot_" + std::to_string(r.robot)},
-                              {"translation", vec3(r.pose.x, r.pose.y, 0)}, {"rotation", yaw(r.pose.theta)}}
-                             .dump());
+    Text t;
+    t.raw("{\"timestamp\":").stamp(ns).raw(",\"parent_frame_id\":\"world\",\"child_frame_id\":\"robot_");
+    t.raw(std::to_string(r.robot)).raw("\",\"translation\":").vec3(r.pose.x, r.pose.y, 0);
+    mcap_.write(tf_, ns, t.raw(",\"rotation\":").yaw(r.pose.theta).raw("}").s);
   }
   for (int i = 1; i <= n_; ++i) {
     const TrajectoryRow& r = rows[i];
-    mcap_.write(control_[i - 1], ns,
-                json{{"t", r.t}, {"robot", i}, {"e", {{"x", r.e.x()}, {"y", r.e.y()}}}, {"e_norm", r.e.norm()},
-                     {"E", {{"x", r.E.x()}, {"y", r.E.y()}}}, {"E_norm", r.E.norm()}, {"q", r.q}, {"V", r.V},
-                     {"command", {{"x", r.v.x()}, {"y", r.v.y()}}}}
-                    .dump());
+    Text t;
+    t.raw("{\"t\":").num(r.t).raw(",\"robot\":").num(static_cast<std::uint64_t>(i));
+    t.raw(",\"e\":{\"x\":").num(r.e.x()).raw(",\"y\":").num(r.e.y()).raw("},\"e_norm\":").num(r.e.norm());
+    t.raw(",\"E\":{\"x\":").num(r.E.x()).raw(",\"y\":").num(r.E.y()).raw("},\"E_norm\":").num(r.E.norm());
+    t.raw(",\"q\":").num(r.q).raw(",\"V\":").num(r.V);
+    t.raw(",\"command\":{\"x\":").num(r.v.x()).raw(",\"y\":").num(r.v.y()).raw("}}");
+    mcap_.write(control_[i - 1], ns, t.s);
   }
 }
 
@@ -147,19 +188,35 @@ void RunMcapWriter::close() {
   mcap_.close();
 }
 
+std::vector<core::Vec2> reference_path(const core::Scenario& sc) {
+  core::Vec2 p(sc.robots.empty() ? 0.0 : sc.robots[0].x, sc.robots.empty() ? 0.0 : sc.robots[0].y);
+  std::vector<core::Vec2> path{p};
+  double t = 0;
+  for (const auto& seg : sc.reference) {
+    const double end = std::min(seg.until, sc.duration);
+    if (end > t) {
+      p += seg.v * (end - t);
+      path.push_back(p);
+      t = end;
+    }
+    if (t >= sc.duration) break;
+  }
+  return path;
+}
+
+void StepRows::add(const TrajectoryRow& r) {
+  if (r.robot == 0) rows_.clear();
+  rows_.push_back(r);
+  if (r.robot == n_ && rows_.size() == static_cast<size_t>(n_) + 1) complete_ = true;
+  else complete_ = false;
+}
+
 fs::path write_run_mcap(const fs::path& dir, const core::Scenario& sc, const json& summary) {
-  const fs::path csv = dir / "trajectory.csv";
-  StraightRuns path;
-  for_each_trajectory_row(csv, [&path](const TrajectoryRow& r) {
-    if (r.robot == 0) path.add({r.pose.x, r.pose.y});
-  });
   const fs::path file = dir / "run.mcap";
-  RunMcapWriter w(file, sc, path.points(), summary);
-  std::vector<TrajectoryRow> step;
-  for_each_trajectory_row(csv, [&](const TrajectoryRow& r) {
-    if (r.robot == 0) step.clear();
-    step.push_back(r);
-    if (r.robot == sc.n()) w.step(step);
+  RunMcapWriter w(file, sc, reference_path(sc), summary);
+  StepRows step(sc.n());
+  for_each_trajectory_row(dir / "trajectory.csv", [&](const TrajectoryRow& r) {
+    if (step.add(r), step.complete()) w.step(step.rows());
   });
   w.close();
   return file;

@@ -8,7 +8,8 @@
 //                 position p_i^d = p_{i-1} + L_i (cos psi_i, sin psi_i), the leader's
 //                 at robot 0) and "links" (a line list p_{i-1} -- p_i, i = 1..n)
 //   /reference    foxglove.SceneUpdate, one at the first step: "reference", robot 0's
-//                 whole path as a line strip
+//                 path from the scenario's reference profile (reference_path) as a line
+//                 strip
 //   /tf           foxglove.FrameTransform, one per robot per recorded step: "world" ->
 //                 "robot_<i>" (translation x, y, 0; rotation about z by theta)
 //   /robot_<i>/control  cefc.RobotControl, robots 1..n, one per recorded step:
@@ -55,8 +56,27 @@ class RunMcapWriter {
   bool first_ = true;
 };
 
-/// DIR/run.mcap from DIR/trajectory.csv (read twice, never whole in memory), the
-/// scenario and the summary. Returns the file. Throws std::runtime_error on I/O errors.
+/// The rows of trajectory.csv gathered into steps (robots 0..n; a step is complete when
+/// its robot n arrives after robots 0..n-1).
+class StepRows {
+ public:
+  explicit StepRows(int n) : n_(n) {}
+  void add(const TrajectoryRow& r);
+  bool complete() const { return complete_; }
+  const std::vector<TrajectoryRow>& rows() const { return rows_; }
+
+ private:
+  int n_;
+  std::vector<TrajectoryRow> rows_;
+  bool complete_ = false;
+};
+
+/// Robot 0's path over the run from the scenario: its start and the end of each
+/// reference segment up to time.duration (robot 0 moves at each segment's velocity).
+std::vector<core::Vec2> reference_path(const core::Scenario& scenario);
+
+/// DIR/run.mcap from DIR/trajectory.csv (read once, row by row), the scenario and the
+/// summary. Returns the file. Throws std::runtime_error on I/O errors.
 std::filesystem::path write_run_mcap(const std::filesystem::path& dir, const core::Scenario& scenario,
                                      const nlohmann::json& summary);
 
