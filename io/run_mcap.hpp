@@ -1,5 +1,5 @@
 // run.mcap: a run's trajectory as an MCAP file (io/mcap_writer.hpp) that Foxglove opens
-// (docs/foxglove.md). JSON messages; log time = publish time = the step's time t_k in
+// (docs/how-to/foxglove.md). JSON messages; log time = publish time = the step's time t_k in
 // nanoseconds. Channels (message encoding "json", schema encoding "jsonschema"):
 //
 //   /scene        foxglove.SceneUpdate, one per recorded step: entity "robot_<i>" per

@@ -4,7 +4,7 @@
 #
 #   cefc study studies/delay_sweep.yaml --out results/delay_sweep [--figure-format png,svg]
 #
-# docs/study.md has the file format and what the report and figures hold.
+# docs/reference/study.md has the file format and what the report and figures hold.
 title: Formation time against the one-way delay (paper scenario, 5 % loss)
 base: ../scenarios/paper.yaml
 set: {time.duration: 60}

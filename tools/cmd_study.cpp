@@ -1,6 +1,6 @@
 // `cefc study STUDY.yaml --out DIR [--jobs N] [--distributed lockstep|realtime|packet]
 // [--figure-format png,svg,pdf] [--no-figures] [--check]`: a grid of scenarios
-// (tools/study.hpp, docs/study.md), DIR/runs.csv (resumable), DIR/study.json, the figures
+// (tools/study.hpp, docs/reference/study.md), DIR/runs.csv (resumable), DIR/study.json, the figures
 // of tools/plot_study.py and DIR/report.md (written here, after the figures, also with
 // --no-figures and after an interruption). In process by default; with --distributed each
 // run is a `cefc run` child (DIR/runs/<hash of the run key>/, its full results and
@@ -171,7 +171,7 @@ int run(const CliOptions& o) {
 
 Command add_study_command(CLI::App& app) {
   auto o = std::make_shared<CliOptions>();
-  CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, report.md, figures (docs/study.md)");
+  CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, report.md, figures (docs/reference/study.md)");
   sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml)")->required();
   sub->add_option("--out,-o", o->study.out, "Results directory; runs already in its runs.csv are skipped")
       ->required();

@@ -1,6 +1,6 @@
 // Parameter studies: a grid over scenario keys, run in process, one CSV row per run.
 //
-// The study file's keys are in one table (tools/study_schema.hpp; docs/study.md is
+// The study file's keys are in one table (tools/study_schema.hpp; docs/reference/study.md is
 // generated from it). load_study reports every mistake of a file at once
 // (runtime::InputErrors, one line each: file, line, case, key, value, what is allowed),
 // the values of `set`, of each case and of each grid value tried on the base scenario.

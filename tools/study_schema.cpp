@@ -1,4 +1,4 @@
-// The study file's key table and docs/study.md generated from it. Contract in
+// The study file's key table and docs/reference/study.md generated from it. Contract in
 // tools/study_schema.hpp.
 #include "tools/study_schema.hpp"
 
@@ -134,7 +134,12 @@ const char* kIntro =
     "grid:\n"
     "  netem.delay: [\"\", \"delay 20ms\", \"delay 50ms\", \"delay 100ms\"]   # the axis\n"
     "  seed: [1, 2, 3]                                              # repeats\n"
-    "```\n\n";
+    "```\n\
+    "Examples: [`studies/delay_sweep.yaml`](../../studies/delay_sweep.yaml) (one axis),\n"
+    "[`studies/assumption1.yaml`](../../studies/assumption1.yaml) (864 runs),\n"
+    "[`studies/stability.yaml`](../../studies/stability.yaml) (180 runs),\n"
+    "[`studies/delay.yaml`](../../studies/delay.yaml); how to run one and read it:\n"
+    "[experiments](../how-to/experiments.md).\n\n";
 
 const char* kShapes =
     "## Mistakes\n\n"
@@ -144,7 +149,8 @@ const char* kShapes =
     "Each value of `set`, of a case's `set` and of the grid is tried on the base scenario\n"
     "when the file is loaded; then every run's scenario is loaded and checked before the first\n"
     "run starts (`--check` stops there). A case name or grid value given twice, a dimension\n"
-    "named like a runs.csv column and more than 100000 runs are refused.\n\n"
+    "named like a runs.csv column and more than 100000 runs are refused. A `chain.*` override\n"
+    "makes the base drop its robots and formation (the chain generator replaces both).\n\n"
     "## What a study writes\n\n"
     "- `runs.csv`: one row per run, appended as runs finish; a second invocation with the same\n"
     "  `--out` skips the runs already there (resume). Columns: `run_key` (the case names and\n"

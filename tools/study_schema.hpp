@@ -1,6 +1,6 @@
 // The one table of a study file's keys: type, whether required, what is allowed and a
 // description. The study loader (tools/study_spec.cpp) takes the allowed keys, their
-// types and the required ones from it, and docs/study.md is generated from it
+// types and the required ones from it, and docs/reference/study.md is generated from it
 // (study_reference_md(); a test fails when the committed file differs). The runs.csv
 // columns that are metrics have a table of their own here too (csv_header uses it).
 //
@@ -46,7 +46,7 @@ struct Column {
 };
 const std::vector<Column>& metric_columns();
 
-/// docs/study.md.
+/// docs/reference/study.md.
 std::string study_reference_md();
 
 }  // namespace cefc::tools::study_schema

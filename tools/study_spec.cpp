@@ -361,7 +361,7 @@ StudySpec load_study_string(const std::string& text, const fs::path& dir, const 
   }
   if (!root.IsMap()) {
     throw runtime::InputErrors({source + ": expected a map with the keys " + schema::allowed_children("") +
-                                " (docs/study.md)"});
+                                " (docs/reference/study.md)"});
   }
   Reader reader(source, dir);
   StudySpec s = reader.read(root);

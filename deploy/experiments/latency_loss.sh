@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # deploy/experiments/latency_loss.sh: a latency x loss grid as a `cefc study`, so it
-# reports the same metrics, report.md and figures as every other study (docs/study.md).
+# reports the same metrics, report.md and figures as every other study (docs/reference/study.md).
 # It writes OUT/study.yaml (the grid: netem.delay x netem.loss x seed on the scenario)
 # and runs `cefc study OUT/study.yaml --out OUT --distributed MODE`:
 #   --mode realtime (default): each cell is a realtime `cefc run --net packet`: the plant

@@ -1,5 +1,5 @@
 // Reads a results directory's run.mcap with the MCAP project's TypeScript readers and
-// checks it against the directory's trajectory.csv (docs/foxglove.md):
+// checks it against the directory's trajectory.csv (docs/how-to/foxglove.md):
 //
 //   node tools/js/check_mcap.mjs RESULTS_DIR
 //

@@ -2,7 +2,7 @@
 // keys, netem fragments join into network.default, chain.* works on a robots base, a
 // second invocation skips every run already in runs.csv, every mistake of a file is
 // reported at once with its line, report.md is written for every shape, and
-// docs/study.md is the one generated from the key table.
+// docs/reference/study.md is the one generated from the key table.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -138,13 +138,13 @@ grid:
 
 TEST(Study, DocsAreCurrent) {
   const std::string md = study_schema::study_reference_md();
-  const fs::path file = fs::path(CEFC_SOURCE_DIR) / "docs" / "study.md";
+  const fs::path file = fs::path(CEFC_SOURCE_DIR) / "docs" / "reference" / "study.md";
   if (const char* r = std::getenv("CEFC_REGENERATE_DOCS"); r && std::string(r) == "1") {
     std::ofstream(file) << md;
   }
   std::ifstream in(file);
   const std::string committed((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_EQ(committed, md) << "docs/study.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build "
+  EXPECT_EQ(committed, md) << "docs/reference/study.md differs from the table: CEFC_REGENERATE_DOCS=1 ctest --test-dir build "
                               "-R Study.Docs";
   for (const auto& k : study_schema::keys()) EXPECT_NE(md.find(std::string("`") + k.key + "`"), std::string::npos);
 }
