@@ -127,10 +127,11 @@ std::string summary_rows(const core::Scenario& sc, const json& s, const ReplayFr
                             (ft.is_number() ? runtime::format_fixed(ft.get<double>(), 2) + " s" : std::string("never")) +
                             "</b> (every follower within " + num(sc.threshold, 4) + " m from then on)");
   const json b = s.value("bounds", json::object());
-  row("lower bound, leader on the reference", seconds(b.value("leader_on_reference_s", json())) + " (ratio " +
-                                                  escape(b.value("ratio_leader_on_reference", json()).dump()) + ")");
+  const auto ratio = [](const json& v) { return v.is_number() ? num(v.get<double>(), 4) : std::string("-"); };
+  row("lower bound, leader on the reference",
+      seconds(b.value("leader_on_reference_s", json())) + " (ratio " + ratio(b.value("ratio_leader_on_reference", json())) + ")");
   row("lower bound, chain free to meet",
-      seconds(b.value("chain_free_s", json())) + " (ratio " + escape(b.value("ratio_chain_free", json()).dump()) + ")");
+      seconds(b.value("chain_free_s", json())) + " (ratio " + ratio(b.value("ratio_chain_free", json())) + ")");
   if (s.value("leader_iae", json()).is_number()) row("leader IAE", num(s["leader_iae"].get<double>(), 4) + " m s");
   const bool conv = s.value("converged", json()).is_boolean() && s["converged"].get<bool>();
   row("converged", std::string("<span id=\"converged\" class=\"") + (conv ? "yes\">yes" : "no\">no") + "</span>: " +

@@ -14,9 +14,9 @@ const char* const kPage = R"PAGE(<!DOCTYPE html>
 <style>
 body { font-family: sans-serif; margin: 16px; color: #222; background: #fafafa; }
 h1 { font-size: 20px; margin: 0 0 10px 0; }
-#layout { display: grid; grid-template-columns: 818px minmax(280px, 480px); gap: 16px; align-items: start; }
+#layout { display: grid; grid-template-columns: 818px minmax(260px, 480px); gap: 16px; align-items: start; }
 .panel { background: #fff; border: 1px solid #ddd; border-radius: 4px; padding: 8px; }
-#summary td { padding: 2px 10px 2px 0; vertical-align: top; font-size: 14px; }
+#summary td { padding: 2px 10px 2px 0; vertical-align: top; font-size: 14px; overflow-wrap: anywhere; }
 #summary td:first-child { color: #555; white-space: nowrap; }
 #controls { margin: 6px 0; font-size: 14px; display: flex; gap: 10px; align-items: center; }
 #slider { width: 420px; }

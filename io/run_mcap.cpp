@@ -7,7 +7,7 @@
 #include <string_view>
 #include <stdexcept>
 
-#include "io/build_info.hpp"
+#include "runtime/build_info.hpp"
 #include "io/foxglove_schemas.hpp"
 
 namespace cefc::io {
@@ -176,7 +176,8 @@ void RunMcapWriter::step(const std::vector<TrajectoryRow>& rows) {
 }
 
 void RunMcapWriter::close() {
-  std::map<std::string, std::string> meta{{"git_commit", git_commit()}, {"tool", std::string("cefc ") + tool_version()},
+  std::map<std::string, std::string> meta{{"git_commit", runtime::git_commit()},
+                                          {"tool", std::string("cefc ") + runtime::tool_version()},
                                           {"n", std::to_string(n_)}};
   if (summary_.is_object()) {
     for (const char* k : {"command", "formation_time_s", "converged", "finite", "steps", "leader_iae"}) {

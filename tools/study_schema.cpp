@@ -134,7 +134,7 @@ const char* kIntro =
     "grid:\n"
     "  netem.delay: [\"\", \"delay 20ms\", \"delay 50ms\", \"delay 100ms\"]   # the axis\n"
     "  seed: [1, 2, 3]                                              # repeats\n"
-    "```\n\
+    "```\n\n"
     "Examples: [`studies/delay_sweep.yaml`](../../studies/delay_sweep.yaml) (one axis),\n"
     "[`studies/assumption1.yaml`](../../studies/assumption1.yaml) (864 runs),\n"
     "[`studies/stability.yaml`](../../studies/stability.yaml) (180 runs),\n"

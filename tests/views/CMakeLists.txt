@@ -1,7 +1,8 @@
 # A run's views: run.mcap read by the MCAP project's TypeScript readers
 # (tools/js/check_mcap.mjs: @mcap/core, @foxglove/schemas from npm, installed into
 # tools/js by deploy/install-deps.sh) for `cefc sim` and a lockstep `cefc run`, and
-# report.html rendered by headless Chromium (Debian's chromium).
+# report.html rendered by headless Chromium (Debian's chromium); a study's report and
+# figures for every shape.
 if(TARGET cefc)
   add_test(NAME views.mcap_sim
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh sim $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
@@ -12,6 +13,11 @@ if(TARGET cefc)
   add_test(NAME views.report_html
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.py $<TARGET_FILE:cefc>
                    ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_html)
-  set_tests_properties(views.mcap_sim views.mcap_lockstep views.report_html PROPERTIES
+  # cefc study for no axis, one axis (a delay sweep; with and without figures), two and
+  # three axes: report.md and the figures of each shape.
+  add_test(NAME views.study_shapes
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_shapes_test.py $<TARGET_FILE:cefc>
+                   ${CMAKE_CURRENT_BINARY_DIR}/study_shapes)
+  set_tests_properties(views.mcap_sim views.mcap_lockstep views.report_html views.study_shapes PROPERTIES
                        LABELS "unit;views" TIMEOUT 240)
 endif()

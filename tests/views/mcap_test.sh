@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # run.mcap of a `cefc sim` run (sim) or of a lockstep `cefc run` (lockstep, domain 26),
-# checked by tools/js/check_mcap.mjs against the run's trajectory.csv.
+# checked by tools/js/check_mcap.mjs against the run's trajectory.csv; lockstep: then
+# `cefc collect` of the same directory writes run.mcap and report.html again (the report
+# stage both share), and that file passes the same checks.
 #   mcap_test.sh sim|lockstep CEFC SOURCE_DIR
 set -euo pipefail
 kind=$1 cefc=$2 src=$3
@@ -18,3 +20,11 @@ esac
 [ -s "$tmp/run/run.mcap" ] || { echo "FAIL: no run.mcap in $tmp/run"; ls "$tmp/run"; exit 1; }
 echo "run.mcap: $(stat -c %s "$tmp/run/run.mcap") bytes, trajectory.csv: $(stat -c %s "$tmp/run/trajectory.csv") bytes"
 node "$js/check_mcap.mjs" "$tmp/run"
+if [ "$kind" = lockstep ]; then
+  rm "$tmp/run/run.mcap" "$tmp/run/report.html"
+  "$cefc" collect "$tmp/run" --no-figures --quiet
+  [ -s "$tmp/run/run.mcap" ] && [ -s "$tmp/run/report.html" ] ||
+    { echo "FAIL: cefc collect wrote no run.mcap or report.html"; ls "$tmp/run"; exit 1; }
+  echo "cefc collect: run.mcap $(stat -c %s "$tmp/run/run.mcap") bytes, report.html $(stat -c %s "$tmp/run/report.html") bytes"
+  node "$js/check_mcap.mjs" "$tmp/run"
+fi

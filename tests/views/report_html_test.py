@@ -10,7 +10,8 @@
   documented world -> pixel map (io/report_html.hpp) gives for the last rows of
   trajectory.csv, within a pixel, and that map is the one computed here from every row;
 - the page shows the law and the formation time of summary.json;
-- served by a static web server on 127.0.0.1, the page renders the same positions.
+- served by a static web server on 127.0.0.1, the page renders the same positions and
+  the server sees no request but the page's own (and Chromium's favicon.ico).
 Exit 0 when all pass; 1 with the failures listed.
 """
 import csv
@@ -125,8 +126,13 @@ def main(cefc, scenario, work):
     check(f'<b id="formation-time">{want}</b>' in dom, f"the page shows the formation time ({want})")
     check('id="converged"' in dom and "play" in dom, "the page shows converged and the play button")
 
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=out)
-    handler.func.log_message = lambda *a, **k: None
+    requests = []
+
+    class Handler(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            requests.append(self.path)
+
+    handler = functools.partial(Handler, directory=out)
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
@@ -135,6 +141,8 @@ def main(cefc, scenario, work):
         positions(chromium(work, f"http://127.0.0.1:{port}/report.html#end", "--dump-dom"), "web server")
     finally:
         server.shutdown()
+    fetched = [r for r in requests if r not in ("/report.html", "/report.html#end", "/favicon.ico")]
+    check(requests and not fetched, f"served: the page fetched nothing but itself (requests {requests})")
     print(f"{len(failures)} failure(s)" if failures else "report.html OK")
     return 1 if failures else 0
 
