@@ -129,7 +129,7 @@ void RunMcapWriter::step(const std::vector<TrajectoryRow>& rows) {
     throw std::invalid_argument("run.mcap: a step needs " + std::to_string(n_ + 1) + " rows, got " + std::to_string(rows.size()));
   }
   for (int i = 0; i <= n_; ++i) {
-    if (rows[i].robot != i || rows[i].t != rows[0].t) throw std::invalid_argument("run.mcap: rows are not one step's robots 0..n");
+    if (rows[i].robot != i) throw std::invalid_argument("run.mcap: rows are not one step's robots 0..n");
   }
   const std::uint64_t ns = log_time_ns(rows[0].t);
   if (first_) {

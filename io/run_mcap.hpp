@@ -1,6 +1,8 @@
 // run.mcap: a run's trajectory as an MCAP file (io/mcap_writer.hpp) that Foxglove opens
 // (docs/how-to/foxglove.md). JSON messages; log time = publish time = the step's time t_k in
-// nanoseconds. Channels (message encoding "json", schema encoding "jsonschema"):
+// nanoseconds: robot 0's row's t (in realtime each robot's row of a period carries its own
+// clock's t, kept in the control message's `t`; the step's messages share the period's
+// time so that log times never decrease). Channels (message encoding "json", schema encoding "jsonschema"):
 //
 //   /scene        foxglove.SceneUpdate, one per recorded step: entity "robot_<i>" per
 //                 robot 0..n (a cube with a heading arrow and its number; robot 0, the

@@ -8,7 +8,9 @@ if(TARGET cefc)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh sim $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
   add_test(NAME views.mcap_lockstep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh lockstep $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(views.mcap_lockstep PROPERTIES
+  add_test(NAME views.mcap_realtime
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_test.sh realtime $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(views.mcap_lockstep views.mcap_realtime PROPERTIES
                        REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>")
   add_test(NAME views.report_html
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.py $<TARGET_FILE:cefc>
@@ -18,6 +20,7 @@ if(TARGET cefc)
   add_test(NAME views.study_shapes
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_shapes_test.py $<TARGET_FILE:cefc>
                    ${CMAKE_CURRENT_BINARY_DIR}/study_shapes)
-  set_tests_properties(views.mcap_sim views.mcap_lockstep views.report_html views.study_shapes PROPERTIES
+  set_tests_properties(views.mcap_sim views.mcap_lockstep views.mcap_realtime views.report_html views.study_shapes
+                       PROPERTIES
                        LABELS "unit;views" TIMEOUT 240)
 endif()

@@ -12,7 +12,8 @@
 //   (@foxglove/schemas), every message parses;
 // - message counts: /tf one per row of trajectory.csv, /scene and each control channel
 //   one per recorded step, /reference one; the statistics record agrees;
-// - log times: each message's is its step's t in ns, publish time = log time, and they
+// - log times: each message's is its step's t in ns (robot 0's row's), publish time =
+//   log time, and they
 //   never decrease (in file order and in the indexed reader's order);
 // - the first step's /tf translations and /robot_i/control errors are trajectory.csv's
 //   first rows exactly.
@@ -107,8 +108,9 @@ for (let i = 1; i <= n; ++i) {
   const t = `/robot_${i}/control`;
   check(counts[t] === steps, `${t}: ${counts[t]} messages, ${steps} steps`);
 }
-for (let k = 0; k < rows.length; ++k) if (tfTimes[k] !== ns(rows[k][0])) onGrid = false;
-check(onGrid, "each /tf message's log time is its row's t in ns");
+// A step's messages share robot 0's t (realtime rows carry each robot's own clock).
+for (let k = 0; k < rows.length; ++k) if (tfTimes[k] !== ns(rows[k - (k % (n + 1))][0])) onGrid = false;
+check(onGrid, "each /tf message's log time is its step's t (robot 0's row) in ns");
 const stats = reader.statistics;
 let statsOk = stats && stats.messageCount === BigInt(msgIndex);
 for (const [id, c] of reader.channelsById) statsOk = statsOk && stats.channelMessageCounts.get(id) === BigInt(counts[c.topic] || 0);
