@@ -19,8 +19,13 @@
 //         is predicted exactly: the same additions its integration does, bit for bit;
 //       kConstant, or no reference known: v_j(m) = v_held;
 //     the view's velocity is v_j(t + a - 1). a = 0 (a sample of this period): the held
-//     sample exactly, no arithmetic. It bridges missing samples, not delay: a delayed
-//     sample that arrives every period has a = 0. predict_horizon = 0 switches the
+//     sample exactly, no arithmetic. By default (FallbackPolicy::age = kArrival) it
+//     bridges missing samples, not delay: a delayed sample that arrives every period has
+//     a = 0. With kPublication, a = min(now - t', predict_horizon) and the sums start at
+//     t' (t' = HeldSample::origin when known, realtime: the period of the sample's stamp;
+//     else its tick, the publication step in the simulator and lockstep): every sample is
+//     advanced over the delay it travelled too, which removes the lag v d a delay d puts
+//     into each neighbour's position (the coupled law's leader bias q v d). predict_horizon = 0 switches the
 //     prediction off; beyond the horizon (silent_after > predict_horizon) the prediction
 //     of the horizon is held until the neighbour is silent. The meet law's relay
 //     (HeldSample::relay): its common velocity c (relayed before the cap, so it changes
@@ -67,6 +72,10 @@ inline std::int64_t sample_age(const HeldSample& s, std::int64_t now, std::int64
 /// How a missing sample of an alive neighbour is predicted (file comment).
 enum class PredictModel : std::uint8_t { kReference, kConstant };
 
+/// From when the prediction counts a held sample's age (file comment): its arrival, or
+/// its publication (HeldSample::origin, else its tick).
+enum class PredictAge : std::uint8_t { kArrival, kPublication };
+
 struct FallbackPolicy {
   /// Periods without a new sample before an alive neighbour is silent.
   std::int64_t silent_after = 50;
@@ -77,6 +86,9 @@ struct FallbackPolicy {
   std::int64_t alive_lease = 10;
   /// Velocity model of the prediction.
   PredictModel predict = PredictModel::kReference;
+  /// kArrival: the prediction bridges missing samples only; kPublication: it also
+  /// advances every sample by the delay it travelled.
+  PredictAge age = PredictAge::kArrival;
 };
 
 enum class ViewMode : std::uint8_t {
@@ -96,11 +108,25 @@ inline bool is_silent(const HeldSample& s, std::int64_t now, const FallbackPolic
   return s.tick < 0 || now - s.received > pol.silent_after || !is_alive(s, now, pol);
 }
 
+/// The step a held sample's prediction starts from: its tick (kArrival, and the
+/// simulator's and lockstep's publication step), or its origin (realtime: the period of
+/// its stamp) when counted from publication.
+inline std::int64_t predict_start(const HeldSample& s, const FallbackPolicy& pol) {
+  return pol.age == PredictAge::kPublication && s.origin >= 0 ? s.origin : s.tick;
+}
+
+/// The periods the prediction advances a held sample by at `now`, in [0, predict_horizon]:
+/// since its arrival (kArrival) or since predict_start (kPublication).
+inline std::int64_t predict_age(const HeldSample& s, std::int64_t now, const FallbackPolicy& pol) {
+  const std::int64_t since = pol.age == PredictAge::kPublication ? predict_start(s, pol) : s.received;
+  return std::clamp<std::int64_t>(now - since, 0, pol.predict_horizon);
+}
+
 /// The neighbour's position the view uses at `now` with the constant-velocity model
 /// (the file comment's prediction); period_s is the length of one step/period [s].
 inline Vec2 predicted_position(const HeldSample& s, std::int64_t now, const FallbackPolicy& pol,
                                double period_s) {
-  const std::int64_t age = std::min(now - s.received, pol.predict_horizon);
+  const std::int64_t age = predict_age(s, now, pol);
   if (age <= 0) return s.p;
   return s.p + s.v * (static_cast<double>(age) * period_s);
 }
@@ -116,23 +142,24 @@ struct Predicted {
 /// robot 0's profile, nullptr = unknown (constant velocity).
 inline Predicted predict(const HeldSample& s, int j, std::int64_t now, const FallbackPolicy& pol,
                          double period_s, const ReferenceProfile* reference) {
-  const std::int64_t age = std::min(now - s.received, pol.predict_horizon);
+  const std::int64_t age = predict_age(s, now, pol);
   if (age <= 0) return {s.p, s.v, s.relay};
+  const std::int64_t t = predict_start(s, pol);
   if (reference == nullptr || pol.predict == PredictModel::kConstant) {
     return {predicted_position(s, now, pol, period_s), s.v, s.relay};
   }
   const auto r = [&](std::int64_t m) {
     return m < 0 ? Vec2(Vec2::Zero()) : reference->velocity(step_time(m, period_s));
   };
-  const Vec2 r_held = r(s.tick - 1 - j);
+  const Vec2 r_held = r(t - 1 - j);
   const Vec2 dev = s.v - r_held;  // robot 0: exactly zero
   Predicted out{s.p, s.v, s.relay};
-  for (std::int64_t m = s.tick; m < s.tick + age; ++m) {
+  for (std::int64_t m = t; m < t + age; ++m) {
     out.v = r(m - j) + dev;
     out.p += period_s * out.v;
   }
   // The meet law's common velocity c is a velocity relayed as v is: the same model.
-  out.relay.c = r(s.tick + age - 1 - j) + (s.relay.c - r_held);
+  out.relay.c = r(t + age - 1 - j) + (s.relay.c - r_held);
   return out;
 }
 

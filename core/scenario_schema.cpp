@@ -127,6 +127,17 @@ const std::vector<Param>& params() {
        [](Scenario& s, std::size_t, const V& v) {
          s.fallback.predict = str(v) == "constant" ? PredictModel::kConstant : PredictModel::kReference;
        }, nullptr},
+      {"fallback.age", kChoice, kNone, 0, 0, "arrival|publication", "-", kMethod, 0, nullptr,
+       "from when the prediction counts a held sample's age: arrival = it bridges missing samples "
+       "only, publication = it also advances every sample over the delay it travelled (realtime: "
+       "from its stamp; removes the lag v d of a delay d, e.g. the coupled law's leader bias; "
+       "docs/fallback.md)",
+       [](const Scenario& s, std::size_t) -> V {
+         return V(std::string(s.fallback.age == PredictAge::kPublication ? "publication" : "arrival"));
+       },
+       [](Scenario& s, std::size_t, const V& v) {
+         s.fallback.age = str(v) == "publication" ? PredictAge::kPublication : PredictAge::kArrival;
+       }, nullptr},
       {"fallback.alive_lease", kInteger, kRange, 0, kI64Max, nullptr, "periods", kMethod, 0, nullptr,
        "periods without a sign of life (heartbeat / DDS liveliness, or a sample) before a neighbour "
        "is gone and silent at once (docs/fallback.md)",

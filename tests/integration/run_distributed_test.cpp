@@ -1,6 +1,6 @@
 // Real processes over Cyclone DDS on loopback: `cefc run` (plant + one agent per robot)
 // against `cefc sim`, chains of 3, 6 and 10 processes, realtime, a killed agent, and
-// SIGTERM. Each test has its own domain id (0-9, 13, 14, 20, 57, 58; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
+// SIGTERM. Each test has its own domain id (0-9, 13, 14, 20, 56-58; ids 102-214 are avoided: their ports fall in Linux's ephemeral range) and ends by checking that no
 // process it started (directly or through cefc run) is still alive.
 #include <signal.h>
 #include <unistd.h>
@@ -90,6 +90,14 @@ TEST(RunLockstep, EqualsSimOnChain6WithTheMeetLaw) {
 TEST(RunLockstep, EqualsSimOnChain6WithTheMeetDelayLawUnderDelay) {
   expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 57, "chain6_meet_delay", true,
                              {"law.name=meet_delay", "record.every=1", "time.duration=30",
+                              "network.default=delay 30ms 10ms loss 10%"});
+}
+
+// fallback.age: publication advances each sample from its publication step, which
+// lockstep and the simulator count alike: still bit for bit (domain 56).
+TEST(RunLockstep, EqualsSimOnChain6WithThePredictionFromPublicationUnderDelay) {
+  expect_lockstep_equals_sim(kScenarios / "chain6.yaml", 56, "chain6_age_publication", true,
+                             {"fallback.age=publication", "record.every=1", "time.duration=30",
                               "network.default=delay 30ms 10ms loss 10%"});
 }
 

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
 
 #include "core/presets.hpp"
 #include "sim/netem_network.hpp"
@@ -90,6 +91,36 @@ TEST(MeetDelayClosedLoop, TheMeetLawsLeaderRunsAwayWhereMeetDelayConverges) {
   const RunResult meet = run(chain(50, core::LawKind::kMeet, "delay 20ms"));
   EXPECT_FALSE(meet.metrics.converged);
   EXPECT_GT(meet.metrics.final_error[1], 1.0);
+}
+
+core::Scenario paper_over(core::LawKind kind, double q, const char* net, core::PredictAge age) {
+  core::Scenario s;  // the paper's scenario (n = 2, 80 s)
+  s.law.kind = kind;
+  s.law.q = q;
+  s.record_every = 0;
+  s.network.default_spec = net;
+  s.fallback.age = age;
+  return s;
+}
+
+TEST(FallbackAge, FromPublicationRemovesTheDelayLagOfTheBaselineAndCoupledQ1) {
+  // docs/fallback.md. Final |e_1| [m], arrival -> publication (measured): 50 +- 10 ms
+  // baseline 0.0158 -> 0.0000, coupled q = 1 0.0472 -> 0.0000; 20 ms coupled q = 5
+  // 0.066 (not converged) -> 0.011 (converged). At 50 +- 10 ms coupled q = 5 does not
+  // converge either way (0.17 -> 0.37 m): advancing by the age feeds the step-old
+  // velocities further forward, the exchange mode's path.
+  using core::LawKind;
+  using core::PredictAge;
+  for (const auto& [kind, q] : {std::pair{LawKind::kBaseline, 0.0}, std::pair{LawKind::kCoupled, 1.0}}) {
+    const RunResult a = run(paper_over(kind, q, "delay 50ms 10ms", PredictAge::kArrival));
+    const RunResult p = run(paper_over(kind, q, "delay 50ms 10ms", PredictAge::kPublication));
+    EXPECT_GT(a.metrics.final_error[1], 0.01) << core::to_string(kind);
+    ASSERT_TRUE(p.metrics.converged) << core::to_string(kind);
+    EXPECT_LT(p.metrics.final_error[1], 1e-3) << core::to_string(kind);
+  }
+  EXPECT_FALSE(run(paper_over(LawKind::kCoupled, 5.0, "delay 20ms", PredictAge::kArrival)).metrics.converged);
+  EXPECT_TRUE(run(paper_over(LawKind::kCoupled, 5.0, "delay 20ms", PredictAge::kPublication)).metrics.converged);
+  EXPECT_FALSE(run(paper_over(LawKind::kCoupled, 5.0, "delay 50ms 10ms", PredictAge::kPublication)).metrics.converged);
 }
 
 }  // namespace

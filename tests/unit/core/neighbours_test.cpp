@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace cefc::core {
 namespace {
 
@@ -64,6 +66,43 @@ TEST(Neighbours, HoldCommandsZeroAndNormalRunsTheLaw) {
   EXPECT_EQ(control_step(law, ViewMode::kNormal, view, out), LawStatus::kOk);
   EXPECT_NEAR(out.v.x(), 2.5, 1e-12);
   EXPECT_NEAR(out.v.y(), 0.0, 1e-12);
+}
+
+TEST(Neighbours, PredictionCountsTheAgeFromArrivalOrFromPublication) {
+  // A sample published at step 10 (p = (1, 2), v = (0.5, -0.25)) that arrived at 13,
+  // seen at 14, constant-velocity model, dt = 0.1: from arrival the age is 1 step,
+  // p = (1.05, 1.975); from publication 4 steps, p = (1.2, 1.9). In realtime the origin
+  // (the stamp's period, 9 here) counts instead of the tick: 5 steps, p = (1.25, 1.875).
+  FallbackPolicy pol;
+  pol.predict = PredictModel::kConstant;
+  HeldSample s = sample(Vec2(1, 2), Vec2(0.5, -0.25), 10, 13);
+  EXPECT_EQ(predict_age(s, 14, pol), 1);
+  Predicted p = predict(s, 2, 14, pol, 0.1, nullptr);
+  EXPECT_NEAR(p.p.x(), 1.05, 1e-12);
+  EXPECT_NEAR(p.p.y(), 1.975, 1e-12);
+  pol.age = PredictAge::kPublication;
+  EXPECT_EQ(predict_age(s, 14, pol), 4);
+  p = predict(s, 2, 14, pol, 0.1, nullptr);
+  EXPECT_NEAR(p.p.x(), 1.2, 1e-12);
+  EXPECT_NEAR(p.p.y(), 1.9, 1e-12);
+  s.origin = 9;
+  EXPECT_EQ(predict_age(s, 14, pol), 5);
+  EXPECT_NEAR(predicted_position(s, 14, pol, 0.1).x(), 1.25, 1e-12);
+  // Capped by the horizon, never negative (a stamp ahead of the receiver's clock).
+  pol.predict_horizon = 3;
+  EXPECT_EQ(predict_age(s, 14, pol), 3);
+  s.origin = 20;
+  EXPECT_EQ(predict_age(s, 14, pol), 0);
+  // The reference model from publication: reference (0.3, 0) throughout, robot j = 2,
+  // held v = (0.5, -0.25): dev = (0.2, -0.25), v(m) = (0.5, -0.25) for every step, so
+  // 4 steps from tick 10 give (1.2, 1.9) as above.
+  const ReferenceProfile r03({ReferenceSegment{std::numeric_limits<double>::infinity(), Vec2(0.3, 0)}});
+  s.origin = -1;
+  pol.predict = PredictModel::kReference;
+  pol.predict_horizon = 50;
+  p = predict(s, 2, 14, pol, 0.1, &r03);
+  EXPECT_NEAR(p.p.x(), 1.2, 1e-12);
+  EXPECT_NEAR(p.p.y(), 1.9, 1e-12);
 }
 
 }  // namespace
