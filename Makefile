@@ -10,7 +10,7 @@ ifneq ($(shell command -v ccache 2> /dev/null),)
   export CCACHE_BASEDIR := $(CURDIR)
 endif
 
-.PHONY: deps configure build test test-unit test-integration test-container test-stress image package install demo bench clean
+.PHONY: deps configure build test test-unit test-integration test-container test-stress test-sanitize image package install demo bench clean
 
 deps:
 	./deploy/install-deps.sh
@@ -32,6 +32,19 @@ test-integration: build
 
 test-container: build
 	ctest --test-dir $(BUILD) --output-on-failure -L container
+
+# The unit tests (label unit: the laws, the follower library, the tracker, the guards, the
+# parsers, the writers) under AddressSanitizer and UndefinedBehaviorSanitizer, in their own
+# build tree (-O1: quick to compile, fast enough to run); any report stops the test
+# (-fno-sanitize-recover=all). CI runs it after `test`. TSan: SANITIZE=thread (docs/explanation/performance.md).
+SANITIZE ?= address,undefined
+SAN_BUILD ?= $(BUILD)-sanitize
+test-sanitize: deps
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_FLAGS=-O1 \
+	  -DCEFC_SANITIZE=$(SANITIZE) $(CMAKE_LAUNCHER) $(CMAKE_FLAGS)
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS) --timeout 600 -L unit
 
 # The timing-sensitive tests (tests/stress_tests.txt, or STRESS_TESTS: ctest names), each
 # STRESS_RUNS times beside two busy loops (tests/stress.sh; failed runs are kept).

@@ -207,6 +207,77 @@ fs::path write_summary_json(const fs::path& dir, const core::Scenario& sc,
   return file;
 }
 
+namespace {
+
+// report.md's metric table, converged verdict, both lower bounds and per-robot errors.
+// metrics: set (the caller checked).
+void report_metrics(std::ostringstream& r, const core::Scenario& sc, const std::optional<core::Metrics>& metrics,
+                    const RunInfo& info) {
+  const core::Metrics& m = *metrics;
+  r << "| metric | value |\n|---|---|\n";
+  r << "| formation completion time (all followers within " << num(sc.threshold) << " m) | "
+    << (m.formation_time_s ? num(*m.formation_time_s) + " s" : std::string("never")) << " |\n";
+  r << "| leader IAE | " << num(m.leader_iae) << " m s |\n";
+  r << "| leader RMS error | " << num(m.leader_rms) << " m |\n";
+  r << "| max leader error | " << (m.max_error.size() > 1 ? num(m.max_error[1]) : "-") << " m |\n";
+  r << "| max follower error (i >= 2) | ";
+  double mf = 0.0;
+  for (size_t i = 2; i < m.max_error.size(); ++i) mf = std::max(mf, m.max_error[i]);
+  r << (m.max_error.size() > 2 ? num(mf) + " m" : std::string("-")) << " |\n";
+  r << "| string amplification max\\|e_{i+1}\\| / max\\|e_i\\| | "
+    << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
+  r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
+    << ", " << num(m.V_max_increase) << " m^2 |\n";
+  const auto why = why_not_converged(sc, metrics, info);
+  r << "| converged | " << (why.empty() ? "yes" : "no");
+  for (size_t i = 0; i < why.size(); ++i) {
+    r << (i == 0 ? ": " : "; ");
+    for (const char ch : why[i].text) {  // a table cell: its |e_i| bars escaped
+      if (ch == '|') r << '\\';
+      r << ch;
+    }
+  }
+  r << " |\n";
+  const core::FormationBounds b = core::formation_bounds(sc);
+  const bool conv = m.converged && m.finite;
+  const auto ratio = [&](const std::optional<double>& bound) {
+    const auto q = core::bound_ratio(conv, m.formation_time_s, bound);
+    return q ? num(*q) : std::string("-");
+  };
+  r << "| lower bound, leader on the reference (core/bounds.hpp) | "
+    << (b.leader_on_reference_s ? num(*b.leader_on_reference_s) + " s" : std::string("unreachable"))
+    << " (formation time / bound: " << ratio(b.leader_on_reference_s) << ") |\n";
+  r << "| lower bound, chain free to meet | " << num(b.chain_free_s) << " s (formation time / bound: "
+    << ratio(b.chain_free_s) << ") |\n\n";
+  if (sc.n() <= 20) {
+    r << "| robot | max \\|e_i\\| [m] | final \\|e_i\\| [m] |\n|---|---|---|\n";
+    for (size_t i = 1; i < m.max_error.size(); ++i) {
+      r << "| " << i << " | " << num(m.max_error[i]) << " | "
+        << (i < m.final_error.size() ? num(m.final_error[i]) : "-") << " |\n";
+    }
+    r << "\n";
+  }
+}
+
+// report.md's figures: the five plots present, or why there are none.
+void report_figures(std::ostringstream& r, const fs::path& dir, const core::Scenario& sc) {
+  r << "## Figures\n\n";
+  bool any = false;
+  for (const char* f : {"routes", "errors", "d", "q", "V"}) {
+    if (fs::exists(dir / "figures" / (std::string(f) + ".png"))) {
+      r << "![" << f << "](figures/" << f << ".png)\n\n";
+      any = true;
+    }
+  }
+  if (!any && sc.record_every == 0) {
+    r << "No figures: `record.every: 0` records no trajectory.\n\n";
+  } else if (!any) {
+    r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
+  }
+}
+
+}  // namespace
+
 fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
                          const std::optional<core::Metrics>& metrics, const RunInfo& info) {
   make_dir(dir);
@@ -239,50 +310,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
     r << "**Not finite**: " << info.nonfinite_steps
       << " law call(s) rejected non-finite input; no metric is meaningful (summary.json has null).\n\n";
   } else if (metrics) {
-    const core::Metrics& m = *metrics;
-    r << "| metric | value |\n|---|---|\n";
-    r << "| formation completion time (all followers within " << num(sc.threshold) << " m) | "
-      << (m.formation_time_s ? num(*m.formation_time_s) + " s" : std::string("never")) << " |\n";
-    r << "| leader IAE | " << num(m.leader_iae) << " m s |\n";
-    r << "| leader RMS error | " << num(m.leader_rms) << " m |\n";
-    r << "| max leader error | " << (m.max_error.size() > 1 ? num(m.max_error[1]) : "-") << " m |\n";
-    r << "| max follower error (i >= 2) | ";
-    double mf = 0.0;
-    for (size_t i = 2; i < m.max_error.size(); ++i) mf = std::max(mf, m.max_error[i]);
-    r << (m.max_error.size() > 2 ? num(mf) + " m" : std::string("-")) << " |\n";
-    r << "| string amplification max\\|e_{i+1}\\| / max\\|e_i\\| | "
-      << (m.string_amplification ? num(*m.string_amplification) : std::string("-")) << " |\n";
-    r << "| V(0), V(end), max step increase of V | " << num(m.V_initial) << ", " << num(m.V_final)
-      << ", " << num(m.V_max_increase) << " m^2 |\n";
-    const auto why = why_not_converged(sc, metrics, info);
-    r << "| converged | " << (why.empty() ? "yes" : "no");
-    for (size_t i = 0; i < why.size(); ++i) {
-      r << (i == 0 ? ": " : "; ");
-      for (const char ch : why[i].text) {  // a table cell: its |e_i| bars escaped
-        if (ch == '|') r << '\\';
-        r << ch;
-      }
-    }
-    r << " |\n";
-    const core::FormationBounds b = core::formation_bounds(sc);
-    const bool conv = m.converged && m.finite;
-    const auto ratio = [&](const std::optional<double>& bound) {
-      const auto q = core::bound_ratio(conv, m.formation_time_s, bound);
-      return q ? num(*q) : std::string("-");
-    };
-    r << "| lower bound, leader on the reference (core/bounds.hpp) | "
-      << (b.leader_on_reference_s ? num(*b.leader_on_reference_s) + " s" : std::string("unreachable"))
-      << " (formation time / bound: " << ratio(b.leader_on_reference_s) << ") |\n";
-    r << "| lower bound, chain free to meet | " << num(b.chain_free_s) << " s (formation time / bound: "
-      << ratio(b.chain_free_s) << ") |\n\n";
-    if (sc.n() <= 20) {
-      r << "| robot | max \\|e_i\\| [m] | final \\|e_i\\| [m] |\n|---|---|---|\n";
-      for (size_t i = 1; i < m.max_error.size(); ++i) {
-        r << "| " << i << " | " << num(m.max_error[i]) << " | "
-          << (i < m.final_error.size() ? num(m.final_error[i]) : "-") << " |\n";
-      }
-      r << "\n";
-    }
+    report_metrics(r, sc, metrics, info);
   } else {
     r << "No metrics (the run did not finish).\n\n";
   }
@@ -293,19 +321,7 @@ fs::path write_report_md(const fs::path& dir, const core::Scenario& sc,
     if (attack_events(info.events) > 0) r << " (**attack events: the run does not count as converged**)";
     r << "; per process in summary.json `events`.\n\n";
   }
-  r << "## Figures\n\n";
-  bool any = false;
-  for (const char* f : {"routes", "errors", "d", "q", "V"}) {
-    if (fs::exists(dir / "figures" / (std::string(f) + ".png"))) {
-      r << "![" << f << "](figures/" << f << ".png)\n\n";
-      any = true;
-    }
-  }
-  if (!any && sc.record_every == 0) {
-    r << "No figures: `record.every: 0` records no trajectory.\n\n";
-  } else if (!any) {
-    r << "No figures were made (see figures/plot.log, or the run used --no-figures).\n\n";
-  }
+  report_figures(r, dir, sc);
   r << "---\ncefc " << runtime::tool_version() << ", commit " << runtime::git_commit() << ", wall time "
     << num(info.wall_time_s) << " s; data in `trajectory.csv` and `summary.json`.\n";
   const fs::path file = dir / "report.md";
