@@ -35,12 +35,13 @@ test-container: build
 
 # The unit tests (label unit: the laws, the follower library, the tracker, the guards, the
 # parsers, the writers) under AddressSanitizer and UndefinedBehaviorSanitizer, in their own
-# build tree (-O1: quick to compile, fast enough to run); any report stops the test
+# build tree (-O1: quick to compile, fast enough to run; -Wno-maybe-uninitialized: GCC 12
+# reports std::regex's std::function as maybe-uninitialized under ASan); any report stops the test
 # (-fno-sanitize-recover=all). CI runs it after `test`. TSan: SANITIZE=thread (docs/explanation/performance.md).
 SANITIZE ?= address,undefined
 SAN_BUILD ?= $(BUILD)-sanitize
 test-sanitize: deps
-	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_FLAGS=-O1 \
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -Wno-maybe-uninitialized" -DCMAKE_C_FLAGS=-O1 \
 	  -DCEFC_SANITIZE=$(SANITIZE) $(CMAKE_LAUNCHER) $(CMAKE_FLAGS)
 	cmake --build $(SAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1 \
