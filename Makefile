@@ -36,8 +36,8 @@ test-container: build
 # The unit tests (label unit: the laws, the follower library, the tracker, the guards, the
 # parsers, the writers) under AddressSanitizer and UndefinedBehaviorSanitizer, in their own
 # build tree (-O1: quick to compile, fast enough to run; -Wno-maybe-uninitialized: GCC 12
-# reports std::regex's std::function as maybe-uninitialized under ASan); any report stops the test
-# (-fno-sanitize-recover=all). CI runs it after `test`. TSan: SANITIZE=thread (docs/explanation/performance.md).
+# reports std::regex's std::function as maybe-uninitialized under ASan); any report stops
+# the test (-fno-sanitize-recover=all). TSan: SANITIZE=thread (docs/explanation/performance.md).
 SANITIZE ?= address,undefined
 SAN_BUILD ?= $(BUILD)-sanitize
 test-sanitize: deps
