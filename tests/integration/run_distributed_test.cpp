@@ -251,6 +251,13 @@ const io::TrajectoryRow& row_at(const std::vector<io::TrajectoryRow>& rows, doub
 // (measured at t in [0.1, 1.5] s: E_1x within 0.05 m of the relayed value, 0.45 m from
 // the other). c: every follower applies clamp(c) + k E with the leader's c, so once
 // formed v_i - k E_i = c ~ (0.3, 0) at every robot (a follower without c would stop).
+// near_chain_yaml with its law line replaced by `law` (which may add keys).
+std::string near_chain_with(int n, double duration_s, const std::string& law) {
+  std::string yaml = near_chain_yaml(n, duration_s);
+  const std::string base = "law: {name: baseline, k: 1.0}";
+  return yaml.replace(yaml.find(base), base.size(), law);
+}
+
 // meet_delay over a sample network with 20 ms on every link, free-running 50 Hz agents
 // (n = 10, the near chain, 25 s, domain 58): each relay is advanced by its age, read from
 // the sample's stamp, so the leader settles on the reference. Measured: formed at 5.40 s
@@ -259,10 +266,9 @@ const io::TrajectoryRow& row_at(const std::vector<io::TrajectoryRow>& rows, doub
 TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
   TempDir dir("realtime_meet_delay");
   const int n = 10, domain = 58;
-  std::string yaml = near_chain_yaml(n, 25.0);
-  const std::string law = "law: {name: baseline, k: 1.0}";
-  yaml.replace(yaml.find(law), law.size(), "law: {name: meet_delay, k: 1.0}\nnetwork: {default: \"delay 20ms\"}");
-  const fs::path sc = write_file(dir.path() / "chain.yaml", yaml);
+  const fs::path sc = write_file(dir.path() / "chain.yaml",
+                                 near_chain_with(n, 25.0, "law: {name: meet_delay, k: 1.0}\n"
+                                                          "network: {default: \"delay 20ms\"}"));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log",
@@ -292,10 +298,7 @@ TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
 TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {
   TempDir dir("realtime_meet");
   const int n = 4, domain = 20;  // domain 20: no other test uses it
-  std::string yaml = near_chain_yaml(n, 12.0);
-  const std::string law = "law: {name: baseline, k: 1.0}";
-  yaml.replace(yaml.find(law), law.size(), "law: {name: meet, k: 1.0}");
-  const fs::path sc = write_file(dir.path() / "chain.yaml", yaml);
+  const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_with(n, 12.0, "law: {name: meet, k: 1.0}"));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log",
