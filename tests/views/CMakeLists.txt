@@ -20,7 +20,12 @@ if(TARGET cefc)
   add_test(NAME views.study_shapes
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_shapes_test.py $<TARGET_FILE:cefc>
                    ${CMAKE_CURRENT_BINARY_DIR}/study_shapes)
+  # plot_run.py's figures: no q for the tail, V's log floor, the reference on top, math
+  # labels, the final path named.
+  add_test(NAME views.plot_run
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_run_test.py $<TARGET_FILE:cefc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
   set_tests_properties(views.mcap_sim views.mcap_lockstep views.mcap_realtime views.report_html views.study_shapes
-                       PROPERTIES
+                       views.plot_run PROPERTIES
                        LABELS "unit;views" TIMEOUT 240)
 endif()
