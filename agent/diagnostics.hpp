@@ -30,7 +30,7 @@ struct NeighbourCounters {
   std::int64_t writer_restarts = 0;       ///< new writers pinned after the old one was lost
   std::int64_t writer_losses = 0;         ///< times its pinned writer was lost
   std::int64_t stale_events = 0;          ///< times the robot entered hold/tail for it
-  std::int64_t max_age_ns = 0;            ///< realtime: oldest held sample at use [ns]
+  std::int64_t max_age_ns = 0;            ///< realtime: oldest held sample at use, by its stamp [ns]
 };
 
 /// One recorded row (robot_<i>.csv, io/trajectory_csv.hpp columns).
@@ -120,6 +120,11 @@ struct Summary {
   std::int64_t prediction_misses = 0;
   // realtime only
   runtime::LatencyHistogram pose_age_ns;  ///< a new pose's age when the loop used it [ns], bounded space
+  /// New poses whose age on this clock was negative or > 10 s: the plant's stamp is
+  /// another clock (another host's CLOCK_MONOTONIC); not in pose_age_ns.
+  std::int64_t pose_age_clock_mismatch = 0;
+  /// Neighbour states stamped on another clock (same test): aged from their arrival.
+  std::int64_t state_clock_mismatch = 0;
   std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose
   std::int64_t pose_wait_timeouts = 0;    ///< no fresh pose in time: the held one used
   std::vector<LateEvent> late_events;     ///< the first kMaxLateEvents misses

@@ -117,7 +117,8 @@ class NeighbourTracker {
   /// At period start (realtime): the max-age bookkeeping (now_ns minus the held sample's
   /// stamp) and each held sample's HeldSample::origin, the period its stamp falls in on
   /// this robot's grid: now_period - round(age / period_ns) (the age meet_delay
-  /// compensates; stamps are CLOCK_MONOTONIC, one clock for every process of a host).
+  /// compensates; stamps are CLOCK_MONOTONIC, one clock for every process of a host;
+  /// the realtime loop restamps on arrival a state stamped on another host's clock).
   void note_ages(std::int64_t now_ns, std::int64_t now_period, std::int64_t period_ns);
 
   // --- what the control step uses ---

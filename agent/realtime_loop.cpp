@@ -52,23 +52,51 @@ void RealtimeLoop::on_pose(const PoseSample& p) {
   }
 }
 
+// A neighbour's state stamped on another clock (its age on this clock negative or above
+// kOneWayMaxNs: another host's CLOCK_MONOTONIC) is aged from its arrival here; on one
+// host the sender's stamp stays (meet_delay compensates the age it gives).
+void RealtimeLoop::on_state(const StateSample& s) {
+  const std::int64_t now = clock_.now_ns();
+  if (one_way_plausible(now - s.stamp_ns)) {
+    shell_.tracker().on_sample(s, period_, net_now_s());
+    return;
+  }
+  ++stats_.state_clock_mismatch;
+  StateSample arrived = s;
+  arrived.stamp_ns = now;
+  shell_.tracker().on_sample(arrived, period_, net_now_s());
+}
+
 // The plant owes a pose every plant period: silent past the bound, the robot is stopped.
-// Judged on the poses just taken: when the bound looks exceeded, the transport is
-// polled once more first, so a stall of this process itself (SIGSTOP, a descheduled
-// thread) between the last take and now is not read as a silent plant when the poses
-// the plant sent meanwhile are waiting in the reader. They may not be yet: the
-// process's DDS receive threads stalled too and may run after this loop on a busy host
-// (seen: SIGSTOP 2 s beside 8 busy loops, "silent for 2028 ms", exit 1). So when the
-// loop itself did not run for longer than the bound, the plant gets the whole bound
-// again from the resume (meanwhile the plant's watchdog holds the robot stopped).
+// Silence is counted in this process's own running time (silence_since_check): a stall
+// of the agent itself (SIGSTOP, a descheduled or migrated VM: its clock jumps between two
+// checks) is not a silent plant, and the poses the plant sent meanwhile may still be in
+// the receive path: the process's DDS receive threads stalled too and may run after
+// this loop on a busy host (seen: SIGSTOP 2 s beside 8 busy loops, "silent for 2028 ms",
+// exit 1). When the bound looks exceeded, the transport is polled once more first (the
+// poses just taken decide). Meanwhile the plant's watchdog holds the robot stopped.
+std::int64_t RealtimeLoop::silence_since_check(std::int64_t now_ns) {
+  // Between two checks at most kStallPeriods control periods count: a longer gap is
+  // this loop's own stall (a late wake-up of the grid is a short one).
+  const std::int64_t gap = std::min(now_ns - last_check_ns_, kStallPeriods * period_ns_);
+  if (last_pose_rx_ns_ != checked_rx_ns_) {  // a new pose since the last check
+    checked_rx_ns_ = last_pose_rx_ns_;
+    silence_ns_ = std::min(now_ns - last_pose_rx_ns_, gap);
+  } else {
+    silence_ns_ += gap;
+  }
+  last_check_ns_ = now_ns;
+  return silence_ns_;
+}
+
 bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
   const std::int64_t bound_ns = std::chrono::nanoseconds(opt_.plant_silence).count();
-  if (last_silence_check_ns_ != 0 && now_ns - last_silence_check_ns_ > bound_ns) resumed_ns_ = now_ns;
-  last_silence_check_ns_ = now_ns;
-  if (!latest_pose_ || now_ns - std::max(last_pose_rx_ns_, resumed_ns_) <= bound_ns) return false;
+  if (!latest_pose_) return false;
+  if (last_check_ns_ == 0) last_check_ns_ = last_pose_rx_ns_;  // the first check
+  if (silence_since_check(now_ns) <= bound_ns) return false;
   tr_.poll(*this, kPoses);
   now_ns = clock_.now_ns();
-  const std::int64_t silent_ns = now_ns - std::max(last_pose_rx_ns_, resumed_ns_);
+  const std::int64_t silent_ns = silence_since_check(now_ns);
   if (silent_ns <= bound_ns) return false;
   shell_.stop_robot(latest_pose_->tick, now_ns, silent_ns / 1000000, opt_.plant_silence.count());
   return true;
@@ -115,8 +143,16 @@ void RealtimeLoop::step_period(std::int64_t p) {
   // and meet relay.
   const StateSample s = shell_.state(p, now_ns, pose.pose);
   const FollowerOutput& r = shell_.step(pose.pose.position(), p);
-  // Age of a new pose when the loop uses it (its wait for the period + transport).
-  if (pose.tick != last_used_pose_tick_) stats_.pose_age_ns.add(now_ns - pose.stamp_ns);
+  // Age of a new pose when the loop uses it (transport + its wait for the period): the
+  // plant's stamp against this clock, one host only (see the header).
+  if (pose.tick != last_used_pose_tick_) {
+    const std::int64_t age = now_ns - pose.stamp_ns;
+    if (one_way_plausible(age)) {
+      stats_.pose_age_ns.add(age);
+    } else {
+      ++stats_.pose_age_clock_mismatch;
+    }
+  }
   last_used_pose_tick_ = pose.tick;
   // tick = the plant's pose tick it was computed from (latency probe); best effort: a
   // lost command is the plant's to notice.
@@ -126,9 +162,10 @@ void RealtimeLoop::step_period(std::int64_t p) {
   tr_.send_state(s);
   const int every = sc_.record_every;
   if (every > 0 && p % every == 0) {
-    // Plant time: the pose's plant step time plus the time since it was stamped.
+    // Plant time: the pose's plant step time plus the time since it arrived (this
+    // clock only: the plant's stamp may be another host's clock).
     const double t = core::step_time(pose.tick, 1.0 / opt_.plant_hz) +
-                     1e-9 * static_cast<double>(now_ns - pose.stamp_ns);
+                     1e-9 * static_cast<double>(now_ns - last_pose_rx_ns_);
     sink_.on_row(Row{t, i_, pose.pose, r.v_world, r.law});
   }
   shell_.applied(r);

@@ -19,7 +19,20 @@
 // ignored and counted (rejected_stop_ticks, kStopRejected).
 // Plant silence (run() only): no new pose for plant_silence after the first one: the
 // robot is stopped (a zero command, tick = the newest pose's) and run() ends with
-// RunEnd::kPlantSilent (Summary::plant_silent, kPlantSilent).
+// RunEnd::kPlantSilent (Summary::plant_silent, kPlantSilent). The silence is counted in
+// the loop's own running time: of a gap between two checks longer than kStallPeriods
+// control periods (a stall of this process: SIGSTOP, a frozen VM) only that much counts,
+// so after a stall of its own the loop drains what arrived, goes on on the grid (the
+// skipped periods counted as late) and gives the plant the whole bound again.
+// Clocks: every decision here is on this loop's own clock: the row's t is the pose's
+// plant step time plus the time since the pose ARRIVED, plant silence and the stall rule
+// use the loop's clock only, and the fallback counts periods of this loop. Senders'
+// stamps (another process's CLOCK_MONOTONIC; another host's when the run spans machines)
+// are read only where they are the same clock (one_way_plausible: an age on this clock
+// in [0, kOneWayMaxNs]): a neighbour's state so stamped keeps its stamp (its age is what
+// meet_delay compensates, max_age), one stamped on another clock is aged from its arrival
+// (Summary::state_clock_mismatch); a pose's age enters pose_age_at_use, a one-way latency,
+// or else Summary::pose_age_clock_mismatch.
 // update(p) alone is the embedding API: one period at the caller's time, no waiting
 // (examples/embed/embed_follower.cpp); call start() once before the first update.
 // Errors: the constructor throws std::invalid_argument (robot, rates, scenario);
@@ -53,6 +66,16 @@ struct RealtimeOptions {
 
 class RealtimeLoop final : private Inbox {
  public:
+  /// Of a longer gap between two plant-silence checks (a stall of this process) only
+  /// this many control periods count as the plant's silence.
+  static constexpr std::int64_t kStallPeriods = 5;
+  /// A one-way age above this (or negative) compares two different clocks.
+  static constexpr std::int64_t kOneWayMaxNs = 10'000'000'000;
+  /// A sender's stamp read on this clock: the same clock (0 <= age <= kOneWayMaxNs)?
+  static constexpr bool one_way_plausible(std::int64_t age_ns) {
+    return age_ns >= 0 && age_ns <= kOneWayMaxNs;
+  }
+
   /// `transport`, `clock` and `sink` must outlive the loop.
   RealtimeLoop(const core::Scenario& sc, int robot, Transport& transport, Clock& clock,
                DiagnosticsSink& sink, const RealtimeOptions& opt);
@@ -73,14 +96,13 @@ class RealtimeLoop final : private Inbox {
 
  private:
   void on_pose(const PoseSample& p) override;
-  void on_state(const StateSample& s) override {
-    shell_.tracker().on_sample(s, period_, net_now_s());
-  }
+  void on_state(const StateSample& s) override;
   void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
     shell_.tracker().on_writer_lost(robot_id, why, writer);
   }
   void on_stop(std::uint64_t writer) override { shell_.on_stop(writer, period_); }
   bool plant_silent(std::int64_t now_ns);
+  std::int64_t silence_since_check(std::int64_t now_ns);
 
   double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
   void intake(unsigned channels);
@@ -100,8 +122,9 @@ class RealtimeLoop final : private Inbox {
   std::int64_t start_ns_ = 0;
   std::int64_t last_used_pose_tick_ = -1;
   std::int64_t last_pose_rx_ns_ = 0;  // when the newest pose arrived (loop clock)
-  std::int64_t last_silence_check_ns_ = 0;  // the loop's previous plant_silent() (0: none)
-  std::int64_t resumed_ns_ = 0;  // the end of the loop's own latest stall past the bound
+  std::int64_t checked_rx_ns_ = 0;    // last_pose_rx_ns_ at the last silence check
+  std::int64_t last_check_ns_ = 0;    // when silence was last checked
+  std::int64_t silence_ns_ = 0;       // running time without a new pose
   Summary stats_;  // the realtime counters
 };
 

@@ -158,7 +158,11 @@ void FileSink::on_summary(const Summary& s) {
   j["periods_without_pose"] = s.periods_without_pose;
   if (!rt) j["predicted_states"] = s.predicted_states;
   if (rt) {
-    j["pose_age_at_use"] = runtime::percentiles_json(s.pose_age_ns.percentiles());
+    nlohmann::json age = runtime::percentiles_json(s.pose_age_ns.percentiles());
+    age["clock"] = "plant stamp to agent clock (CLOCK_MONOTONIC): one host only";
+    age["clock_mismatch_samples"] = s.pose_age_clock_mismatch;
+    j["pose_age_at_use"] = std::move(age);
+    j["state_clock_mismatch_samples"] = s.state_clock_mismatch;
     j["pose_triggered_periods"] = s.pose_triggered;
     j["pose_wait_timeouts"] = s.pose_wait_timeouts;
     nlohmann::json late = nlohmann::json::array();

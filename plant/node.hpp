@@ -123,8 +123,10 @@ class Plant {
   void take_command(const agent::CommandSample& c);
 
   // Realtime control-loop latency of the first command computed from pose tick c.tick:
-  // pose published -> command taken here (drained on arrival), and the command's own
-  // one-way trip (its stamp_ns -> taken here).
+  // pose published -> command taken here (drained on arrival; both on the plant's clock,
+  // right across hosts), and the command's own one-way trip (its stamp_ns -> taken here:
+  // the agent's CLOCK_MONOTONIC against the plant's, one host only; a trip negative or
+  // above 10 s compares two clocks and is counted in cmd_clock_mismatch_ instead).
   void note_latency(const agent::CommandSample& c) {
     const std::int64_t now = dds::monotonic_ns();
     const auto& [tick, pub_ns] = pose_pub_ns_[static_cast<std::size_t>(c.tick) % pose_pub_ns_.size()];
@@ -132,7 +134,12 @@ class Plant {
       loop_latency_.add(now - pub_ns);
       loop_tail_.add(now, now - pub_ns);
     }
-    if (c.stamp_ns > 0 && c.stamp_ns <= now) cmd_latency_.add(now - c.stamp_ns);
+    if (c.stamp_ns <= 0) return;
+    if (now - c.stamp_ns >= 0 && now - c.stamp_ns <= 10'000'000'000) {
+      cmd_latency_.add(now - c.stamp_ns);
+    } else {
+      ++cmd_clock_mismatch_;
+    }
   }
 
   // The served robots' poses of plant step k.
@@ -224,6 +231,7 @@ class Plant {
   runtime::LatencyHistogram loop_latency_;
   runtime::PerSecondTailHistogram loop_tail_;
   runtime::LatencyHistogram cmd_latency_;
+  std::int64_t cmd_clock_mismatch_ = 0;  // one-way trips that compared two clocks
   // Lockstep profile of one step (plant.json lockstep_profile): t0 = the step's first
   // write; the newest agent stamp and the plant's take time of step k's commands.
   struct StepProfile {

@@ -69,7 +69,11 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
     const auto tail = loop_tail_.result();
     loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
     loop["per_second_p99_seconds"] = tail.seconds;
-    j["latency"] = {{"pose_to_command", loop}, {"command_one_way", runtime::percentiles_json(cmd_latency_.percentiles())}};
+    loop["clock"] = "plant's own (round trip): right across hosts";
+    nlohmann::json one_way = runtime::percentiles_json(cmd_latency_.percentiles());
+    one_way["clock"] = "agent stamp to plant clock (CLOCK_MONOTONIC): one host only";
+    one_way["clock_mismatch_samples"] = cmd_clock_mismatch_;
+    j["latency"] = {{"pose_to_command", loop}, {"command_one_way", std::move(one_way)}};
   }
   write_file_atomic(opt_.out_dir / "plant.json", j.dump(2) + "\n");
 }

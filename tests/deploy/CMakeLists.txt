@@ -20,15 +20,19 @@ set_tests_properties(deploy_launch_dryrun PROPERTIES
 # The launcher over real ssh: three hosts of the ssh rig (tests/rig/ssh_rig.sh), the
 # programs installed in one shared bin directory; realtime (converged), lockstep (==
 # cefc sim) and lockstep with --keystore (each host only its enclave). Root only, else
-# skipped. The realtime one runs alone (its timing is the test).
+# skipped. The realtime ones run alone (their timing is the test).
 set(_bins "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>;$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-dds-config>")
 foreach(_m realtime lockstep secure)
   add_test(NAME deploy_launch_ssh_${_m} COMMAND ${_d}/launch_ssh_test.sh ${CMAKE_BINARY_DIR} ${_m})
 endforeach()
-set(_ssh deploy_launch_ssh_realtime deploy_launch_ssh_lockstep deploy_launch_ssh_secure)
+# Hosts whose clocks differ (libfaketime: agent 1 +0.8 s, agent 2 -0.8 s, another
+# monotonic epoch): converged, no fallback, the one-way latencies flagged.
+add_test(NAME deploy_clocks_ssh COMMAND ${_d}/clocks_ssh_test.sh ${CMAKE_BINARY_DIR})
+set(_ssh deploy_launch_ssh_realtime deploy_launch_ssh_lockstep deploy_launch_ssh_secure
+         deploy_clocks_ssh)
 set_tests_properties(${_ssh} PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
                      TIMEOUT 150 REQUIRED_FILES "${_bins}")
-set_tests_properties(deploy_launch_ssh_realtime PROPERTIES RUN_SERIAL ON)
+set_tests_properties(deploy_launch_ssh_realtime deploy_clocks_ssh PROPERTIES RUN_SERIAL ON)
 add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"

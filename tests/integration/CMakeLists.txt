@@ -83,6 +83,11 @@ target_link_libraries(cefc_hostile_peer PRIVATE cefc_idl cefc_daemon CLI11::CLI1
 cefc_process_test(safety_test 180 SOURCES safety_test.cpp
                   LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
 
+# A stalled agent is not a silent plant: agent 1 frozen (SIGSTOP) for 0.5, 1.2 and 2 s,
+# repeatedly, in two realtime runs; each exits 0 (domains 64-65).
+cefc_process_test(stall_test 240 SOURCES stall_test.cpp
+                  LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer)
+
 # DDS Security (docs/security.md): `cefc run --secure` lockstep equals `cefc sim` with a
 # hostile participant without a certificate on the same domain (0 samples either way, and
 # a plain run shows the probe does receive); robot 3's identity refused in robot/1; expired
