@@ -5,6 +5,7 @@
 // Helpers that cannot go on throw std::runtime_error (gtest reports it as a failure).
 #pragma once
 
+#include <signal.h>
 #include <sys/types.h>
 
 #include <chrono>
@@ -125,6 +126,27 @@ inline void wait_rows(const fs::path& csv, size_t rows, milliseconds bound = mil
     if (std::chrono::steady_clock::now() > end) throw std::runtime_error(csv.string() + " has no rows");
     std::this_thread::sleep_for(milliseconds(50));
   }
+}
+
+// A realtime `cefc run` of paper_yaml(duration_s) into dir/run whose agent 1 is frozen
+// (SIGSTOP ... SIGCONT) for each of `freezes` in turn, `gap` apart, once its loop runs
+// (robot_1.csv has 50 rows). Returns the run's index in `sup`; throws if agent 1 has no pid.
+inline size_t run_freezing_agent1(runtime::ProcessSupervisor& sup, const fs::path& dir, int domain,
+                                  double duration_s, const std::vector<milliseconds>& freezes,
+                                  milliseconds gap = milliseconds(0)) {
+  const fs::path sc = write_file(dir / "paper.yaml", paper_yaml(duration_s));
+  const fs::path out = dir / "run";
+  const size_t run = start_run(sup, dir, sc, out, domain, "realtime");
+  const pid_t agent1 = pid_of(out, "agent_1");
+  if (agent1 <= 0) throw std::runtime_error("no pid of agent_1 in " + (out / "logs" / "pids.txt").string());
+  wait_rows(out / "robot_1.csv", 50, milliseconds(30000));
+  for (const milliseconds f : freezes) {
+    ::kill(agent1, SIGSTOP);
+    std::this_thread::sleep_for(f);
+    ::kill(agent1, SIGCONT);
+    std::this_thread::sleep_for(gap);
+  }
+  return run;
 }
 
 // Agent i's closing JSON (DIR/agent_<i>.json).

@@ -126,18 +126,10 @@ TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
 // letting it run on its last command; after SIGCONT the agent takes control again.
 TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   TempDir dir("fault_sigstop");
-  const int domain = 42;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(18.0));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
-  const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
-  const pid_t agent1 = pid_of(out, "agent_1");
-  ASSERT_GT(agent1, 0);
-  // Wait for the control loop to run (robot_1.csv has rows), then freeze the agent.
-  wait_rows(out / "robot_1.csv", 50, milliseconds(30000));
-  ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
-  std::this_thread::sleep_for(milliseconds(2000));
-  ASSERT_EQ(::kill(agent1, SIGCONT), 0);
+  // Once the control loop runs (robot_1.csv has rows), agent 1 frozen for 2 s.
+  const size_t run = run_freezing_agent1(sup, dir.path(), 42, 18.0, {milliseconds(2000)});
   ASSERT_TRUE(sup.wait(run, milliseconds(90000))) << "cefc run did not finish";
 
   const auto plant = read_json(out / "plant.json");

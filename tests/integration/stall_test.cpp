@@ -5,8 +5,6 @@
 // each stall as late periods, and its robot is in formation at the end. Before the rule
 // a 2 s freeze ended about one run in four with "the plant has been silent for 2008 ms".
 // Domains 64-65.
-#include <signal.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -28,20 +26,11 @@ using std::chrono::milliseconds;
 TEST(Fault, RepeatedStallsOfAnAgentDoNotEndTheRun) {
   for (int round = 0; round < 2; ++round) {
     TempDir dir("stall_" + std::to_string(round));
-    const int domain = 64 + round;
-    const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(24.0));
     const fs::path out = dir.path() / "run";
     runtime::ProcessSupervisor sup;
-    const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
-    const pid_t agent1 = pid_of(out, "agent_1");
-    ASSERT_GT(agent1, 0);
-    wait_rows(out / "robot_1.csv", 50, milliseconds(30000));
-    for (const int freeze_ms : {500, 1200, 2000, 500, 1200, 2000}) {
-      ASSERT_EQ(::kill(agent1, SIGSTOP), 0);
-      std::this_thread::sleep_for(milliseconds(freeze_ms));
-      ASSERT_EQ(::kill(agent1, SIGCONT), 0);
-      std::this_thread::sleep_for(milliseconds(1000));
-    }
+    const std::vector<milliseconds> freezes{milliseconds(500), milliseconds(1200), milliseconds(2000),
+                                            milliseconds(500), milliseconds(1200), milliseconds(2000)};
+    const size_t run = run_freezing_agent1(sup, dir.path(), 64 + round, 24.0, freezes, milliseconds(1000));
     ASSERT_TRUE(sup.wait(run, milliseconds(90000))) << "cefc run did not finish";
     ASSERT_TRUE(sup.child(run).exit.has_value());
     EXPECT_EQ(sup.child(run).exit->code, 0) << "round " << round << ": " << sup.child(run).exit->describe()
