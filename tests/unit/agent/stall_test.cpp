@@ -7,8 +7,9 @@
 // the whole bound counted from the wake-up; a loop that stalls on every period still
 // finds a dead plant. Clocks: with the plant's and the neighbours' stamps from another
 // clock (another host's CLOCK_MONOTONIC, an hour off either way) the rows' times, the
-// neighbours' ages and the fallback are those of one clock, and the one-way pose age
-// counts the mismatch instead of a latency.
+// neighbours' ages (from their arrival, counted in state_clock_mismatch) and the
+// fallback are those of one clock, and the one-way pose age counts the mismatch instead
+// of a latency.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -183,9 +184,12 @@ TEST(Clocks, AgesRowTimesAndFallbackAreOnTheLoopsOwnClock) {
     }
     if (offset_s == 0) {
       EXPECT_EQ(s.pose_age_clock_mismatch, 0);
+      EXPECT_EQ(s.state_clock_mismatch, 0) << "one clock: the senders' stamps kept";
       EXPECT_GT(s.pose_age_ns.percentiles().samples, 90u);
     } else {
       EXPECT_GT(s.pose_age_clock_mismatch, 90) << "an hour's offset counted as a latency";
+      // Two neighbours' states every 20 ms for 100 periods, each aged from its arrival.
+      EXPECT_GT(s.state_clock_mismatch, 180) << "offset " << offset_s << " s";
       EXPECT_EQ(s.pose_age_ns.percentiles().samples, 0u);
     }
   }
