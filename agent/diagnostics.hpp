@@ -123,7 +123,8 @@ struct Summary {
   /// New poses whose age on this clock was negative or > 10 s: the plant's stamp is
   /// another clock (another host's CLOCK_MONOTONIC); not in pose_age_ns.
   std::int64_t pose_age_clock_mismatch = 0;
-  /// Neighbour states stamped on another clock (same test): aged from their arrival.
+  /// Neighbour states from a link on another clock (its fastest trip negative or over
+  /// RealtimeLoop::kSameClockMaxNs): their stamps moved onto this clock.
   std::int64_t state_clock_mismatch = 0;
   std::int64_t pose_triggered = 0;        ///< periods stepped on a fresh pose
   std::int64_t pose_wait_timeouts = 0;    ///< no fresh pose in time: the held one used

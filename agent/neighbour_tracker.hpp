@@ -118,7 +118,7 @@ class NeighbourTracker {
   /// stamp) and each held sample's HeldSample::origin, the period its stamp falls in on
   /// this robot's grid: now_period - round(age / period_ns) (the age meet_delay
   /// compensates; stamps are CLOCK_MONOTONIC, one clock for every process of a host;
-  /// the realtime loop restamps on arrival a state stamped on another host's clock).
+  /// the realtime loop moves the stamps of a link on another clock onto its own).
   void note_ages(std::int64_t now_ns, std::int64_t now_period, std::int64_t period_ns);
 
   // --- what the control step uses ---

@@ -52,19 +52,25 @@ void RealtimeLoop::on_pose(const PoseSample& p) {
   }
 }
 
-// A neighbour's state stamped on another clock (its age on this clock negative or above
-// kOneWayMaxNs: another host's CLOCK_MONOTONIC) is aged from its arrival here; on one
-// host the sender's stamp stays (meet_delay compensates the age it gives).
+// A neighbour's stamp is its host's CLOCK_MONOTONIC. Per link, the fastest trip seen
+// (arrival - stamp, on this clock) tells the clocks apart: in [0, kSameClockMaxNs] the
+// link is on this clock and the stamp stays (its age is what meet_delay compensates);
+// else the stamp is moved onto this clock by that fastest trip (a clock offset between
+// hosts cancels; the link's least latency is then not seen: unsynchronised clocks
+// cannot show it) and the state is counted in state_clock_mismatch.
 void RealtimeLoop::on_state(const StateSample& s) {
-  const std::int64_t now = clock_.now_ns();
-  if (one_way_plausible(now - s.stamp_ns)) {
+  const std::int64_t trip = clock_.now_ns() - s.stamp_ns;
+  auto [it, fresh] = fastest_trip_ns_.try_emplace(s.robot_id, trip);
+  if (!fresh) it->second = std::min(it->second, trip);
+  const std::int64_t fastest = it->second;
+  if (fastest >= 0 && fastest <= kSameClockMaxNs) {
     shell_.tracker().on_sample(s, period_, net_now_s());
     return;
   }
   ++stats_.state_clock_mismatch;
-  StateSample arrived = s;
-  arrived.stamp_ns = now;
-  shell_.tracker().on_sample(arrived, period_, net_now_s());
+  StateSample mapped = s;
+  mapped.stamp_ns = s.stamp_ns + fastest;
+  shell_.tracker().on_sample(mapped, period_, net_now_s());
 }
 
 // The plant owes a pose every plant period: silent past the bound, the robot is stopped.

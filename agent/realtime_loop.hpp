@@ -28,11 +28,12 @@
 // plant step time plus the time since the pose ARRIVED, plant silence and the stall rule
 // use the loop's clock only, and the fallback counts periods of this loop. Senders'
 // stamps (another process's CLOCK_MONOTONIC; another host's when the run spans machines)
-// are read only where they are the same clock (one_way_plausible: an age on this clock
-// in [0, kOneWayMaxNs]): a neighbour's state so stamped keeps its stamp (its age is what
-// meet_delay compensates, max_age), one stamped on another clock is aged from its arrival
-// (Summary::state_clock_mismatch); a pose's age enters pose_age_at_use, a one-way latency,
-// or else Summary::pose_age_clock_mismatch.
+// are read only as far as they are this clock: a neighbour's link whose fastest trip
+// (arrival - stamp) is in [0, kSameClockMaxNs] keeps its stamps (their ages are what
+// meet_delay compensates, max_age); another link's stamps are moved onto this clock by
+// that fastest trip (Summary::state_clock_mismatch: a clock offset cancels, the link's
+// least latency is not seen). A pose's age enters pose_age_at_use, a one-way latency,
+// when one_way_plausible (in [0, kOneWayMaxNs]), else Summary::pose_age_clock_mismatch.
 // update(p) alone is the embedding API: one period at the caller's time, no waiting
 // (examples/embed/embed_follower.cpp); call start() once before the first update.
 // Errors: the constructor throws std::invalid_argument (robot, rates, scenario);
@@ -41,6 +42,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -71,6 +73,8 @@ class RealtimeLoop final : private Inbox {
   static constexpr std::int64_t kStallPeriods = 5;
   /// A one-way age above this (or negative) compares two different clocks.
   static constexpr std::int64_t kOneWayMaxNs = 10'000'000'000;
+  /// A link whose fastest trip (arrival - stamp) is in [0, this] is on this loop's clock.
+  static constexpr std::int64_t kSameClockMaxNs = 250'000'000;
   /// A sender's stamp read on this clock: the same clock (0 <= age <= kOneWayMaxNs)?
   static constexpr bool one_way_plausible(std::int64_t age_ns) {
     return age_ns >= 0 && age_ns <= kOneWayMaxNs;
@@ -125,6 +129,7 @@ class RealtimeLoop final : private Inbox {
   std::int64_t checked_rx_ns_ = 0;    // last_pose_rx_ns_ at the last silence check
   std::int64_t last_check_ns_ = 0;    // when silence was last checked
   std::int64_t silence_ns_ = 0;       // running time without a new pose
+  std::map<int, std::int64_t> fastest_trip_ns_;  // per neighbour: least arrival - stamp
   Summary stats_;  // the realtime counters
 };
 

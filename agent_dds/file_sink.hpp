@@ -9,7 +9,7 @@
 // duplicated, reordered, delayed[, queued_at_exit]}}, hold_periods, tail_periods,
 // law_nonfinite, pose_nonfinite, foreign_samples, missed_periods, periods_without_pose;
 // realtime: pose_age_at_use (percentiles, `clock`: what it assumes, clock_mismatch_samples),
-// state_clock_mismatch_samples (neighbour states stamped on another clock),
+// state_clock_mismatch_samples (neighbour states from a link on another clock),
 // pose_triggered_periods, pose_wait_timeouts, late_events.
 // Errors: std::runtime_error when a file cannot be written.
 #pragma once
