@@ -1,0 +1,101 @@
+# deploy/ansible/run-experiment.yml: one experiment on hosts made by provision.yml.
+#   ansible-playbook -i inventory.yml run-experiment.yml [-e cefc_results=DIR]
+# 1. start: the plant, then every agent of each host (systemd: `systemctl restart
+#    cefc-plant`, `cefc-agent@<i>`; a host without systemd: the same command lines as
+#    the units, in the background, pid in /var/lib/cefc/<name>.pid);
+# 2. readiness over DDS: `cefc wait-ready` on the plant's host (every agent announced);
+# 3. the stop: waits until the plant has ended (its scenario's duration, lockstep: its
+#    last step) and then the agents;
+# 4. the records (each process's out/: robot_<i>.csv, agent_<i>.json, plant.json, and
+#    its log) fetched to {{ cefc_results }}/hosts/<host>/ on the operator, then
+#    `cefc collect` there (the standard results directory: summary.json, report.md,
+#    figures) -- the same last step as deploy/hosts/launch.sh.
+# What the launcher does without provisioning (configs, copies, ssh starts, collect),
+# this does on provisioned hosts: use launch.sh for one-off runs from a build, this for
+# a fleet that keeps the package, configs and enclaves installed.
+- name: start the plant
+  hosts: cefc_plant
+  gather_facts: true
+  tasks:
+    - name: the plant's records start empty
+      ansible.builtin.file: {path: /var/lib/cefc/plant, state: absent}
+    - name: cefc-plant (systemd)
+      when: ansible_service_mgr == 'systemd'
+      ansible.builtin.systemd: {name: cefc-plant.service, state: restarted}
+    - name: cefc-plant (no systemd)
+      when: ansible_service_mgr != 'systemd'
+      ansible.builtin.shell: |
+        set -a; . /etc/cefc/plant.env; set +a
+        mkdir -p "$OUT" && cd /var/lib/cefc
+        nohup cefc-plant --scenario "$SCENARIO" --out "$OUT" --robots "$ROBOTS" --mode "$MODE" \
+          --domain "$DOMAIN" --dds-config "$DDS_CONFIG" > plant.log 2>&1 &
+        echo $! > plant.pid
+      changed_when: true
+
+- name: start the agents
+  hosts: cefc_robots
+  gather_facts: true
+  tasks:
+    - name: the agents' records start empty
+      ansible.builtin.file: {path: "/var/lib/cefc/agent-{{ item }}", state: absent}
+      loop: "{{ cefc_robots }}"
+    - name: cefc-agent@<i> (systemd)
+      when: ansible_service_mgr == 'systemd'
+      ansible.builtin.systemd: {name: "cefc-agent@{{ item }}.service", state: restarted}
+      loop: "{{ cefc_robots }}"
+    - name: cefc-agent <i> (no systemd)
+      when: ansible_service_mgr != 'systemd'
+      ansible.builtin.shell: |
+        set -a; . /etc/cefc/agent-{{ item }}.env; set +a
+        mkdir -p "$OUT" && cd /var/lib/cefc
+        nohup cefc-agent --scenario "$SCENARIO" --id {{ item }} --out "$OUT" --mode "$MODE" \
+          --domain "$DOMAIN" --dds-config "$DDS_CONFIG" > agent-{{ item }}.log 2>&1 &
+        echo $! > agent-{{ item }}.pid
+      loop: "{{ cefc_robots }}"
+      changed_when: true
+
+- name: readiness and the stop
+  hosts: cefc_plant
+  gather_facts: false
+  vars:
+    n: "{{ groups['cefc_robots'] | map('extract', hostvars, 'cefc_robots') | flatten | length }}"
+  tasks:
+    - name: every agent announced (cefc wait-ready)
+      ansible.builtin.shell: |
+        set -a; . /etc/cefc/plant.env; set +a
+        cefc wait-ready --domain "$DOMAIN" --robots {{ n }} --dds-config "$DDS_CONFIG" --timeout 60
+      changed_when: false
+    - name: the plant has ended
+      ansible.builtin.shell: |
+        if [ -f /var/lib/cefc/plant.pid ]; then ! kill -0 "$(cat /var/lib/cefc/plant.pid)" 2> /dev/null
+        else ! systemctl is-active --quiet cefc-plant.service; fi
+      register: ended
+      until: ended.rc == 0
+      retries: 600
+      delay: 1
+      changed_when: false
+
+- name: fetch the records
+  hosts: cefc_plant:cefc_robots
+  gather_facts: false
+  tasks:
+    - name: the agents have ended (at most 10 s after the plant)
+      ansible.builtin.shell: |
+        for i in {{ (cefc_robots | default([])) | join(' ') }}; do
+          f=/var/lib/cefc/agent-$i.pid
+          [ ! -f "$f" ] || ! kill -0 "$(cat "$f")" 2> /dev/null || exit 1
+        done
+      register: agents
+      until: agents.rc == 0
+      retries: 20
+      delay: 0.5
+      changed_when: false
+    - name: the record files
+      ansible.builtin.find: {paths: /var/lib/cefc, recurse: true, patterns: "*.csv,*.json,*.log"}
+      register: records
+    - name: to the operator
+      ansible.builtin.fetch:
+        src: "{{ item.path }}"
+        dest: "{{ cefc_results }}/hosts/{{ inventory_hostname }}/"
+        flat: true
+      loop: "{{ records.files }}"
