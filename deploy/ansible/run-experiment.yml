@@ -2,14 +2,16 @@
 #   ansible-playbook -i inventory.yml run-experiment.yml [-e cefc_results=DIR]
 # 1. start: the plant, then every agent of each host (systemd: `systemctl restart
 #    cefc-plant`, `cefc-agent@<i>`; a host without systemd: the same command lines as
-#    the units, in the background, pid in /var/lib/cefc/<name>.pid);
+#    the units, in the background, pid in /var/lib/cefc/<name>.pid, exit code in
+#    <name>.rc; paths under cefc_root when set: group_vars/all.yml);
 # 2. readiness over DDS: `cefc wait-ready` on the plant's host (every agent announced);
 # 3. the stop: waits until the plant has ended (its scenario's duration, lockstep: its
 #    last step) and then the agents;
 # 4. the records (each process's out/: robot_<i>.csv, agent_<i>.json, plant.json, and
 #    its log) fetched to {{ cefc_results }}/hosts/<host>/ on the operator, then
 #    `cefc collect` there (the standard results directory: summary.json, report.md,
-#    figures) -- the same last step as deploy/hosts/launch.sh.
+#    figures) -- the same last step as deploy/hosts/launch.sh; cefc_collect: the
+#    operator's cefc (default: cefc on PATH). Fails when a process exited non-zero.
 # What the launcher does without provisioning (configs, copies, ssh starts, collect),
 # this does on provisioned hosts: use launch.sh for one-off runs from a build, this for
 # a fleet that keeps the package, configs and enclaves installed.
@@ -18,17 +20,18 @@
   gather_facts: true
   tasks:
     - name: the plant's records start empty
-      ansible.builtin.file: {path: /var/lib/cefc/plant, state: absent}
+      ansible.builtin.file: {path: "{{ cefc_state }}/plant", state: absent}
     - name: cefc-plant (systemd)
-      when: ansible_service_mgr == 'systemd'
+      when: cefc_systemd | bool
       ansible.builtin.systemd: {name: cefc-plant.service, state: restarted}
     - name: cefc-plant (no systemd)
-      when: ansible_service_mgr != 'systemd'
+      when: not cefc_systemd | bool
       ansible.builtin.shell: |
-        set -a; . /etc/cefc/plant.env; set +a
-        mkdir -p "$OUT" && cd /var/lib/cefc
-        nohup cefc-plant --scenario "$SCENARIO" --out "$OUT" --robots "$ROBOTS" --mode "$MODE" \
-          --domain "$DOMAIN" --dds-config "$DDS_CONFIG" > plant.log 2>&1 &
+        set -a; . {{ cefc_etc }}/plant.env; set +a
+        mkdir -p "$OUT" && cd {{ cefc_state }} && rm -f plant.rc
+        setsid sh -c '"$0" "$@"; echo $? > plant.rc' {{ cefc_bin }}cefc-plant --scenario "$SCENARIO" \
+          --out "$OUT" --robots "$ROBOTS" --mode "$MODE" --domain "$DOMAIN" --dds-config "$DDS_CONFIG" $EXTRA_ARGS \
+          < /dev/null > "$OUT/plant.log" 2>&1 &
         echo $! > plant.pid
       changed_when: true
 
@@ -37,19 +40,20 @@
   gather_facts: true
   tasks:
     - name: the agents' records start empty
-      ansible.builtin.file: {path: "/var/lib/cefc/agent-{{ item }}", state: absent}
+      ansible.builtin.file: {path: "{{ cefc_state }}/agent-{{ item }}", state: absent}
       loop: "{{ cefc_robots }}"
     - name: cefc-agent@<i> (systemd)
-      when: ansible_service_mgr == 'systemd'
+      when: cefc_systemd | bool
       ansible.builtin.systemd: {name: "cefc-agent@{{ item }}.service", state: restarted}
       loop: "{{ cefc_robots }}"
     - name: cefc-agent <i> (no systemd)
-      when: ansible_service_mgr != 'systemd'
+      when: not cefc_systemd | bool
       ansible.builtin.shell: |
-        set -a; . /etc/cefc/agent-{{ item }}.env; set +a
-        mkdir -p "$OUT" && cd /var/lib/cefc
-        nohup cefc-agent --scenario "$SCENARIO" --id {{ item }} --out "$OUT" --mode "$MODE" \
-          --domain "$DOMAIN" --dds-config "$DDS_CONFIG" > agent-{{ item }}.log 2>&1 &
+        set -a; . {{ cefc_etc }}/agent-{{ item }}.env; set +a
+        mkdir -p "$OUT" && cd {{ cefc_state }} && rm -f agent-{{ item }}.rc
+        setsid sh -c '"$0" "$@"; echo $? > agent-{{ item }}.rc' {{ cefc_bin }}cefc-agent --scenario "$SCENARIO" \
+          --id {{ item }} --out "$OUT" --mode "$MODE" --domain "$DOMAIN" --dds-config "$DDS_CONFIG" $EXTRA_ARGS \
+          < /dev/null > "$OUT/agent_{{ item }}.log" 2>&1 &
         echo $! > agent-{{ item }}.pid
       loop: "{{ cefc_robots }}"
       changed_when: true
@@ -62,12 +66,12 @@
   tasks:
     - name: every agent announced (cefc wait-ready)
       ansible.builtin.shell: |
-        set -a; . /etc/cefc/plant.env; set +a
-        cefc wait-ready --domain "$DOMAIN" --robots {{ n }} --dds-config "$DDS_CONFIG" --timeout 60
+        set -a; . {{ cefc_etc }}/plant.env; set +a
+        {{ cefc_bin }}cefc wait-ready --domain "$DOMAIN" --robots {{ n }} --dds-config "$DDS_CONFIG" --timeout 60
       changed_when: false
     - name: the plant has ended
       ansible.builtin.shell: |
-        if [ -f /var/lib/cefc/plant.pid ]; then ! kill -0 "$(cat /var/lib/cefc/plant.pid)" 2> /dev/null
+        if [ -f {{ cefc_state }}/plant.pid ]; then ! kill -0 "$(cat {{ cefc_state }}/plant.pid)" 2> /dev/null
         else ! systemctl is-active --quiet cefc-plant.service; fi
       register: ended
       until: ended.rc == 0
@@ -82,7 +86,7 @@
     - name: the agents have ended (at most 10 s after the plant)
       ansible.builtin.shell: |
         for i in {{ (cefc_robots | default([])) | join(' ') }}; do
-          f=/var/lib/cefc/agent-$i.pid
+          f={{ cefc_state }}/agent-$i.pid
           [ ! -f "$f" ] || ! kill -0 "$(cat "$f")" 2> /dev/null || exit 1
         done
       register: agents
@@ -91,7 +95,10 @@
       delay: 0.5
       changed_when: false
     - name: the record files
-      ansible.builtin.find: {paths: /var/lib/cefc, recurse: true, patterns: "*.csv,*.json,*.log"}
+      ansible.builtin.find:
+        paths: "{{ ([cefc_state ~ '/plant'] if inventory_hostname in groups['cefc_plant'] else [])
+                   + (cefc_robots | default([]) | map('string') | map('regex_replace', '^', cefc_state ~ '/agent-') | list) }}"
+        patterns: "*.csv,*.json,*.log"
       register: records
     - name: to the operator
       ansible.builtin.fetch:
@@ -99,3 +106,22 @@
         dest: "{{ cefc_results }}/hosts/{{ inventory_hostname }}/"
         flat: true
       loop: "{{ records.files }}"
+    - name: every process exited 0 (no systemd)
+      ansible.builtin.shell: |
+        cd {{ cefc_state }}
+        for f in {{ (['plant.rc'] if inventory_hostname in groups['cefc_plant'] else [])
+                    | union(cefc_robots | default([]) | map('string') | map('regex_replace', '^', 'agent-') | map('regex_replace', '$', '.rc') | list) | join(' ') }}; do
+          [ "$(cat "$f" 2> /dev/null)" = 0 ] || { echo "${f%.rc} exited $(cat "$f" 2> /dev/null || echo '(no exit code)')"; exit 1; }
+        done
+      when: not cefc_systemd | default(false) | bool
+      changed_when: false
+
+- name: the results directory
+  hosts: localhost
+  gather_facts: false
+  tasks:
+    - name: cefc collect
+      ansible.builtin.command:
+        argv: "{{ [cefc_collect | default('cefc'), 'collect', cefc_results, '--records', cefc_results ~ '/hosts',
+                   '--scenario', cefc_scenario] + (cefc_sets | default([]) | map('regex_replace', '^', '--set=') | list) }}"
+      changed_when: true

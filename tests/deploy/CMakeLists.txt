@@ -33,6 +33,13 @@ set(_ssh deploy_launch_ssh_realtime deploy_launch_ssh_lockstep deploy_launch_ssh
 set_tests_properties(${_ssh} PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
                      TIMEOUT 150 REQUIRED_FILES "${_bins}")
 set_tests_properties(deploy_launch_ssh_realtime deploy_clocks_ssh PROPERTIES RUN_SERIAL ON)
+# deploy/ansible against the ssh rig: provision.yml (the package from cpack, each host's
+# config and env files) and run-experiment.yml (a realtime run, cefc collect on the
+# operator): converged, the results directory. Root only, else skipped; needs every
+# installed target (cpack), as `make test` builds them.
+add_test(NAME deploy_ansible_ssh COMMAND ${_d}/ansible_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_ansible_ssh PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
+                     TIMEOUT 300 RUN_SERIAL ON REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
 add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"
