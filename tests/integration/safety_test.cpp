@@ -5,6 +5,7 @@
 // Domains 40-43.
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -142,26 +143,35 @@ TEST(Fault, FrozenAgentsRobotIsStoppedByTheWatchdog) {
   EXPECT_EQ(sup.child(run).exit->code, 0) << sup.child(run).exit->describe();
   // Stopped for most of the 2 s: at least 1.5 s of 5 ms plant periods.
   EXPECT_GE(r1["watchdog_periods"].get<std::int64_t>(), 300) << plant.dump(2);
-  // What robot 1 did while its agent was frozen: the largest gap between two of its rows
-  // is the freeze; across it the robot moved at most v_max x (bound + 2 control periods).
+  // What robot 1 did while its agent was frozen: the freeze is the longest span of robot
+  // 1's rows holding at most one row inside. (One, not none: on SIGCONT the agent's
+  // receive thread delivers what queued in its socket during the freeze in order, and the
+  // loop may act once on a pose that is up to the freeze old before the fresh one arrives;
+  // seen in CI: rows at 1.005, 1.785 (a 1.24 s old pose) and 3.045 s.) Across it the
+  // robot moved at most v_max x (bound + 2 control periods).
   const auto rows = io::read_trajectory_csv(out / "robot_1.csv");
-  size_t gap = 1;
-  for (size_t j = 1; j < rows.size(); ++j) {
-    if (rows[j].t - rows[j - 1].t > rows[gap].t - rows[gap - 1].t) gap = j;
+  ASSERT_GE(rows.size(), 3u);
+  size_t before = 0, after = 1;
+  for (size_t j = 0; j < rows.size(); ++j) {
+    for (size_t k = j + 1; k <= std::min(j + 2, rows.size() - 1); ++k) {
+      if (rows[k].t - rows[j].t > rows[after].t - rows[before].t) before = j, after = k;
+    }
   }
-  ASSERT_GT(rows[gap].t - rows[gap - 1].t, 1.5) << "no freeze in robot 1's rows";
-  const double moved = std::hypot(rows[gap].pose.x - rows[gap - 1].pose.x, rows[gap].pose.y - rows[gap - 1].pose.y);
+  ASSERT_GT(rows[after].t - rows[before].t, 1.5) << "no freeze in robot 1's rows";
+  const double moved =
+      std::hypot(rows[after].pose.x - rows[before].pose.x, rows[after].pose.y - rows[before].pose.y);
   std::printf("frozen agent 1 (2 s SIGSTOP): watchdog_stops %lld, watchdog_periods %lld, robot 1 moved %.3f m "
-              "across the freeze\n",
+              "across the freeze (%.3f .. %.3f s)\n",
               static_cast<long long>(r1["watchdog_stops"].get<std::int64_t>()),
-              static_cast<long long>(r1["watchdog_periods"].get<std::int64_t>()), moved);
+              static_cast<long long>(r1["watchdog_periods"].get<std::int64_t>()), moved, rows[before].t,
+              rows[after].t);
   EXPECT_LT(moved, 0.15) << "robot 1 ran on for " << moved << " m with its controller frozen";
   // The agent took control again: robot 1 back within the 5 cm threshold after the
   // freeze. (Not "at the last row": on a loaded host the agent may miss the watchdog's
   // 60 ms once more near the end, and the watchdog then stops robot 1 again, as it must;
   // seen beside 4 busy loops: a second stop at t = 17.6 s, |e| 0.067 m at the end.)
   double best_after = INFINITY;
-  for (size_t j = gap; j < rows.size(); ++j) best_after = std::min(best_after, rows[j].e.norm());
+  for (size_t j = after; j < rows.size(); ++j) best_after = std::min(best_after, rows[j].e.norm());
   EXPECT_LT(best_after, 0.05) << "robot 1 never re-formed after the freeze; " << r1.dump();
   expect_nothing_left(out, sup);
 }
