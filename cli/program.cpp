@@ -49,7 +49,10 @@ std::string unknown_word(const CLI::App& root, int argc, const char* const* argv
       continue;
     }
     if (w.empty() || w[0] == '-') continue;
-    if (subcommand_names(*at).empty()) return "";  // a positional argument of a leaf command
+    // A positional argument (of a leaf command, or of one that also has subcommands).
+    if (subcommand_names(*at).empty() || !at->get_options([](const CLI::Option* o) { return o->get_positional(); }).empty()) {
+      return "";
+    }
     *where = at;
     return w;
   }

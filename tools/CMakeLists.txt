@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 # The study runner (cefc study), a library so its tests need not link the front end.
-add_library(cefc_study study.cpp study_spec.cpp study_csv.cpp study_schema.cpp study_report.cpp)
+add_library(cefc_study study.cpp study_spec.cpp study_csv.cpp study_schema.cpp study_report.cpp study_shard.cpp)
 target_link_libraries(cefc_study PUBLIC cefc_io cefc_sim cefc_runtime PRIVATE yaml-cpp cefc_options)
 
 # The run pipeline's collect and report stages (tools/run/: records, merge, collect,

@@ -9,6 +9,8 @@
 // the child's summary.json into the same runs.csv columns (hold_steps/tail_steps: the
 // agents' hold_periods/tail_periods; samples_sent/delivered: the summary's network
 // counters summed over links -- packets for `packet`).
+// `--shard K/N` runs one slice of the runs and `cefc study merge --out DIR SHARD_DIR...`
+// makes the whole study of the shards (tools/study_shard.hpp; deploy/slurm/ for Slurm).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -31,6 +33,7 @@
 #include "tools/scripts.hpp"
 #include "tools/commands.hpp"
 #include "tools/study.hpp"
+#include "tools/study_shard.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -40,9 +43,14 @@ namespace fs = std::filesystem;
 struct CliOptions {
   StudyOptions study;
   std::string distributed;
+  std::string shard;
   std::string figure_format = "png";
   bool no_figures = false;
   bool quiet = false;
+  // `cefc study merge --out DIR [--study STUDY] SHARD_DIR...`
+  CLI::App* merge = nullptr;
+  std::string merge_study;
+  std::vector<std::string> shard_dirs;
 };
 
 // "png,svg" -> "" when every format is known, else the message.
@@ -128,9 +136,46 @@ RunOutcome distributed_outcome(const fs::path& out, const std::string& mode, con
   return o;
 }
 
+// The figures of a study directory (after a study or a merge), then report.md; the
+// text for the summary line.
+std::string make_study_figures(const CliOptions& o, const fs::path& out, const StudySpec& spec, bool figures) {
+  std::string made = "no figures";
+  if (figures && !o.no_figures) {
+    const io::Plotter p = plotter("plot_study.py");
+    const io::FigureResult fr = io::make_figures(out, p.python, p.script, {"--format", o.figure_format});
+    if (fr.ok) {
+      made = "figures/";
+    } else {
+      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
+    }
+  }
+  write_study_report(out, spec);
+  return made;
+}
+
+// `cefc study merge`: the whole study from its shards (tools/study_shard.hpp).
+int run_merge(const CliOptions& o) {
+  const std::vector<fs::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
+  const MergeSummary m = merge_shards(o.study.out, dirs, o.merge_study);
+  const std::string figures = make_study_figures(o, o.study.out, m.spec, true);
+  for (std::size_t j = 0; j < m.missing.size() && j < 5; ++j) {
+    std::fprintf(stderr, "cefc study merge: run \"%s\" is in no shard's runs.csv (it failed or has not run)\n",
+                 m.missing[j].c_str());
+  }
+  if (!o.quiet) {
+    std::printf("cefc study merge: %zu shards, %zu of %zu runs%s.\nResults in %s (runs.csv, report.md, %s).\n",
+                m.shards, m.rows, m.total,
+                m.missing.empty() ? "" : " (some missing: run their shards again, then merge again)",
+                o.study.out.string().c_str(), figures.c_str());
+  }
+  return m.missing.empty() ? kExitOk : kExitRunFailed;
+}
+
 int run(const CliOptions& o) {
+  if (o.merge->parsed()) return run_merge(o);
   StudyOptions so = o.study;
   so.progress = !o.quiet;
+  if (!o.shard.empty()) so.shard = parse_shard(o.shard);
   StudyRunner runner;
   if (!o.distributed.empty()) {
     so.jobs = 1;  // serial: one process set at a time
@@ -145,18 +190,7 @@ int run(const CliOptions& o) {
     if (!o.quiet) std::printf("cefc study: %zu runs, every scenario valid.\n", s.total);
     return kExitOk;
   }
-  std::string figures = "figures/";
-  if (!o.no_figures && !s.interrupted) {
-    const io::Plotter p = plotter("plot_study.py");
-    const io::FigureResult fr = io::make_figures(so.out, p.python, p.script, {"--format", o.figure_format});
-    if (!fr.ok) {
-      std::fprintf(stderr, "cefc: warning: figures not made: %s\n", fr.message.c_str());
-      figures = "no figures";
-    }
-  } else {
-    figures = "no figures";
-  }
-  write_study_report(so.out, load_study(so.study));
+  const std::string figures = make_study_figures(o, so.out, load_study(so.study), !s.interrupted);
   if (!o.quiet) {
     std::printf("cefc study: %zu runs (%zu already in runs.csv, %zu ran, %zu failed) in %.1f s wall%s.\n"
                 "Results in %s (runs.csv, report.md, %s).\n",
@@ -167,14 +201,32 @@ int run(const CliOptions& o) {
   return s.failed > 0 ? kExitRunFailed : kExitOk;
 }
 
+// `cefc study merge --out DIR SHARD_DIR...`, under `cefc study`.
+void add_merge_command(CLI::App& study, CliOptions& o) {
+  o.merge = study.add_subcommand("merge", "Merge the shard directories of one study (--shard K/N runs) into the "
+                                          "whole study: runs.csv, report.md, figures");
+  o.merge->add_option("--out,-o", o.study.out, "Results directory of the whole study")->required();
+  o.merge->add_option("--study", o.merge_study,
+                      "The study file (default: the one the shards' shard.json names; it must be the shards' study)");
+  o.merge->add_option("shards", o.shard_dirs, "The N shard directories (each the --out of a --shard K/N run)")
+      ->required();
+  o.merge->add_option("--figure-format", o.figure_format, "Figure files, comma-separated: png, svg, pdf (default png)")
+      ->check(CLI::Validator(check_formats, "png,svg,pdf"));
+  o.merge->add_flag("--no-figures", o.no_figures, "Do not run plot_study.py (report.md is still written)");
+  o.merge->add_flag("--quiet,-q", o.quiet, "No summary line");
+}
+
 }  // namespace
 
 Command add_study_command(CLI::App& app) {
   auto o = std::make_shared<CliOptions>();
   CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, report.md, figures (docs/reference/study.md)");
-  sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml)")->required();
-  sub->add_option("--out,-o", o->study.out, "Results directory; runs already in its runs.csv are skipped")
-      ->required();
+  sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml); required but for merge");
+  sub->add_option("--out,-o", o->study.out,
+                  "Results directory (required); runs already in its runs.csv are skipped");
+  sub->add_option("--shard", o->shard,
+                  "K/N: run only the K-th of N slices of the runs (1 <= K <= N; every run in exactly one), "
+                  "for several machines; then `cefc study merge` (default: every run)");
   sub->add_option("--jobs,-j", o->study.jobs, "Parallel runs (0: the number of cores)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--distributed", o->distributed, "lockstep|realtime|packet: each run as a `cefc run` child (serial); packet: realtime "
@@ -185,6 +237,14 @@ Command add_study_command(CLI::App& app) {
   sub->add_flag("--no-figures", o->no_figures, "Do not run plot_study.py (report.md is still written)");
   sub->add_flag("--quiet,-q", o->quiet, "No progress bar, no summary line");
   sub->add_flag("--check", o->study.check_only, "Load and check every run's scenario, run nothing");
+  add_merge_command(*sub, *o);
+  // STUDY and --out are required unless the command is `merge` (CLI11 would require
+  // them of `cefc study merge` too).
+  sub->callback([o] {
+    if (o->merge->parsed()) return;
+    if (o->study.study.empty()) throw CLI::ValidationError("STUDY.yaml is required (or: cefc study merge --out DIR SHARD_DIR...)");
+    if (o->study.out.empty()) throw CLI::ValidationError("--out DIR is required");
+  });
   return {sub, [o] { return run(*o); }};
 }
 

@@ -2,6 +2,7 @@
 // pool, resume from runs.csv, the progress line and summary.json. Contract in
 // tools/study.hpp; parsing is tools/study_spec.cpp, the CSV tools/study_csv.cpp.
 #include "tools/study.hpp"
+#include "tools/study_shard.hpp"
 
 #include "core/bounds.hpp"
 #include "io/law_text.hpp"
@@ -125,20 +126,10 @@ class Progress {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 
-// runs.csv's header line, and the keys of the runs it already holds (a torn last line
-// is not a run). Throws when the file holds another study's runs.
-std::string header_line(const StudySpec& spec) {
-  const auto header = csv_header(spec);
-  std::string line;
-  for (size_t j = 0; j < header.size(); ++j) {
-    if (j) line += ',';
-    line += csv_field(header[j]);
-  }
-  return line;
-}
-
+// The keys of the runs runs.csv already holds (a torn last line is not a run). Throws
+// when the file holds another study's runs.
 std::set<std::string> finished_runs(const fs::path& csv, const StudySpec& spec, bool& has_header) {
-  const std::string expected = header_line(spec);
+  const std::string expected = csv_header_line(spec);
   const size_t columns = csv_header(spec).size();
   std::set<std::string> done;
   has_header = false;
@@ -224,7 +215,7 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   const std::vector<StudyRun> runs = expand(spec);
   check_runs(spec, runs);  // every run's scenario before the first starts
   StudySummary sum;
-  sum.total = runs.size();
+  for (const StudyRun& r : runs) sum.total += opt.shard.holds(r.index) ? 1 : 0;
   if (opt.check_only) return sum;
 
   std::error_code ec;
@@ -233,18 +224,24 @@ StudySummary run_study(const StudyOptions& opt, const StudyRunner& runner) {
   const fs::path csv = opt.out / "runs.csv";
   bool has_header = false;
   const std::set<std::string> done = finished_runs(csv, spec, has_header);
+  // A shard: its slice of the runs only, in a directory of its own (tools/study_shard.hpp).
+  if (opt.shard.whole()) {
+    refuse_shard_dir(opt.out);
+  } else {
+    prepare_shard_dir(opt.out, opt.shard, opt.study, spec, runs);
+  }
   std::vector<const StudyRun*> todo;
   for (const auto& r : runs) {
-    if (!done.count(r.key)) todo.push_back(&r);
+    if (opt.shard.holds(r.index) && !done.count(r.key)) todo.push_back(&r);
   }
   write_study_json(opt.out, spec);
   std::FILE* out = std::fopen(csv.c_str(), "ab");
   if (out == nullptr) throw std::runtime_error("cannot write " + csv.string());
   if (!has_header) {
-    std::fprintf(out, "%s\n", header_line(spec).c_str());
+    std::fprintf(out, "%s\n", csv_header_line(spec).c_str());
     std::fflush(out);
   }
-  sum.skipped = runs.size() - todo.size();
+  sum.skipped = sum.total - todo.size();
   runtime::install_stop_handlers();
   unsigned jobs = opt.jobs > 0 ? static_cast<unsigned>(opt.jobs) : std::max(1u, std::thread::hardware_concurrency());
   jobs = std::min<unsigned>(jobs, static_cast<unsigned>(std::max<size_t>(1, todo.size())));

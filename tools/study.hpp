@@ -14,6 +14,7 @@
 //
 // Results: DIR/runs.csv, DIR/study.json (the shape: series, groups, axes), DIR/report.md
 // (always, tools/study_report.cpp) and the figures of tools/plot_study.py.
+// A study across machines: StudyOptions::shard and `cefc study merge` (tools/study_shard.hpp).
 #pragma once
 
 #include <cstdint>
@@ -124,11 +125,22 @@ RunOutcome simulate_outcome(const core::Scenario& scenario);
 
 /// runs.csv: header and a row. Fields are quoted as RFC 4180 when needed.
 std::vector<std::string> csv_header(const StudySpec& spec);
+/// The header as runs.csv's first line (its fields joined with commas, quoted).
+std::string csv_header_line(const StudySpec& spec);
 std::string csv_row(const StudyRun& run, const RunOutcome& outcome);
 /// One CSV field, quoted (RFC 4180) when it holds a comma, a quote or a newline.
 std::string csv_field(const std::string& s);
 /// Splits one CSV line (RFC 4180 quoting, no embedded newlines).
 std::vector<std::string> csv_split(const std::string& line);
+
+/// The K-th of N slices of a study's runs (1-based): the run of index i (its place in
+/// expand()'s order) is in slice i mod N + 1 (tools/study_shard.hpp).
+struct StudyShard {
+  std::size_t k = 1, n = 1;
+  bool given = false;  ///< --shard given (1/1 too: the directory is then a shard's)
+  bool whole() const { return !given; }
+  bool holds(std::size_t index) const { return index % n == k - 1; }
+};
 
 struct StudyOptions {
   std::filesystem::path study;
@@ -136,6 +148,7 @@ struct StudyOptions {
   int jobs = 0;              ///< 0: hardware concurrency
   bool progress = true;      ///< progress bar on stderr
   bool check_only = false;   ///< load and check every run, run none (--check)
+  StudyShard shard;          ///< the slice of the runs to run (--shard K/N); default: all
 };
 
 /// Runs one scenario and measures it (`cefc study --distributed`: a `cefc run` child).

@@ -35,6 +35,16 @@ std::vector<std::string> csv_header(const StudySpec& spec) {
   return h;
 }
 
+std::string csv_header_line(const StudySpec& spec) {
+  const auto header = csv_header(spec);
+  std::string line;
+  for (size_t j = 0; j < header.size(); ++j) {
+    if (j) line += ',';
+    line += csv_field(header[j]);
+  }
+  return line;
+}
+
 std::string csv_row(const StudyRun& run, const RunOutcome& o) {
   std::vector<std::string> f{run.key};
   f.insert(f.end(), run.columns.begin(), run.columns.end());

@@ -7,6 +7,13 @@ if(TARGET cefc)
                      ${PROJECT_SOURCE_DIR}/scenarios $<TARGET_FILE:cefc-agent> $<TARGET_FILE:cefc-plant>)
     set_tests_properties(cli.${case} PROPERTIES LABELS "cli;unit" TIMEOUT 60)
   endforeach()
+  # Studies across machines: --shard K/N and `cefc study merge` (the distributed case
+  # starts lockstep runs: cefc-agent and cefc-plant).
+  add_test(NAME cli.study_shard
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_shard_test.sh $<TARGET_FILE:cefc>
+                   ${PROJECT_SOURCE_DIR}/scenarios)
+  set_tests_properties(cli.study_shard PROPERTIES LABELS "cli;unit" TIMEOUT 120
+                       REQUIRED_FILES "$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>")
   # Bounded, seeded mutations of scenarios, netem specs and study files: never a signal
   # or a hang; exit 0 (results written) or 2 with one `cefc:` line.
   add_test(NAME cli.fuzz

@@ -16,6 +16,7 @@
 #include "runtime/input_errors.hpp"
 #include "tools/study.hpp"
 #include "tools/study_schema.hpp"
+#include "tools/study_shard.hpp"
 
 namespace cefc::tools {
 namespace {
@@ -54,6 +55,53 @@ TEST(Study, GridIsTheCrossProductWithUniqueKeys) {
   EXPECT_EQ(sc.fallback.silent_after, 100);
 }
 
+// --shard K/N: the run of index i is in slice i mod N + 1, so every run is in exactly
+// one slice; 32 runs in 3 slices: 11, 11 and 10 (indices 0, 3, ..., 30 / 1, ..., 31 / 2, ..., 29).
+TEST(Study, ShardKOfNHoldsTheIndicesIModNEqualKMinus1) {
+  const StudyShard s = parse_shard("2/3");
+  EXPECT_TRUE(s.given);
+  EXPECT_FALSE(s.whole());
+  EXPECT_EQ(s.k, 2u);
+  EXPECT_EQ(s.n, 3u);
+  const auto runs = expand(load_study_string(kStudy, "."));
+  std::vector<size_t> count(3, 0);
+  std::vector<size_t> second;
+  for (const auto& r : runs) {
+    size_t in = 0;
+    for (size_t k = 1; k <= 3; ++k) {
+      const StudyShard sk = parse_shard(std::to_string(k) + "/3");
+      if (sk.holds(r.index)) ++in, ++count[k - 1];
+    }
+    EXPECT_EQ(in, 1u) << r.key;
+    if (s.holds(r.index)) second.push_back(r.index);
+  }
+  EXPECT_EQ(count, (std::vector<size_t>{11, 11, 10}));
+  ASSERT_EQ(second.size(), 11u);
+  EXPECT_EQ(second.front(), 1u);
+  EXPECT_EQ(second[1], 4u);
+  EXPECT_EQ(second.back(), 31u);
+  EXPECT_TRUE(StudyShard{}.whole());                   // no --shard: every run
+  EXPECT_TRUE(parse_shard("1/1").given);               // 1/1 is a shard (its shard.json)
+  for (const char* bad : {"0/3", "4/3", "3", "/3", "1/", "a/3", "1/3x", "-1/3", "1/0", " 1/3", "1/100001"}) {
+    EXPECT_THROW((void)parse_shard(bad), std::invalid_argument) << bad;
+  }
+}
+
+// The fingerprint names a study by its runs and bases, not by where its file is.
+TEST(Study, FingerprintIsTheStudysNotItsFolders) {
+  const StudySpec a = load_study_string(kStudy, ".");
+  const StudySpec b = load_study_string(kStudy, "/tmp", "elsewhere.yaml");
+  EXPECT_EQ(study_fingerprint(a, expand(a)), study_fingerprint(b, expand(b)));
+  EXPECT_EQ(study_fingerprint(a, expand(a)).size(), 16u);
+  std::string other = kStudy;
+  other.replace(other.find("seed: [1, 2]"), 12, "seed: [1, 3]");
+  const StudySpec c = load_study_string(other, ".");
+  EXPECT_NE(study_fingerprint(a, expand(a)), study_fingerprint(c, expand(c)));
+  StudySpec d = a;  // the same study on a changed base file
+  d.texts.begin()->second += "\n# changed\n";
+  EXPECT_NE(study_fingerprint(a, expand(a)), study_fingerprint(d, expand(d)));
+}
+
 TEST(Study, RejectsBadStudies) {
   EXPECT_THROW((void)load_study_string("grid: {law.q: [1]}", "."), std::invalid_argument);  // no base
   EXPECT_THROW((void)load_study_string("base: x.yaml\ngrid: {law.q: []}", "."), std::invalid_argument);
@@ -80,7 +128,7 @@ TEST(Study, ResumeSkipsFinishedRuns) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   { std::ofstream(dir / "s.yaml") << kStudy; }
-  StudyOptions o{dir / "s.yaml", dir / "out", 2, false, false};
+  StudyOptions o{dir / "s.yaml", dir / "out", 2, false, false, {}};
   const StudySummary a = run_study(o);
   EXPECT_EQ(a.ran, 32u);
   EXPECT_EQ(a.failed, 0u);
@@ -172,7 +220,7 @@ TEST(Study, OneAxisReport) {
                                  "  - {name: baseline, set: {law.name: baseline}}\n"
                                  "  - {name: coupled-q5, set: {law.name: coupled, law.q: 5}}\n"
                                  "grid:\n  netem.delay: [\"\", \"delay 100ms\", \"delay 1s\"]\n  seed: [1, 2]\n");
-  const StudySummary sum = run_study(StudyOptions{dir / "s.yaml", dir / "out", 2, false, false});
+  const StudySummary sum = run_study(StudyOptions{dir / "s.yaml", dir / "out", 2, false, false, {}});
   ASSERT_EQ(sum.ran, 12u);
   const StudySpec spec = load_study(dir / "s.yaml");
   const StudyShape shape = study_shape(spec);
@@ -198,7 +246,7 @@ TEST(Study, ReportCellsAreMeanMinMaxOverSeeds) {
   const fs::path dir = study_dir("cefc_study_cells", "base: " CEFC_SCENARIO_DIR "/paper.yaml\n"
                                                      "set: {time.duration: 30, network.default: \"loss 30%\"}\n"
                                                      "grid:\n  seed: [1, 2]\n");
-  ASSERT_EQ(run_study(StudyOptions{dir / "s.yaml", dir / "out", 1, false, false}).ran, 2u);
+  ASSERT_EQ(run_study(StudyOptions{dir / "s.yaml", dir / "out", 1, false, false, {}}).ran, 2u);
   std::ifstream in(dir / "out" / "runs.csv");
   std::string line;
   std::getline(in, line);
