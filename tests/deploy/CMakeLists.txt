@@ -1,5 +1,5 @@
 # Tests of deploy/: the multi-host launcher (dry run; a real run over network namespaces
-# and over real ssh, root only), the systemd units, the container files (statically, and run with podman)
+# and over real ssh, root only), the systemd units (verified; booted with systemd as PID 1 in a container), the container files (statically, and run with podman)
 # and the experiment script.
 # Scripts exit 77 to skip (no root, no systemd-analyze, no python3-yaml, no podman).
 set(_d ${CMAKE_CURRENT_SOURCE_DIR})
@@ -85,3 +85,11 @@ set_tests_properties(deploy_package_install PROPERTIES LABELS "integration;deplo
 add_test(NAME deploy_package_container COMMAND ${_d}/package_test.sh ${CMAKE_BINARY_DIR} container)
 set_tests_properties(deploy_package_container PROPERTIES LABELS "integration;deploy;container"
                      SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 900 REQUIRED_FILES "$<TARGET_FILE:cefc>")
+# deploy/systemd booted: a podman container with systemd as PID 1, the package installed
+# by apt, the plant and two agents enabled; started at boot, a SIGKILLed agent restarted
+# by systemd, every unit exit 0 at the end, the records collected on the host. Needs
+# every installed target (cpack). Skips (77) only where podman cannot run a container.
+add_test(NAME deploy_systemd_boot COMMAND ${_d}/systemd_boot_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_systemd_boot PROPERTIES LABELS "integration;deploy;container;systemd"
+                     SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 300
+                     REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
