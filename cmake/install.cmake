@@ -6,6 +6,7 @@
 #   share/cefc/scripts/       the plotting scripts (tools/scripts.cpp looks there)
 #   share/cefc/scenarios/     the scenarios;  share/cefc/studies/  the studies
 #   share/cefc/systemd/env/   the units' environment examples
+#   share/cefc/slurm/         deploy/slurm/: a study as a Slurm array job and its merge job
 #   lib/systemd/system/       the units, with ExecStart= naming this prefix's bin/
 #   share/doc/cefc/           README.md, docs/, deploy/README.md, netem/README.md
 #   include/cefc/<lib>/       the headers, included as "cefc/<lib>/x.hpp" (their own include
@@ -103,6 +104,8 @@ install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/studies COM
         FILES_MATCHING PATTERN "*.yaml")
 install(DIRECTORY deploy/systemd/env/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/systemd/env
         COMPONENT runtime)
+install(PROGRAMS deploy/slurm/submit-study.sh deploy/slurm/study-array.sbatch deploy/slurm/study-merge.sbatch
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cefc/slurm COMPONENT runtime)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT runtime)
 install(FILES deploy/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/deploy COMPONENT runtime)

@@ -171,9 +171,13 @@ const char* kShapes =
     "  line per series over the swept value, the mean over the repeats with a min-max band;\n"
     "  two axes, heatmaps (a panel per series, values to two decimals, 150 dpi); more axes,\n"
     "  one figure per pair of axes with a row of panels for each value of the other axes; no\n"
-    "  axis, bars per series.\n\n"
+    "  axis, bars per series.\n"
+    "- `shard.json`, with `--shard K/N` only: the study's fingerprint and file, the slice and\n"
+    "  its runs; `cefc study merge` makes the whole study of the N shard directories\n"
+    "  ([studies on a cluster](../how-to/studies-on-a-cluster.md)).\n\n"
     "Runs are numbered 0.. in the order above (cases outermost, the grid's last key\n"
-    "fastest); the order depends only on the study file, so run i is the same run everywhere.\n\n";
+    "fastest); the order depends only on the study file, so run i is the same run everywhere\n"
+    "(`--shard K/N` runs the runs i with i mod N = K - 1).\n\n";
 
 }  // namespace
 

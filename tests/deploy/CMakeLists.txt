@@ -42,11 +42,12 @@ set_tests_properties(deploy_ansible_ssh PROPERTIES LABELS "integration;deploy" S
                      TIMEOUT 300 RUN_SERIAL ON REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
 # deploy/slurm/ on a real single-node Slurm cluster (tests/rig/slurm_rig.sh: its own
 # munged, slurmctld and slurmd, free ports, a temporary directory): a study as an array
-# of 3 shards and a dependent merge equals the unsharded study row for row, and resumes.
+# of 3 shards and a dependent merge equals the unsharded study row for row, and resumes;
+# a distributed (lockstep) study too.
 # Root and slurm-wlm/munge (deploy/install-deps.sh) only, else skipped.
 add_test(NAME deploy_slurm_study COMMAND ${_d}/slurm_study_test.sh $<TARGET_FILE:cefc>)
 set_tests_properties(deploy_slurm_study PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
-                     TIMEOUT 300 REQUIRED_FILES "$<TARGET_FILE:cefc>")
+                     TIMEOUT 300 REQUIRED_FILES "$<TARGET_FILE:cefc>;$<TARGET_FILE:cefc-agent>;$<TARGET_FILE:cefc-plant>")
 add_test(NAME deploy_latency_loss_smoke
          COMMAND ${_d}/latency_loss_smoke_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_latency_loss_smoke PROPERTIES LABELS "integration;deploy"

@@ -43,7 +43,7 @@ install_mode() {
   case $cm in "$p"/lib/*-linux-gnu/cmake/cefc) ;; *) fail "CMake package in $cm, not the multiarch libdir" ;; esac
   for f in share/cefc/scripts/plot_run.py share/cefc/scenarios/paper.yaml \
            lib/systemd/system/cefc-plant.service include/cefc/agent/chain_follower.hpp \
-           include/cefc/core/laws.hpp share/doc/cefc/README.md; do
+           include/cefc/core/laws.hpp share/doc/cefc/README.md share/cefc/slurm/submit-study.sh; do
     [ -e "$p/$f" ] || fail "$f not installed"
   done
   grep -q "^ExecStart=$p/bin/cefc-agent " "$p/lib/systemd/system/cefc-agent@.service" \
