@@ -61,6 +61,8 @@ enum class EventKind : std::uint8_t {
   kStopRejected,      ///< a stop tick not from the plant's writer, ignored
   kPlantSilent,       ///< a = silent for [ms], b = the bound [ms]; robot stopped
   kPredictionMiss,    ///< lockstep, a = tick: the plant's pose was not the model's
+  kForeignPose,       ///< a = how many poses not from the plant's pose writer were dropped
+  kImplausiblePose,   ///< a = the pose's tick, b = the bound: beyond the plant's clock, dropped
 };
 
 struct Event {
@@ -110,6 +112,11 @@ struct Summary {
   std::int64_t pose_nonfinite = 0, foreign_samples = 0;
   std::int64_t missed_periods = 0, periods_without_pose = 0;
   std::int64_t rejected_stop_ticks = 0;  ///< stop ticks from a writer not the plant's
+  std::int64_t foreign_poses = 0;        ///< poses not from the plant's pose writer (or another robot's)
+  std::int64_t implausible_poses = 0;    ///< poses whose tick is beyond the plant's clock
+  // Set by the daemon's readiness checks (agent/agent.hpp): it refused to start.
+  std::int64_t foreign_plant_announcements = 0;  ///< more plants than one announced this robot
+  std::int64_t scenario_mismatches = 0;          ///< the plant announced another method hash
   /// The loop stopped its robot (zero command) because the plant was silent for longer
   /// than the bound, or gone (kPeerGone); the bound [ms] that was exceeded (0: gone).
   bool plant_silent = false;

@@ -29,7 +29,9 @@ bool LockstepDriver::send_state(std::int64_t tick, const core::Pose2& pose) {
 }
 
 void LockstepDriver::on_pose(const PoseSample& p) {
-  if (!shell_.accept_pose(p)) return;
+  // The plant sends pose k + 1 only after this robot's command of step k: a tick further
+  // ahead than the step in progress + 1 is no pose the plant sent.
+  if (!shell_.accept_pose(p, k_ + 1)) return;
   const auto at = std::lower_bound(poses_.begin(), poses_.end(), p.tick,
                                    [](const PoseSample& a, std::int64_t t) { return a.tick < t; });
   if (at == poses_.end() || at->tick != p.tick) poses_.insert(at, p);
@@ -40,7 +42,7 @@ LockstepDriver::Progress LockstepDriver::advance() { return advance_with(kAll); 
 LockstepDriver::Progress LockstepDriver::advance_with(unsigned channels) {
   const auto waiting = [this] { return shell_.stop_signal() ? Progress::kStopped : Progress::kWaiting; };
   for (;;) {
-    if (channels != 0) tr_.poll(*this, channels);
+    if (channels != 0) poll(channels);
     if (!have_pose_) {
       // (1) the pose of tick k
       const auto at = std::lower_bound(poses_.begin(), poses_.end(), k_,
@@ -102,7 +104,7 @@ LockstepDriver::Progress LockstepDriver::step_and_send() {
 void LockstepDriver::on_data(unsigned channel) {
   const std::lock_guard<std::mutex> lock(mu_);
   if (!driven_) return;
-  tr_.poll(*this, channel);
+  poll(channel);
   Progress p;
   do {
     p = advance_with(0);

@@ -108,6 +108,9 @@ class LockstepDriver final : private Inbox {
     shell_.tracker().on_writer_lost(robot_id, why, writer);
   }
   void on_stop(std::uint64_t writer) override { shell_.on_stop(writer, k_); }
+  void on_dropped(Dropped kind, int robot_id, std::int64_t count) override {
+    shell_.on_dropped(kind, robot_id, count);
+  }
   /// Zero command for the current step (the plant is silent or gone).
   void stop_robot(std::int64_t silent_ms, std::int64_t bound_ms) {
     shell_.stop_robot(k_, clock_.now_ns(), silent_ms, bound_ms);
@@ -115,6 +118,11 @@ class LockstepDriver final : private Inbox {
   /// The transport's data callback (receive thread): polls `channel`, then steps as
   /// far as the samples taken so far allow (each arrival has its own callback).
   void on_data(unsigned channel);
+  /// Polls `channels`, then lets the transport's admission follow the tracker's pins.
+  void poll(unsigned channels) {
+    tr_.poll(*this, channels);
+    shell_.sync_pins();
+  }
   /// advance() with a poll of `channels` before each attempt (0: no poll).
   Progress advance_with(unsigned channels);
   /// Sends s_i(tick) = (pose, v_i(tick-1), law of tick-1); false (and kSendFailed) when

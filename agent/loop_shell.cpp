@@ -20,13 +20,30 @@ void LoopShell::pin_writers() {
   for (const auto& [robot, writer] : tr_.neighbour_writers()) tracker_.pin_writer(robot, writer);
 }
 
-bool LoopShell::accept_pose(const PoseSample& p) {
-  if (p.robot_id != i_) return false;
+bool LoopShell::accept_pose(const PoseSample& p, std::int64_t max_tick) {
+  const std::uint64_t plant = tr_.plant_pose_writer();
+  if (p.robot_id != i_ || (plant != 0 && p.writer != plant)) {
+    on_dropped(Dropped::kForeignPose, i_, 1);
+    return false;
+  }
   if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta)) {
     ++pose_nonfinite_;
     return false;
   }
+  if (p.tick < 0 || p.tick > max_tick) {
+    if (implausible_poses_++ == 0) sink_.on_event({EventKind::kImplausiblePose, i_, p.tick, max_tick});
+    return false;
+  }
   return true;
+}
+
+void LoopShell::on_dropped(Dropped kind, int robot_id, std::int64_t count) {
+  if (kind != Dropped::kForeignPose) {
+    tracker_.count_dropped(kind, robot_id, count);
+    return;
+  }
+  if (foreign_poses_ == 0 && count > 0) sink_.on_event({EventKind::kForeignPose, i_, count});
+  foreign_poses_ += count;
 }
 
 void LoopShell::on_stop(std::uint64_t writer, std::int64_t at) {
@@ -74,6 +91,8 @@ void LoopShell::report(Summary& s) const {
   s.tail_periods = follower_.tail_steps();
   s.law_nonfinite = follower_.law_nonfinite();
   s.pose_nonfinite = pose_nonfinite_;
+  s.foreign_poses = foreign_poses_;
+  s.implausible_poses = implausible_poses_;
   s.rejected_stop_ticks = rejected_stops_;
   s.plant_silent = plant_silent_;
   s.plant_silent_ms = plant_silent_ms_;

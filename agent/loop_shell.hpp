@@ -2,8 +2,17 @@
 // around the one control step (agent::Follower::step), whatever paces them:
 //   - the neighbours: a NeighbourTracker (the mode's intake) and the writers pinned at
 //     readiness (pin_writers: Transport::neighbour_writers);
-//   - the pose filter: another robot's pose is ignored, a non-finite one dropped and
-//     counted (pose_nonfinite);
+//   - the pose filter: a pose of another robot or not from the plant's pose writer
+//     (Transport::plant_pose_writer; 0 = any) is dropped and counted (foreign_poses, an
+//     attack), so are those the transport dropped itself (on_dropped); a non-finite one
+//     (pose_nonfinite, a fault); one whose tick is negative or beyond what the plant's
+//     clock can have reached (the loop's max_tick: lockstep the step in progress + 1,
+//     realtime the plant's clock extrapolated from its first pose + 1 s; implausible_poses,
+//     an attack). A forged pose far ahead is therefore never the "newest pose" that would
+//     hide every real one (the loop would call the plant silent and stop its robot);
+//   - the admission: what the transport dropped before the history counts as the
+//     tracker would have counted it (on_dropped), and the transport's admission follows
+//     the tracker's pins (sync_pins: Transport::pin_neighbour);
 //   - the stop-writer check: a stop tick counts only from the plant's tick writer
 //     (Transport::plant_tick_writer; any writer while none is pinned); any other is
 //     ignored and counted (rejected_stop_ticks, kStopRejected);
@@ -43,8 +52,15 @@ class LoopShell {
 
   /// Pins the neighbours' writers the transport matched at readiness.
   void pin_writers();
-  /// The pose filter: true for a finite pose of this robot.
-  bool accept_pose(const PoseSample& p);
+  /// The pose filter: true for a finite pose of this robot from the plant's pose writer
+  /// with a tick in [0, max_tick].
+  bool accept_pose(const PoseSample& p, std::int64_t max_tick);
+  /// `count` samples the transport dropped itself (Inbox::on_dropped).
+  void on_dropped(Dropped kind, int robot_id, std::int64_t count);
+  /// The transport's admission follows the tracker's pinned writers (after each poll).
+  void sync_pins() {
+    tracker_.sync_pins([this](int robot, std::uint64_t writer) { tr_.pin_neighbour(robot, writer); });
+  }
   /// The stop-writer check (at step or period `at`, for the event); true once a stop
   /// tick of the plant's writer arrived.
   void on_stop(std::uint64_t writer, std::int64_t at);
@@ -72,7 +88,7 @@ class LoopShell {
                   std::int64_t bound_ms);
 
   /// Fills the common part of a summary: tracker counters, hold/tail/law_nonfinite,
-  /// pose_nonfinite, rejected_stop_ticks, plant_silent(_ms).
+  /// pose_nonfinite, foreign_poses, implausible_poses, rejected_stop_ticks, plant_silent(_ms).
   void report(Summary& s) const;
 
  private:
@@ -84,7 +100,7 @@ class LoopShell {
   core::Vec2 v_prev_ = core::Vec2::Zero();  // v_i(k-1)
   core::LawOutput out_;                      // step k-1's law output
   bool stop_signal_ = false;
-  std::int64_t pose_nonfinite_ = 0;
+  std::int64_t pose_nonfinite_ = 0, foreign_poses_ = 0, implausible_poses_ = 0;
   std::int64_t rejected_stops_ = 0;
   bool plant_silent_ = false;
   std::int64_t plant_silent_ms_ = 0;

@@ -104,6 +104,15 @@ NeighbourTracker::Slot* NeighbourTracker::find(int robot_id) {
   return nullptr;
 }
 
+const NeighbourTracker::Slot* NeighbourTracker::find(int robot_id) const {
+  return const_cast<NeighbourTracker*>(this)->find(robot_id);
+}
+
+std::uint64_t NeighbourTracker::pinned_writer(int robot_id) const {
+  const Slot* nb = find(robot_id);
+  return nb != nullptr && nb->pinned ? nb->writer : 0;
+}
+
 Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period,
                                    double net_now_s) {
   Slot* nb = find(s.robot_id);
@@ -133,10 +142,16 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
     emit({EventKind::kImplausible, nb->id, s.tick});
     return Intake::kImplausible;
   }
-  // The first good sample pins its writer; after a loss the next one is the restart,
-  // whose ticks start again: ordering is per writer.
+  // The first good sample pins its writer; after a loss the next one of a writer that
+  // announced readiness as the robot is the restart, whose ticks start again: ordering
+  // is per writer.
   if (!nb->pinned) {
     const bool restart = nb->ever_pinned && s.writer != nb->writer;  // not the same one back
+    if (restart && !s.announced) {
+      hold_unjudged(*nb, s.writer, now_period);
+      return Intake::kForeignWriter;
+    }
+    if (s.writer == nb->unjudged_writer) nb->unjudged = 0;  // it announced after all: a restart
     nb->pinned = true;
     nb->writer = s.writer;
     nb->last_tick = -1;
@@ -153,6 +168,8 @@ Intake NeighbourTracker::on_sample(const StateSample& s, std::int64_t now_period
     return Intake::kOutOfOrder;
   }
   nb->last_tick = s.tick;
+  nb->last_rx = now_period;
+  nb->doubted = false;
   if (mode_ == TimeMode::kLockstep) {
     nb->last_stamp_ns = s.stamp_ns;
     const auto at = first_at_or_after(nb->pending, s.tick);
@@ -197,11 +214,38 @@ void NeighbourTracker::pin_writer(int robot_id, std::uint64_t writer) {
   ++nb->epoch;
 }
 
+void NeighbourTracker::on_writer_not_alive(int robot_id, std::uint64_t writer, std::int64_t now_period) {
+  Slot* nb = find(robot_id);
+  if (nb == nullptr || !nb->pinned || (writer != 0 && writer != nb->writer)) return;  // not the pinned one
+  if (nb->last_rx != kNever && now_period - nb->last_rx < fallback_.alive_lease - 1) {
+    nb->doubted = true;  // its own samples are the test: release() decides
+    return;
+  }
+  mark_lost(*nb, "DDS liveliness lost");
+}
+
 void NeighbourTracker::on_writer_lost(int robot_id, const char* why, std::uint64_t writer) {
   Slot* nb = find(robot_id);
   if (nb == nullptr) return;
   if (writer != 0 && nb->pinned && writer != nb->writer) return;  // a forger left
   mark_lost(*nb, why);
+}
+
+void NeighbourTracker::count_dropped(Dropped kind, int robot_id, std::int64_t count) {
+  Slot* nb = find(robot_id);
+  if (kind == Dropped::kForeignPose || count <= 0) return;
+  if (nb == nullptr || kind == Dropped::kForeignRobot) {
+    foreign_ += count;
+    return;
+  }
+  nb->c.received += count;
+  if (kind == Dropped::kWrongPartition) {
+    nb->c.wrong_partition += count;
+    emit({EventKind::kWrongPartition, nb->id, StateSample::kAnyPartition});
+  } else {
+    nb->c.foreign_writer += count;
+    emit({EventKind::kForeignWriter, nb->id, 0});
+  }
 }
 
 bool NeighbourTracker::has_tick(std::int64_t k) const {
@@ -224,8 +268,34 @@ void NeighbourTracker::take_lockstep(std::int64_t k) {
   if (foll_) take(*foll_);
 }
 
+// A restarted agent's first states may arrive before its readiness announcement: a
+// stranger's samples after a loss are counted as foreign only once it stayed
+// unannounced for kAnnouncementGracePeriods (or another stranger came).
+void NeighbourTracker::hold_unjudged(Slot& nb, std::uint64_t writer, std::int64_t now_period) {
+  if (nb.unjudged > 0 && nb.unjudged_writer != writer) judge(nb, kNever);
+  if (nb.unjudged == 0) {
+    nb.unjudged_writer = writer;
+    nb.unjudged_since = now_period;
+  }
+  ++nb.unjudged;
+  judge(nb, now_period);
+}
+
+void NeighbourTracker::judge(Slot& nb, std::int64_t now_period) {
+  if (nb.unjudged == 0 || (now_period != kNever && now_period - nb.unjudged_since < kAnnouncementGracePeriods)) return;
+  nb.c.foreign_writer += nb.unjudged;
+  emit({EventKind::kForeignWriter, nb.id, static_cast<std::int64_t>(nb.unjudged_writer & 0x7fffffffffffffffULL)});
+  nb.unjudged = 0;
+}
+
 void NeighbourTracker::release(std::int64_t now_period, double net_now_s) {
   const auto rel = [&](Slot& nb) {
+    judge(nb, now_period);
+    // A doubted loss (on_writer_not_alive) is believed once the samples stay away.
+    if (nb.doubted && nb.pinned && now_period - nb.last_rx >= fallback_.alive_lease - 1) {
+      nb.doubted = false;
+      mark_lost(nb, "DDS liveliness lost and no sample of its writer since");
+    }
     // Liveness (core/neighbours.hpp): the writer is alive in this period unless DDS
     // reported it lost or the sample-level network cuts the link (netem::is_cut, the
     // lockstep receiver's heartbeat model).
@@ -282,7 +352,9 @@ void NeighbourTracker::report(Summary& s) const {
   s.neighbours.clear();
   s.links.clear();
   const auto add = [&](const Slot& nb) {
-    s.neighbours.push_back({nb.id, nb.c});
+    NeighbourCounters counted = nb.c;
+    counted.foreign_writer += nb.unjudged;  // never announced: foreign
+    s.neighbours.push_back({nb.id, counted});
     if (!net_) return;
     const netem::LinkCounters& c = net_->network.link(nb.id, self_).counters();
     LinkReport l{nb.id, self_, LinkCounters{c.sent, c.delivered, c.dropped, c.duplicated, c.reordered, c.delayed},

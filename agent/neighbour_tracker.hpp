@@ -14,9 +14,16 @@
 //     writer while the pinned one is live is dropped and counted (foreign_writer,
 //     kForeignWriter): a second live writer for a robot (a forger on the domain) is
 //     never used and never resets the ordering. Only when the pinned writer is lost
-//     (on_writer_lost for it: DDS liveliness lost, instance disposed) is the next
-//     writer pinned: the documented restart (writer_restarts, kWriterRestart, unless it
-//     is the same writer back), a new epoch whose ticks start again at 0;
+//     (on_writer_lost for it: not matched, instance disposed; on_writer_not_alive: DDS
+//     liveliness, believed only when the pinned writer's own samples stopped for
+//     fallback.alive_lease - 1 periods, so a flood that delays the DDS status cannot
+//     fake it) is the next writer pinned, and only one whose participant announced
+//     readiness as that robot (StateSample::announced; the same writer back always):
+//     the documented restart (writer_restarts, kWriterRestart, unless it is the same
+//     writer back), a new epoch whose ticks start again at 0; any other writer's
+//     samples are dropped and count as foreign_writer unless that writer announces
+//     itself within kAnnouncementGracePeriods (a restarted agent's first states may
+//     arrive before its announcement; counted at the latest in report());
 //   - a non-finite pose or velocity is dropped (dropped_nonfinite); a pose or velocity
 //     outside the scenario's StateBounds (state_bounds()) is dropped (implausible);
 //   - ordering is per writer: a tick not greater than the newest accepted one of the
@@ -102,6 +109,28 @@ class NeighbourTracker {
   /// pinned writer or writer = 0 (unknown: the robot's writer); ignored for a writer
   /// that is not the pinned one and for non-neighbours.
   void on_writer_lost(int robot_id, const char* why, std::uint64_t writer = 0);
+  /// DDS says `writer` is not alive (realtime): lost when it is the pinned writer and no
+  /// sample of it was accepted for fallback.alive_lease - 1 periods before now_period;
+  /// otherwise doubted, and lost by release() should its samples stay away that long.
+  void on_writer_not_alive(int robot_id, std::uint64_t writer, std::int64_t now_period);
+  /// The writer pinned for robot_id now (0: none, or not a neighbour).
+  std::uint64_t pinned_writer(int robot_id) const;
+  /// Calls pin(robot, writer) for each neighbour whose pinned writer changed since the
+  /// last call (the transport's admission follows the tracker: Transport::pin_neighbour).
+  template <class F>
+  void sync_pins(F&& pin) {
+    for (Slot* nb : {&pred_, foll_.get()}) {
+      if (nb == nullptr) continue;
+      const std::uint64_t w = nb->pinned ? nb->writer : 0;
+      if (w == nb->synced) continue;
+      nb->synced = w;
+      pin(nb->id, w);
+    }
+  }
+  /// `count` states of robot_id the transport dropped before they reached on_sample
+  /// (its admission): counted as on_sample would have (foreign robot, foreign writer,
+  /// wrong partition). kForeignPose is not the tracker's: ignored.
+  void count_dropped(Dropped kind, int robot_id, std::int64_t count);
 
   // --- lockstep ---
   /// Both neighbours' samples of tick k arrived.
@@ -146,6 +175,7 @@ class NeighbourTracker {
   // this robot, and per neighbour its lockstep LinkReceiver or realtime DeliveryQueue.
   struct Net;
   struct SlotNet;
+  static constexpr std::int64_t kNever = INT64_MIN / 2;
   struct Slot {
     int id = -1;
     std::vector<StateSample> pending;          // lockstep: by tick, ascending
@@ -158,13 +188,26 @@ class NeighbourTracker {
     bool pinned = false;                       // a writer is pinned and live
     bool ever_pinned = false;                  // a later pin is a restart
     std::int64_t last_stamp_ns = 0;            // stamp of the held sample
+    std::int64_t last_rx = kNever;             // realtime: period of the newest accepted sample
+    bool doubted = false;                      // DDS said not alive, its samples said otherwise
+    std::uint64_t synced = 0;                  // the pin last given to sync_pins
+    std::uint64_t unjudged_writer = 0;         // after a loss: a writer not (yet) announced ...
+    std::int64_t unjudged = 0;                 // ... its samples dropped so far ...
+    std::int64_t unjudged_since = 0;           // ... since this period (hold_unjudged)
     bool lost = false;
     NeighbourCounters c;
   };
   Slot* find(int robot_id);
+  const Slot* find(int robot_id) const;
   const Slot& slot(Role r) const { return r == Role::kPredecessor ? pred_ : *foll_; }
   void hold(Slot& nb, const StateSample& s, std::int64_t now_period);
   void mark_lost(Slot& nb, const char* why);
+  // Periods a writer seen after a loss may take to announce itself before its dropped
+  // samples count as foreign (2 s at 50 Hz; an announcement arrives within ms).
+  static constexpr std::int64_t kAnnouncementGracePeriods = 100;
+  void hold_unjudged(Slot& nb, std::uint64_t writer, std::int64_t now_period);
+  // Counts the unjudged samples as foreign once the grace is over (kNever: now).
+  void judge(Slot& nb, std::int64_t now_period);
   void emit(const Event& e) const {
     if (sink_ != nullptr) sink_->on_event(e);
   }

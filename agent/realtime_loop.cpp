@@ -44,8 +44,18 @@ RealtimeLoop::RealtimeLoop(const core::Scenario& sc, int robot, Transport& trans
   }
 }
 
+std::int64_t RealtimeLoop::max_pose_tick() const {
+  if (first_pose_tick_ < 0) return INT64_MAX;
+  const double periods = 1e-9 * static_cast<double>(clock_.now_ns() - first_pose_rx_ns_) * opt_.plant_hz;
+  return first_pose_tick_ + static_cast<std::int64_t>(std::min(periods + opt_.plant_hz, 9.0e18));
+}
+
 void RealtimeLoop::on_pose(const PoseSample& p) {
-  if (!shell_.accept_pose(p)) return;
+  if (!shell_.accept_pose(p, max_pose_tick())) return;
+  if (first_pose_tick_ < 0) {
+    first_pose_tick_ = p.tick;
+    first_pose_rx_ns_ = clock_.now_ns();
+  }
   if (!latest_pose_ || p.tick > latest_pose_->tick) {
     latest_pose_ = p;
     last_pose_rx_ns_ = clock_.now_ns();
@@ -110,7 +120,10 @@ bool RealtimeLoop::plant_silent(std::int64_t now_ns) {
 
 void RealtimeLoop::intake(unsigned channels) {
   tr_.poll(*this, channels);
-  if (channels & kStates) shell_.tracker().release(period_, net_now_s());
+  if (channels & kStates) {
+    shell_.tracker().release(period_, net_now_s());
+    shell_.sync_pins();
+  }
 }
 
 bool RealtimeLoop::wait_fresh_pose(std::int64_t period_end_ns, const std::atomic<bool>& stop) {

@@ -17,6 +17,9 @@
 // The stop flag or the stop signal ends it (seen at the latest after the bounded wait);
 // a stop tick not from the plant's tick writer (Transport::plant_tick_writer) is
 // ignored and counted (rejected_stop_ticks, kStopRejected).
+// Poses: only the plant's pose writer's (pinned at readiness), ticks within the plant's
+// clock as its first pose showed it (max_pose_tick, LoopShell::accept_pose): a pose far
+// ahead is counted as an attack and never hides the real ones.
 // Plant silence (run() only): no new pose for plant_silence after the first one: the
 // robot is stopped (a zero command, tick = the newest pose's) and run() ends with
 // RunEnd::kPlantSilent (Summary::plant_silent, kPlantSilent). The silence is counted in
@@ -104,9 +107,19 @@ class RealtimeLoop final : private Inbox {
   void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) override {
     shell_.tracker().on_writer_lost(robot_id, why, writer);
   }
+  void on_writer_not_alive(int robot_id, std::uint64_t writer) override {
+    shell_.tracker().on_writer_not_alive(robot_id, writer, period_);
+  }
   void on_stop(std::uint64_t writer) override { shell_.on_stop(writer, period_); }
+  void on_dropped(Dropped kind, int robot_id, std::int64_t count) override {
+    shell_.on_dropped(kind, robot_id, count);
+  }
   bool plant_silent(std::int64_t now_ns);
   std::int64_t silence_since_check(std::int64_t now_ns);
+  /// The largest tick the plant's clock can have reached now, extrapolated from the
+  /// first pose the loop took (its tick + the plant periods since it arrived + 1 s of
+  /// them); any tick before the first pose.
+  std::int64_t max_pose_tick() const;
 
   double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
   void intake(unsigned channels);
@@ -130,6 +143,8 @@ class RealtimeLoop final : private Inbox {
   std::int64_t last_check_ns_ = 0;    // when silence was last checked
   std::int64_t silence_ns_ = 0;       // running time without a new pose
   std::map<int, std::int64_t> fastest_trip_ns_;  // per neighbour: least arrival - stamp
+  std::int64_t first_pose_tick_ = -1;  // the plant's clock: the first pose's tick ...
+  std::int64_t first_pose_rx_ns_ = 0;  // ... and when it arrived (loop clock)
   Summary stats_;  // the realtime counters
 };
 

@@ -46,6 +46,11 @@ struct StateSample {
   static constexpr int kAnyPartition = -1;
   static constexpr int kNoRobotPartition = -2;  ///< the writer has no robot/<j> partition
   int partition = kAnyPartition;
+  /// Receiver: the writer's participant announced readiness as robot_id (DDS: idl/ready.hpp; robot
+  /// 0: the plant's), set by the receiving transport; true where it cannot tell (in
+  /// memory). After the pinned writer is lost, only such a writer may be pinned as the
+  /// robot's restart (NeighbourTracker): a flood's writer never is.
+  bool announced = true;
 };
 
 /// The plant's (or localisation's) measurement of robot i at its step `tick`.
@@ -55,6 +60,18 @@ struct PoseSample {
   std::int64_t stamp_ns = 0;           ///< measurement time [ns]
   core::Pose2 pose;                    ///< [m, rad]
   core::Vec2 v = core::Vec2::Zero();   ///< measured world velocity [m/s] (the agents ignore it)
+  /// Receiver: identity of the writer that sent it (DDS: the publication handle); 0 =
+  /// unknown. The loops use only the plant's (Transport::plant_pose_writer).
+  std::uint64_t writer = 0;
+};
+
+/// What a transport dropped before a sample reached the loop (DDS: its readers'
+/// admission, dds/admission.hpp).
+enum class Dropped : std::uint8_t {
+  kForeignRobot,    ///< a state of a robot that is not a neighbour (foreign_robot_samples)
+  kForeignWriter,   ///< a neighbour's state from a writer that is not its pinned one
+  kWrongPartition,  ///< a state speaking for another robot than its writer's partition's
+  kForeignPose,     ///< a pose not from the plant's pose writer, or of another robot
 };
 
 /// Robot i's velocity command.

@@ -33,9 +33,22 @@ class Inbox {
   /// disposed, writer deleted; 0 = unknown which): the neighbour is silent at once when
   /// it is the pinned writer (NeighbourTracker). `why` is a static string.
   virtual void on_writer_lost(int robot_id, const char* why, std::uint64_t writer) = 0;
+  /// DDS liveliness says `writer` of robot_id's states is not alive: lost unless the
+  /// loop's own samples of it say otherwise (the realtime loop judges on the pinned
+  /// writer's samples, NeighbourTracker::on_writer_not_alive). Default: lost.
+  virtual void on_writer_not_alive(int robot_id, std::uint64_t writer) {
+    on_writer_lost(robot_id, "DDS liveliness lost", writer);
+  }
   /// A stop tick from the tick writer `writer` (DDS: its publication handle). The loop
   /// ends only when it is the plant's (Transport::plant_tick_writer).
   virtual void on_stop(std::uint64_t writer) = 0;
+  /// `count` samples of `kind` for `robot_id` were dropped by the transport itself (they
+  /// count as if the loop had dropped them; the loops count them, others may ignore them).
+  virtual void on_dropped(Dropped kind, int robot_id, std::int64_t count) {
+    (void)kind;
+    (void)robot_id;
+    (void)count;
+  }
 };
 
 /// What poll() and wait() look at.
@@ -63,11 +76,22 @@ class Transport {
   /// of any other writer is ignored and counted by the loops. 0 = unknown: every stop
   /// tick is accepted (a transport that cannot tell writers apart).
   virtual std::uint64_t plant_tick_writer() const { return 0; }
+  /// Identity of the plant's pose writer, pinned at start-up with the tick writer (DDS:
+  /// the pose writer of the same participant); a pose of any other writer is dropped and
+  /// counted by the loops (foreign_poses). 0 = unknown: every pose is accepted.
+  virtual std::uint64_t plant_pose_writer() const { return 0; }
   /// The neighbours' state writers matched at start-up, (robot, writer) (DDS: at
   /// readiness, exactly one per neighbour); the loops pin them in the tracker when run()
   /// starts, so a forger's samples queued before the run cannot pin themselves. Empty:
   /// the first good sample of each neighbour pins its writer.
   virtual std::vector<std::pair<int, std::uint64_t>> neighbour_writers() const { return {}; }
+  /// The loop's tracker pinned `writer` for robot_id's states (0: none, after a loss):
+  /// a transport that filters before its reader's history (DDS: the admission) admits
+  /// only that writer's samples of robot_id from now on. Default: nothing to do.
+  virtual void pin_neighbour(int robot_id, std::uint64_t writer) {
+    (void)robot_id;
+    (void)writer;
+  }
   /// Data-driven stepping: `on_data(channel)` is called on the transport's own receive
   /// thread whenever a message of `channel` (one of `channels`) may be waiting (DDS: a
   /// DATA_AVAILABLE listener per reader), so the loop polls that channel and steps

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "agent_dds/dds_transport.hpp"
@@ -15,6 +16,7 @@
 #include "agent/lockstep_driver.hpp"
 #include "agent/realtime_loop.hpp"
 #include "idl/ready.hpp"
+#include "io/method_hash.hpp"
 #include "runtime/files.hpp"
 #include "runtime/json_blocks.hpp"
 #include "runtime/log.hpp"
@@ -42,38 +44,92 @@ std::string fmt_ids(const std::vector<int>& ids) {
   return s;
 }
 
+using dds::guid_text;
+
+// How the wait for readiness ended.
+enum class Readiness : std::uint8_t { kReady, kStopped, kRefused };
+
+// Why the plant(s) that announced this robot must not be followed ("": they may): two
+// plants for one robot, or a plant that parsed another scenario. Counted in `s`.
+std::string plant_refusal(DdsTransport& t, int robot, std::uint64_t method_hash, Summary& s) {
+  const auto plants = t.plant_announcers();
+  if (plants.size() > 1) {
+    s.foreign_plant_announcements = static_cast<std::int64_t>(plants.size()) - 1;
+    std::string who;
+    for (const auto& p : plants) who += (who.empty() ? "" : ", ") + guid_text(p.participant);
+    return fmt::format("{} plants announced robot {} (participants {}): two plants for one robot", plants.size(),
+                       robot, who);
+  }
+  for (const auto& p : plants) {
+    if (p.method_hash == method_hash) continue;
+    s.scenario_mismatches = 1;
+    return fmt::format("the plant (participant {}) parsed another scenario: its method hash is {}, this agent's {} "
+                       "(every process of a run must read the same scenario: io/method_hash.hpp)",
+                       guid_text(p.participant), io::hash_hex(p.method_hash), io::hash_hex(method_hash));
+  }
+  return {};
+}
+
+// Whether the pinned plant announced this robot (every cefc-plant does at once).
+bool plant_announced(DdsTransport& t) {
+  for (const auto& p : t.plant_announcers()) {
+    if (p.participant == t.plant_participant()) return true;
+  }
+  return false;
+}
+
+// A refusing agent announces itself (not started) with its method hash and stays until
+// the plants it refused are gone (at most kRefusalLinger), so each of them reads the
+// hash too and refuses, naming this agent, instead of waiting for it until its timeout.
+constexpr auto kRefusalLinger = std::chrono::seconds(10);
+void linger_refused(DdsTransport& t, int robot, std::uint64_t method_hash,
+                    std::unique_ptr<idl::ReadyAnnouncement>& announcement) {
+  announcement = idl::announce_ready(t.participant(), idl::ReadyRole::kAgent, {robot}, method_hash, false);
+  const auto until = Steady::now() + kRefusalLinger;
+  while (!runtime::stop_requested() && Steady::now() < until && !t.plant_announcers().empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 // Waits until DDS matched the neighbours' state writers (exactly), the neighbours'
-// readers, the plant's pose writer, command reader and tick writer; then announces
-// readiness over DDS (idl/ready.hpp; `announcement` keeps it alive) and writes the
-// readiness file when --ready-dir is given. Returns false when stopped by a signal first.
-bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
-                std::vector<int>& ready_ids, double& match_ms,
-                std::unique_ptr<idl::ReadyAnnouncement>& announcement) {
+// readers, the plant's pose writer, command reader and tick writer, and the one plant
+// that announced this robot (with this agent's method hash); then announces readiness
+// over DDS (idl/ready.hpp; `announcement` keeps it alive) and writes the readiness file
+// when --ready-dir is given. kRefused (the reason logged, counted in `s`): a second plant
+// for this robot, or a plant on another scenario; kStopped: a signal came first.
+Readiness wait_ready(DdsTransport& t, const AgentOptions& opt, std::uint64_t method_hash, spdlog::logger& log,
+                     std::vector<int>& ready_ids, double& match_ms,
+                     std::unique_ptr<idl::ReadyAnnouncement>& announcement, Summary& s) {
   const auto start = Steady::now();
   auto last_progress = start;
   const int ew = t.expected_state_writers();
   const int er = t.expected_state_readers();
   while (!runtime::stop_requested()) {
+    if (const std::string why = plant_refusal(t, opt.id, method_hash, s); !why.empty()) {
+      log.error("{}: refusing to start (no robot has moved)", why);
+      linger_refused(t, opt.id, method_hash, announcement);
+      return Readiness::kRefused;
+    }
     const auto m = t.matches();
     const bool progress = Steady::now() - last_progress >= std::chrono::seconds(5);
     if (progress) last_progress = Steady::now();
     if (m.state_writers > ew && progress) {
       log.error("state reader matched {} writers, expected {}", m.state_writers, ew);
     }
-    // The plant's tick writer and the neighbours' state writers are pinned here (the
-    // only stop tick obeyed, the only states used).
+    // The plant's tick and pose writers and the neighbours' state writers are pinned
+    // here (the only stop tick obeyed, the only poses and states used).
     if (m.state_writers == ew && m.state_readers >= er && m.pose_writers >= 1 &&
-        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_peers()) {
+        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_peers() && plant_announced(t)) {
       ready_ids = t.matched_neighbour_ids();
       match_ms = std::chrono::duration<double, std::milli>(Steady::now() - start).count();
       if (!opt.ready_dir.empty()) {
         std::filesystem::create_directories(opt.ready_dir);
         runtime::write_file_atomic(opt.ready_dir / ("agent_" + std::to_string(opt.id)), "ready\n");
       }
-      announcement = idl::announce_ready(t.participant(), idl::ReadyRole::kAgent, opt.id);
-      log.info("ready: matched neighbour writers {} (robots {}), plant, in {:.0f} ms",
-               m.state_writers, fmt_ids(ready_ids), match_ms);
-      return true;
+      announcement = idl::announce_ready(t.participant(), idl::ReadyRole::kAgent, {opt.id}, method_hash);
+      log.info("ready: matched neighbour writers {} (robots {}), plant {}, in {:.0f} ms", m.state_writers,
+               fmt_ids(ready_ids), guid_text(t.plant_participant()), match_ms);
+      return Readiness::kReady;
     }
     if (progress) {
       log.info("waiting for matches: state writers {}/{}, state readers {}/{}, pose {}, "
@@ -83,7 +139,7 @@ bool wait_ready(DdsTransport& t, const AgentOptions& opt, spdlog::logger& log,
     }
     t.wait(std::chrono::milliseconds(5), kAll);
   }
-  return false;
+  return Readiness::kStopped;
 }
 
 }  // namespace
@@ -119,16 +175,25 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
   std::vector<int> ready_ids;
   double match_ms = 0.0;
   std::unique_ptr<idl::ReadyAnnouncement> announcement;
-  const bool ready = wait_ready(transport, opt, *log, ready_ids, match_ms, announcement);
+  const std::uint64_t hash = io::method_hash(sc);
+  log->info("scenario method hash {}", io::hash_hex(hash));
+  Summary refusal;  // what the readiness checks counted
+  const Readiness readiness = wait_ready(transport, opt, hash, *log, ready_ids, match_ms, announcement, refusal);
+  const bool ready = readiness == Readiness::kReady;
   const auto silence = opt.plant_silence_ms > 0 ? std::chrono::milliseconds(opt.plant_silence_ms)
                                                 : LockstepDriver::kDefaultPlantSilence;
-  const RunEnd end = rt ? realtime->run(runtime::stop_flag())
-                        : lockstep->run(runtime::stop_flag(), std::chrono::milliseconds(opt.step_timeout_ms), silence);
-  if (end == RunEnd::kSendFailed) log->error("DDS write failed: {}", transport.last_error());
-  const int rc = exit_code(end);
+  int rc = kExitError;  // refused: the loop never runs
+  if (readiness != Readiness::kRefused) {
+    const RunEnd end = rt ? realtime->run(runtime::stop_flag())
+                          : lockstep->run(runtime::stop_flag(), std::chrono::milliseconds(opt.step_timeout_ms), silence);
+    if (end == RunEnd::kSendFailed) log->error("DDS write failed: {}", transport.last_error());
+    rc = exit_code(end);
+  }
 
   Summary s = rt ? realtime->summary() : lockstep->summary();
   s.exit_code = rc;
+  s.foreign_plant_announcements = refusal.foreign_plant_announcements;
+  s.scenario_mismatches = refusal.scenario_mismatches;
   nlohmann::json& x = sink.extra;
   x["ready"] = ready;
   x["wall_time_s"] = std::chrono::duration<double>(Steady::now() - t0).count();

@@ -25,6 +25,12 @@
 //   writer_losses           neighbour writers lost (liveliness, disposed)
 //   rejected_stop_ticks     stop ticks not from the plant's tick writer, ignored
 //   nonfinite_poses         own pose measurements with a NaN/inf, dropped
+//   foreign_poses           own poses not from the plant's pose writer (pinned with its
+//                           tick writer at readiness) or of another robot, dropped
+//   implausible_poses       own poses whose tick is beyond the plant's clock, dropped
+//   foreign_plant_announcements  more than one plant announced this robot: refused to
+//                           start (exit 1, the loop never ran)
+//   scenario_mismatches     the plant announced another method hash: refused likewise
 //   plant_silent            1 when the agent stopped its robot (zero command) because
 //                           the plant was silent past plant_silence_ms or gone; then
 //                           the top-level plant_silent_bound_ms (0: gone) and exit code 1.

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "core/neighbours.hpp"
+#include "idl/keys.hpp"
 
 namespace cefc::agent_dds {
 
@@ -24,15 +25,13 @@ std::vector<std::string> neighbour_partitions(int i, int n) {
   return p;
 }
 
-// j of a partition "robot/<j>"; -1 for any other name (a peer's partition names are
-// input: "robot/x" must not throw).
-int robot_of_partition(const std::string& p) {
-  if (p.rfind("robot/", 0) != 0) return -1;
-  int j = -1;
-  const char* end = p.data() + p.size();
-  const auto r = std::from_chars(p.data() + 6, end, j);
-  return r.ec == std::errc() && r.ptr == end && j >= 0 ? j : -1;
+std::vector<int> neighbour_ids(int i, int n) {
+  std::vector<int> ids{i - 1};
+  if (i < n) ids.push_back(i + 1);
+  return ids;
 }
+
+using idl::robot_of_partition;
 
 }  // namespace
 
@@ -49,16 +48,23 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
       tick_sub_(participant_),
       state_writer_(own_pub_, topics_.state, daemon::state_qos(mode, control_period)),
       cmd_writer_(own_pub_, topics_.cmd, daemon::stream_qos(mode)),
-      state_reader_(nb_sub_, topics_.state, daemon::state_qos(mode, control_period)),
-      pose_reader_(own_sub_, topics_.pose, daemon::stream_qos(mode)),
-      tick_reader_(tick_sub_, topics_.tick, dds::Qos::lockstep()),
+      state_gate_(neighbour_ids(robot, n)),
+      pose_gate_({robot}),
+      state_topic_(participant_),
+      pose_topic_(participant_),
+      state_reader_(nb_sub_, dds::gated(state_gate_, state_topic_, idl::state_key()),
+                    daemon::bounded(daemon::state_qos(mode, control_period), robot < n ? 2 : 1, daemon::history_depth(mode))),
+      pose_reader_(own_sub_, dds::gated(pose_gate_, pose_topic_, idl::pose_key()),
+                   daemon::bounded(daemon::stream_qos(mode), 1, daemon::history_depth(mode))),
+      tick_reader_(tick_sub_, topics_.tick, daemon::bounded(dds::Qos::lockstep(), 1, dds::kLockstepDepth)),
       state_cond_(state_reader_),
       pose_cond_(pose_reader_),
       tick_cond_(tick_reader_),
       waitset_(participant_),
       rt_pose_cond_(pose_reader_),
       rt_tick_cond_(tick_reader_),
-      pose_waitset_(participant_) {
+      pose_waitset_(participant_),
+      ready_watch_(participant_, n) {
   waitset_.attach(state_cond_, 1);
   waitset_.attach(pose_cond_, 2);
   waitset_.attach(tick_cond_, 3);
@@ -67,6 +73,7 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
 }
 
 void DdsTransport::poll_states(Inbox& in) {
+  report_state_drops(in);
   state_reader_.take_each([&](const StateSample& d, const dds::SampleInfo& info) {
     const auto writer = static_cast<std::uint64_t>(info.publication_handle);
     if (!info.valid_data) {
@@ -78,27 +85,32 @@ void DdsTransport::poll_states(Inbox& in) {
     StateSample s = d;
     s.writer = writer;
     s.partition = partition_of(writer, s.robot_id);
+    // Only a writer the admission does not pin (after a loss) may need it.
+    if (state_gate_.pinned(s.robot_id) != info.publication_handle) s.announced = announced(writer, s.robot_id);
     in.on_state(s);
   });
 }
 
 int DdsTransport::partition_of(std::uint64_t writer, int claimed) {
-  auto it = std::find_if(writer_partitions_.begin(), writer_partitions_.end(),
-                         [&](const auto& w) { return w.first == writer; });
-  if (it == writer_partitions_.end()) {
-    const auto info = state_reader_.matched_publication(static_cast<dds::InstanceHandle>(writer));
-    if (!info) return StateSample::kNoRobotPartition;  // not matched (any more): not cached
-    std::vector<int> robots;
-    for (const auto& p : info->partitions) {
-      if (const int j = robot_of_partition(p); j >= 0) robots.push_back(j);
-    }
-    if (writer_partitions_.size() > 64) writer_partitions_.clear();  // bounded: writers come and go
-    writer_partitions_.emplace_back(writer, std::move(robots));
-    it = std::prev(writer_partitions_.end());
-  }
-  const std::vector<int>& robots = it->second;
-  if (robots.empty()) return StateSample::kNoRobotPartition;
+  const idl::WriterInfo* w = state_writers_info_.find(static_cast<dds::InstanceHandle>(writer));
+  if (w == nullptr || w->robots.empty()) return StateSample::kNoRobotPartition;
+  const std::vector<int>& robots = w->robots;
   return std::find(robots.begin(), robots.end(), claimed) != robots.end() ? claimed : robots.front();
+}
+
+bool DdsTransport::announced(std::uint64_t writer, int robot) {
+  const idl::WriterInfo* w = state_writers_info_.find(static_cast<dds::InstanceHandle>(writer));
+  if (w == nullptr) return false;
+  ready_watch_.poll();
+  return ready_watch_.announced(w->participant, robot == 0 ? idl::ReadyRole::kPlant : idl::ReadyRole::kAgent, robot);
+}
+
+void DdsTransport::report_state_drops(Inbox& in) {
+  if (const std::int64_t n = state_gate_.take_foreign_ids(); n > 0) in.on_dropped(Dropped::kForeignRobot, -1, n);
+  for (const auto& d : state_gate_.take_drops()) {
+    const int partition = d.writer != 0 ? partition_of(d.writer, d.id) : d.id;
+    in.on_dropped(partition == d.id ? Dropped::kForeignWriter : Dropped::kWrongPartition, d.id, d.count);
+  }
 }
 
 // The writer whose liveliness changed last, if it went not-alive, is lost at once;
@@ -110,7 +122,7 @@ void DdsTransport::check_liveliness(Inbox& in) {
   if (!info) return;
   for (const auto& p : info->partitions) {
     if (const int j = robot_of_partition(p); j >= 0) {
-      in.on_writer_lost(j, "DDS liveliness lost", static_cast<std::uint64_t>(st.last_publication_handle));
+      in.on_writer_not_alive(j, static_cast<std::uint64_t>(st.last_publication_handle));
     }
   }
 }
@@ -152,16 +164,24 @@ void DdsTransport::poll(Inbox& in, unsigned channels) {
     check_liveliness(in);
     check_unmatched(in);
   }
-  if (channels & kPoses) {
-    pose_reader_.take_each([&](const PoseSample& p, const dds::SampleInfo& info) {
-      if (info.valid_data) in.on_pose(p);
-    });
-  }
+  if (channels & kPoses) poll_poses(in);
   if (channels & kControl) {
     tick_reader_.take_each([&](const TickSample& t, const dds::SampleInfo& info) {
       if (info.valid_data && t.stop) in.on_stop(static_cast<std::uint64_t>(info.publication_handle));
     });
   }
+}
+
+void DdsTransport::poll_poses(Inbox& in) {
+  std::int64_t dropped = pose_gate_.take_foreign_ids();
+  for (const auto& d : pose_gate_.take_drops()) dropped += d.count;
+  if (dropped > 0) in.on_dropped(Dropped::kForeignPose, i_, dropped);
+  pose_reader_.take_each([&](const PoseSample& p, const dds::SampleInfo& info) {
+    if (!info.valid_data) return;
+    PoseSample q = p;
+    q.writer = static_cast<std::uint64_t>(info.publication_handle);
+    in.on_pose(q);
+  });
 }
 
 void DdsTransport::wait(std::chrono::nanoseconds timeout, unsigned channels) {
@@ -198,18 +218,21 @@ bool DdsTransport::peer_gone() const {
 }
 
 bool DdsTransport::pin_peers() {
-  std::vector<std::array<std::uint8_t, 16>> plants;
+  std::vector<std::pair<dds::Guid, dds::InstanceHandle>> plants;  // pose writers by participant
   for (const auto ih : pose_reader_.matched_publications()) {
-    if (const auto info = pose_reader_.matched_publication(ih)) plants.push_back(info->participant_guid);
+    if (const auto info = pose_reader_.matched_publication(ih)) plants.emplace_back(info->participant_guid, ih);
   }
-  std::uint64_t found = 0;
+  std::uint64_t found = 0, pose = 0;
+  dds::Guid plant{};
   int count = 0;
   for (const auto ih : tick_reader_.matched_publications()) {
     const auto info = tick_reader_.matched_publication(ih);
     if (!info) continue;
-    for (const auto& g : plants) {
+    for (const auto& [g, pose_ih] : plants) {
       if (g == info->participant_guid) {
         found = static_cast<std::uint64_t>(ih);
+        pose = static_cast<std::uint64_t>(pose_ih);
+        plant = g;
         ++count;
         break;
       }
@@ -219,15 +242,26 @@ bool DdsTransport::pin_peers() {
   const auto writers = state_reader_.matched_publications();
   if (static_cast<int>(writers.size()) != expected_state_writers()) return false;  // a forger
   plant_tick_writer_ = found;
+  plant_pose_writer_ = pose;
+  plant_participant_ = plant;
+  pose_gate_.pin(i_, static_cast<dds::InstanceHandle>(pose));
   nb_writers_.clear();
   for (const auto ih : writers) {
     const auto info = state_reader_.matched_publication(ih);
     if (!info) continue;
     for (const auto& p : info->partitions) {
-      if (const int j = robot_of_partition(p); j >= 0) nb_writers_.emplace_back(j, static_cast<std::uint64_t>(ih));
+      if (const int j = robot_of_partition(p); j >= 0) {
+        nb_writers_.emplace_back(j, static_cast<std::uint64_t>(ih));
+        state_gate_.pin(j, ih);
+      }
     }
   }
   return true;
+}
+
+std::vector<idl::ReadyAnnouncer> DdsTransport::plant_announcers() {
+  ready_watch_.poll();
+  return ready_watch_.announcers(idl::ReadyRole::kPlant, i_);
 }
 
 DdsTransport::Matches DdsTransport::matches() const {

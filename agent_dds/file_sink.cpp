@@ -66,6 +66,8 @@ void FileSink::on_event(const Event& e) {
       if (allow_warning()) {
         if (e.a == StateSample::kNoRobotPartition) {
           log_->warn("dropped a state claiming robot {} from a writer in no robot/<j> partition", e.robot);
+        } else if (e.a == StateSample::kAnyPartition) {
+          log_->warn("dropped a state claiming robot {} from a writer in another robot's partition", e.robot);
         } else {
           log_->warn("dropped a state claiming robot {} read in robot {}'s partition", e.robot, e.a);
         }
@@ -82,6 +84,13 @@ void FileSink::on_event(const Event& e) {
       } else {
         log_->error("the plant is gone: robot stopped (zero command), exiting 1");
       }
+      break;
+    case EventKind::kForeignPose:
+      log_->error("dropped {} pose(s) of robot {} not from the plant's pose writer (forged: an attack)", e.a, e.robot);
+      break;
+    case EventKind::kImplausiblePose:
+      log_->error("dropped a pose of robot {} with tick {}, beyond the plant's clock (at most {}): forged, an attack",
+                  e.robot, e.a, e.b);
       break;
     case EventKind::kPredictionMiss:
       log_->warn("the plant's pose of tick {} is not the one the robot's model gave (its command was "
@@ -134,6 +143,10 @@ void FileSink::on_summary(const Summary& s) {
                        {event_key(K::kWriterLosses), losses},
                        {event_key(K::kRejectedStopTicks), s.rejected_stop_ticks},
                        {event_key(K::kNonfinitePoses), s.pose_nonfinite},
+                       {event_key(K::kForeignPoses), s.foreign_poses},
+                       {event_key(K::kImplausiblePoses), s.implausible_poses},
+                       {event_key(K::kForeignPlantAnnouncements), s.foreign_plant_announcements},
+                       {event_key(K::kScenarioMismatches), s.scenario_mismatches},
                        {event_key(K::kPlantSilent), s.plant_silent ? 1 : 0}};
   // A fault: the plant moved otherwise than the model.
   if (!rt) ev[event_key(K::kPredictionMisses)] = s.prediction_misses;

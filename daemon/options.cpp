@@ -45,4 +45,9 @@ dds::Qos stream_qos(runtime::Mode mode) {
   return dds::Qos().best_effort().keep_last(1);
 }
 
+dds::Qos bounded(dds::Qos qos, int instances, std::int32_t depth) {
+  qos.resource_limits(instances, depth);
+  return qos;
+}
+
 }  // namespace cefc::daemon

@@ -48,4 +48,13 @@ dds::Qos state_qos(runtime::Mode mode, std::chrono::nanoseconds control_period);
 /// Poses and commands: lockstep as states; realtime best-effort keep-last 1.
 dds::Qos stream_qos(runtime::Mode mode);
 
+/// The history depth of the mode's streams: lockstep 16 (Qos::lockstep), realtime 1.
+constexpr std::int32_t history_depth(runtime::Mode mode) {
+  return mode == runtime::Mode::kLockstep ? dds::kLockstepDepth : 1;
+}
+/// A reader's QoS: `qos` with RESOURCE_LIMITS of `instances` keys (the robot ids the
+/// reader may legitimately see; 1 for a keyless topic) of `depth` samples each, so no
+/// writer can make the reader hold more.
+dds::Qos bounded(dds::Qos qos, int instances, std::int32_t depth);
+
 }  // namespace cefc::daemon

@@ -28,7 +28,9 @@
 
 namespace cefc::dds {
 
-/// Largest domain id whose ports (7400 + 250 D + [0, 250)) fit below 65536.
+/// The largest domain id, the one limit of every program, script and grant (0..230):
+/// its ports, 7400 + 250 D + [0, 250), stay below 65536, and the keystore's governance
+/// and permissions grant exactly 0..kMaxDomainId.
 inline constexpr int kMaxDomainId = 230;
 /// Largest participant index whose ports stay inside its domain's 250-port block.
 inline constexpr int kMaxParticipantIndex = 119;

@@ -17,6 +17,16 @@ namespace cefc::dds {
 
 std::string retcode_text(ReturnCode rc) { return dds_strretcode(rc); }
 
+std::string guid_text(const Guid& g) {
+  static const char* hex = "0123456789abcdef";
+  std::string s;
+  for (std::size_t k = 0; k < 12; ++k) {
+    s += hex[g[k] >> 4];
+    s += hex[g[k] & 15];
+  }
+  return s;
+}
+
 void throw_dds_error(const std::string& what, ReturnCode rc) {
   throw std::runtime_error("cefc::dds: cannot " + what + ": " + retcode_text(rc) + " (" +
                            std::to_string(rc) + ")");

@@ -87,6 +87,10 @@ class Entity {
 };
 
 enum class Durability : std::uint8_t { kVolatile, kTransientLocal };
+
+/// The history depth of the lockstep streams (Qos::lockstep): a neighbour may be a few
+/// steps ahead.
+inline constexpr std::int32_t kLockstepDepth = 16;
 enum class Liveliness : std::uint8_t { kAutomatic, kManualByParticipant, kManualByTopic };
 
 /// QoS builder; every setter returns *this. Copyable (dds_copy_qos). Cyclone copies a
@@ -110,10 +114,15 @@ class Qos {
   /// Expected maximum period between samples of an instance; offered (writer) <= requested.
   Qos& deadline(Duration period);
   Qos& liveliness(Liveliness kind, Duration lease);
+  /// RESOURCE_LIMITS of a reader's history: at most max_instances instances (keys) of
+  /// at most max_samples_per_instance samples each (max_samples: their product). A
+  /// sample beyond them is rejected by DDS (best effort: lost; reliable: refused until
+  /// there is room). Throws std::invalid_argument unless both are >= 1.
+  Qos& resource_limits(std::int32_t max_instances, std::int32_t max_samples_per_instance);
   /// Partition names (publisher or subscriber QoS; patterns * ? allowed on either side).
   Qos& partitions(const std::vector<std::string>& names);
 
-  /// Lockstep streams: reliable (1 s max blocking), keep-last 16, volatile.
+  /// Lockstep streams: reliable (1 s max blocking), keep-last kLockstepDepth, volatile.
   static Qos lockstep();
   /// Realtime state: best-effort, keep-last 1, volatile, deadline = 2 periods.
   static Qos realtime(Duration period);

@@ -88,6 +88,16 @@ Qos& Qos::liveliness(Liveliness kind, Duration lease) {
   dds_qset_liveliness(QosAccess::get(*this), k, to_dds(lease));
   return *this;
 }
+Qos& Qos::resource_limits(std::int32_t max_instances, std::int32_t max_samples_per_instance) {
+  if (max_instances < 1 || max_samples_per_instance < 1) {
+    throw std::invalid_argument("cefc::dds::Qos::resource_limits: max_instances " + std::to_string(max_instances) +
+                                ", max_samples_per_instance " + std::to_string(max_samples_per_instance) +
+                                " (both must be >= 1)");
+  }
+  dds_qset_resource_limits(QosAccess::get(*this), max_instances * max_samples_per_instance, max_instances,
+                           max_samples_per_instance);
+  return *this;
+}
 Qos& Qos::partitions(const std::vector<std::string>& names) {
   std::vector<const char*> ps;
   ps.reserve(names.size());
@@ -97,7 +107,7 @@ Qos& Qos::partitions(const std::vector<std::string>& names) {
 }
 Qos Qos::lockstep() {
   Qos q;
-  q.reliable(std::chrono::seconds(1)).keep_last(16).durability(Durability::kVolatile);
+  q.reliable(std::chrono::seconds(1)).keep_last(kLockstepDepth).durability(Durability::kVolatile);
   return q;
 }
 Qos Qos::realtime(Duration period) {

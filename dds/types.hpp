@@ -120,6 +120,8 @@ std::string retcode_text(ReturnCode rc);
 
 /// A DDS GUID (16 bytes: a 12-byte participant prefix, then the entity id).
 using Guid = std::array<std::uint8_t, 16>;
+/// A participant in the logs: its GUID prefix (the first 12 bytes) as 24 hex digits.
+std::string guid_text(const Guid& g);
 
 /// An idlc-generated type descriptor (the address of a `<module>_<type>_desc`), made
 /// in idl/ where the generated header is included. Opaque here.

@@ -19,6 +19,6 @@ target_link_libraries(cefc_idl_types PUBLIC CycloneDDS::ddsc)
 target_include_directories(cefc_idl_types PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 set_target_properties(cefc_idl_types PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)
 
-add_library(cefc_idl adapter.cpp ready.cpp)
+add_library(cefc_idl adapter.cpp ready.cpp keys.cpp)
 target_include_directories(cefc_idl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_idl PUBLIC cefc_core cefc_samples cefc_dds PRIVATE cefc_idl_types cefc_options)

@@ -1,5 +1,8 @@
 #include "idl/adapter.hpp"
 
+#include <charconv>
+#include <system_error>
+
 #include <algorithm>
 
 #include "idl/wire.hpp"
@@ -29,6 +32,31 @@ using agent::StateSample;
 using agent::TickSample;
 
 std::string robot_partition(int robot_id) { return "robot/" + std::to_string(robot_id); }
+
+int robot_of_partition(const std::string& p) {
+  if (p.rfind("robot/", 0) != 0) return -1;
+  int j = -1;
+  const char* end = p.data() + p.size();
+  const auto r = std::from_chars(p.data() + 6, end, j);
+  return r.ec == std::errc() && r.ptr == end && j >= 0 ? j : -1;
+}
+
+const WriterInfo* WriterDirectory::find(dds::InstanceHandle writer) {
+  for (const WriterInfo& w : known_) {
+    if (w.writer == writer) return &w;
+  }
+  const auto pub = reader_->matched_publication(writer);
+  if (!pub) return nullptr;  // not matched (any more): not kept
+  WriterInfo w;
+  w.writer = writer;
+  w.participant = pub->participant_guid;
+  for (const auto& p : pub->partitions) {
+    if (const int j = robot_of_partition(p); j >= 0) w.robots.push_back(j);
+  }
+  if (known_.size() >= kMaxWriters) known_.clear();
+  known_.push_back(std::move(w));
+  return &known_.back();
+}
 
 // ---- sample -> wire ----
 

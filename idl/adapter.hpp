@@ -19,6 +19,7 @@
 
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "agent/samples.hpp"
 #include "dds/dds.hpp"
@@ -52,6 +53,32 @@ namespace cefc::idl {
 
 /// The partition robot i's writers publish in: "robot/<i>".
 std::string robot_partition(int robot_id);
+/// j of a partition "robot/<j>"; -1 for any other name (a peer's partition names are
+/// input: "robot/x" must not throw).
+int robot_of_partition(const std::string& partition);
+
+/// What a reader knows of one matched writer: the robots of its robot/<j> partitions and
+/// its participant.
+struct WriterInfo {
+  dds::InstanceHandle writer = 0;
+  std::vector<int> robots;
+  dds::Guid participant{};
+};
+
+/// WriterInfo of a reader's matched writers, looked up (matched publication data) once
+/// per writer and kept for at most kMaxWriters (then forgotten: writers come and go).
+/// find() returns nullptr for a writer that is not matched (any more); the pointer is
+/// valid until the next find(). Not thread-safe.
+class WriterDirectory {
+ public:
+  static constexpr std::size_t kMaxWriters = 64;
+  explicit WriterDirectory(const dds::ReaderBase& reader) : reader_(&reader) {}
+  const WriterInfo* find(dds::InstanceHandle writer);
+
+ private:
+  const dds::ReaderBase* reader_;
+  std::vector<WriterInfo> known_;
+};
 
 /// Writer of a sample: converts to the wire type on the stack and writes.
 template <class S>

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <system_error>
 
 #include <cstdio>
 #include <stdexcept>
@@ -61,10 +63,14 @@ void remove_stale_partials(const fs::path& out) {
   for (const auto& e : fs::directory_iterator(out.parent_path(), ec)) {
     const std::string name = e.path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
+    // Any suffix is a file name, not ours to trust: only digits name a process, and
+    // digits beyond pid_t's range name none (stale: no process can hold it).
     const std::string pid = name.substr(prefix.size());
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    const long p = std::stol(pid);
-    if (p == ::getpid() || ::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM) continue;  // still running
+    pid_t p = 0;
+    const auto [end, err] = std::from_chars(pid.data(), pid.data() + pid.size(), p);
+    const bool may_run = err == std::errc() && end == pid.data() + pid.size() && p > 0;
+    if (may_run && (p == ::getpid() || ::kill(p, 0) == 0 || errno == EPERM)) continue;  // still running
     std::error_code rm;
     fs::remove_all(e.path(), rm);
   }

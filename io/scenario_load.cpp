@@ -23,6 +23,7 @@
 #include "core/scenario_schema.hpp"
 #include "io/scenario_io.hpp"
 #include "io/scenario_yaml_util.hpp"
+#include "runtime/files.hpp"
 
 namespace cefc::io {
 
@@ -536,26 +537,20 @@ core::Scenario load_scenario_string(const std::string& yaml_text, const std::vec
 }
 
 core::Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw std::invalid_argument("scenario file \"" + path + "\" is a directory");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument("cannot open scenario file \"" + path + "\"");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Refused before parsing when larger than runtime::kMaxInputFileBytes.
+  const std::string text = runtime::read_input_file(path, "scenario file");
   const auto slash = path.find_last_of('/');
   const std::string source = slash == std::string::npos ? path : path.substr(slash + 1);
   bool blank = true;
   try {
-    blank = YAML::Load(text.str()).IsNull();
+    blank = YAML::Load(text).IsNull();
   } catch (const YAML::Exception&) {
     blank = false;  // load_scenario_string reports it with its place
   }
   if (blank) {
     throw std::invalid_argument(source + ": no scenario keys in the file (write {} for the paper's scenario)");
   }
-  return load_scenario_string(text.str(), overrides, source);
+  return load_scenario_string(text, overrides, source);
 }
 
 }  // namespace cefc::io

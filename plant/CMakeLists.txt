@@ -8,7 +8,7 @@ add_library(cefc_plant_guard command_guard.cpp)
 target_include_directories(cefc_plant_guard PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cefc_plant_guard PUBLIC cefc_core PRIVATE cefc_options)
 
-add_library(cefc_plant plant.cpp node.cpp loops.cpp report.cpp)
+add_library(cefc_plant plant.cpp node.cpp command_intake.cpp loops.cpp report.cpp)
 target_include_directories(cefc_plant PUBLIC ${PROJECT_SOURCE_DIR})
 # cefc_daemon PUBLIC: plant.hpp includes daemon/options.hpp (Mode, exit codes, options).
 target_link_libraries(cefc_plant PUBLIC cefc_core cefc_idl cefc_daemon PRIVATE cefc_plant_guard cefc_io

@@ -24,6 +24,9 @@ CommandGuard::CommandGuard(const CommandGuardConfig& config, int robots, std::in
   if (!(cfg_.limits.v_max > 0.0)) {
     throw std::invalid_argument("limits.v_max = " + std::to_string(cfg_.limits.v_max) + " (must be > 0)");
   }
+  if (!(cfg_.control_hz > 0.0)) {
+    throw std::invalid_argument("control_hz = " + std::to_string(cfg_.control_hz) + " (must be > 0)");
+  }
   if (cfg_.watchdog_ns <= 0) {
     throw std::invalid_argument("watchdog = " + std::to_string(cfg_.watchdog_ns) + " ns (must be > 0)");
   }
@@ -50,9 +53,26 @@ bool CommandGuard::beyond_limits(const core::Vec2& v) const {
   return std::abs(v.x()) > vm || std::abs(v.y()) > vm;
 }
 
+void CommandGuard::count_rate(Robot& r, std::int64_t expected, std::int64_t now_ns) {
+  const std::int64_t at = cfg_.realtime ? now_ns : expected;
+  const std::int64_t window = cfg_.realtime ? kRateWindowNs : kRateWindowSteps;
+  if (r.rate_count == 0 || at - r.rate_start >= window || at < r.rate_start) {
+    r.rate_start = at;
+    r.rate_count = 0;
+    r.rate_counted = false;
+  }
+  ++r.rate_count;
+  const double per_window = cfg_.realtime ? cfg_.control_hz : static_cast<double>(kRateWindowSteps);
+  if (!r.rate_counted && static_cast<double>(r.rate_count) > kRateFactor * per_window) {
+    r.rate_counted = true;
+    ++r.c.rate_windows;
+  }
+}
+
 CommandVerdict CommandGuard::check(int robot, std::int64_t tick, core::Vec2& v,
                                    std::int64_t expected, std::int64_t now_ns) {
   Robot& r = robot_.at(static_cast<std::size_t>(robot));
+  count_rate(r, expected, now_ns);
   if (!std::isfinite(v.x()) || !std::isfinite(v.y())) {
     ++r.c.nonfinite;
     return CommandVerdict::kNonFinite;

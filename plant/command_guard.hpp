@@ -23,6 +23,13 @@
 // The swerve plant applies its own wheel-speed and steering limits (core::swerve_step)
 // on top; the ideal plant applies v as returned.
 //
+// Rate: every command check() sees counts towards its robot's rate, per window of 1 s
+// (realtime; now_ns) or of kRateWindowSteps steps (lockstep; `expected`). A window with
+// more than kRateFactor x the control rate (realtime: control_hz per second; lockstep: one
+// command per step) is counted once (rate_windows, plant.json
+// "implausible_command_rate"): an honest agent sends one command per control period, so
+// a flood from the robot's own writer is suspicious even when each command passes.
+//
 // watchdog(robot, now_ns) (realtime): true while the robot's newest accepted command is
 // older than the bound (default 3 control periods; before the first command the start of
 // the loop counts as the last one): the plant commands zero velocity. A stop and its end
@@ -54,12 +61,18 @@ struct CommandCounters {
   std::int64_t watchdog_periods = 0;     ///< plant periods spent stopped by it
   double max_command_age_s = 0.0;        ///< oldest command the watchdog saw in force [s]
   double max_applied_speed = 0.0;        ///< largest applied |v| (per axis, or norm) [m/s]
+  std::int64_t rate_windows = 0;         ///< windows with more than kRateFactor x the control rate
+  // The plant's source checks before the guard (plant/plant.hpp), per claimed robot:
+  std::int64_t foreign_partition = 0;    ///< robot_id not its writer's robot/<j> partition's
+  std::int64_t foreign_writer = 0;       ///< not the robot's pinned command writer
+  std::int64_t writer_restarts = 0;      ///< a new writer pinned after the old one was gone
 };
 
 struct CommandGuardConfig {
   core::Limits limits;                ///< the scenario's saturation
   bool realtime = false;
   std::int64_t watchdog_ns = 60000000;  ///< command age that stops a robot (realtime) [ns], > 0
+  double control_hz = 50.0;             ///< realtime: the agents' command rate [Hz], > 0
 };
 
 class CommandGuard {
@@ -67,10 +80,13 @@ class CommandGuard {
   static constexpr double kImplausibleFactor = 10.0;
   static constexpr double kNoLimitCeiling = 1e3;  ///< [m/s]
   static constexpr std::int64_t kLockstepAhead = 1;
+  static constexpr double kRateFactor = 4.0;
+  static constexpr std::int64_t kRateWindowSteps = 100;
+  static constexpr std::int64_t kRateWindowNs = 1000000000;
 
   /// robots: the largest robot index served + 1 (indexes 0..robots-1 are valid).
   /// start_ns: the loop's start, the watchdog's reference before the first command.
-  /// Throws std::invalid_argument for watchdog_ns <= 0 or v_max <= 0.
+  /// Throws std::invalid_argument for watchdog_ns <= 0, control_hz <= 0 or v_max <= 0.
   CommandGuard(const CommandGuardConfig& config, int robots, std::int64_t start_ns = 0);
 
   /// Checks (and clamps) v; see the header for the rules. now_ns: when it arrived.
@@ -84,6 +100,8 @@ class CommandGuard {
   void start(std::int64_t now_ns);
 
   const CommandCounters& counters(int robot) const { return robot_[static_cast<std::size_t>(robot)].c; }
+  /// The plant's source checks count here too (plant/command_intake.cpp).
+  CommandCounters& counters(int robot) { return robot_.at(static_cast<std::size_t>(robot)).c; }
   std::int64_t last_tick(int robot) const { return robot_[static_cast<std::size_t>(robot)].last_tick; }
   const CommandGuardConfig& config() const { return cfg_; }
 
@@ -92,9 +110,13 @@ class CommandGuard {
     std::int64_t last_tick = -1;
     std::int64_t last_ns = 0;
     bool stopped = false;
+    std::int64_t rate_start = 0;  // the window's first ns (realtime) or step (lockstep)
+    std::int64_t rate_count = 0;
+    bool rate_counted = false;
     CommandCounters c;
   };
   bool implausible(const core::Vec2& v) const;
+  void count_rate(Robot& r, std::int64_t expected, std::int64_t now_ns);
   bool beyond_limits(const core::Vec2& v) const;
   CommandGuardConfig cfg_;
   std::vector<Robot> robot_;

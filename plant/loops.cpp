@@ -104,6 +104,7 @@ int Plant::run_lockstep() {
       rc = kExitCommandTimeout;
       break;
     }
+    check_announcements(false);  // a second agent or plant mid-run: counted
     ++prof_.waits;
     step_cv_.wait_for(lock, std::chrono::milliseconds(50));
   }
@@ -134,6 +135,7 @@ int Plant::run_realtime() {
     // every agent each period cost a datagram and an ACKNACK per agent): only the stop tick.
     publish(j);
     if (control_tick) publish_state0(c, pose_of(0), v0_prev);
+    if (control_tick) check_announcements(false);
     v_[0] = ref_.velocity(t);
     if (csv_ && control_tick && every > 0 && c % every == 0) record0(t, pose_of(0), v_[0]);
     apply_watchdog();

@@ -22,9 +22,13 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
       participant_(opt.domain, opt.config_xml),
       topics_(participant_),
       cmd_sub_(participant_, follower_partitions(opt.robots)),
-      cmd_reader_(cmd_sub_, topics_.cmd, stream_qos()),
+      cmd_gate_(followers_of(opt.robots)),
+      cmd_topic_(participant_),
+      cmd_reader_(cmd_sub_, dds::gated(cmd_gate_, cmd_topic_, idl::command_key()),
+                  command_reader_qos(followers_of(opt.robots).size())),
       tick_writer_(participant_, topics_.tick, dds::Qos::lockstep()),
-      ready_watch_(participant_),
+      method_hash_(io::method_hash(sc)),
+      ready_watch_(participant_, sc.n()),
       guard_(guard_config(sc, opt), sc.n() + 1) {
   if (!sched_.error.empty()) log_->warn("realtime.priority: {}; running time-shared", sched_.error);
   for (int r : opt.robots) {
@@ -41,6 +45,12 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
   }
   v_.assign(m, Vec2::Zero());
   command_counts_.assign(m, 0);
+  pins_.assign(m, CommandPin{});
+  // Realtime: an agent writes every control period, so silence for the neighbours'
+  // state lease is death; lockstep: silence for the command timeout ends the run anyway.
+  pin_lease_ns_ = opt.mode == Mode::kRealtime
+                      ? daemon::kStateLeasePeriods * runtime::period_from_hz(opt.control_hz).count()
+                      : opt.command_timeout_ms * 1000000;
   pose_pubs_.reserve(followers_.size());
   pose_writers_.reserve(followers_.size());
   for (int r : followers_) {
@@ -58,6 +68,10 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
   waitset_->attach(*cmd_cond_, 1);
   std::filesystem::create_directories(opt.out_dir);
   if (serves0_) csv_ = std::make_unique<io::TrajectoryCsvWriter>(opt.out_dir / "robot_0.csv");
+  // Present (not started): a second plant for these robots sees this one at once.
+  ready_announcement_ = idl::announce_ready(participant_, idl::ReadyRole::kPlant, opt.robots, method_hash_, false);
+  log_->info("present: robots {} on domain {}, scenario method hash {}; waiting for the agents", join(opt.robots),
+             opt.domain, io::hash_hex(method_hash_));
 }
 
 int Plant::run() {
@@ -75,6 +89,7 @@ int Plant::run() {
   stop.stamp_ns = dds::monotonic_ns();
   stop.stop = true;
   tick_writer_.write(stop);
+  judge_unjudged(std::numeric_limits<std::int64_t>::max());  // a stranger that never announced: foreign
   if (csv_) csv_->flush();
   write_json(rc, std::chrono::duration<double>(Clock::now() - t0).count(), run_s);
   log_->info("exit {} after {} steps in {:.3f} s ({:.0f} steps/s)", rc, steps_, run_s,
@@ -86,16 +101,23 @@ int Plant::wait_start() {
   const auto deadline = Clock::now() + std::chrono::milliseconds(opt_.start_timeout_ms);
   auto next_log = Clock::now() + std::chrono::seconds(5);
   while (!runtime::stop_requested()) {
+    const std::string refusal = check_announcements(true);
+    if (!refusal.empty()) {
+      log_->error("{}: refusing to start (no robot has moved)", refusal);
+      linger_refused();
+      return kExitError;
+    }
     const auto missing = missing_agents();
     const bool matched = writers_matched();
-    if (missing.empty() && matched) {
+    // all_heard: a second plant or agent discovered so far has been read before the start.
+    if (missing.empty() && matched && ready_watch_.all_heard() && pin_agents()) {
       if (!opt_.ready_dir.empty()) {
         std::filesystem::create_directories(opt_.ready_dir);
         write_file_atomic(opt_.ready_dir / "plant", "ready\n");
       }
-      ready_announcement_ = idl::announce_ready(participant_, idl::ReadyRole::kPlant, 0);
-      log_->info("ready: robots {} ({} agents matched), starting", join(opt_.robots),
-                 followers_.size());
+      ready_announcement_->start();
+      log_->info("ready: robots {} ({} agents matched, method hash {}), starting", join(opt_.robots),
+                 followers_.size(), io::hash_hex(method_hash_));
       return kExitOk;
     }
     const auto now = Clock::now();
@@ -110,47 +132,6 @@ int Plant::wait_start() {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return kExitOk;
-}
-
-// Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
-void Plant::drain_commands() {
-  cmd_reader_.take_each([&](const agent::CommandSample& c, const dds::SampleInfo& info) {
-    if (info.valid_data) take_command(c);
-  });
-}
-
-void Plant::take_command(const agent::CommandSample& c) {
-  if (c.robot_id < 1 || c.robot_id > n_ ||
-      std::find(followers_.begin(), followers_.end(), c.robot_id) == followers_.end()) {
-    ++foreign_commands_;
-    return;
-  }
-  const auto r = static_cast<std::size_t>(c.robot_id);
-  // Realtime: tick = the pose tick the command was computed from; an agent that saw
-  // no new pose sends a newer command for the same tick (command_guard.hpp).
-  const std::int64_t previous = guard_.last_tick(c.robot_id);
-  Vec2 v = c.v_world;
-  const CommandVerdict verdict =
-      guard_.check(c.robot_id, c.tick, v, expected_tick_, dds::monotonic_ns());
-  if (!applied(verdict)) {
-    warn_limited(fmt::format("dropped a command of robot {} (tick {}): {}", c.robot_id,
-                             c.tick, to_string(verdict)));
-    return;
-  }
-  if (verdict == CommandVerdict::kClamped) {
-    warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
-  }
-  if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
-  ++command_counts_[r];
-  if (opt_.mode == Mode::kLockstep) {
-    if (c.tick == expected_tick_) {
-      prof_.last_stamp = std::max(prof_.last_stamp, c.stamp_ns);
-      prof_.last_take = dds::monotonic_ns();
-    }
-    pending_[c.tick][c.robot_id] = v;
-  } else {
-    v_[r] = v;
-  }
 }
 
 void Plant::publish(std::int64_t k) {

@@ -1,7 +1,9 @@
 // The plant process's state and steps (internal to plant/; plant.hpp is the interface).
 // One Plant serves the robots of PlantOptions::robots for one run:
-//   plant/node.cpp    construction (DDS entities, initial state), readiness, command
-//                     intake, publication, run() (dispatch and exit code);
+//   plant/node.cpp    construction (DDS entities, initial state), readiness, publication,
+//                     run() (dispatch and exit code);
+//   plant/command_intake.cpp  who may command which robot (the command pins, the
+//                     announcements' checks) and the command intake;
 //   plant/loops.cpp   the lockstep loop and the realtime loop (watchdog included);
 //   plant/report.cpp  plant.json (safety counters, latencies, timing).
 // Inputs: the validated scenario and options. Outputs: DDS samples, robot_0.csv (when it
@@ -34,8 +36,11 @@
 #include <condition_variable>
 #include <mutex>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
+#include <set>
+#include <tuple>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -44,8 +49,11 @@
 #include "core/plant_step.hpp"
 #include "core/reference.hpp"
 #include "core/swerve.hpp"
+#include "dds/admission.hpp"
 #include "idl/adapter.hpp"
+#include "idl/keys.hpp"
 #include "idl/ready.hpp"
+#include "io/method_hash.hpp"
 #include "dds/config.hpp"
 #include "dds/listener.hpp"
 #include "runtime/log.hpp"
@@ -64,6 +72,9 @@ std::string join(const std::vector<int>& v);
 
 
 
+// Who sent a command, as the plant judges it (command_intake.cpp).
+enum class Source : std::uint8_t { kPinned, kForeignPartition, kForeignWriter, kUnjudged };
+
 class Plant {
  public:
   Plant(const core::Scenario& sc, const PlantOptions& opt);
@@ -71,6 +82,13 @@ class Plant {
   int run();
 
  private:
+  static std::vector<int> followers_of(const std::vector<int>& robots) {
+    std::vector<int> f;
+    for (int r : robots) {
+      if (r > 0) f.push_back(r);
+    }
+    return f;
+  }
   static std::vector<std::string> follower_partitions(const std::vector<int>& robots) {
     std::vector<std::string> p;
     for (int r : robots) {
@@ -84,11 +102,17 @@ class Plant {
     return daemon::state_qos(opt_.mode, runtime::period_from_hz(opt_.control_hz));
   }
   dds::Qos stream_qos() const { return daemon::stream_qos(opt_.mode); }
+  // The command reader: at most one instance per served follower, of the mode's depth.
+  dds::Qos command_reader_qos(std::size_t followers) const {
+    return daemon::bounded(stream_qos(), static_cast<int>(std::max<std::size_t>(followers, 1)),
+                           daemon::history_depth(opt_.mode));
+  }
 
   static CommandGuardConfig guard_config(const core::Scenario& sc, const PlantOptions& opt) {
     CommandGuardConfig c;
     c.limits = sc.limits;
     c.realtime = opt.mode == Mode::kRealtime;
+    c.control_hz = opt.control_hz;
     c.watchdog_ns = std::llround(opt.watchdog_periods *
                                  static_cast<double>(runtime::period_from_hz(opt.control_hz).count()));
     return c;
@@ -99,11 +123,9 @@ class Plant {
     if (warn_limit_.allow()) log_->warn("{}", msg);
   }
 
-  // The served agents that have not announced readiness over DDS (idl/ready.hpp).
-  std::vector<int> missing_agents() {
-    ready_watch_.poll();
-    return ready_watch_.missing_agents(followers_);
-  }
+  // The served agents that have not announced readiness over DDS (idl/ready.hpp; the
+  // watch is polled by check_announcements).
+  std::vector<int> missing_agents() const { return ready_watch_.missing_agents(followers_); }
 
   bool writers_matched() const {
     const auto m = static_cast<std::uint32_t>(followers_.size());
@@ -116,11 +138,55 @@ class Plant {
   }
 
   int wait_start();
+  // After a refusal: present while a refused process is (at most kRefusalLinger).
+  static constexpr std::chrono::seconds kRefusalLinger{3};
+  void linger_refused();
+  bool refused_still_present();
 
   // Takes the commands; lockstep: into pending_[robot] by tick; realtime: the newest.
+  // Only the robot's pinned writer's commands reach the guard (command_intake.cpp).
   void drain_commands();
-  // One valid command: checked by the guard, then kept (drain_commands).
-  void take_command(const agent::CommandSample& c);
+  // One valid command of `writer`: its source checked (classify), then the guard, then
+  // kept (drain_commands).
+  void take_command(const agent::CommandSample& c, dds::InstanceHandle writer);
+
+  // --- who may command which robot (command_intake.cpp) ---
+  // Per served robot: the command writer accepted, its participant (the one that
+  // announced readiness as that robot), when it was last heard.
+  struct CommandPin {
+    dds::InstanceHandle writer = 0;
+    dds::Guid participant{};
+    std::int64_t last_ns = 0;
+  };
+  // Whose command this is for `robot`; re-pins a replacement (may_replace).
+  Source classify(int robot, dds::InstanceHandle writer, std::int64_t now_ns);
+  // The robot's pinned writer is gone: silent for pin_lease_ns_.
+  bool pinned_gone(int robot, std::int64_t now_ns) const;
+  // `info` may replace the robot's gone writer: its participant announced readiness as
+  // that robot with this plant's method hash.
+  bool may_replace(int robot, const idl::WriterInfo& info, std::int64_t now_ns);
+  // Classifies and counts what the command reader's admission dropped.
+  void count_gate_drops(std::int64_t now_ns);
+  // Counts `count` dropped commands of `writer` for `robot`; kUnjudged ones wait in
+  // unjudged_ until judge_unjudged decides.
+  void count_dropped(int robot, dds::InstanceHandle writer, Source src, std::int64_t count, std::int64_t now_ns);
+  // Forgets the unjudged drops of a writer pinned since; counts the others older than
+  // kAnnouncementGraceNs as foreign (INT64_MAX: all of them, at the end of the run).
+  void judge_unjudged(std::int64_t now_ns);
+  struct Unjudged {
+    int robot = 0;
+    dds::InstanceHandle writer = 0;
+    std::int64_t count = 0, since_ns = 0;
+  };
+  static constexpr std::size_t kMaxUnjudged = 16;
+  static constexpr std::int64_t kAnnouncementGraceNs = 2000000000;
+  std::vector<Unjudged> unjudged_;
+  // Polls the announcements; counts second agents or plants and other scenarios (each
+  // participant once). Before the start returns why the plant must not start ("": it may).
+  std::string check_announcements(bool before_start);
+  // At the start: pins, per served robot, the one command writer of the participant that
+  // announced it. False while that is not yet possible.
+  bool pin_agents();
 
   // Realtime control-loop latency of the first command computed from pose tick c.tick:
   // pose published -> command taken here (drained on arrival; both on the plant's clock,
@@ -198,10 +264,14 @@ class Plant {
   dds::Participant participant_;
   idl::Topics topics_;
   dds::Subscriber cmd_sub_;
+  dds::Admission cmd_gate_;      // the served followers' ids, their pinned writers
+  idl::CommandTopic cmd_topic_;  // the command reader's own (gated) topic
   idl::CommandReader cmd_reader_;
+  idl::WriterDirectory cmd_writers_{cmd_reader_};  // each command writer's partitions, participant
   idl::TickWriter tick_writer_;
-  idl::ReadyWatch ready_watch_;  // the agents' announcements (idl/ready.hpp)
-  std::unique_ptr<idl::ReadyAnnouncement> ready_announcement_;  // ours, once started
+  std::uint64_t method_hash_;    // io::method_hash of the scenario
+  idl::ReadyWatch ready_watch_;  // the agents' and other plants' announcements (idl/ready.hpp)
+  std::unique_ptr<idl::ReadyAnnouncement> ready_announcement_;  // ours: present, then started
   std::vector<dds::Publisher> pose_pubs_;
   std::vector<idl::PoseWriter> pose_writers_;
   std::optional<dds::Publisher> state0_pub_;
@@ -223,7 +293,12 @@ class Plant {
 
   std::int64_t steps_ = 0;
   std::int64_t command_timeouts_ = 0;
-  std::int64_t foreign_commands_ = 0;
+  std::int64_t foreign_commands_ = 0;  // for a robot this plant does not serve
+  std::vector<CommandPin> pins_;         // [robot]
+  std::int64_t pin_lease_ns_ = 0;        // silence that makes a pinned writer gone
+  std::int64_t foreign_agent_announcements_ = 0, foreign_plant_announcements_ = 0;
+  std::int64_t scenario_mismatches_ = 0;
+  std::set<std::tuple<int, int, dds::Guid>> reported_;  // (what, robot, participant) counted once
   std::int64_t late_periods_ = 0;
   // Realtime latency instrumentation: publication time of the recent pose ticks.
   std::array<std::pair<std::int64_t, std::int64_t>, 1024> pose_pub_ns_{};

@@ -30,6 +30,29 @@
 // --watchdog-periods control periods (default 3) is stopped until a fresh one arrives.
 // Every decision is counted in plant.json "safety" (per robot and "events" totals).
 //
+// Command sources (plant/command_intake.cpp): the command reader admits only the served
+// followers' ids (dds/admission.hpp, resource limits: one instance each, the mode's
+// depth). At the start the plant pins, per robot i, the one command writer in robot/<i>
+// of the participant that announced readiness as agent i; from then on the admission
+// drops every other writer's command for robot i before it enters the history (so a
+// flood cannot push the real commands out), counted as foreign_commands; a command
+// whose robot_id is not its writer's robot/<j> partition's robot is dropped as
+// foreign_partition_commands (both attacks). A pinned writer silent for the lease
+// (realtime: kStateLeasePeriods control periods; lockstep: the command timeout) is
+// replaced by the writer of a participant that announced readiness as that robot with
+// the plant's method hash (a restarted agent: command_writer_restarts, a fault); nothing
+// else can take a robot over. A command rate above 4 x the control rate counts
+// implausible_command_rate (command_guard.hpp).
+//
+// One scenario per run (idl/ready.hpp): the plant announces its robots at once (not
+// started) with io::method_hash of its scenario, and again when it starts. Before the
+// start it refuses (exit 1, the reason logged, plant.json written, the stop tick sent,
+// no robot moved) when an agent or another plant announced another method hash
+// (scenario_mismatches, a fault), when two participants announced one of its agents
+// (foreign_agent_announcements) or another plant announced one of its robots
+// (foreign_plant_announcements; both attacks). Mid-run the same announcements are
+// counted (a second agent beside a live pinned one: its commands are dropped anyway).
+//
 // Several plants may each serve a subset (--robots); the plant serving robot 0 should
 // also serve robot 1 in lockstep (otherwise nothing paces robot 0's states).
 #pragma once
@@ -56,8 +79,9 @@ using runtime::mode_from_string;
 
 /// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: also writes the file
 /// `plant` there once started ("" = none); control_hz: the rate of robot 0's state.
-/// Start: every served agent announced readiness over DDS (idl/ready.hpp) and every
-/// writer matched; then the plant announces its own (role plant, id 0).
+/// Start: every served agent announced readiness over DDS (idl/ready.hpp) with the
+/// plant's method hash, its command writer is pinned and every writer matched; then the
+/// plant announces it started (role plant, each served robot's id).
 struct PlantOptions : daemon::CommonOptions {
   std::vector<int> robots;               ///< served robots, ascending; may include 0
   std::int64_t command_timeout_ms = 5000;
@@ -72,7 +96,7 @@ struct PlantOptions : daemon::CommonOptions {
 std::vector<int> parse_robot_list(const std::string& list, int n);
 
 /// Runs the plant; returns the process exit code (0, 3 start timeout, 4 command
-/// timeout, 1 error). Throws std::invalid_argument on bad options.
+/// timeout, 1 error or refused to start). Throws std::invalid_argument on bad options.
 int run_plant(const core::Scenario& sc, const PlantOptions& opt);
 
 }  // namespace cefc::plant

@@ -17,13 +17,21 @@ nlohmann::json Plant::safety_json() const {
                                  {"watchdog_stops", c.watchdog_stops},
                                  {"watchdog_periods", c.watchdog_periods},
                                  {"max_command_age_s", c.max_command_age_s},
-                                 {"max_applied_speed", c.max_applied_speed}};
+                                 {"max_applied_speed", c.max_applied_speed},
+                                 {"foreign_partition_commands", c.foreign_partition},
+                                 {"foreign_writer_commands", c.foreign_writer},
+                                 {"implausible_command_rate", c.rate_windows},
+                                 {"command_writer_restarts", c.writer_restarts}};
     total.clamped += c.clamped;
     total.nonfinite += c.nonfinite;
     total.implausible += c.implausible;
     total.tick_rejected += c.tick_rejected;
     total.out_of_order += c.out_of_order;
     total.watchdog_stops += c.watchdog_stops;
+    total.foreign_partition += c.foreign_partition;
+    total.foreign_writer += c.foreign_writer;
+    total.rate_windows += c.rate_windows;
+    total.writer_restarts += c.writer_restarts;
   }
   return {{"watchdog_bound_ms", 1e-6 * static_cast<double>(guard_.config().watchdog_ns)},
           {"watchdog_active", opt_.mode == Mode::kRealtime},
@@ -33,7 +41,13 @@ nlohmann::json Plant::safety_json() const {
                       {event_key(EventKind::kImplausibleCommands), total.implausible},
                       {event_key(EventKind::kTicksRejected), total.tick_rejected},
                       {event_key(EventKind::kOutOfOrderCommands), total.out_of_order},
-                      {event_key(EventKind::kForeignCommands), foreign_commands_},
+                      {event_key(EventKind::kForeignCommands), foreign_commands_ + total.foreign_writer},
+                      {event_key(EventKind::kForeignPartitionCommands), total.foreign_partition},
+                      {event_key(EventKind::kImplausibleCommandRate), total.rate_windows},
+                      {event_key(EventKind::kCommandWriterRestarts), total.writer_restarts},
+                      {event_key(EventKind::kForeignAgentAnnouncements), foreign_agent_announcements_},
+                      {event_key(EventKind::kForeignPlantAnnouncements), foreign_plant_announcements_},
+                      {event_key(EventKind::kScenarioMismatches), scenario_mismatches_},
                       {event_key(EventKind::kWatchdogStops), total.watchdog_stops}}},
           {"robots", robots}};
 }
@@ -50,7 +64,10 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
   for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
   j["command_counts"] = counts;
   j["safety"] = safety_json();
-  j["foreign_commands"] = foreign_commands_;
+  std::int64_t foreign = foreign_commands_;
+  for (int r : followers_) foreign += guard_.counters(r).foreign_writer;
+  j["foreign_commands"] = foreign;
+  j["method_hash"] = io::hash_hex(method_hash_);
   j["late_periods"] = late_periods_;
   j["wall_time_s"] = wall_s;
   j["run_time_s"] = run_s;

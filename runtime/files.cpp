@@ -12,16 +12,54 @@
 
 namespace cefc::runtime {
 
+namespace {
+
+std::string limit_text() {
+  return "the " + std::to_string(kMaxInputFileBytes) + " bytes (16 MiB) allowed for an input file";
+}
+std::string too_large(std::uintmax_t bytes) {
+  return std::to_string(bytes) + " bytes (larger than " + limit_text() + ")";
+}
+
+// At most kMaxInputFileBytes + 1 bytes of `in` (one more tells that it is too large).
+std::string read_bounded(std::istream& in) {
+  std::string text;
+  char buf[65536];
+  while (in && text.size() <= kMaxInputFileBytes) {
+    in.read(buf, sizeof buf);
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string read_input_file(const std::filesystem::path& path, const std::string& what) {
+  // Appended piecewise: GCC 12's -Wrestrict misfires on "\"" + std::string.
+  std::string name = what;
+  name += " \"";
+  name += path.string();
+  name += '"';
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st)) throw std::invalid_argument(name + " is a directory");
+  if (std::filesystem::is_regular_file(st)) {
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxInputFileBytes) throw std::invalid_argument(name + " is " + too_large(size));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument("cannot open " + name);
+  std::string text = read_bounded(in);
+  if (text.size() > kMaxInputFileBytes) throw std::invalid_argument(name + " is larger than " + limit_text());
+  return text;
+}
+
 std::string read_text_file(const std::string& path, const std::string& option) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw std::invalid_argument(option + " = \"" + path + "\" (cannot read the file: not a regular file)");
   }
-  std::ifstream f(path);
-  if (!f) throw std::invalid_argument(option + " = \"" + path + "\" (cannot read the file)");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+  return read_input_file(path, option);
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text, unsigned mode) {

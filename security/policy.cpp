@@ -43,6 +43,8 @@ const std::vector<TopicGrant>& topic_grants() {
       {"cefc_Tick", kPlant, kPublish, kDefault},
       // Readiness (idl/ready.hpp): announced in the default partition, keyed by role and id.
       {"cefc_Ready", kRobot, kPublish, kDefault},
+      // Robots read it to tell a restarted neighbour from a flood (agent_dds/dds_transport.hpp).
+      {"cefc_Ready", kRobot, kSubscribe, kDefault},
       {"cefc_Ready", kPlant, kPublish, kDefault},
       {"cefc_Ready", kPlant, kSubscribe, kDefault},
       {"cefc_Ready", kSupervisor, kSubscribe, kDefault},

@@ -53,7 +53,7 @@ int wait_ready(const WaitReadyOptions& o) {
   runtime::install_stop_handlers();
   const auto t0 = std::chrono::steady_clock::now();
   dds::Participant participant(o.domain, xml);
-  idl::ReadyWatch watch(participant);
+  idl::ReadyWatch watch(participant, o.robots);
   for (;;) {
     watch.poll();
     const std::vector<int> missing = watch.missing_agents(o.robots);

@@ -3,9 +3,10 @@
 //
 // Exit codes, for every subcommand: 0 success, 1 the run failed, 2 bad input (an
 // invalid scenario or option: std::invalid_argument), 3 `cefc wait-ready` timed out,
-// 5 `cefc run` / `cefc collect` completed and wrote its results but a process counted
-// safety events of an attack kind (io/run_events.hpp; summary.json events.totals.attack
-// > 0); 1 also when a run's figures were asked for and not made; 130
+// 5 `cefc run` / `cefc collect` wrote its results and a process counted safety events of
+// an attack kind (io/run_events.hpp; summary.json events.totals.attack > 0), whether the
+// run completed or failed because of them (a plant that refused to start beside a second
+// plant); 1 also when a run's figures were asked for and not made; 130
 // stopped by SIGINT/SIGTERM after writing what had run.
 #pragma once
 

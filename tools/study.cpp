@@ -6,6 +6,7 @@
 
 #include "core/bounds.hpp"
 #include "io/law_text.hpp"
+#include "runtime/files.hpp"
 #include "runtime/format.hpp"
 
 #include <algorithm>

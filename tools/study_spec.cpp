@@ -4,6 +4,8 @@
 // runtime::InputErrors, one line each: "FILE:LINE: KEY = VALUE: what is wrong".
 #include "tools/study.hpp"
 
+#include "runtime/files.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <set>
@@ -259,10 +261,9 @@ StudySpec Reader::read(const YAML::Node& root) {
 }
 
 std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return {};  // named by the checks that follow
+  return runtime::read_input_file(p, "base scenario file");  // refused above kMaxInputFileBytes
 }
 
 // The scenario loader's message without its "--set K=V: " or "SOURCE: " prefix ("law.q
@@ -372,11 +373,8 @@ StudySpec load_study_string(const std::string& text, const fs::path& dir, const 
 }
 
 StudySpec load_study(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(file.string() + ": cannot read the study file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_study_string(ss.str(), file.parent_path(), file.string());
+  // Refused before parsing when larger than runtime::kMaxInputFileBytes.
+  return load_study_string(runtime::read_input_file(file, "study file"), file.parent_path(), file.string());
 }
 
 void check_runs(const StudySpec& spec, const std::vector<StudyRun>& runs) {

@@ -65,6 +65,13 @@ sim_errors)
   expect_bad 'reading = "exact" is not supported by cefc run' run "$small" --out "$tmp/o6" --set reading=exact
   [[ ! -e $tmp/o6 ]] || fail "cefc run with reading exact created its output directory"
   expect_bad '--mode' run "$small" --out "$tmp/o7" --mode fast
+  # The domain range is one fact (dds::kMaxDomainId): 230 is the last.
+  expect_bad '--domain = 231 (allowed: 0..230)' run "$small" --out "$tmp/o8" --domain 231
+  # Input files above 16 MiB are refused before they are read (a sparse file: no disk).
+  truncate -s 17M "$tmp/huge.yaml"
+  expect_bad 'is 17825792 bytes (larger than the 16777216 bytes (16 MiB) allowed' sim "$tmp/huge.yaml" --out "$tmp/o9"
+  truncate -s 17M "$tmp/huge_study.yaml"
+  expect_bad 'study file' study "$tmp/huge_study.yaml" --out "$tmp/o10"
   # wait-ready on a domain where nobody announces: exit 3, names who is missing.
   set +e; "$cefc" wait-ready --domain 230 --robots 2 --timeout 0.3 > /dev/null 2> "$tmp/err"; rc=$?; set -e
   [[ $rc -eq 3 ]] || fail "wait-ready without processes exited $rc, expected 3"

@@ -101,6 +101,12 @@ cefc_process_test(security_test 180
                   LIBS cefc_io cefc_idl cefc_security RUNS cefc cefc-agent cefc-plant security_probe
                   cefc-dds-config cefc_hostile_peer)
 
+# Trust inside the grant (issue 16, docs/security.md): robot 3's identity commanding robot
+# 1, a forged pose far ahead, a flood of 300 000 keys, a flood inside the grant, a second
+# agent or plant, agents on another scenario (domains 60-69).
+cefc_process_test(trust_test 300 SOURCES trust_test.cpp
+                  LIBS cefc_io cefc_idl RUNS cefc cefc-agent cefc-plant cefc_hostile_peer cefc-dds-config)
+
 # The agents' side of the attack/fault tests: forged leader state, forged stop tick,
 # kill -9 of `cefc run`, kill -9 of the plant (domains 44-47).
 cefc_process_test(agent_safety_test 300 SOURCES agent_safety_test.cpp

@@ -3,17 +3,24 @@
 // publishes forged samples with the project's own types, as any program on the domain
 // could without DDS Security:
 //
-//   --kind command  VelocityCommand{robot, tick, (vx, vy)} in partition robot/<robot>
+//   --kind command  VelocityCommand{claim, tick, (vx, vy)} in partition robot/<robot>
+//                   (--follow-poses: tick = the newest PoseMeasurement tick read in
+//                   robot/<robot>, as robot <robot>'s agent would send)
 //   --kind state    RobotState{claim, tick, pose (x, y)} in partition robot/<robot>
-//                   (claim: --claim, default --robot; robot 3's identity claiming robot 1
-//                   in its own partition robot/3 is --robot 3 --claim 1)
+//                   (claim: --claim, default --robot, for commands too; robot 3's
+//                   identity claiming robot 1 in its own partition robot/3 is --robot 3 --claim 1)
+//                   (--distinct-keys: the j-th sample claims robot claim + j, a new key each)
+//   --kind pose     PoseMeasurement{robot, tick, pose (x, y)} in partition robot/<robot>
 //   --kind tick     LockstepTick{tick, stop} in the default partition
 //
 // It waits up to --match-ms for a matching reader (exit 3 if none), writes --count
-// samples --period-us apart (tick + j for the j-th unless --fixed-tick), prints one line
-// "hostile: <kind> x<count> matched <m>" and exits 0. QoS as the run's (--mode).
+// samples --period-us apart (0: as fast as it can; tick + j for the j-th unless
+// --fixed-tick), prints one line
+// "hostile: <kind> x<count> matched <m> (at the end <e>)" (m: readers matched when the
+// writes began) and exits 0. QoS as the run's (--mode).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <iostream>
@@ -35,8 +42,10 @@ int main(int argc, char** argv) {
   int domain = 0, robot = 1, claim = -1, count = 100, period_us = 1000, match_ms = 10000;
   double vx = 0.0, vy = 0.0, x = 0.0, y = 0.0;
   std::int64_t tick = 0;
-  bool fixed_tick = false, stop = false;
-  app.add_option("--kind", kind, "command | state | tick")->check(CLI::IsMember({"command", "state", "tick"}));
+  bool fixed_tick = false, stop = false, follow_poses = false, distinct_keys = false;
+  app.add_option("--kind", kind, "command | state | pose | tick")
+      ->check(CLI::IsMember({"command", "state", "pose", "tick"}));
+  app.add_flag("--distinct-keys", distinct_keys, "state: robot_id claim + j for the j-th sample");
   app.add_option("--domain", domain)->required();
   app.add_option("--dds-config", config, "the run's dds.xml")->required();
   app.add_option("--mode", mode, "lockstep | realtime (the run's QoS)");
@@ -44,6 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("--claim", claim, "state: the robot_id written (default --robot)");
   app.add_option("--tick", tick);
   app.add_flag("--fixed-tick", fixed_tick, "every sample carries --tick");
+  app.add_flag("--follow-poses", follow_poses, "command: tick = the newest pose tick in robot/<robot>");
   app.add_option("--vx", vx);
   app.add_option("--vy", vy);
   app.add_option("--x", x);
@@ -59,31 +69,43 @@ int main(int argc, char** argv) {
     idl::Topics topics(participant);
     dds::Publisher pub(participant, {idl::robot_partition(robot)});
     const auto period = std::chrono::microseconds(period_us);
+    const auto pause = [&] {
+      if (period_us > 0) std::this_thread::sleep_for(period);
+    };
     const auto state_qos = daemon::state_qos(m, std::chrono::milliseconds(20));
+    int matched = 0;  // readers matched when the writes began
     auto wait_match = [&](const dds::WriterBase& w) {
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(match_ms);
       while (w.publication_matched().current_count == 0) {
         if (std::chrono::steady_clock::now() > deadline) return false;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
+      matched = static_cast<int>(w.publication_matched().current_count);
       return true;
     };
-    int matched = 0;
     auto report = [&](const dds::WriterBase& w) {
-      matched = static_cast<int>(w.publication_matched().current_count);
-      std::cout << "hostile: " << kind << " x" << count << " matched " << matched << std::endl;
+      std::cout << "hostile: " << kind << " x" << count << " matched " << matched << " (at the end "
+                << w.publication_matched().current_count << ")" << std::endl;
     };
     if (kind == "command") {
       idl::CommandWriter w(pub, topics.cmd, daemon::stream_qos(m));
+      dds::Subscriber sub(participant, {idl::robot_partition(robot)});
+      idl::PoseReader poses(sub, topics.pose, daemon::stream_qos(m));
       if (!wait_match(w)) return 3;
+      std::int64_t pose_tick = tick;
       for (int j = 0; j < count; ++j) {
+        if (follow_poses) {
+          poses.take_each([&](const agent::PoseSample& p, const dds::SampleInfo& info) {
+            if (info.valid_data) pose_tick = std::max(pose_tick, p.tick);
+          });
+        }
         agent::CommandSample c;
-        c.robot_id = robot;
-        c.tick = fixed_tick ? tick : tick + j;
+        c.robot_id = claim >= 0 ? claim : robot;
+        c.tick = follow_poses ? pose_tick : fixed_tick ? tick : tick + j;
         c.stamp_ns = runtime::monotonic_now_ns();
         c.v_world = core::Vec2(vx, vy);
         w.write(c);
-        std::this_thread::sleep_for(period);
+        pause();
       }
       report(w);
     } else if (kind == "state") {
@@ -91,12 +113,25 @@ int main(int argc, char** argv) {
       if (!wait_match(w)) return 3;
       for (int j = 0; j < count; ++j) {
         agent::StateSample s;
-        s.robot_id = claim >= 0 ? claim : robot;
+        s.robot_id = (claim >= 0 ? claim : robot) + (distinct_keys ? j : 0);
         s.tick = fixed_tick ? tick : tick + j;
         s.stamp_ns = runtime::monotonic_now_ns();
         s.pose = core::Pose2{x, y, 0.0};
         w.write(s);
-        std::this_thread::sleep_for(period);
+        pause();
+      }
+      report(w);
+    } else if (kind == "pose") {
+      idl::PoseWriter w(pub, topics.pose, daemon::stream_qos(m));
+      if (!wait_match(w)) return 3;
+      for (int j = 0; j < count; ++j) {
+        agent::PoseSample p;
+        p.robot_id = claim >= 0 ? claim : robot;
+        p.tick = fixed_tick ? tick : tick + j;
+        p.stamp_ns = runtime::monotonic_now_ns();
+        p.pose = core::Pose2{x, y, 0.0};
+        w.write(p);
+        pause();
       }
       report(w);
     } else {
@@ -108,7 +143,7 @@ int main(int argc, char** argv) {
         t.stop = stop;
         t.stamp_ns = runtime::monotonic_now_ns();
         w.write(t);
-        std::this_thread::sleep_for(period);
+        pause();
       }
       report(w);
     }

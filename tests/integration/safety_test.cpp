@@ -47,7 +47,11 @@ double max_axis_speed(const std::vector<io::TrajectoryRow>& rows) {
 
 // Lockstep: forged commands for robot 1 -- 50 m/s with tick 4e18, 1e307 m/s, and 0.9 m/s
 // (within the limits) with tick 4e18 -- are dropped by the plant; the run's trajectory
-// stays bit-identical to `cefc sim` and the plant counts what it refused.
+// stays bit-identical to `cefc sim` and the plant counts what it refused. The hostile
+// participant's writers are not the robots' pinned command writers, so the plant drops
+// every forged command before its command guard (foreign_commands); the guard's own
+// rules (tick window, implausible speeds, clamps) are the next line, for a robot's own
+// writer: tests/unit/plant/command_guard_test.cpp.
 TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
   TempDir dir("attack_cmd_ls");
   const int domain = 40;
@@ -66,13 +70,15 @@ TEST(Attack, ForgedCommandsDoNotMoveTheRobotsInLockstep) {
 
   const auto plant = read_json(out / "plant.json");
   const auto& ev = plant["safety"]["events"];
-  EXPECT_GT(ev["implausible_commands"].get<std::int64_t>(), 0) << plant.dump(2);
-  EXPECT_GT(ev["ticks_rejected"].get<std::int64_t>(), 0) << plant.dump(2);
+  const auto& robots = plant["safety"]["robots"];
+  EXPECT_GT(robots["1"]["foreign_writer_commands"].get<std::int64_t>(), 300) << plant.dump(2);  // 600 sent
+  EXPECT_GT(robots["2"]["foreign_writer_commands"].get<std::int64_t>(), 150) << plant.dump(2);  // 300 sent
+  EXPECT_EQ(ev["implausible_commands"].get<std::int64_t>(), 0) << "a forged command reached the guard";
   // The run tells: attack events in summary.json, not converged, exit 5.
   EXPECT_EQ(sup.child(run).exit->code, 5) << sup.child(run).exit->describe();
   const auto summary = read_json(out / "summary.json");
   EXPECT_GT(summary["events"]["totals"]["attack"].get<std::int64_t>(), 0) << summary["events"].dump(2);
-  EXPECT_GT(summary["events"]["processes"]["plant"]["ticks_rejected"].get<std::int64_t>(), 0);
+  EXPECT_GT(summary["events"]["processes"]["plant"]["foreign_commands"].get<std::int64_t>(), 450);
   EXPECT_FALSE(summary["converged"].get<bool>());
   expect_same_as_sim(sim_out, out, "the forged commands moved a robot");
   expect_nothing_left(out, sup);
@@ -101,15 +107,17 @@ TEST(Attack, ForgedCommandsNeverMakeARobotFasterThanVmaxInRealtime) {
 
   const auto plant = read_json(out / "plant.json");
   const auto& ev = plant["safety"]["events"];
-  std::printf("forged commands (realtime): implausible_commands %lld, ticks_rejected %lld, clamped_commands %lld; "
+  std::printf("forged commands (realtime): foreign_commands %lld, implausible_commands %lld, ticks_rejected %lld; "
               "max applied speed robot 1 %.3f, robot 2 %.3f m/s\n",
+              static_cast<long long>(ev.value("foreign_commands", std::int64_t{0})),
               static_cast<long long>(ev.value("implausible_commands", std::int64_t{0})),
               static_cast<long long>(ev.value("ticks_rejected", std::int64_t{0})),
-              static_cast<long long>(ev.value("clamped_commands", std::int64_t{0})),
               plant["safety"]["robots"]["1"].value("max_applied_speed", -1.0),
               plant["safety"]["robots"]["2"].value("max_applied_speed", -1.0));
-  EXPECT_GT(ev["implausible_commands"].get<std::int64_t>() + ev["ticks_rejected"].get<std::int64_t>(), 100)
-      << plant.dump(2);
+  // Not the robots' pinned writers: dropped before the guard (6000 sent, best effort).
+  EXPECT_GT(ev["foreign_commands"].get<std::int64_t>(), 1000) << plant.dump(2);
+  EXPECT_EQ(ev["implausible_commands"].get<std::int64_t>(), 0) << "a forged command reached the guard";
+  EXPECT_EQ(sup.child(run).exit->code, 5) << sup.child(run).exit->describe();
   for (int i = 1; i <= 2; ++i) {
     const auto rows = io::read_trajectory_csv(out / ("robot_" + std::to_string(i) + ".csv"));
     ASSERT_GT(rows.size(), 100u);

@@ -25,9 +25,11 @@ io::ResultsWritten report_run(const fs::path& out, const CollectedRun& c, const 
 }
 
 int exit_code_of(const CollectedRun& c, const io::ResultsWritten& w) {
+  // An attack says so whatever else happened (a plant that refused to start beside a
+  // second plant failed the run because of it); a Ctrl-C still reads as one.
+  if (c.attacks > 0 && !c.interrupted) return kExitAttack;
   if (c.failed) return kExitRunFailed;
   if (c.interrupted) return kExitInterrupted;
-  if (c.attacks > 0) return kExitAttack;
   return w.figures_failed ? kExitRunFailed : kExitOk;
 }
 

@@ -20,9 +20,9 @@ void check_options(const RunOptions& o, const core::Scenario& sc, runtime::Mode 
   if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s)) {
     throw std::invalid_argument("--timeout = " + fmt(o.timeout_s) + " (must be finite and >= 0; 0: no limit)");
   }
-  if (o.domain_opt != nullptr && o.domain_opt->count() > 0 && (o.domain < 0 || o.domain > kMaxDomainId)) {
+  if (o.domain_opt != nullptr && o.domain_opt->count() > 0 && (o.domain < 0 || o.domain > dds::kMaxDomainId)) {
     throw std::invalid_argument("--domain = " + std::to_string(o.domain) + " (allowed: 0.." +
-                                std::to_string(kMaxDomainId) + ")");
+                                std::to_string(dds::kMaxDomainId) + ")");
   }
   if (sc.record_every > 0) {
     // Rows on the control grid; each row is written twice (robot_<i>.csv, trajectory.csv).

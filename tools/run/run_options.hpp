@@ -15,9 +15,6 @@ class Option;
 
 namespace cefc::tools::run {
 
-// Cyclone's domain ids: 0..232 (the port mapping's limit).
-constexpr int kMaxDomainId = 232;
-
 struct RunOptions {
   std::string scenario;
   std::string out;

@@ -93,6 +93,50 @@ TEST(WriterPinning, RestartAfterLivelinessLossIsAcceptedAndTheOldWriterIsForeign
   EXPECT_TRUE(restart_event);
 }
 
+// After the pinned writer's loss only a writer that announced readiness as the robot is
+// pinned. A restarted agent's first states may come before its announcement: dropped, not
+// counted, while it announces within the grace (100 periods); a writer that never does
+// is counted as foreign once the grace is over, and again in the summary if the run ends
+// first.
+TEST(WriterPinning, AfterALossOnlyAnAnnouncedWriterIsPinnedAndAStrangerIsForeignAfterTheGrace) {
+  MemorySink sink;
+  NeighbourTracker t(three_robots(), 2, TimeMode::kRealtime, &sink);
+  for (std::int64_t k = 0; k < 5; ++k) ASSERT_EQ(t.on_sample(sample(3, k, 7), k), Intake::kAccepted);
+  t.on_writer_lost(3, "DDS liveliness lost", 7);
+  const auto unannounced = [](std::int64_t k, std::uint64_t w) {
+    StateSample s = sample(3, k, w, 4.0);
+    s.announced = false;
+    return s;
+  };
+  // Writer 8, not announced yet: 3 samples dropped, not (yet) counted.
+  for (std::int64_t k = 0; k < 3; ++k) EXPECT_EQ(t.on_sample(unannounced(k, 8), 5 + k), Intake::kForeignWriter);
+  t.release(8, 0.0);
+  EXPECT_EQ(t.counters(Role::kFollower).foreign_writer, 0);
+  // Its announcement arrived: the next sample pins it as the restart; nothing foreign.
+  EXPECT_EQ(t.on_sample(sample(3, 3, 8, 4.0), 9), Intake::kAccepted);
+  EXPECT_EQ(t.counters(Role::kFollower).writer_restarts, 1);
+  t.release(200, 0.0);
+  EXPECT_EQ(t.counters(Role::kFollower).foreign_writer, 0);
+
+  // Writer 8 lost too; writer 9 never announces: counted once 100 periods have passed.
+  t.on_writer_lost(3, "DDS liveliness lost", 8);
+  for (std::int64_t k = 0; k < 4; ++k) EXPECT_EQ(t.on_sample(unannounced(k, 9), 300 + k), Intake::kForeignWriter);
+  t.release(398, 0.0);
+  EXPECT_EQ(t.counters(Role::kFollower).foreign_writer, 0);
+  t.release(400, 0.0);
+  EXPECT_EQ(t.counters(Role::kFollower).foreign_writer, 4);
+  EXPECT_EQ(t.counters(Role::kFollower).writer_restarts, 1);
+  // A stranger still within its grace when the run ends is foreign in the summary.
+  EXPECT_EQ(t.on_sample(unannounced(4, 10), 401), Intake::kForeignWriter);
+  Summary s;
+  t.report(s);
+  ASSERT_EQ(s.neighbours.size(), 2u);
+  EXPECT_EQ(s.neighbours[1].counters.foreign_writer, 5);
+  std::int64_t events = 0;
+  for (const auto& e : sink.events) events += e.kind == EventKind::kForeignWriter ? 1 : 0;
+  EXPECT_EQ(events, 1);
+}
+
 TEST(WriterPinning, TheWriterMatchedAtStartUpIsPinnedBeforeAnySample) {
   NeighbourTracker t(three_robots(), 2, TimeMode::kLockstep);
   t.pin_writer(1, 7);
@@ -380,23 +424,29 @@ struct StallingPlantClock final : Clock {
   }
 };
 
+// Runs robot 1's realtime loop (plant silence 200 ms) on `bus` against a clock that plays
+// the plant, after one first pose; its end and summary.
+std::pair<RunEnd, Summary> run_robot1(InMemoryBus& bus, Clock& clock, MemorySink& sink) {
+  const core::Scenario sc;
+  auto end = bus.connect(1);
+  RealtimeOptions opt;
+  opt.plant_silence = milliseconds(200);
+  RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
+  bus.publish_pose({1, 0, clock.now_ns(), sc.robots[1]});
+  std::atomic<bool> stop{false};
+  const RunEnd e = loop.run(stop);
+  return {e, loop.summary()};
+}
+
 // Runs robot 1's realtime loop against StallingPlantClock; its end and summary.
 std::pair<RunEnd, Summary> run_with_own_stall(int silent_from) {
-  const core::Scenario sc;
-  InMemoryBus bus(sc.n());
-  auto end = bus.connect(1);
+  InMemoryBus bus(core::Scenario{}.n());
   StallingPlantClock clock;
   clock.bus = &bus;
   clock.silent_from = silent_from;
   clock.stop_at = silent_from >= 0 ? 1000 : 40;
   MemorySink sink;
-  RealtimeOptions opt;
-  opt.plant_silence = milliseconds(200);
-  RealtimeLoop loop(sc, 1, *end, clock, sink, opt);
-  bus.publish_pose({1, 0, clock.t, sc.robots[1]});
-  std::atomic<bool> stop{false};
-  const RunEnd e = loop.run(stop);
-  return {e, loop.summary()};
+  return run_robot1(bus, clock, sink);
 }
 
 TEST(PlantSilence, RealtimeAgentsOwnStallIsNotThePlantsSilence) {
@@ -411,6 +461,47 @@ TEST(PlantSilence, RealtimePlantSilentAfterTheAgentsOwnStallStillStopsIt) {
   const auto [end, s] = run_with_own_stall(10);
   EXPECT_EQ(end, RunEnd::kPlantSilent);
   EXPECT_TRUE(s.plant_silent);
+}
+
+// The plant, played by the clock: a pose at every sleep of the loop (tick = the sleep's
+// number); from sleep `forge_from` on, a forged pose of tick 10^12 follows each real one
+// (a transport that cannot tell writers apart: the tick is the only test left).
+struct ForgingPlantClock final : Clock {
+  InMemoryBus* bus = nullptr;
+  mutable std::int64_t t = 1'000'000'000;
+  int sleeps = 0, forge_from = 5, stop_at = 40;
+  std::int64_t now_ns() const override { return t += 1'000'000; }  // 1 ms per reading
+  void sleep_until(std::int64_t t_ns) override {
+    t = std::max(t, t_ns);
+    ++sleeps;
+    bus->publish_pose({1, sleeps, t, core::Scenario{}.robots[1]});
+    if (sleeps >= forge_from) bus->publish_pose({1, 1'000'000'000'000, t, core::Pose2{50.0, 50.0, 0.0}});
+    if (sleeps == stop_at) bus->publish_stop();
+  }
+};
+
+// A pose far beyond the plant's clock (its first pose's tick + the plant periods since +
+// 1 s of them) is dropped and counted (implausible_poses, an attack): it never becomes
+// the newest pose that would hide every real one, so the loop neither calls the plant
+// silent nor answers the forged tick. Without the rule the loop stops its robot as
+// "plant silent" 200 ms after the first forged pose.
+TEST(PoseGuard, APoseFarAheadOfThePlantsClockIsDroppedAndTheRealOnesStayInUse) {
+  InMemoryBus bus(core::Scenario{}.n());
+  ForgingPlantClock clock;
+  clock.bus = &bus;
+  MemorySink sink;
+  const auto [e, s] = run_robot1(bus, clock, sink);
+  EXPECT_EQ(e, RunEnd::kDone);
+  EXPECT_FALSE(s.plant_silent);
+  EXPECT_EQ(s.implausible_poses, clock.stop_at - clock.forge_from + 1);
+  std::vector<CommandSample> cmds;
+  bus.take_commands(cmds);
+  ASSERT_FALSE(cmds.empty());
+  for (const auto& c : cmds) ASSERT_LE(c.tick, clock.stop_at) << "a command answered the forged pose";
+  EXPECT_GE(cmds.back().tick, clock.stop_at - 2);  // the real poses were used to the end
+  int events = 0;
+  for (const auto& ev : sink.events) events += ev.kind == EventKind::kImplausiblePose ? 1 : 0;
+  EXPECT_EQ(events, 1);  // the first one logged, every one counted
 }
 
 }  // namespace

@@ -29,3 +29,6 @@ set_tests_properties(idl_cli_config_prints_loopback_xml idl_cli_config_rejects_b
 
 # Readiness over DDS (idl/ready.hpp), domain 228.
 cefc_add_test(NAME idl_ready_test SOURCES ready_test.cpp LIBS cefc_idl Threads::Threads LABELS unit)
+
+# A reader's admission (dds/admission.hpp): pinned writers, foreign ids; domain 229.
+cefc_add_test(NAME idl_admission_test SOURCES admission_test.cpp LIBS cefc_idl Threads::Threads LABELS unit)

@@ -117,6 +117,29 @@ TEST(ResultsDir, AFirstRunIsWatchableAndAKilledOneIsCleanedUpNextTime) {
   EXPECT_TRUE(fs::is_directory(out) && !fs::is_symlink(out));
   EXPECT_FALSE(fs::exists(out / "scenario.yaml"));
   for (const auto& e : fs::directory_iterator(parent)) EXPECT_EQ(e.path(), out);  // nothing left beside
+  // Any suffix: 20 digits (beyond every pid: stale, removed; std::stol threw here once),
+  // 0 (no process), and names that are no pid at all (not ours: left alone).
+  for (const char* suffix : {"12345678901234567890", "0", "99999999999999999999999999999999"}) {
+    const fs::path huge = parent / (std::string(".out.partial-") + suffix);
+    fs::create_directories(huge);
+    {
+      ResultsDir r(out);
+      EXPECT_FALSE(fs::exists(huge)) << suffix;
+      write(r.path() / "summary.json", "again");
+      r.commit();
+    }
+  }
+  for (const char* suffix : {"x", "-1", "12a", ""}) {
+    const fs::path odd = parent / (std::string(".out.partial-") + suffix);
+    fs::create_directories(odd);
+    {
+      ResultsDir r(out);
+      write(r.path() / "summary.json", "odd");
+      r.commit();
+    }
+    EXPECT_TRUE(fs::exists(odd)) << "removed a directory that names no process: " << odd;
+    fs::remove_all(odd);
+  }
   // A link the user made is never replaced.
   fs::create_directories(parent / "elsewhere");
   fs::create_directory_symlink("elsewhere", parent / "link");

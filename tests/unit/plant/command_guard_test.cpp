@@ -112,11 +112,47 @@ TEST(CommandGuard, WatchdogStopsAStaleRobotAndReleasesItOnAFreshCommand) {
   EXPECT_TRUE(g.watchdog(0, 61000000));
 }
 
+// An honest agent sends one command per control period: 4 x that in a window is the
+// limit (realtime 50 Hz: 200 per second; lockstep: 400 per 100 steps); the window beyond
+// it is counted once, whatever each command's own verdict.
+TEST(CommandGuard, ACommandRateAboveFourTimesTheControlRateIsCountedOncePerWindow) {
+  CommandGuardConfig c;
+  c.realtime = true;
+  c.control_hz = 50.0;
+  CommandGuard g(c, 3, 0);
+  Vec2 v(0.1, 0.0);
+  // Robot 1: 200 commands in the first second (5 ms apart): at the limit, not counted.
+  for (int j = 0; j < 200; ++j) g.check(1, 0, v, 0, 5000000LL * j);
+  EXPECT_EQ(g.counters(1).rate_windows, 0);
+  // Robot 2: 1000 in one second (the 1 kHz): one window counted.
+  for (int j = 0; j < 1000; ++j) g.check(2, 0, v, 0, 1000000LL * j);
+  EXPECT_EQ(g.counters(2).rate_windows, 1);
+  // Its next second at 50 Hz: a fresh window, nothing more.
+  for (int j = 0; j < 50; ++j) g.check(2, 0, v, 0, 1000000000LL + 20000000LL * j);
+  EXPECT_EQ(g.counters(2).rate_windows, 1);
+  EXPECT_EQ(g.counters(1).rate_windows, 0);
+
+  CommandGuard l = lockstep_guard();
+  for (std::int64_t k = 0; k < 100; ++k) {
+    Vec2 u(0.1, 0.0);
+    l.check(1, k, u, k, 0);  // one per step
+    for (int extra = 0; extra < 4; ++extra) {
+      Vec2 w(0.1, 0.0);
+      l.check(1, k, w, k, 0);  // repeats: out of order, but they count towards the rate
+    }
+  }
+  EXPECT_EQ(l.counters(1).rate_windows, 1);  // 500 in 100 steps > 400
+  EXPECT_EQ(l.counters(1).accepted, 100);
+}
+
 TEST(CommandGuard, RejectsABadConfig) {
   CommandGuardConfig c;
   c.watchdog_ns = 0;
   EXPECT_THROW(CommandGuard(c, 1), std::invalid_argument);
   c.watchdog_ns = 1;
+  c.control_hz = 0.0;
+  EXPECT_THROW(CommandGuard(c, 1), std::invalid_argument);
+  c.control_hz = 50.0;
   c.limits.v_max = 0.0;
   EXPECT_THROW(CommandGuard(c, 1), std::invalid_argument);
   c.limits.v_max = std::numeric_limits<double>::infinity();

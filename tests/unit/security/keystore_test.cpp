@@ -126,8 +126,8 @@ TEST_F(Keystore, DocumentsVerifyAgainstThePermissionsCaAndBreakWhenEdited) {
 TEST(Policy, RobotThreeGetsExactlyItsRows) {
   const auto c = criteria_for(robot_enclave(3));
   // By hand from the table: own state and command out, neighbours' states and own pose
-  // in, ticks in and readiness out in the default partition.
-  ASSERT_EQ(c.size(), 6u);
+  // in, ticks in and readiness out and in in the default partition.
+  ASSERT_EQ(c.size(), 7u);
   auto has = [&c](Access a, const std::string& topic, std::vector<std::string> parts) {
     return std::any_of(c.begin(), c.end(), [&](const Criterion& x) {
       return x.access == a && x.topic == topic && x.partitions == parts;
@@ -139,6 +139,7 @@ TEST(Policy, RobotThreeGetsExactlyItsRows) {
   EXPECT_TRUE(has(Access::kPublish, "cefc_VelocityCommand", {"robot/3"}));
   EXPECT_TRUE(has(Access::kSubscribe, "cefc_Tick", {""}));
   EXPECT_TRUE(has(Access::kPublish, "cefc_Ready", {""}));
+  EXPECT_TRUE(has(Access::kSubscribe, "cefc_Ready", {""}));
   const std::string x = permissions_xml(robot_enclave(3), Validity{0, 86400});
   EXPECT_NE(x.find("<subject_name>CN=robot_3,O=cefc</subject_name>"), std::string::npos);
   EXPECT_NE(x.find("<not_before>1970-01-01T00:00:00Z</not_before><not_after>1970-01-02T00:00:00Z</not_after>"),
