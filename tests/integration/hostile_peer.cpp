@@ -15,8 +15,9 @@
 //
 // It waits up to --match-ms for a matching reader (exit 3 if none), writes --count
 // samples --period-us apart (0: as fast as it can; tick + j for the j-th unless
-// --fixed-tick), prints one line
-// "hostile: <kind> x<count> matched <m> (at the end <e>)" (m: readers matched when the
+// --fixed-tick), or fewer if --max-ms passes first (its bound on the writing, 0: none),
+// prints one line
+// "hostile: <kind> x<written> matched <m> (at the end <e>)" (m: readers matched when the
 // writes began) and exits 0. QoS as the run's (--mode).
 #include <CLI/CLI.hpp>
 
@@ -39,7 +40,7 @@ using namespace cefc;
 int main(int argc, char** argv) {
   CLI::App app{"cefc_hostile_peer: forged samples on a run's domain (tests only)"};
   std::string kind = "command", config, mode = "lockstep";
-  int domain = 0, robot = 1, claim = -1, count = 100, period_us = 1000, match_ms = 10000;
+  int domain = 0, robot = 1, claim = -1, count = 100, period_us = 1000, match_ms = 10000, max_ms = 0;
   double vx = 0.0, vy = 0.0, x = 0.0, y = 0.0;
   std::int64_t tick = 0;
   bool fixed_tick = false, stop = false, follow_poses = false, distinct_keys = false;
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--count", count);
   app.add_option("--period-us", period_us);
   app.add_option("--match-ms", match_ms);
+  app.add_option("--max-ms", max_ms, "stop writing after this long (0: after --count)");
   CLI11_PARSE(app, argc, argv);
   return runtime::run_guarded("cefc_hostile_peer", [&] {
     const runtime::Mode m = runtime::mode_from_string(mode);
@@ -69,8 +71,13 @@ int main(int argc, char** argv) {
     idl::Topics topics(participant);
     dds::Publisher pub(participant, {idl::robot_partition(robot)});
     const auto period = std::chrono::microseconds(period_us);
+    std::chrono::steady_clock::time_point stop_at = std::chrono::steady_clock::time_point::max();
+    int written = 0;
+    // After the j-th write: false once --count are written or --max-ms has passed.
     const auto pause = [&] {
+      ++written;
       if (period_us > 0) std::this_thread::sleep_for(period);
+      return written < count && std::chrono::steady_clock::now() < stop_at;
     };
     const auto state_qos = daemon::state_qos(m, std::chrono::milliseconds(20));
     int matched = 0;  // readers matched when the writes began
@@ -81,10 +88,11 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
       matched = static_cast<int>(w.publication_matched().current_count);
+      if (max_ms > 0) stop_at = std::chrono::steady_clock::now() + std::chrono::milliseconds(max_ms);
       return true;
     };
     auto report = [&](const dds::WriterBase& w) {
-      std::cout << "hostile: " << kind << " x" << count << " matched " << matched << " (at the end "
+      std::cout << "hostile: " << kind << " x" << written << " matched " << matched << " (at the end "
                 << w.publication_matched().current_count << ")" << std::endl;
     };
     if (kind == "command") {
@@ -93,7 +101,7 @@ int main(int argc, char** argv) {
       idl::PoseReader poses(sub, topics.pose, daemon::stream_qos(m));
       if (!wait_match(w)) return 3;
       std::int64_t pose_tick = tick;
-      for (int j = 0; j < count; ++j) {
+      for (int j = 0; count > 0; ++j) {
         if (follow_poses) {
           poses.take_each([&](const agent::PoseSample& p, const dds::SampleInfo& info) {
             if (info.valid_data) pose_tick = std::max(pose_tick, p.tick);
@@ -105,45 +113,45 @@ int main(int argc, char** argv) {
         c.stamp_ns = runtime::monotonic_now_ns();
         c.v_world = core::Vec2(vx, vy);
         w.write(c);
-        pause();
+        if (!pause()) break;
       }
       report(w);
     } else if (kind == "state") {
       idl::StateWriter w(pub, topics.state, state_qos);
       if (!wait_match(w)) return 3;
-      for (int j = 0; j < count; ++j) {
+      for (int j = 0; count > 0; ++j) {
         agent::StateSample s;
         s.robot_id = (claim >= 0 ? claim : robot) + (distinct_keys ? j : 0);
         s.tick = fixed_tick ? tick : tick + j;
         s.stamp_ns = runtime::monotonic_now_ns();
         s.pose = core::Pose2{x, y, 0.0};
         w.write(s);
-        pause();
+        if (!pause()) break;
       }
       report(w);
     } else if (kind == "pose") {
       idl::PoseWriter w(pub, topics.pose, daemon::stream_qos(m));
       if (!wait_match(w)) return 3;
-      for (int j = 0; j < count; ++j) {
+      for (int j = 0; count > 0; ++j) {
         agent::PoseSample p;
         p.robot_id = claim >= 0 ? claim : robot;
         p.tick = fixed_tick ? tick : tick + j;
         p.stamp_ns = runtime::monotonic_now_ns();
         p.pose = core::Pose2{x, y, 0.0};
         w.write(p);
-        pause();
+        if (!pause()) break;
       }
       report(w);
     } else {
       idl::TickWriter w(participant, topics.tick, dds::Qos::lockstep());
       if (!wait_match(w)) return 3;
-      for (int j = 0; j < count; ++j) {
+      for (int j = 0; count > 0; ++j) {
         agent::TickSample t;
         t.tick = fixed_tick ? tick : tick + j;
         t.stop = stop;
         t.stamp_ns = runtime::monotonic_now_ns();
         w.write(t);
-        pause();
+        if (!pause()) break;
       }
       report(w);
     }

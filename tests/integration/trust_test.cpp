@@ -160,15 +160,18 @@ TEST(Trust, AForgedPoseFarAheadNeitherSilencesTheAgentNorMovesTheRobot) {
   expect_nothing_left(out, sup);
 }
 
-// 3. Plain realtime run; RobotState of 300 000 distinct robot ids (1000 ..) in robot/1,
-// which agent 2 reads: none is a neighbour's id, so its admission drops each before an
-// instance is made. Agent 2's RSS stays below 60 MB (it grew to 175-310 MB once), the
-// chain forms; an attack (foreign_robot_samples), exit 5.
+// 3. Plain realtime run; RobotState of up to 300 000 distinct robot ids (1000 ..) in
+// robot/1, which agent 2 reads, as fast as the hostile can for at most 20 s (a bound on
+// the work, not on the host's speed: the test counts what was written). None is a
+// neighbour's id, so agent 2's admission drops each before an instance is made. Before
+// the readers had resource limits its RSS grew 0.55-1 kB per key (175-310 MB for
+// 300 000); the test allows 10 MB + 0.1 kB per key written. The chain forms; an attack
+// (foreign_robot_samples), exit 5.
 TEST(Trust, AFloodOfThreeHundredThousandKeysCostsTheAgentNoMemory) {
   TempDir dir("trust_keys");
   runtime::ProcessSupervisor sup;
   const int domain = 65;
-  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(20.0));
+  const fs::path sc = write_file(dir.path() / "paper.yaml", paper_yaml(30.0));
   const fs::path out = dir.path() / "run";
   const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
   wait_rows(out / "robot_2.csv", 50);
@@ -177,29 +180,30 @@ TEST(Trust, AFloodOfThreeHundredThousandKeysCostsTheAgentNoMemory) {
   const double before = rss_mb(agent2);
   const size_t h = sup.spawn("hostile", hostile(out, domain, "realtime",
                              {"--kind", "state", "--robot", "1", "--claim", "1000", "--distinct-keys", "--x", "1",
-                              "--y", "1", "--count", "300000", "--period-us", "0"}),
+                              "--y", "1", "--count", "300000", "--period-us", "0", "--max-ms", "20000"}),
                              dir.path() / "hostile.log");
   double peak = before;
-  const auto end = std::chrono::steady_clock::now() + milliseconds(60000);
-  while (!sup.wait(h, milliseconds(100))) {  // every 100 ms while it floods
-    peak = std::max(peak, rss_mb(agent2));
-    ASSERT_LT(std::chrono::steady_clock::now(), end) << "the flood did not end within 60 s";
-  }
+  while (!sup.wait(h, milliseconds(100))) peak = std::max(peak, rss_mb(agent2));  // every 100 ms while it floods
   for (int k = 0; k < 20; ++k) {  // and for 2 s after
     peak = std::max(peak, rss_mb(agent2));
     std::this_thread::sleep_for(milliseconds(100));
   }
-  EXPECT_TRUE(sup.child(h).exit->ok()) << file_text(dir.path() / "hostile.log");
-  EXPECT_NE(file_text(dir.path() / "hostile.log").find("matched 1"), std::string::npos);  // agent 2 read it
+  const std::string log = file_text(dir.path() / "hostile.log");
+  EXPECT_TRUE(sup.child(h).exit->ok()) << log;
+  EXPECT_NE(log.find("matched 1"), std::string::npos) << log;  // agent 2 read it
+  const size_t at = log.find(" x");
+  ASSERT_NE(at, std::string::npos) << log;
+  const long written = std::stol(log.substr(at + 2));
   ASSERT_TRUE(sup.wait(run, milliseconds(120000))) << "cefc run did not finish";
   EXPECT_EQ(sup.child(run).exit->code, 5) << file_text(dir.path() / "run.log");
   const auto a2 = agent_json(out, 2);
   const std::int64_t foreign = a2["events"].value("foreign_robot_samples", std::int64_t{-1});
-  std::printf("300 000 keys into robot/1: agent 2 RSS %.1f MB before, %.1f MB peak; foreign_robot_samples %lld; "
+  std::printf("%ld keys into robot/1: agent 2 RSS %.1f MB before, %.1f MB peak; foreign_robot_samples %lld; "
               "final |e_1| %.4f, |e_2| %.4f m\n",
-              before, peak, static_cast<long long>(foreign), final_error(out, 1), final_error(out, 2));
-  EXPECT_LT(peak, 60.0) << "agent 2's memory grew with the forged keys";
-  EXPECT_GT(foreign, 100000) << a2.dump(2);  // best effort on a loaded host: most arrive
+              written, before, peak, static_cast<long long>(foreign), final_error(out, 1), final_error(out, 2));
+  ASSERT_GE(written, 20000) << "too few keys written to measure anything: " << log;
+  EXPECT_LT(peak - before, 10.0 + 1e-4 * static_cast<double>(written)) << "agent 2's memory grew with the keys";
+  EXPECT_GT(foreign, written / 3) << a2.dump(2);  // best effort on a loaded host: most arrive
   EXPECT_EQ(a2["exit_code"].get<int>(), 0);
   for (int i = 1; i <= 2; ++i) EXPECT_LT(final_error(out, i), 0.05) << "robot " << i << " not in formation";
   expect_nothing_left(out, sup);
@@ -242,9 +246,11 @@ TEST(Trust, AFloodInsideTheGrantCannotMoveThePin) {
   expect_nothing_left(out, sup);
 }
 
-// 5. A second cefc-agent --id 2, with another formation, on the run's domain and config
-// mid-run: it matches, announces robot 2 and commands it every period. The plant keeps
-// robot 2's pinned writer: every rogue command is dropped, robot 2 stays in formation.
+// 5. A second cefc-agent --id 2 on the run's scenario, domain and config mid-run (with
+// another formation it would refuse to start: the plant's method hash differs, test 6):
+// it matches, announces robot 2 and commands it every period. The plant keeps robot 2's
+// pinned writer: every rogue command is dropped (robot 2's applied commands are its own
+// agent's 50 Hz only), robot 2 stays in formation.
 TEST(Trust, ASecondAgentForOneRobotChangesNothing) {
   TempDir dir("trust_second_agent");
   runtime::ProcessSupervisor sup;
@@ -254,8 +260,7 @@ TEST(Trust, ASecondAgentForOneRobotChangesNothing) {
   const fs::path out = dir.path() / "run";
   const size_t run = start_run(sup, dir.path(), sc, out, domain, "realtime");
   wait_rows(out / "robot_2.csv", 50);
-  const size_t rogue = sup.spawn("rogue", {kAgent, "--scenario", sc.string(), "--set", "formation[0].psi=-1.5",
-                                           "--out", (dir.path() / "rogue").string(), "--mode", "realtime",
+  const size_t rogue = sup.spawn("rogue", {kAgent, "--scenario", sc.string(), "--out", (dir.path() / "rogue").string(), "--mode", "realtime",
                                            "--domain", std::to_string(domain), "--dds-config",
                                            (out / "dds.xml").string(), "--id", "2"},
                                  dir.path() / "rogue.log");
@@ -275,7 +280,7 @@ TEST(Trust, ASecondAgentForOneRobotChangesNothing) {
               final_error(out, 2));
   EXPECT_GT(foreign, 100) << plant["safety"].dump(2);
   EXPECT_EQ(plant_event(plant, "foreign_agent_announcements"), 1);
-  EXPECT_EQ(plant_event(plant, "scenario_mismatches"), 1);
+  EXPECT_EQ(plant_event(plant, "scenario_mismatches"), 0);
   EXPECT_LE(applied2, static_cast<std::int64_t>(1.1 * 50.0 * duration)) << plant.dump(2);
   for (int i = 1; i <= 2; ++i) EXPECT_LT(final_error(out, i), 0.05) << "robot " << i << " not in formation";
   expect_nothing_left(out, sup);
