@@ -203,6 +203,7 @@ TEST(Trust, AFloodOfThreeHundredThousandKeysCostsTheAgentNoMemory) {
               written, before, peak, static_cast<long long>(foreign), final_error(out, 1), final_error(out, 2));
   ASSERT_GE(written, 20000) << "too few keys written to measure anything: " << log;
   EXPECT_LT(peak - before, 10.0 + 1e-4 * static_cast<double>(written)) << "agent 2's memory grew with the keys";
+  EXPECT_LT(peak, 60.0) << "agent 2's RSS above the issue's bound";
   EXPECT_GT(foreign, written / 3) << a2.dump(2);  // best effort on a loaded host: most arrive
   EXPECT_EQ(a2["exit_code"].get<int>(), 0);
   for (int i = 1; i <= 2; ++i) EXPECT_LT(final_error(out, i), 0.05) << "robot " << i << " not in formation";
