@@ -30,9 +30,9 @@ using namespace agent;  // the loops, the samples, the transport interface
 
 namespace {
 
-static_assert(exit_code(RunEnd::kDone) == kExitOk && exit_code(RunEnd::kTimeout) == kExitCommandTimeout &&
-              exit_code(RunEnd::kPlantSilent) == kExitError && exit_code(RunEnd::kPeerGone) == kExitError &&
-              exit_code(RunEnd::kSendFailed) == kExitError);
+static_assert(exit_code(RunEnd::kDone) == runtime::kExitOk && exit_code(RunEnd::kTimeout) == runtime::kExitCommandTimeout &&
+              exit_code(RunEnd::kPlantSilent) == runtime::kExitError && exit_code(RunEnd::kPeerGone) == runtime::kExitError &&
+              exit_code(RunEnd::kSendFailed) == runtime::kExitError);
 using Steady = std::chrono::steady_clock;
 
 std::string fmt_ids(const std::vector<int>& ids) {
@@ -151,7 +151,7 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
   const auto t0 = Steady::now();
   const int i = opt.id;
   auto log = runtime::named_logger("agent." + std::to_string(i));
-  const bool rt = opt.mode == Mode::kRealtime;
+  const bool rt = opt.mode == runtime::Mode::kRealtime;
   // Before the participant: Cyclone's threads inherit the scheduling policy.
   const runtime::FifoScheduling sched(rt ? sc.realtime.priority : 0);
   if (!sched.error.empty()) log->warn("realtime.priority: {}; running time-shared", sched.error);
@@ -182,7 +182,7 @@ int run_agent(const core::Scenario& sc, const AgentOptions& opt_in) {
   const bool ready = readiness == Readiness::kReady;
   const auto silence = opt.plant_silence_ms > 0 ? std::chrono::milliseconds(opt.plant_silence_ms)
                                                 : LockstepDriver::kDefaultPlantSilence;
-  int rc = kExitError;  // refused: the loop never runs
+  int rc = runtime::kExitError;  // refused: the loop never runs
   if (readiness != Readiness::kRefused) {
     const RunEnd end = rt ? realtime->run(runtime::stop_flag())
                           : lockstep->run(runtime::stop_flag(), std::chrono::milliseconds(opt.step_timeout_ms), silence);

@@ -51,15 +51,6 @@
 
 namespace cefc::agent_dds {
 
-// Exit codes (the `cefc run` contract) and the time mode, shared with cefc-plant.
-using runtime::kExitBadInput;
-using runtime::kExitCommandTimeout;
-using runtime::kExitError;
-using runtime::kExitOk;
-using runtime::kExitStartTimeout;
-using runtime::Mode;
-using runtime::mode_from_string;
-
 /// out_dir: robot_<i>.csv and agent_<i>.json; ready_dir: the readiness file agent_<i>;
 /// plant_hz bounds the pose-triggered wait (2 plant periods).
 struct AgentOptions : daemon::CommonOptions {

@@ -135,9 +135,9 @@ void Plant::take_command(const agent::CommandSample& c, dds::InstanceHandle writ
   if (verdict == CommandVerdict::kClamped) {
     warn_limited(fmt::format("clamped a command of robot {} to the limits", c.robot_id));
   }
-  if (opt_.mode == Mode::kRealtime && c.tick > previous) note_latency(c);
+  if (opt_.mode == runtime::Mode::kRealtime && c.tick > previous) note_latency(c);
   ++command_counts_[r];
-  if (opt_.mode == Mode::kLockstep) {
+  if (opt_.mode == runtime::Mode::kLockstep) {
     if (c.tick == expected_tick_) {
       prof_.last_stamp = std::max(prof_.last_stamp, c.stamp_ns);
       prof_.last_take = dds::monotonic_ns();

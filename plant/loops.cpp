@@ -77,7 +77,7 @@ int Plant::run_lockstep() {
   std::unique_lock<std::mutex> lock(step_mu_);
   ls_ = LockstepState{};
   ls_.steps = sc_.steps();
-  if (ls_.steps <= 0) return kExitOk;
+  if (ls_.steps <= 0) return runtime::kExitOk;
   ls_.driven = true;
   lock.unlock();
   auto listener = std::make_unique<dds::DataListener>(cmd_reader_, [this] {
@@ -88,7 +88,7 @@ int Plant::run_lockstep() {
   });
   lock.lock();
   begin_step();
-  int rc = kExitOk;
+  int rc = runtime::kExitOk;
   for (;;) {
     advance_lockstep();  // what arrived before the listener, or a missed callback
     if (ls_.done || runtime::stop_requested()) break;
@@ -101,7 +101,7 @@ int Plant::run_lockstep() {
       }
       log_->error("command timeout at tick {}: no command from robots [{}] within {} ms", ls_.k,
                   join(missing), opt_.command_timeout_ms);
-      rc = kExitCommandTimeout;
+      rc = runtime::kExitCommandTimeout;
       break;
     }
     check_announcements(false);  // a second agent or plant mid-run: counted
@@ -153,7 +153,7 @@ int Plant::run_realtime() {
       drain_commands();
     }
   }
-  return kExitOk;
+  return runtime::kExitOk;
 }
 
 // Realtime: a robot whose newest command is older than the bound is brought to zero

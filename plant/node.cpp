@@ -18,7 +18,7 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
       log_(runtime::named_logger("plant")),
       ref_(sc.reference),
       // One above the agents: the plant does n agents' worth of writes per period.
-      sched_(opt.mode == Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
+      sched_(opt.mode == runtime::Mode::kRealtime && sc.realtime.priority > 0 ? sc.realtime.priority + 1 : 0),
       participant_(opt.domain, opt.config_xml),
       topics_(participant_),
       cmd_sub_(participant_, follower_partitions(opt.robots)),
@@ -48,7 +48,7 @@ Plant::Plant(const core::Scenario& sc, const PlantOptions& opt)
   pins_.assign(m, CommandPin{});
   // Realtime: an agent writes every control period, so silence for the neighbours'
   // state lease is death; lockstep: silence for the command timeout ends the run anyway.
-  pin_lease_ns_ = opt.mode == Mode::kRealtime
+  pin_lease_ns_ = opt.mode == runtime::Mode::kRealtime
                       ? daemon::kStateLeasePeriods * runtime::period_from_hz(opt.control_hz).count()
                       : opt.command_timeout_ms * 1000000;
   pose_pubs_.reserve(followers_.size());
@@ -78,8 +78,8 @@ int Plant::run() {
   const auto t0 = Clock::now();
   int rc = wait_start();
   const auto t_start = Clock::now();
-  if (rc == kExitOk && !runtime::stop_requested()) {
-    rc = opt_.mode == Mode::kLockstep ? run_lockstep() : run_realtime();
+  if (rc == runtime::kExitOk && !runtime::stop_requested()) {
+    rc = opt_.mode == runtime::Mode::kLockstep ? run_lockstep() : run_realtime();
   }
   const double run_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   // The stop tick also on errors, so agents exit rather than wait for their timeout.
@@ -105,7 +105,7 @@ int Plant::wait_start() {
     if (!refusal.empty()) {
       log_->error("{}: refusing to start (no robot has moved)", refusal);
       linger_refused();
-      return kExitError;
+      return runtime::kExitError;
     }
     const auto missing = missing_agents();
     const bool matched = writers_matched();
@@ -118,7 +118,7 @@ int Plant::wait_start() {
       ready_announcement_->start();
       log_->info("ready: robots {} ({} agents matched, method hash {}), starting", join(opt_.robots),
                  followers_.size(), io::hash_hex(method_hash_));
-      return kExitOk;
+      return runtime::kExitOk;
     }
     const auto now = Clock::now();
     if (now > deadline || now > next_log) {
@@ -126,18 +126,18 @@ int Plant::wait_start() {
       log_->log(lvl, "{}: agents not ready: [{}]; command writers matched {}/{}",
                 now > deadline ? "start timeout" : "waiting", join(missing),
                 cmd_reader_.subscription_matched().current_count, followers_.size());
-      if (now > deadline) return kExitStartTimeout;
+      if (now > deadline) return runtime::kExitStartTimeout;
       next_log = now + std::chrono::seconds(5);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  return kExitOk;
+  return runtime::kExitOk;
 }
 
 void Plant::publish(std::int64_t k) {
   const std::int64_t now = dds::monotonic_ns();
   pose_pub_ns_[static_cast<std::size_t>(k) % pose_pub_ns_.size()] = {k, now};
-  if (opt_.mode == Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
+  if (opt_.mode == runtime::Mode::kRealtime) expected_tick_ = k;  // commands may now answer pose k
   for (std::size_t j = 0; j < followers_.size(); ++j) {
     const auto r = static_cast<std::size_t>(followers_[j]);
     agent::PoseSample pd;

@@ -111,7 +111,7 @@ class Plant {
   static CommandGuardConfig guard_config(const core::Scenario& sc, const PlantOptions& opt) {
     CommandGuardConfig c;
     c.limits = sc.limits;
-    c.realtime = opt.mode == Mode::kRealtime;
+    c.realtime = opt.mode == runtime::Mode::kRealtime;
     c.control_hz = opt.control_hz;
     c.watchdog_ns = std::llround(opt.watchdog_periods *
                                  static_cast<double>(runtime::period_from_hz(opt.control_hz).count()));

@@ -68,15 +68,6 @@
 
 namespace cefc::plant {
 
-// Exit codes (the `cefc run` contract) and the time mode, shared with cefc-agent.
-using runtime::kExitBadInput;
-using runtime::kExitCommandTimeout;
-using runtime::kExitError;
-using runtime::kExitOk;
-using runtime::kExitStartTimeout;
-using runtime::Mode;
-using runtime::mode_from_string;
-
 /// out_dir: robot_0.csv (if serving 0) and plant.json; ready_dir: also writes the file
 /// `plant` there once started ("" = none); control_hz: the rate of robot 0's state.
 /// Start: every served agent announced readiness over DDS (idl/ready.hpp) with the

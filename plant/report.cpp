@@ -34,7 +34,7 @@ nlohmann::json Plant::safety_json() const {
     total.writer_restarts += c.writer_restarts;
   }
   return {{"watchdog_bound_ms", 1e-6 * static_cast<double>(guard_.config().watchdog_ns)},
-          {"watchdog_active", opt_.mode == Mode::kRealtime},
+          {"watchdog_active", opt_.mode == runtime::Mode::kRealtime},
           {"implausible_factor", CommandGuard::kImplausibleFactor},
           {"events", {{event_key(EventKind::kClampedCommands), total.clamped},
                       {event_key(EventKind::kNonfiniteCommands), total.nonfinite},
@@ -73,7 +73,7 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
   j["run_time_s"] = run_s;
   j["steps_per_s"] = run_s > 0 ? static_cast<double>(steps_) / run_s : 0.0;
   j["rows"] = csv_ ? csv_->rows() : 0;
-  if (opt_.mode == Mode::kLockstep) {
+  if (opt_.mode == runtime::Mode::kLockstep) {
     j["lockstep_profile"] = {
         {"publish", runtime::percentiles_json(prof_.publish.percentiles())},
         {"pose_to_last_command_stamp", runtime::percentiles_json(prof_.agents.percentiles())},
@@ -81,7 +81,7 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
         {"step", runtime::percentiles_json(prof_.step.percentiles())},
         {"plant_thread_wakeups", prof_.waits}};  // the steps run on the listener
   }
-  if (opt_.mode == Mode::kRealtime) {
+  if (opt_.mode == runtime::Mode::kRealtime) {
     nlohmann::json loop = runtime::percentiles_json(loop_latency_.percentiles());
     const auto tail = loop_tail_.result();
     loop["per_second_p99_median_us"] = tail.p99_median_us;  // ddsperf's statistic
