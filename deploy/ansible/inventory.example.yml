@@ -14,6 +14,7 @@ all:
     cefc_mode: realtime                          # realtime | lockstep
     cefc_keystore: ""                            # a `cefc keys` keystore on the operator, or "" (no DDS Security)
     cefc_results: "{{ playbook_dir }}/results"   # on the operator: run-experiment.yml's output
+    cefc_figures: true                           # false: cefc collect --no-figures (no python3-matplotlib on the operator)
   children:
     cefc_plant:
       hosts:

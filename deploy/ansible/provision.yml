@@ -1,8 +1,10 @@
 # deploy/ansible/provision.yml: makes each host of the inventory (inventory.example.yml)
 # ready to run its part of an experiment:
 #   - installs the cefc Debian package from the operator's file {{ cefc_deb }} (apt
-#     resolves its Depends from the host's archive; with cefc_root set, unpacked under
-#     it instead: group_vars/all.yml; the paths below are then under cefc_root);
+#     resolves its Depends from the host's archive; Ansible's apt module needs
+#     python3-apt on the host, else it installs it from the archive first; with
+#     cefc_root set, unpacked under it instead: group_vars/all.yml; the paths below are
+#     then under cefc_root);
 #   - /etc/cefc/scenario.yaml (the operator's {{ cefc_scenario }});
 #   - the host's Cyclone config(s), made on the host by the package's cefc-dds-config:
 #     pinned to cefc_address, every host as a unicast peer, multicast off; with a

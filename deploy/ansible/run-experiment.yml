@@ -11,7 +11,9 @@
 #    its log) fetched to {{ cefc_results }}/hosts/<host>/ on the operator, then
 #    `cefc collect` there (the standard results directory: summary.json, report.md,
 #    figures) -- the same last step as deploy/hosts/launch.sh; cefc_collect: the
-#    operator's cefc (default: cefc on PATH). Fails when a process exited non-zero.
+#    operator's cefc (default: cefc on PATH), cefc_figures: false for --no-figures (an
+#    operator without python3-matplotlib). Fails when a process exited non-zero (a
+#    systemd unit: its last run's Result and exit status).
 # What the launcher does without provisioning (configs, copies, ssh starts, collect),
 # this does on provisioned hosts: use launch.sh for one-off runs from a build, this for
 # a fleet that keeps the package, configs and enclaves installed.
@@ -94,6 +96,17 @@
       retries: 20
       delay: 0.5
       changed_when: false
+    - name: the agents have ended (systemd)
+      when: cefc_systemd | bool
+      ansible.builtin.shell: |
+        for i in {{ (cefc_robots | default([])) | join(' ') }}; do
+          ! systemctl is-active --quiet cefc-agent@$i.service || exit 1
+        done
+      register: units
+      until: units.rc == 0
+      retries: 20
+      delay: 0.5
+      changed_when: false
     - name: the record files
       ansible.builtin.find:
         paths: "{{ ([cefc_state ~ '/plant'] if inventory_hostname in groups['cefc_plant'] else [])
@@ -115,6 +128,15 @@
         done
       when: not cefc_systemd | default(false) | bool
       changed_when: false
+    - name: every unit ended with exit 0 (systemd; a restarted agent counts by its last run)
+      ansible.builtin.shell: |
+        for u in {{ (['cefc-plant.service'] if inventory_hostname in groups['cefc_plant'] else [])
+                    | union(cefc_robots | default([]) | map('string') | map('regex_replace', '^(.*)$', 'cefc-agent@\\1.service') | list) | join(' ') }}; do
+          r=$(systemctl show -p Result --value "$u"); s=$(systemctl show -p ExecMainStatus --value "$u")
+          [ "$r" = success ] && [ "$s" = 0 ] || { echo "$u: result $r, exit status $s (journalctl -u $u)"; exit 1; }
+        done
+      when: cefc_systemd | default(false) | bool
+      changed_when: false
 
 - name: the results directory
   hosts: localhost
@@ -123,5 +145,6 @@
     - name: cefc collect
       ansible.builtin.command:
         argv: "{{ [cefc_collect | default('cefc'), 'collect', cefc_results, '--records', cefc_results ~ '/hosts',
-                   '--scenario', cefc_scenario] + (cefc_sets | default([]) | map('regex_replace', '^', '--set=') | list) }}"
+                   '--scenario', cefc_scenario] + (cefc_sets | default([]) | map('regex_replace', '^', '--set=') | list)
+                  + ([] if cefc_figures | default(true) | bool else ['--no-figures']) }}"
       changed_when: true

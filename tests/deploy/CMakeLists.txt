@@ -86,11 +86,12 @@ set_tests_properties(deploy_package_install PROPERTIES LABELS "integration;deplo
 add_test(NAME deploy_package_container COMMAND ${_d}/package_test.sh ${CMAKE_BINARY_DIR} container)
 set_tests_properties(deploy_package_container PROPERTIES LABELS "integration;deploy;container"
                      SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 900 REQUIRED_FILES "$<TARGET_FILE:cefc>")
-# deploy/systemd booted: a podman container with systemd as PID 1, the package installed
-# by apt, the plant and two agents enabled; started at boot, a SIGKILLed agent restarted
-# by systemd, every unit exit 0 at the end, the records collected on the host. Needs
-# every installed target (cpack). Skips (77) only where podman cannot run a container.
+# deploy/systemd booted, provisioned by deploy/ansible: a podman container with systemd
+# as PID 1; provision.yml installs the package by apt and enables the plant and two
+# agents; after a reboot they run, a SIGKILLed agent is restarted by systemd, every unit
+# exits 0; then run-experiment.yml's systemd path runs a second experiment. Needs every
+# installed target (cpack). Skips (77) only where podman cannot run a container.
 add_test(NAME deploy_systemd_boot COMMAND ${_d}/systemd_boot_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_systemd_boot PROPERTIES LABELS "integration;deploy;container;systemd"
-                     SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 300
+                     SKIP_RETURN_CODE 77 RUN_SERIAL ON TIMEOUT 420
                      REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
