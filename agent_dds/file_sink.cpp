@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "agent/samples.hpp"
+#include "io/incarnations.hpp"
 #include "io/run_events.hpp"
 #include "netem/network.hpp"
 #include "runtime/files.hpp"
@@ -12,9 +13,23 @@ namespace cefc::agent_dds {
 
 using namespace agent;  // the diagnostics types
 
+namespace {
+
+// The out directory, made, with an earlier incarnation's records moved aside (logged).
+const std::filesystem::path& prepared(const std::filesystem::path& out_dir, int robot, spdlog::logger& log) {
+  std::filesystem::create_directories(out_dir);
+  if (const int k = io::set_aside_earlier(out_dir, robot); k > 0) {
+    log.info("an earlier incarnation's records in {} kept as robot_{}.run{}.csv / agent_{}.run{}.json",
+             out_dir.string(), robot, k, robot, k);
+  }
+  return out_dir;
+}
+
+}  // namespace
+
 FileSink::FileSink(const std::filesystem::path& out_dir, int robot,
                    std::shared_ptr<spdlog::logger> log)
-    : out_((std::filesystem::create_directories(out_dir), out_dir)),
+    : out_(prepared(out_dir, robot, *log)),
       robot_(robot),
       log_(std::move(log)),
       csv_(out_dir / ("robot_" + std::to_string(robot) + ".csv")),

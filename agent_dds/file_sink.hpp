@@ -1,4 +1,6 @@
-// FileSink: the daemon's DiagnosticsSink. Rows go to <out>/robot_<i>.csv
+// FileSink: the daemon's DiagnosticsSink. An earlier incarnation's robot_<i>.csv and
+// agent_<i>.json in <out> (a restarted agent) are first moved aside as run<k>
+// (io/incarnations.hpp), so nothing a crashed agent wrote is lost. Rows go to <out>/robot_<i>.csv
 // (io/trajectory_csv.hpp, flushed at most every 100 ms and at the end); events go to the
 // agent's named logger (drops and late wake-ups rate-limited to one line a second);
 // the summary, with the daemon's own facts (`extra`: readiness, DDS, scheduling), goes

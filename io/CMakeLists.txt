@@ -11,7 +11,7 @@ find_package(OpenSSL 3 REQUIRED)  # SHA-256 of the scenario's method (method_has
 add_library(cefc_io scenario_load.cpp scenario_echo.cpp scenario_yaml_util.cpp scenario_doc.cpp trajectory_csv.cpp
             results.cpp results_dir.cpp run_events.cpp network_summary.cpp law_text.cpp
             mcap_writer.cpp foxglove_schemas.cpp run_mcap.cpp report_html.cpp report_html_page.cpp
-            method_hash.cpp)
+            method_hash.cpp incarnations.cpp)
 target_include_directories(cefc_io PUBLIC ${PROJECT_SOURCE_DIR})
 # nlohmann::json is part of the results API (the caller's free-form "extra" object).
 target_link_libraries(cefc_io PUBLIC cefc_core cefc_netem nlohmann_json::nlohmann_json

@@ -14,7 +14,9 @@
 # 6. agent 1's main pid (from systemd) killed with SIGKILL: systemd restarts it
 #    (NRestarts=1, a new main pid, active again) and it rejoins;
 # 7. the boot's run ends by itself: every unit inactive, Result=success, exit status 0,
-#    NRestarts 0 for the plant and agent 2; the host's `cefc collect` of the records:
+#    NRestarts 0 for the plant and agent 2; the killed incarnation's rows kept as
+#    robot_1.run1.csv; the host's `cefc collect` of the records (robot 1's rows from
+#    both incarnations, one agent restart counted):
 #    the formation completed, follower within 5 cm and leader within 0.1 m at the end;
 # 8. run-experiment.yml inside it (the systemd path: `systemctl restart`, readiness,
 #    the stop, the units' results, the records fetched, `cefc collect`): the results
@@ -146,6 +148,9 @@ done
 for f in plant/plant.json plant/robot_0.csv agent-1/agent_1.json agent-1/robot_1.csv agent-2/agent_2.json agent-2/robot_2.csv; do
   [ -s "$tmp/rec/$f" ] || fail "no record $f after the boot's run"
 done
+# the killed incarnation's rows are kept (io/incarnations.hpp), not overwritten by the restart
+run1=$(wc -l < "$tmp/rec/agent-1/robot_1.run1.csv" 2> /dev/null || echo 0)
+[ "$run1" -gt 50 ] || fail "agent 1's rows from before the kill are gone (robot_1.run1.csv: $run1 lines)"
 formed() {  # formed SUMMARY WHAT: the formation completed, final errors within bounds
   /usr/bin/python3 - "$1" "$2" <<'EOF' || fail "$2: the run's summary"
 import json, sys
@@ -159,6 +164,14 @@ EOF
 "$build/tools/cefc" collect "$tmp/boot" --records "$tmp/rec" --scenario "$repo/scenarios/paper.yaml" \
   --set "time.duration=$duration" --no-figures --quiet || fail "cefc collect of the boot's records (exit $?)"
 formed "$tmp/boot/summary.json" "the boot's run"
+/usr/bin/python3 - "$tmp/boot" <<'EOF' || fail "the boot's run: robot 1's rows of both incarnations, one restart counted"
+import csv, json, sys
+d = sys.argv[1]
+t1 = [float(r["t"]) for r in csv.DictReader(open(d + "/trajectory.csv")) if r["robot"] == "1"]
+restarts = json.load(open(d + "/summary.json"))["events"]["processes"]["agent_1"].get("agent_restarts")
+print(f"the boot's run: robot 1's rows {len(t1)}, from t = {t1[0]:.2f} to {t1[-1]:.2f} s; agent_restarts {restarts}")
+sys.exit(0 if t1 and t1[0] < 1.0 and restarts == 1 else 1)
+EOF
 # 8. one experiment by the playbook
 t_exp=$SECONDS
 playbook run-experiment.yml

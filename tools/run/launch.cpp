@@ -56,16 +56,6 @@ ProcessRecord record_of(const runtime::Child& ch, const fs::path& out) {
   return p;
 }
 
-// A restarted agent starts its files afresh: the dead incarnation's rows and counters
-// move to robot_<i>.run<k>.csv / agent_<i>.run<k>.json (merged with the rest).
-void move_incarnation_aside(const fs::path& out, const runtime::Child& ch, int k) {
-  const std::string robot = ch.name.substr(ch.name.find('_') + 1);
-  for (const std::string& from : {"robot_" + robot + ".csv", ch.name + ".json"}) {
-    std::error_code e;
-    if (fs::exists(out / from, e)) fs::rename(out / from, out / incarnation_file(from, k), e);
-  }
-}
-
 void fail_once(LaunchOutcome& st, const std::string& error) {
   if (st.failed || st.interrupted) return;
   st.failed = true;
@@ -135,7 +125,6 @@ LaunchRecord launch_run(const RunPlan& p, const core::Scenario& sc, const Launch
   lo.t0 = s.t0;
   lo.supervision = s.supervision;
   lo.max_restarts = s.max_restarts;
-  lo.before_restart = [&p](const runtime::Child& ch, int k) { move_incarnation_aside(p.out, ch, k); };
   Launcher launcher(lo);
   for (const ProcessPlan& c : p.processes) launcher.spawn(c.name, c.argv, c.log, c.restartable);
   launcher.spawn_ready_waiter(p.ready_waiter.argv, p.ready_waiter.log);

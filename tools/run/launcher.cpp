@@ -128,7 +128,6 @@ bool Launcher::restart_later(size_t i, std::string& why_not) {
   if (std::chrono::duration<double>(now - it->second).count() < o_.restart_delay_s) return true;
   dead_since_.erase(it);
   const int k = static_cast<int>(ch.earlier.size()) + 1;
-  if (o_.before_restart) o_.before_restart(ch, k);
   sup_.respawn(i, "restart " + std::to_string(k) + " by cefc run after " + ch.exit->describe());
   std::fprintf(stderr, "cefc run: %s restarted (restart %d of at most %d, pid %d)\n", sup_.child(i).name.c_str(), k,
                o_.max_restarts, static_cast<int>(sup_.child(i).pid));

@@ -20,8 +20,8 @@
 // child fails; kRestart starts a restartable child (spawn(..., true): the agents) that
 // ended not cleanly while the plant runs again with the same argv after restart_delay_s
 // (its log gets a "--- restart k ---" line and goes on), at most max_restarts times
-// per child; before_restart(child, k) runs first (cefc run moves the dead incarnation's
-// files aside). Its neighbours fall back meanwhile (agent/neighbour_tracker.hpp) and
+// per child (the new incarnation moves the dead one's files aside itself:
+// io/incarnations.hpp). Its neighbours fall back meanwhile (agent/neighbour_tracker.hpp) and
 // take the new writer once the old one's liveliness was lost. A failure before the run
 // is ready is never restarted (a start failure is not a fault to ride out).
 // Units: seconds of wall time.
@@ -67,8 +67,6 @@ struct LaunchOptions {
   Supervision supervision = Supervision::kAbort;
   int max_restarts = 3;           ///< per restartable child (kRestart)
   double restart_delay_s = 0.5;   ///< a dead child is restarted this long after it was reaped
-  /// Called before restart k (1, 2, ...) of a child, with the ended incarnation.
-  std::function<void(const runtime::Child&, int)> before_restart;
 };
 
 struct LaunchOutcome {

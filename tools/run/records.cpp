@@ -18,11 +18,6 @@ std::optional<nlohmann::json> read_json(const fs::path& file) {
   }
 }
 
-std::string incarnation_file(const std::string& file, int k) {
-  const auto dot = file.rfind('.');
-  return file.substr(0, dot) + ".run" + std::to_string(k) + (dot == std::string::npos ? "" : file.substr(dot));
-}
-
 bool is_record_name(const std::string& name) {
   static const std::regex re(
       R"((robot_[0-9]+(\.run[0-9]+)?\.csv)|(agent_[0-9]+(\.run[0-9]+)?\.json)|plant\.json|router\.json|launch\.json|plant\.log|agent_[0-9]+\.log|wait_ready\.log|router\.log)");

@@ -22,6 +22,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/incarnations.hpp"
+
 namespace cefc::tools::run {
 
 struct Records {
@@ -40,9 +42,8 @@ bool is_record_name(const std::string& name);
 /// is not a directory and for a name found twice.
 Records find_records(const std::vector<std::filesystem::path>& roots);
 
-/// A restarted agent's earlier incarnation k (1, 2, ...) of one of its files:
-/// "robot_2.csv" -> "robot_2.run<k>.csv", "agent_2.json" -> "agent_2.run<k>.json".
-std::string incarnation_file(const std::string& file, int k);
+/// A restarted agent's earlier incarnation k of one of its files (io/incarnations.hpp).
+using io::incarnation_file;
 
 /// A JSON file, nullopt when missing or malformed.
 std::optional<nlohmann::json> read_json(const std::filesystem::path& file);

@@ -94,10 +94,5 @@ TEST(RunMerge, AMissingRobotFileIsAProblem) {
   fs::remove_all(d);
 }
 
-TEST(RunMerge, IncarnationFilesAreNamedByTheRestart) {
-  EXPECT_EQ(incarnation_file("robot_2.csv", 1), "robot_2.run1.csv");
-  EXPECT_EQ(incarnation_file("agent_12.json", 3), "agent_12.run3.json");
-}
-
 }  // namespace
 }  // namespace cefc::tools::run
