@@ -2,6 +2,7 @@
 """No function outside tests/ and bench/ over 100 lines (the project's rule).
 
    function_length_test.py SOURCE_DIR
+   function_length_test.py --self-test   (the measure itself, on planted functions)
 
 Reads every .cpp/.hpp of the source tree (not tests/, bench/, build trees, examples'
 build), strips comments and string literals, and measures each function body: a brace
@@ -34,15 +35,26 @@ def strip(text):
 def functions(lines):
     """(first line, length, header) of each function body."""
     stack, found = [], []
+    previous = ""  # the last non-blank line before this one
     for i, s in enumerate(lines):
+        seg = ""  # what precedes this brace on its line, since the last brace or ';'
         for ch in s:
             if ch == "{":
-                scope = bool(SCOPE.match(s)) or bool(re.search(r"\b(class|struct|namespace|enum)\b[^;()]*$", s))
-                stack.append(("scope" if scope else "block", i))
-            elif ch == "}" and stack:
-                kind, start = stack.pop()
-                if kind == "block" and all(k == "scope" for k, _ in stack):
-                    found.append((start, i - start, lines[start].strip()))
+                head = seg if seg.strip() else previous  # a brace alone on its line: the line before
+                scope = bool(SCOPE.match(head)) or bool(re.search(r"\b(class|struct|namespace|enum)\b[^;()]*$", head))
+                stack.append(("scope" if scope else "block", i, head.strip()))
+                seg = ""
+            elif ch in ";":
+                seg = ""
+            elif ch != "}":
+                seg += ch
+            if ch == "}" and stack:
+                kind, start, name = stack.pop()
+                if kind == "block" and all(k[0] == "scope" for k in stack):
+                    found.append((start, i - start, name))
+                seg = ""
+        if s.strip():
+            previous = s
     return found
 
 
@@ -64,7 +76,7 @@ def main():
             with open(path, errors="replace") as f:
                 lines = strip(f.read())
             for start, length, head in functions(lines):
-                name = re.sub(r"\s*\{.*$", "", head)
+                name = head
                 short = re.sub(r"^.*?(\w+\s*\()", r"\1", name)
                 if length > LIMIT and not any(relp == e[0] and e[1].split("(")[0] in short for e in EXEMPT):
                     bad.append(f"{relp}:{start + 1}: {length} lines: {name[:80]}")
@@ -77,5 +89,28 @@ def main():
     return 1 if bad else 0
 
 
+def self_test():
+    """The measure finds what it must, whatever the brace style, and nothing else."""
+    body = lambda n: ["  x += 1;"] * n
+    cases = {
+        "K&R": (["namespace a {", "int f(int x) {"] + body(101) + ["}", "}"], [("int f(int x)", 102)]),
+        "one line": (["namespace a { int f(int x) {"] + body(101) + ["} }"], [("int f(int x)", 102)]),
+        "Allman in a struct": (["namespace a", "{", "struct S", "{", "  int f(int x)", "  {"] + body(101)
+                               + ["  }", "};", "}"], [("int f(int x)", 102)]),
+        "a lambda inside counts for its function": (["int f() {", "  auto g = [] {"] + body(101) + ["  };", "}"],
+                                                    [("int f()", 104)]),
+        "two short ones": (["int f() {"] + body(50) + ["}", "int g() {"] + body(50) + ["}"],
+                           [("int f()", 51), ("int g()", 51)]),
+    }
+    failed = 0
+    for what, (lines, want) in cases.items():
+        got = [(name, length) for _, length, name in functions(strip("\n".join(lines)))]
+        if got != want:
+            print(f"FAIL: {what}: found {got}, want {want}")
+            failed += 1
+    print(f"{len(cases)} planted cases, {failed} wrong")
+    return 1 if failed else 0
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(self_test() if sys.argv[1:] == ["--self-test"] else main())
