@@ -5,9 +5,11 @@
 //                   [--max-index M] [--multicast] [--max-message-size B] [--tag T]
 //                   [--verbosity V] [--trace-file F] [--keystore DIR --enclave NAME]
 //                   [--output FILE]
-// --keystore/--enclave add DDS Security with that enclave's files (security/keystore.hpp).
+// --keystore/--enclave add DDS Security with that enclave's files (security/keystore.hpp):
+// DIR needs only enclaves/NAME/ (a host's copy of its enclave), not the CA keys.
 // Exit codes (also in --help): 0 written, 2 bad input (one line `cefc-dds-config: ...`),
 // 1 a keystore file unreadable or --output not writable.
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -51,8 +53,12 @@ int write_config(Args& a) {
   }
   if (!a.keystore.empty()) {
     cefc::security::enclave_by_name(a.enclave);  // validates the name
-    if (!cefc::security::is_keystore(a.keystore)) {
-      throw std::invalid_argument("--keystore \"" + a.keystore + "\": not a keystore (cefc keys init)");
+    // The enclave's directory is all a host needs (no CA key): a whole keystore on the
+    // operator, or a host's copy of its own enclaves (deploy/ansible, containers).
+    const std::filesystem::path dir = std::filesystem::path(a.keystore) / "enclaves" / a.enclave;
+    if (!std::filesystem::is_directory(dir)) {
+      throw std::invalid_argument("--keystore \"" + a.keystore + "\": no enclave " + a.enclave + " (" + dir.string() +
+                                  "; make it with cefc keys)");
     }
     a.o.security = cefc::security::enclave_files(a.keystore, a.enclave);
     cefc::dds::check_security_files(cefc::dds::make_config_xml(a.o));
