@@ -35,11 +35,19 @@ set_tests_properties(${_ssh} PROPERTIES LABELS "integration;deploy" SKIP_RETURN_
 set_tests_properties(deploy_launch_ssh_realtime deploy_clocks_ssh PROPERTIES RUN_SERIAL ON)
 # deploy/ansible against the ssh rig: provision.yml (the package from cpack, each host's
 # config and env files) and run-experiment.yml (a realtime run, cefc collect on the
-# operator): converged, the results directory. Root only, else skipped; needs every
-# installed target (cpack), as `make test` builds them.
-add_test(NAME deploy_ansible_ssh COMMAND ${_d}/ansible_test.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(deploy_ansible_ssh PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
-                     TIMEOUT 300 RUN_SERIAL ON REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
+# operator): converged, the results directory. _secure: with cefc_keystore (cefc keys),
+# each host only its own enclave and no other keystore file, a participant without a
+# certificate sees nothing of the run (the plain one is its control). Root only, else
+# skipped; needs every installed target (cpack), as `make test` builds them.
+foreach(_m plain secure)
+  set(_n deploy_ansible_ssh)
+  if(_m STREQUAL "secure")
+    set(_n deploy_ansible_ssh_secure)
+  endif()
+  add_test(NAME ${_n} COMMAND ${_d}/ansible_test.sh ${CMAKE_BINARY_DIR} ${_m})
+  set_tests_properties(${_n} PROPERTIES LABELS "integration;deploy" SKIP_RETURN_CODE 77
+                       TIMEOUT 300 RUN_SERIAL ON REQUIRED_FILES "${_bins};$<TARGET_FILE:cefc-netem>")
+endforeach()
 # deploy/slurm/ on a real single-node Slurm cluster (tests/rig/slurm_rig.sh: its own
 # munged, slurmctld and slurmd, free ports, a temporary directory): a study as an array
 # of 3 shards and a dependent merge equals the unsharded study row for row, and resumes;
