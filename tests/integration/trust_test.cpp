@@ -182,14 +182,23 @@ TEST(Trust, AFloodOfThreeHundredThousandKeysCostsTheAgentNoMemory) {
                              {"--kind", "state", "--robot", "1", "--claim", "1000", "--distinct-keys", "--x", "1",
                               "--y", "1", "--count", "300000", "--period-us", "0", "--max-ms", "20000"}),
                              dir.path() / "hostile.log");
+  // Every 100 ms while it floods (until it reports what it wrote: its own bound is 20 s;
+  // 60 s only keeps a stuck hostile from hanging the test), and for 2 s after. Then it is
+  // stopped: with 300 000 instances its DDS teardown alone took 200 s once, which is the
+  // hostile's cost, not agent 2's.
+  const fs::path hlog = dir.path() / "hostile.log";
   double peak = before;
-  while (!sup.wait(h, milliseconds(100))) peak = std::max(peak, rss_mb(agent2));  // every 100 ms while it floods
-  for (int k = 0; k < 20; ++k) {  // and for 2 s after
+  const auto end = std::chrono::steady_clock::now() + milliseconds(60000);
+  while (file_text(hlog).find("hostile: ") == std::string::npos && !sup.wait(h, milliseconds(100))) {
+    peak = std::max(peak, rss_mb(agent2));
+    ASSERT_LT(std::chrono::steady_clock::now(), end) << "the hostile wrote for more than 60 s: " << file_text(hlog);
+  }
+  for (int k = 0; k < 20; ++k) {
     peak = std::max(peak, rss_mb(agent2));
     std::this_thread::sleep_for(milliseconds(100));
   }
-  const std::string log = file_text(dir.path() / "hostile.log");
-  EXPECT_TRUE(sup.child(h).exit->ok()) << log;
+  sup.stop(h, milliseconds(2000));
+  const std::string log = file_text(hlog);
   EXPECT_NE(log.find("matched 1"), std::string::npos) << log;  // agent 2 read it
   const size_t at = log.find(" x");
   ASSERT_NE(at, std::string::npos) << log;
