@@ -121,6 +121,9 @@ int Plant::run_realtime() {
   const auto ratio = std::max<std::int64_t>(1, std::llround(opt_.plant_hz / opt_.control_hz));
   const std::int64_t total = std::llround(sc_.duration * opt_.plant_hz);
   const int every = sc_.record_every;
+  // Announcements mid-run (a second agent or plant) are only counted and logged, the pins
+  // drop their commands meanwhile: checked 10 times a second, not every control period.
+  const auto announce_every = std::max<std::int64_t>(1, std::llround(opt_.control_hz / 10.0));
   Vec2 v0_prev = Vec2::Zero();
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
@@ -135,7 +138,7 @@ int Plant::run_realtime() {
     // every agent each period cost a datagram and an ACKNACK per agent): only the stop tick.
     publish(j);
     if (control_tick) publish_state0(c, pose_of(0), v0_prev);
-    if (control_tick) check_announcements(false);
+    if (control_tick && c % announce_every == 0) check_announcements(false);
     v_[0] = ref_.velocity(t);
     if (csv_ && control_tick && every > 0 && c % every == 0) record0(t, pose_of(0), v_[0]);
     apply_watchdog();
