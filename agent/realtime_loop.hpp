@@ -89,8 +89,14 @@ class RealtimeLoop final : private Inbox {
 
   RunEnd run(const std::atomic<bool>& stop);
 
-  /// The model's t = 0 (the sample-level network's clock) is now.
-  void start() { start_ns_ = clock_.now_ns(); }
+  /// The model's t = 0 (the sample-level network's clock) is now. Before it, the model's
+  /// time is 0: a state taken while waiting for the first pose is decided at t = 0 (the
+  /// model never lets time run backwards, so a sample decided at the host clock's value
+  /// would hold every later one of its link behind it).
+  void start() {
+    start_ns_ = clock_.now_ns();
+    started_ = true;
+  }
   /// One period p without waiting: takes everything waiting, releases the network's
   /// copies, steps on the newest pose (none yet: counted in periods_without_pose).
   /// Returns false once the stop signal was seen.
@@ -121,7 +127,7 @@ class RealtimeLoop final : private Inbox {
   /// them); any tick before the first pose.
   std::int64_t max_pose_tick() const;
 
-  double net_now_s() const { return 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_); }
+  double net_now_s() const { return started_ ? 1e-9 * static_cast<double>(clock_.now_ns() - start_ns_) : 0.0; }
   void intake(unsigned channels);
   bool wait_fresh_pose(std::int64_t period_end_ns, const std::atomic<bool>& stop);
   void step_period(std::int64_t p);
@@ -137,6 +143,7 @@ class RealtimeLoop final : private Inbox {
   std::optional<PoseSample> latest_pose_;
   std::int64_t period_ = 0;      // received = this period for states taken now
   std::int64_t start_ns_ = 0;
+  bool started_ = false;
   std::int64_t last_used_pose_tick_ = -1;
   std::int64_t last_pose_rx_ns_ = 0;  // when the newest pose arrived (loop clock)
   std::int64_t checked_rx_ns_ = 0;    // last_pose_rx_ns_ at the last silence check

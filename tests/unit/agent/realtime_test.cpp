@@ -1,6 +1,7 @@
 // RealtimeLoop over the in-memory transport with a manual clock: a lost follower makes
 // robot 1 the tail, its restart (a new writer whose ticks start at 0) is accepted at
-// once; run() ends on the stop signal and counts missed periods of a late clock.
+// once; a state taken before start() does not stall the sample-level network's link;
+// run() ends on the stop signal and counts missed periods of a late clock.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -74,6 +75,50 @@ TEST(RealtimeLoop, LostFollowerMakesTheTailAndItsRestartIsAcceptedAtOnce) {
   EXPECT_EQ(s.neighbours[1].counters.dropped_out_of_order, 0);
   EXPECT_EQ(s.steps, 10);
   EXPECT_EQ(sink1.rows.size(), 10u);
+}
+
+// The sample-level network's clock starts with the loop (start(): the plant's first
+// pose), and its model never lets time run backwards. A neighbour's state taken before
+// start() (robot 0's states can arrive before the first pose) must be decided at the
+// model's t = 0, not at the host clock's uptime: once a link model has seen that late a
+// time, it queues every later sample behind it, and the predecessor stays silent for the
+// whole run (seen: robot 1 held 1250 of 1250 periods, 1000 of robot 0's samples queued at
+// exit, the rest dropped at the queue limit).
+TEST(RealtimeLoop, AStateTakenBeforeTheStartDoesNotStallTheLinkIntoThisRobot) {
+  core::Scenario sc;  // 2 robots
+  sc.network.default_spec = "delay 20ms";
+  InMemoryBus bus(2);
+  ManualClock clock;
+  clock.t = 1'000'000'000'000;  // a host up for 1000 s
+  MemorySink sink;
+  auto end = bus.connect(1);
+  RealtimeLoop loop(sc, 1, *end, clock, sink, RealtimeOptions{});
+  const auto publish = [&](std::int64_t p) {
+    StateSample s0;
+    s0.robot_id = 0;
+    s0.tick = p;
+    s0.stamp_ns = clock.t;
+    bus.publish_state(s0);
+    bus.publish_pose({1, p, clock.t, sc.robots[1]});
+  };
+  publish(0);
+  EXPECT_TRUE(loop.update(0));  // robot 0's state taken before the start
+  loop.start();
+  for (std::int64_t p = 1; p <= 50; ++p) {
+    clock.t += loop.period_ns();
+    publish(p);
+    EXPECT_TRUE(loop.update(p));
+  }
+  EXPECT_EQ(loop.follower().last().mode, core::ViewMode::kTail);  // robot 0 heard (no robot 2)
+  const Summary s = loop.summary();
+  ASSERT_FALSE(s.links.empty());
+  for (const auto& l : s.links) {
+    if (l.from != 0) continue;
+    EXPECT_GE(l.counters.delivered, 50u);
+    ASSERT_TRUE(l.queued_at_exit.has_value());
+    EXPECT_LE(*l.queued_at_exit, 2u);  // 20 ms: at most the last sample still in flight
+  }
+  EXPECT_LE(s.hold_periods, 3);  // until robot 0's first sample is through the 20 ms
 }
 
 TEST(RealtimeLoop, RunCountsMissedPeriodsAndEndsOnTheStopSignal) {
