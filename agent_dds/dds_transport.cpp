@@ -74,6 +74,7 @@ DdsTransport::DdsTransport(int robot, int n, runtime::Mode mode,
 
 void DdsTransport::poll_states(Inbox& in) {
   report_state_drops(in);
+  bool watch_polled = false;  // the readiness watch is polled at most once per call
   state_reader_.take_each([&](const StateSample& d, const dds::SampleInfo& info) {
     const auto writer = static_cast<std::uint64_t>(info.publication_handle);
     if (!info.valid_data) {
@@ -86,7 +87,11 @@ void DdsTransport::poll_states(Inbox& in) {
     s.writer = writer;
     s.partition = partition_of(writer, s.robot_id);
     // Only a writer the admission does not pin (after a loss) may need it.
-    if (state_gate_.pinned(s.robot_id) != info.publication_handle) s.announced = announced(writer, s.robot_id);
+    if (state_gate_.pinned(s.robot_id) != info.publication_handle) {
+      if (!watch_polled) ready_watch_.poll();
+      watch_polled = true;
+      s.announced = announced(writer, s.robot_id);
+    }
     in.on_state(s);
   });
 }
@@ -101,7 +106,6 @@ int DdsTransport::partition_of(std::uint64_t writer, int claimed) {
 bool DdsTransport::announced(std::uint64_t writer, int robot) {
   const idl::WriterInfo* w = state_writers_info_.find(static_cast<dds::InstanceHandle>(writer));
   if (w == nullptr) return false;
-  ready_watch_.poll();
   return ready_watch_.announced(w->participant, robot == 0 ? idl::ReadyRole::kPlant : idl::ReadyRole::kAgent, robot);
 }
 

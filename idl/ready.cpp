@@ -97,6 +97,21 @@ struct ReadyWatch::Impl {
   Admission gate;  // outlives the reader
   Topic<ReadyMsg> topic;
   dds::Reader<ReadyMsg> reader;
+
+  // The matched writers, fetched again only when a writer came or went since the last
+  // fetch (the status' total and current counts moved): no allocation in the steady state.
+  const std::vector<InstanceHandle>& matched() {
+    const auto st = reader.subscription_matched();
+    if (static_cast<std::int64_t>(st.total_count) != seen_total ||
+        static_cast<std::int64_t>(st.current_count) != seen_current) {
+      live = reader.matched_publications();
+      seen_total = st.total_count;
+      seen_current = st.current_count;
+    }
+    return live;
+  }
+  std::vector<InstanceHandle> live;
+  std::int64_t seen_total = -1, seen_current = -1;
 };
 
 ReadyWatch::ReadyWatch(const Participant& participant, int n)
@@ -136,14 +151,14 @@ int ReadyWatch::poll() noexcept {
 // lease expired, no longer is).
 void ReadyWatch::prune_gone() {
   if (entries_.empty()) return;
-  const std::vector<InstanceHandle> live = impl_->reader.matched_publications();
+  const std::vector<InstanceHandle>& live = impl_->matched();
   std::erase_if(entries_, [&](const Entry& e) {
     return std::find(live.begin(), live.end(), e.a.writer) == live.end();
   });
 }
 
 bool ReadyWatch::all_heard() const {
-  for (const InstanceHandle w : impl_->reader.matched_publications()) {
+  for (const InstanceHandle w : impl_->matched()) {
     if (std::none_of(entries_.begin(), entries_.end(), [w](const Entry& e) { return e.a.writer == w; })) return false;
   }
   return true;
@@ -161,6 +176,12 @@ std::vector<ReadyAnnouncer> ReadyWatch::announcers(ReadyRole role, int id) const
     if (e.role == static_cast<int>(role) && e.id == id) out.push_back(e.a);
   }
   return out;
+}
+
+bool ReadyWatch::agent_ready(int id) const {
+  return std::any_of(entries_.begin(), entries_.end(), [id](const Entry& e) {
+    return e.role == static_cast<int>(ReadyRole::kAgent) && e.id == id;
+  });
 }
 
 bool ReadyWatch::announced(const dds::Guid& participant, ReadyRole role, int id) const {

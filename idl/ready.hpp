@@ -81,7 +81,7 @@ class ReadyWatch {
   int poll() noexcept;
   /// A plant announced that it started.
   bool plant_ready() const;
-  bool agent_ready(int id) const { return !announcers(ReadyRole::kAgent, id).empty(); }
+  bool agent_ready(int id) const;
   /// The ids of `ids` that have not announced, ascending.
   std::vector<int> missing_agents(const std::vector<int>& ids) const;
   /// The same for 1..n.

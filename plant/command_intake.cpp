@@ -42,7 +42,8 @@ bool Plant::may_replace(int robot, const idl::WriterInfo& info, std::int64_t now
   ready_watch_.poll();
   for (const auto& a : ready_watch_.announcers(idl::ReadyRole::kAgent, robot)) {
     if (a.participant != info.participant || a.method_hash != method_hash_) continue;
-    reported_.emplace(3, robot, pin.participant);  // the old agent's announcement may linger: no second agent
+    // The old agent's announcement may linger: not a second agent.
+    reported_.emplace(static_cast<int>(Conflict::kSecondAgent), robot, pin.participant);
     pin = CommandPin{info.writer, info.participant, now_ns};
     cmd_gate_.pin(robot, info.writer);
     ++guard_.counters(robot).writer_restarts;
@@ -169,36 +170,18 @@ bool Plant::pin_agents() {
   return true;
 }
 
-std::string Plant::check_announcements(bool before_start) {
-  ready_watch_.poll();
-  std::string refusal;
-  const auto note = [&](int what, int robot, const dds::Guid& who, std::int64_t& counter, const std::string& msg) {
-    if (!reported_.emplace(what, robot, who).second) return;
-    ++counter;
-    log_->error("{}", msg);
-    if (refusal.empty()) refusal = msg;
-  };
-  const std::string mine = io::hash_hex(method_hash_);
+// Every conflict the announcements show (file comment of node.hpp: check_announcements),
+// as fn(kind, robot, announcer); fn returns false to stop the scan.
+template <class F>
+void Plant::for_each_conflict(bool before_start, F&& fn) const {
   for (int r = 0; r <= n_; ++r) {
     for (const auto& a : ready_watch_.announcers(idl::ReadyRole::kAgent, r)) {
-      if (a.method_hash == method_hash_) continue;
-      note(0, r, a.participant, scenario_mismatches_,
-           fmt::format("agent {} (participant {}) parsed another scenario: its method hash is {}, the plant's {} "
-                       "(every process of a run must read the same scenario: io/method_hash.hpp)",
-                       r, guid_text(a.participant), io::hash_hex(a.method_hash), mine));
+      if (a.method_hash != method_hash_ && !fn(Conflict::kAgentScenario, r, a)) return;
     }
     for (const auto& a : ready_watch_.announcers(idl::ReadyRole::kPlant, r)) {
       if (a.participant == participant_.guid()) continue;
-      if (a.method_hash != method_hash_) {
-        note(1, -1, a.participant, scenario_mismatches_,
-             fmt::format("a plant serving robot {} (participant {}) parsed another scenario: its method hash is "
-                         "{}, this plant's {}",
-                         r, guid_text(a.participant), io::hash_hex(a.method_hash), mine));
-      }
-      if (contains(opt_.robots, r)) {
-        note(2, -1, a.participant, foreign_plant_announcements_,
-             fmt::format("a second plant (participant {}) serves robot {}, which this plant serves", guid_text(a.participant), r));
-      }
+      if (a.method_hash != method_hash_ && !fn(Conflict::kPlantScenario, r, a)) return;
+      if (contains(opt_.robots, r) && !fn(Conflict::kSecondPlant, r, a)) return;
     }
   }
   for (int r : followers_) {
@@ -209,12 +192,41 @@ std::string Plant::check_announcements(bool before_start) {
       // while that one is alive (a restarted agent announces after its old one is gone).
       const bool second = before_start ? k > 0
                                        : who[k].participant != pin.participant && !pinned_gone(r, dds::monotonic_ns());
-      if (!second) continue;
-      note(3, r, who[k].participant, foreign_agent_announcements_,
-           fmt::format("a second agent (participant {}) announced robot {}{}", guid_text(who[k].participant), r,
-                       before_start ? ": two controllers for one robot" : " while its agent runs: its commands are dropped"));
+      if (second && !fn(Conflict::kSecondAgent, r, who[k])) return;
     }
   }
+}
+
+std::string Plant::check_announcements(bool before_start) {
+  ready_watch_.poll();
+  std::string refusal;
+  for_each_conflict(before_start, [&](Conflict kind, int r, const idl::ReadyAnnouncer& a) {
+    const int robot = kind == Conflict::kAgentScenario || kind == Conflict::kSecondAgent ? r : -1;
+    if (!reported_.emplace(static_cast<int>(kind), robot, a.participant).second) return true;  // counted once
+    std::string msg;
+    if (kind == Conflict::kAgentScenario) {
+      ++scenario_mismatches_;
+      msg = fmt::format("agent {} (participant {}) parsed another scenario: its method hash is {}, the plant's {} "
+                        "(every process of a run must read the same scenario: io/method_hash.hpp)",
+                        r, guid_text(a.participant), io::hash_hex(a.method_hash), io::hash_hex(method_hash_));
+    } else if (kind == Conflict::kPlantScenario) {
+      ++scenario_mismatches_;
+      msg = fmt::format("a plant serving robot {} (participant {}) parsed another scenario: its method hash is {}, "
+                        "this plant's {}",
+                        r, guid_text(a.participant), io::hash_hex(a.method_hash), io::hash_hex(method_hash_));
+    } else if (kind == Conflict::kSecondPlant) {
+      ++foreign_plant_announcements_;
+      msg = fmt::format("a second plant (participant {}) serves robot {}, which this plant serves",
+                        guid_text(a.participant), r);
+    } else {
+      ++foreign_agent_announcements_;
+      msg = fmt::format("a second agent (participant {}) announced robot {}{}", guid_text(a.participant), r,
+                        before_start ? ": two controllers for one robot" : " while its agent runs: its commands are dropped");
+    }
+    log_->error("{}", msg);
+    if (refusal.empty()) refusal = std::move(msg);
+    return true;
+  });
   return before_start ? refusal : std::string();
 }
 
@@ -230,19 +242,12 @@ void Plant::linger_refused() {
 
 bool Plant::refused_still_present() {
   ready_watch_.poll();
-  for (int r = 0; r <= n_; ++r) {
-    for (const auto& a : ready_watch_.announcers(idl::ReadyRole::kPlant, r)) {
-      if (a.participant != participant_.guid() && (contains(opt_.robots, r) || a.method_hash != method_hash_)) {
-        return true;
-      }
-    }
-    const auto agents = ready_watch_.announcers(idl::ReadyRole::kAgent, r);
-    if (r > 0 && agents.size() > 1) return true;
-    for (const auto& a : agents) {
-      if (a.method_hash != method_hash_) return true;
-    }
-  }
-  return false;
+  bool present = false;
+  for_each_conflict(true, [&present](Conflict, int, const idl::ReadyAnnouncer&) {
+    present = true;
+    return false;
+  });
+  return present;
 }
 
 }  // namespace cefc::plant::detail

@@ -184,6 +184,12 @@ class Plant {
   // Polls the announcements; counts second agents or plants and other scenarios (each
   // participant once). Before the start returns why the plant must not start ("": it may).
   std::string check_announcements(bool before_start);
+  // What the announcements may show: an agent or a plant of another scenario (method
+  // hash), a second plant for a served robot, a second agent for a served robot (before
+  // the start: any; after it: beside its pinned, live agent).
+  enum class Conflict { kAgentScenario = 0, kPlantScenario = 1, kSecondPlant = 2, kSecondAgent = 3 };
+  template <class F>
+  void for_each_conflict(bool before_start, F&& fn) const;
   // At the start: pins, per served robot, the one command writer of the participant that
   // announced it. False while that is not yet possible.
   bool pin_agents();
@@ -298,7 +304,7 @@ class Plant {
   std::int64_t pin_lease_ns_ = 0;        // silence that makes a pinned writer gone
   std::int64_t foreign_agent_announcements_ = 0, foreign_plant_announcements_ = 0;
   std::int64_t scenario_mismatches_ = 0;
-  std::set<std::tuple<int, int, dds::Guid>> reported_;  // (what, robot, participant) counted once
+  std::set<std::tuple<int, int, dds::Guid>> reported_;  // (Conflict, robot, participant) counted once
   std::int64_t late_periods_ = 0;
   // Realtime latency instrumentation: publication time of the recent pose ticks.
   std::array<std::pair<std::int64_t, std::int64_t>, 1024> pose_pub_ns_{};

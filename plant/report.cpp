@@ -64,9 +64,7 @@ void Plant::write_json(int rc, double wall_s, double run_s) {
   for (int r : followers_) counts[std::to_string(r)] = command_counts_[static_cast<std::size_t>(r)];
   j["command_counts"] = counts;
   j["safety"] = safety_json();
-  std::int64_t foreign = foreign_commands_;
-  for (int r : followers_) foreign += guard_.counters(r).foreign_writer;
-  j["foreign_commands"] = foreign;
+  j["foreign_commands"] = j["safety"]["events"][io::event_key(io::EventKind::kForeignCommands)];  // one count
   j["method_hash"] = io::hash_hex(method_hash_);
   j["late_periods"] = late_periods_;
   j["wall_time_s"] = wall_s;
