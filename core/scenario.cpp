@@ -48,21 +48,9 @@ std::vector<ParamError> Scenario::check() const {
   const std::size_t law_errors_before = err.size();
   for (const auto& p : schema::params()) {
     if (!p.get || (p.applies && !p.applies(*this))) continue;
-    const std::string key = p.key;
-    const auto brackets = key.find("[]");
-    if (brackets == std::string::npos) {
-      const auto v = p.get(*this, 0);
+    schema::for_each_value(*this, p, [&](const std::string& key, const schema::Value& v) {
       if (auto rule = schema::violation(p, v); !rule.empty()) add(key, value_text(v), rule);
-      continue;
-    }
-    const std::string list = key.substr(0, brackets);
-    const std::size_t size = schema::find_list(list)->size(*this);
-    for (std::size_t i = 0; i < size; ++i) {
-      const auto v = p.get(*this, i);
-      if (auto rule = schema::violation(p, v); !rule.empty()) {
-        add(list + "[" + std::to_string(i) + "]" + key.substr(brackets + 2), value_text(v), rule);
-      }
-    }
+    });
   }
   bool law_ok = true;
   for (std::size_t e = law_errors_before; e < err.size(); ++e) law_ok = law_ok && err[e].key.rfind("law.", 0) != 0;

@@ -96,6 +96,24 @@ const List* find_list(std::string_view key);
 /// The names below `path` ("" = the top, "formation[]" = a formation item), in order.
 std::vector<std::string> children(std::string_view path);
 
+/// Calls fn(key, value) with p's value in s (p.get must not be null); for a list key
+/// ("formation[].L") once per item of the list, the index written in ("formation[1].L").
+template <class F>
+void for_each_value(const Scenario& s, const Param& p, F&& fn) {
+  const std::string key = p.key;
+  const auto brackets = key.find("[]");
+  if (brackets == std::string::npos) {
+    fn(key, p.get(s, 0));
+    return;
+  }
+  const std::string list = key.substr(0, brackets);
+  const List* l = find_list(list);
+  const std::size_t n = l != nullptr ? l->size(s) : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    fn(list + "[" + std::to_string(i) + "]" + key.substr(brackets + 2), p.get(s, i));
+  }
+}
+
 /// The rule `v` breaks ("must be a finite number > 0"), or "" when it keeps it.
 std::string violation(const Param& p, const Value& v);
 /// The rule as a phrase for the docs ("> 0, finite"); "" for none.

@@ -16,18 +16,9 @@ std::string method_text(const core::Scenario& s) {
   std::string text;
   for (const schema::Param& p : schema::params()) {
     if (p.part != schema::Part::kMethod || p.get == nullptr) continue;
-    const std::string key = p.key;
-    const auto brackets = key.find("[]");
-    if (brackets == std::string::npos) {
-      text += key + "=" + schema::value_text(p.get(s, 0)) + "\n";
-      continue;
-    }
-    const schema::List* list = schema::find_list(key.substr(0, brackets));
-    const std::size_t n = list != nullptr ? list->size(s) : 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      text += key.substr(0, brackets) + "[" + std::to_string(i) + "]" + key.substr(brackets + 2) + "=" +
-              schema::value_text(p.get(s, i)) + "\n";
-    }
+    schema::for_each_value(s, p, [&text](const std::string& key, const schema::Value& v) {
+      text += key + "=" + schema::value_text(v) + "\n";
+    });
   }
   return text;
 }

@@ -111,8 +111,10 @@ void issue_enclave(const fs::path& dir, const Enclave& e, const IssueOptions& o)
   copy_in(l.perm_ca(), d / "permissions_ca.cert.pem");
 }
 
+fs::path enclave_dir(const fs::path& dir, const std::string& name) { return layout(dir).enclave(name); }
+
 dds::SecurityFiles enclave_files(const fs::path& dir, const std::string& name) {
-  const fs::path d = layout(dir).enclave(name);
+  const fs::path d = enclave_dir(dir, name);
   dds::SecurityFiles f;
   f.identity_ca = (d / "identity_ca.cert.pem").string();
   f.identity_cert = (d / "cert.pem").string();

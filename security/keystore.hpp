@@ -48,6 +48,10 @@ bool is_keystore(const std::filesystem::path& dir);
 /// Writes (or re-issues) e's enclave. Throws std::runtime_error if dir is no keystore.
 void issue_enclave(const std::filesystem::path& dir, const Enclave& e, const IssueOptions& o);
 
+/// The directory of enclave `name` in keystore dir (dir/enclaves/name, absolute; not
+/// checked): all a host needs of the keystore to run as that enclave.
+std::filesystem::path enclave_dir(const std::filesystem::path& dir, const std::string& name);
+
 /// The Cyclone config files of enclave `name` (absolute paths; not checked).
 dds::SecurityFiles enclave_files(const std::filesystem::path& dir, const std::string& name);
 

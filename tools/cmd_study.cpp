@@ -223,7 +223,7 @@ Command add_study_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("study", "Run a grid of scenarios in process: runs.csv, report.md, figures (docs/reference/study.md)");
   sub->add_option("study", o->study.study, "Study YAML file (see studies/assumption1.yaml); required but for merge");
   sub->add_option("--out,-o", o->study.out,
-                  "Results directory (required); runs already in its runs.csv are skipped");
+                  "Results directory (required but with --check); runs already in its runs.csv are skipped");
   sub->add_option("--shard", o->shard,
                   "K/N: run only the K-th of N slices of the runs (1 <= K <= N; every run in exactly one), "
                   "for several machines; then `cefc study merge` (default: every run)");
@@ -239,11 +239,11 @@ Command add_study_command(CLI::App& app) {
   sub->add_flag("--check", o->study.check_only, "Load and check every run's scenario, run nothing");
   add_merge_command(*sub, *o);
   // STUDY and --out are required unless the command is `merge` (CLI11 would require
-  // them of `cefc study merge` too).
+  // them of `cefc study merge` too); --check needs no --out.
   sub->callback([o] {
     if (o->merge->parsed()) return;
     if (o->study.study.empty()) throw CLI::ValidationError("STUDY.yaml is required (or: cefc study merge --out DIR SHARD_DIR...)");
-    if (o->study.out.empty()) throw CLI::ValidationError("--out DIR is required");
+    if (o->study.out.empty() && !o->study.check_only) throw CLI::ValidationError("--out DIR is required");
   });
   return {sub, [o] { return run(*o); }};
 }

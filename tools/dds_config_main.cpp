@@ -55,7 +55,7 @@ int write_config(Args& a) {
     cefc::security::enclave_by_name(a.enclave);  // validates the name
     // The enclave's directory is all a host needs (no CA key): a whole keystore on the
     // operator, or a host's copy of its own enclaves (deploy/ansible, containers).
-    const std::filesystem::path dir = std::filesystem::path(a.keystore) / "enclaves" / a.enclave;
+    const std::filesystem::path dir = cefc::security::enclave_dir(a.keystore, a.enclave);
     if (!std::filesystem::is_directory(dir)) {
       throw std::invalid_argument("--keystore \"" + a.keystore + "\": no enclave " + a.enclave + " (" + dir.string() +
                                   "; make it with cefc keys)");

@@ -130,24 +130,11 @@ class Progress {
 // The keys of the runs runs.csv already holds (a torn last line is not a run). Throws
 // when the file holds another study's runs.
 std::set<std::string> finished_runs(const fs::path& csv, const StudySpec& spec, bool& has_header) {
-  const std::string expected = csv_header_line(spec);
-  const size_t columns = csv_header(spec).size();
+  const RunsCsv runs = read_runs_csv(csv, csv_header_line(spec),
+                                     "holds another study's runs (its header differs); use another --out or remove it");
+  has_header = runs.has_header;
   std::set<std::string> done;
-  has_header = false;
-  std::ifstream in(csv);
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty()) continue;
-    if (!has_header) {
-      if (line != expected) {
-        throw std::invalid_argument(csv.string() + " holds another study's runs (its header differs); "
-                                    "use another --out or remove it");
-      }
-      has_header = true;
-      continue;
-    }
-    const auto f = csv_split(line);
-    if (f.size() == columns) done.insert(f[0]);
-  }
+  for (const auto& row : runs.rows) done.insert(row.first);
   return done;
 }
 

@@ -133,6 +133,17 @@ std::string csv_field(const std::string& s);
 /// Splits one CSV line (RFC 4180 quoting, no embedded newlines).
 std::vector<std::string> csv_split(const std::string& line);
 
+/// The finished rows of a runs.csv, run key (first field) -> the whole line. Empty lines
+/// and a row of another width than `header` (a torn last line) are not runs. No file, or
+/// none but empty lines: no rows, has_header false. Throws std::invalid_argument
+/// "<csv>: <header_mismatch>" when the first line is not `header`.
+struct RunsCsv {
+  bool has_header = false;
+  std::map<std::string, std::string> rows;
+};
+RunsCsv read_runs_csv(const std::filesystem::path& csv, const std::string& header,
+                      const std::string& header_mismatch);
+
 /// The K-th of N slices of a study's runs (1-based): the run of index i (its place in
 /// expand()'s order) is in slice i mod N + 1 (tools/study_shard.hpp).
 struct StudyShard {

@@ -1,8 +1,11 @@
-// runs.csv: the header, one row per run (RFC 4180 quoting, numbers %.6g) and the line
-// splitter used to resume. Contract in tools/study.hpp.
+// runs.csv: the header, one row per run (RFC 4180 quoting, numbers %.6g), the line
+// splitter and the reader of the finished rows (resume, shard merge). Contract in tools/study.hpp.
 #include "tools/study.hpp"
 
+#include <fstream>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/bounds.hpp"
@@ -101,5 +104,22 @@ std::vector<std::string> csv_split(const std::string& line) {
   return out;
 }
 
+RunsCsv read_runs_csv(const std::filesystem::path& csv, const std::string& header,
+                      const std::string& header_mismatch) {
+  RunsCsv out;
+  std::ifstream in(csv);
+  const std::size_t columns = csv_split(header).size();
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    if (!out.has_header) {
+      if (line != header) throw std::invalid_argument(csv.string() + ": " + header_mismatch);
+      out.has_header = true;
+      continue;
+    }
+    auto f = csv_split(line);
+    if (f.size() == columns) out.rows[std::move(f[0])] = line;
+  }
+  return out;
+}
 
 }  // namespace cefc::tools

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/method_hash.hpp"
 #include "runtime/files.hpp"
 
 namespace cefc::tools {
@@ -22,27 +23,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
-
-// 64-bit FNV-1a, fed field by field with a 0 byte after each.
-class Fnv1a {
- public:
-  void add(const std::string& s) {
-    for (const char c : s) step(static_cast<unsigned char>(c));
-    step(0);
-  }
-  std::string hex() const {
-    char b[17];
-    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h_));
-    return b;
-  }
-
- private:
-  void step(unsigned char c) {
-    h_ ^= c;
-    h_ *= 1099511628211ull;
-  }
-  std::uint64_t h_ = 14695981039346656037ull;
-};
 
 std::string slice(const json& meta) {
   return std::to_string(meta.value("shard", 0)) + "/" + std::to_string(meta.value("shards", 0));
@@ -75,25 +55,16 @@ struct Shard {
 // The shard's finished rows (a torn last line is not a run); each must be of the shard.
 void read_rows(Shard& s) {
   const fs::path csv = s.dir / "runs.csv";
-  std::ifstream in(csv);
-  if (!in) return;  // nothing finished yet
   std::set<std::string> mine;
   for (const auto& r : s.meta["runs"]) mine.insert(r.at(1).get<std::string>());
-  const std::string header = s.meta["header"].get<std::string>();
-  const std::size_t columns = csv_split(header).size();
-  std::string line;
-  if (!std::getline(in, line)) return;
-  if (line != header) {
-    throw std::invalid_argument(csv.string() + ": its header is not the one shard.json's \"header\" names");
-  }
-  while (std::getline(in, line)) {
-    const auto f = csv_split(line);
-    if (line.empty() || f.size() != columns) continue;
-    if (!mine.count(f[0])) {
-      throw std::invalid_argument(csv.string() + ": run \"" + f[0] + "\" is not in its shard " + slice(s.meta) +
+  s.rows = read_runs_csv(csv, s.meta["header"].get<std::string>(),
+                         "its header is not the one shard.json's \"header\" names")
+               .rows;
+  for (const auto& row : s.rows) {
+    if (!mine.count(row.first)) {
+      throw std::invalid_argument(csv.string() + ": run \"" + row.first + "\" is not in its shard " + slice(s.meta) +
                                   " (shard.json \"runs\")");
     }
-    s.rows[f[0]] = line;
   }
 }
 
@@ -234,21 +205,21 @@ StudyShard parse_shard(const std::string& text) {
 
 std::string study_fingerprint(const StudySpec& spec, const std::vector<StudyRun>& runs) {
   std::map<fs::path, std::string> base_hash;
-  for (const auto& [path, text] : spec.texts) {
-    Fnv1a h;
-    h.add(text);
-    base_hash[path] = h.hex();
-  }
-  Fnv1a h;
-  h.add(csv_header_line(spec));
+  for (const auto& [path, text] : spec.texts) base_hash[path] = io::hash_hex(io::hash_text(text));
+  std::string fields;  // each field followed by a 0 byte
+  const auto add = [&fields](const std::string& f) {
+    fields += f;
+    fields.push_back('\0');
+  };
+  add(csv_header_line(spec));
   for (const StudyRun& r : runs) {
-    h.add(r.key);
-    for (const std::string& s : r.sets) h.add(s);
+    add(r.key);
+    for (const std::string& s : r.sets) add(s);
     const auto it = base_hash.find(r.base);
-    h.add(it == base_hash.end() ? r.base.string() : it->second);
-    h.add(r.chain ? "chain" : "");
+    add(it == base_hash.end() ? r.base.string() : it->second);
+    add(r.chain ? "chain" : "");
   }
-  return h.hex();
+  return io::hash_hex(io::hash_text(fields));
 }
 
 void prepare_shard_dir(const fs::path& dir, const StudyShard& shard, const fs::path& study_file,

@@ -8,10 +8,10 @@
 //   {"study": FINGERPRINT, "study_file": the study file's absolute path,
 //    "shard": K, "shards": N, "runs_total": T,
 //    "header": runs.csv's header line, "runs": [[index, key], ...]}   (the shard's runs)
-// The fingerprint is a 64-bit FNV-1a hash (hex) of runs.csv's header and, per run in
-// order, its key, overrides and base file's text: the same study file and bases on
-// another machine (in another folder) give the same fingerprint; another grid, case or
-// base does not. Resume works per shard: DIR already holding the same study's shard K/N
+// The fingerprint is io::hash_text (the first 8 bytes of SHA-256, as 16 hex digits) of
+// runs.csv's header and, per run in order, its key, overrides and base file's text (each
+// field ended by a 0 byte): the same study file and bases on another machine (in another
+// folder) give the same fingerprint; another grid, case or base does not. Resume works per shard: DIR already holding the same study's shard K/N
 // skips its finished runs; DIR holding another study's shard, another slice, or a
 // whole study's runs.csv is refused.
 //

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/dds.hpp"
+#include "keystore_support.hpp"
 #include "run_test_support.hpp"
 #include "safety_support.hpp"
 
@@ -33,12 +34,6 @@ namespace {
 
 using std::chrono::milliseconds;
 const std::string kProbe = CEFC_IT_SECURITY_PROBE;
-
-void make_keystore(runtime::ProcessSupervisor& sup, const fs::path& ks, const fs::path& dir) {
-  const auto ex = run_to_end(sup, "keys", {kCefc, "keys", "all", ks.string(), "3"}, dir / "keys.log",
-                             milliseconds(30000));
-  ASSERT_TRUE(ex.ok()) << file_text(dir / "keys.log");
-}
 
 // The hostile probe's closing JSON line from its log.
 nlohmann::json probe_report(const fs::path& log) {
@@ -83,8 +78,7 @@ TEST(SecureRun, LockstepEqualsSimAndAHostileParticipantGetsNothingAndChangesNoth
   TempDir dir("secure_run");
   runtime::ProcessSupervisor sup;
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 4.0));
-  const fs::path ks = dir.path() / "keystore";
-  make_keystore(sup, ks, dir.path());
+  const fs::path ks = make_keystore(sup, dir.path());
   run_sim_reference(sup, dir.path(), sc);
 
   const RunResult r = run_beside_probe(sup, dir.path(), sc, 99, {"--secure", ks.string()}, false);
@@ -154,11 +148,7 @@ TEST(SecureRun, TemporaryKeystoreRunsAndIsRemoved) {
 std::pair<int, std::string> probe_endpoint(runtime::ProcessSupervisor& sup, const fs::path& dir,
                                            const fs::path& ks, const std::string& name, const std::string& kind,
                                            const std::string& topic, const std::string& partition) {
-  const fs::path xml = dir / (name + ".xml");
-  const auto cfg = run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", "90", "--participants", "4",
-                                              "--keystore", ks.string(), "--enclave", name, "--output", xml.string()},
-                              dir / "config.log", milliseconds(10000));
-  EXPECT_TRUE(cfg.ok()) << file_text(dir / "config.log");
+  const fs::path xml = enclave_config(sup, dir, ks, name, 90, 4);
   const fs::path log = dir / ("probe_" + name + "_" + kind + "_" + topic + ".log");
   const auto ex = run_to_end(sup, "probe", {kProbe, "endpoint", "--domain", "90", "--config", xml.string(),
                                             "--kind", kind, "--topic", topic, "--partition", partition},
@@ -169,8 +159,7 @@ std::pair<int, std::string> probe_endpoint(runtime::ProcessSupervisor& sup, cons
 TEST(AccessControl, RobotThreesIdentityIsRefusedInRobotOnesPartition) {
   TempDir dir("access");
   runtime::ProcessSupervisor sup;
-  const fs::path ks = dir.path() / "keystore";
-  make_keystore(sup, ks, dir.path());
+  const fs::path ks = make_keystore(sup, dir.path());
   struct Case {
     std::string kind, topic, partition;
     bool allowed;
@@ -205,8 +194,7 @@ TEST(AccessControl, RobotThreesIdentityIsRefusedInRobotOnesPartition) {
 TEST(AccessControl, ExpiredPermissionsAreRefusedAndTheReissueIsAccepted) {
   TempDir dir("expiry");
   runtime::ProcessSupervisor sup;
-  const fs::path ks = dir.path() / "keystore";
-  make_keystore(sup, ks, dir.path());
+  const fs::path ks = make_keystore(sup, dir.path());
   auto keys = [&](const std::vector<std::string>& args) {
     std::vector<std::string> argv{kCefc, "keys"};
     argv.insert(argv.end(), args.begin(), args.end());
@@ -245,19 +233,12 @@ TEST(AccessControl, RobotThreesIdentityClaimingRobotOneInItsOwnPartitionHasNoEff
   TempDir dir("claim");
   runtime::ProcessSupervisor sup;
   const int domain = 101;
-  const fs::path ks = dir.path() / "keystore";
-  make_keystore(sup, ks, dir.path());
+  const fs::path ks = make_keystore(sup, dir.path());
   const fs::path sc = write_file(dir.path() / "chain.yaml", near_chain_yaml(3, 200.0));  // ~10 s: outlasts the hostile
   const fs::path out = dir.path() / "run";
   run_sim_reference(sup, dir.path(), sc);
   // The hostile's config: robot 3's enclave, valid (it may write states in robot/3).
-  const fs::path xml = dir.path() / "robot_3.xml";
-  ASSERT_TRUE(run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", std::to_string(domain), "--participants",
-                                         "8", "--keystore", ks.string(), "--enclave", "robot_3", "--output",
-                                         xml.string()},
-                         dir.path() / "config.log", milliseconds(10000))
-                  .ok())
-      << file_text(dir.path() / "config.log");
+  const fs::path xml = enclave_config(sup, dir.path(), ks, "robot_3", domain);
   const size_t run = start_run(sup, dir.path(), sc, out, domain, "lockstep", {"--secure", ks.string()});
   wait_rows(out / "robot_2.csv", 300);
   const fs::path hlog = dir.path() / "hostile.log";

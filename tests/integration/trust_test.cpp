@@ -34,6 +34,7 @@
 #include "io/method_hash.hpp"
 #include "io/scenario_io.hpp"
 #include "io/trajectory_csv.hpp"
+#include "keystore_support.hpp"
 #include "run_test_support.hpp"
 #include "safety_support.hpp"
 
@@ -54,18 +55,6 @@ std::int64_t plant_event(const nlohmann::json& plant, const char* kind) {
   return plant["safety"]["events"].value(kind, std::int64_t{-1});
 }
 
-// The enclave's Cyclone config for `domain` (cefc-dds-config --keystore).
-fs::path enclave_config(runtime::ProcessSupervisor& sup, const fs::path& dir, const fs::path& ks,
-                        const std::string& enclave, int domain) {
-  const fs::path xml = dir / (enclave + ".xml");
-  const auto ex = run_to_end(sup, "config", {CEFC_IT_DDS_CONFIG, "--domain", std::to_string(domain), "--participants",
-                                             "8", "--keystore", ks.string(), "--enclave", enclave, "--output",
-                                             xml.string()},
-                             dir / "config.log", milliseconds(10000));
-  if (!ex.ok()) throw std::runtime_error("cefc-dds-config: " + file_text(dir / "config.log"));
-  return xml;
-}
-
 // VmRSS of `pid` [MB] (0 when it cannot be read: the process is gone).
 double rss_mb(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
@@ -73,14 +62,6 @@ double rss_mb(pid_t pid) {
     if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
   }
   return 0.0;
-}
-
-// A keystore of 3 robots in DIR/keystore.
-fs::path make_keystore(runtime::ProcessSupervisor& sup, const fs::path& dir) {
-  const fs::path ks = dir / "keystore";
-  const auto ex = run_to_end(sup, "keys", {kCefc, "keys", "all", ks.string(), "3"}, dir / "keys.log", milliseconds(30000));
-  if (!ex.ok()) throw std::runtime_error("cefc keys: " + file_text(dir / "keys.log"));
-  return ks;
 }
 
 // 1. Secure realtime run of 3 robots; robot 3's valid identity publishes, in its own
