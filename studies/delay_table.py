@@ -10,7 +10,12 @@ studies/delay.yaml:
 2. meet_delay against the meet law without a network (the change of formation time);
 3. every run beyond the closed-loop tests' geometry and profile (the paper's spacing and
    profile) at 20 ms and 50 ms +- 10 ms: converged, formation times, the ratio to the
-   baseline, and the best ratio any law can reach (T_free / baseline, core/bounds.hpp).
+   baseline, and the best ratio any law can reach (T_free / baseline, core/bounds.hpp);
+4. per law, over those runs: how many are at most half the baseline's time, how many
+   cannot be by any law (T_free above half the baseline's time), how many of those the
+   bound leaves room in (T_free <= 0.47 of the baseline's) are, and law / T_free.
+Also for studies/delay_gain.yaml and studies/delay_random.yaml (no reference axis: its
+geometry cases carry their own profile).
 """
 import csv
 import sys
@@ -23,7 +28,7 @@ def load(path):
     runs = {}
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
-            key = (r["chain"], r["geometry"], r["reference"], r["netem.delay"])
+            key = (r["chain"], r["geometry"], r.get("reference", ""), r["netem.delay"])
             runs.setdefault(key, {})[r["law"]] = r
     return runs
 
@@ -36,8 +41,8 @@ def conv(r):
     return r["converged"] == "1"
 
 
-def ratio(runs_at):
-    md, b = runs_at.get("meet_delay"), runs_at.get("baseline")
+def ratio(runs_at, law="meet_delay"):
+    md, b = runs_at.get(law), runs_at.get("baseline")
     if md is None or b is None or ft(md) is None or ft(b) is None or not conv(md):
         return None
     return ft(md) / ft(b)
@@ -81,7 +86,7 @@ def beyond(runs):
     print("|---|---|---|---|---|---|---|---|---|---|")
     within = total = 0
     for (chain, g, ref, net), laws in sorted(runs.items()):
-        if net not in ("delay 20ms 10ms", "delay 50ms 10ms") or (g == "paper" and ref == "paper"):
+        if not beyond_tests((chain, g, ref, net)):
             continue
         md, b = laws.get("meet_delay"), laws.get("baseline")
         if md is None or b is None:
@@ -95,6 +100,31 @@ def beyond(runs):
     print(f"\nmeet_delay at most half the baseline's formation time: {within} of {total} runs")
 
 
+def beyond_tests(key):
+    chain, g, ref, net = key
+    return net in ("delay 20ms 10ms", "delay 50ms 10ms") and not (g == "paper" and ref == "paper")
+
+
+def bound_room(runs, room=0.47):
+    print("| law | runs | converged | at most half the baseline | impossible for any law (T_free > half) | "
+          f"room (T_free <= {room} baseline): at most half | law / T_free |")
+    print("|---|---|---|---|---|---|---|")
+    laws = sorted({law for at in runs.values() for law in at} - {"baseline"})
+    for law in laws:
+        rows = [(at[law], at["baseline"], ratio(at, law)) for key, at in sorted(runs.items())
+                if beyond_tests(key) and law in at and "baseline" in at and ft(at["baseline"])]
+        if not rows:
+            continue
+        free = [float(r["bound_chain_free_s"]) / ft(b) for r, b, _ in rows]
+        half = sum(1 for _, _, q in rows if q is not None and q <= 0.5)
+        roomy = [q for (_, _, q), f in zip(rows, free) if f <= room]
+        to_free = [ft(r) / float(r["bound_chain_free_s"]) for r, _, _ in rows if ft(r) and conv(r)]
+        span = "%.2f-%.2f" % (min(to_free), max(to_free)) if to_free else "-"
+        print(f"| {law} | {len(rows)} | {sum(1 for r, _, _ in rows if conv(r))} | {half} | "
+              f"{sum(1 for f in free if f > 0.5)} | {sum(1 for q in roomy if q is not None and q <= 0.5)} of "
+              f"{len(roomy)} | {span} |")
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: delay_table.py runs.csv")
@@ -104,6 +134,8 @@ def main():
     nominal(runs)
     print()
     beyond(runs)
+    print()
+    bound_room(runs)
 
 
 if __name__ == "__main__":

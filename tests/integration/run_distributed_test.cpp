@@ -263,12 +263,13 @@ std::string near_chain_with(int n, double duration_s, const std::string& law) {
 // the sample's stamp, so the leader settles on the reference. Measured: formed at 5.40 s
 // (sim 5.29 s), median |e_1| over the last 2 s 0.31 mm; the meet law on the same run
 // 0.052 m (its leader lags v d ((n - 1)/2 + 1) with d the 20 ms plus the agents' own age).
-TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
-  TempDir dir("realtime_meet_delay");
+// The same with k = 2 (docs/stability.md, "The gain").
+void expect_meet_delay_converges_in_realtime(double k) {
+  TempDir dir("realtime_meet_delay_k" + std::to_string(static_cast<int>(k)));
   const int n = 10, domain = 58;
+  const std::string law = "law: {name: meet_delay, k: " + std::to_string(k) + "}\n";
   const fs::path sc = write_file(dir.path() / "chain.yaml",
-                                 near_chain_with(n, 25.0, "law: {name: meet_delay, k: 1.0}\n"
-                                                          "network: {default: \"delay 20ms\"}"));
+                                 near_chain_with(n, 25.0, law + "network: {default: \"delay 20ms\"}"));
   const fs::path out = dir.path() / "run";
   runtime::ProcessSupervisor sup;
   const auto ex = run_to_end(sup, "run", run_args(sc, out, domain, "realtime"), dir.path() / "run.log",
@@ -276,6 +277,7 @@ TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
   ASSERT_TRUE(ex.ok()) << ex.describe() << "\n" << file_text(dir.path() / "run.log");
   const auto s = read_json(out / "summary.json");
   EXPECT_EQ(s["scenario"]["law"]["name"], "meet_delay") << s["scenario"].dump();
+  EXPECT_EQ(s["scenario"]["law"]["k"], k) << s["scenario"].dump();
   EXPECT_TRUE(s["converged"].get<bool>()) << s.dump(1);
   ASSERT_TRUE(s["formation_time_s"].is_number());
   EXPECT_LT(s["formation_time_s"].get<double>(), 15.0);
@@ -288,11 +290,20 @@ TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
   ASSERT_GT(e1.size(), 20u);
   std::nth_element(e1.begin(), e1.begin() + static_cast<std::ptrdiff_t>(e1.size() / 2), e1.end());
   const double median = e1[e1.size() / 2];
-  std::printf("realtime meet_delay n = 10, 20 ms: formation %.2f s, median |e_1| last 2 s %.5f m\n",
+  std::printf("realtime meet_delay k = %g, n = 10, 20 ms: formation %.2f s, median |e_1| last 2 s %.5f m\n", k,
               s["formation_time_s"].get<double>(), median);
   EXPECT_LT(median, 0.01);  // the meet law: 0.052 m
   expect_run_children_gone(out);
   expect_all_gone(sup);
+}
+
+TEST(RunRealtime, MeetDelayLawConvergesOnTenRobotsOverA20msSampleNetwork) {
+  expect_meet_delay_converges_in_realtime(1.0);
+}
+
+// Serial with the one above (RUN_SERIAL): domain 58 is free again.
+TEST(RunRealtime, MeetDelayLawWithGainTwoConvergesOnTenRobotsOverA20msSampleNetwork) {
+  expect_meet_delay_converges_in_realtime(2.0);
 }
 
 TEST(RunRealtime, MeetLawRelaysReachTheNeighboursAndTheChainConverges) {

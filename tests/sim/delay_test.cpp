@@ -9,12 +9,20 @@
 //     boundary at 200 ms lies between n = 19 and 20 (studies/delay_model.py); n = 12
 //     converges, n = 30 does not, and the scheduled law converges at n = 30;
 //   - the meet law's own failure the law removes (n = 50, 20 ms: the leader runs away).
-// The other geometries and the second reference profile are in studies/delay.yaml.
+//   - the gain: on one geometry and profile beyond these, k = 2 forms at half the
+//     baseline's time where the default k = 1 does not;
+//   - a random chain whose chain-free bound is above half the baseline's time: no law
+//     can form in half of it, and meet_delay forms near the bound.
+// The other geometries and the second reference profile are in studies/delay.yaml
+// (k = 2: studies/delay_gain.yaml).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
+#include "core/bounds.hpp"
 #include "core/presets.hpp"
 #include "sim/netem_network.hpp"
 #include "sim/simulator.hpp"
@@ -61,6 +69,64 @@ TEST(MeetDelayClosedLoop, WithoutANetworkWithinFivePercentOfTheMeetLaw) {
     ASSERT_TRUE(meet.metrics.converged) << "n = " << n;
     EXPECT_NEAR(*md.metrics.formation_time_s, *meet.metrics.formation_time_s, 0.05 * *meet.metrics.formation_time_s)
         << "n = " << n;
+  }
+}
+
+// The gain (docs/stability.md, "The gain"): a geometry and profile beyond the tests above
+// (studies/delay.yaml "right", "zigzag": 1 m links at -90 deg, robot 1 at (0, -3),
+// robots 4 m below one another; (0.2, -0.2), (-0.1, 0.25) from 30 s, (0.25, 0.1) from
+// 70 s), n = 20, 50 +- 10 ms. The chain-free bound leaves room (T_free 0.45 of the
+// baseline's time); the default k = 1 misses half the baseline (measured 32.59 s against
+// 63.72 s: 0.511), k = 2 makes it (30.65 s: 0.481), the leader converging in both.
+TEST(MeetDelayClosedLoop, GainTwoFormsAtHalfTheBaselineWhereGainOneDoesNot) {
+  const auto right_zigzag = [](core::LawKind kind, double k) {
+    core::Scenario s = chain(20, kind, "delay 50ms 10ms");
+    core::generate_chain(s, 20, core::Pose2{0.0, -3.0, 0.0}, core::Vec2(0.0, -4.0), core::Link{1.0, -M_PI / 2});
+    s.reference = {{30.0, core::Vec2(0.2, -0.2)},
+                   {70.0, core::Vec2(-0.1, 0.25)},
+                   {std::numeric_limits<double>::infinity(), core::Vec2(0.25, 0.1)}};
+    s.law.k = k;
+    return s;
+  };
+  const RunResult base = run(right_zigzag(core::LawKind::kBaseline, 1.0));
+  ASSERT_TRUE(base.metrics.converged);
+  const double b = *base.metrics.formation_time_s;
+  EXPECT_LT(core::formation_bounds(right_zigzag(core::LawKind::kBaseline, 1.0)).chain_free_s, 0.47 * b);
+  const RunResult k1 = run(right_zigzag(core::LawKind::kMeetDelay, 1.0));
+  const RunResult k2 = run(right_zigzag(core::LawKind::kMeetDelay, 2.0));
+  for (const RunResult* r : {&k1, &k2}) {
+    ASSERT_TRUE(r->metrics.converged);
+    EXPECT_LT(r->metrics.final_error[1], 1e-6);  // the leader too
+  }
+  EXPECT_GT(*k1.metrics.formation_time_s, 0.5 * b);
+  EXPECT_LE(*k2.metrics.formation_time_s, 0.5 * b);
+}
+
+// Where the bound forbids it (docs/stability.md, "Random geometries"): chain r05 of
+// studies/delay_random.yaml (1.01 m links at -0.4181 rad, robot 1 at (-6.88, -9.28),
+// steps (3.45, 1.62), its own reference profile), n = 20, 50 +- 10 ms. The chain-free
+// bound is 0.63 of the baseline's formation time, so no law can form in half of it;
+// meet_delay converges within 1.1 T_free (measured: T_free 24.01 s, baseline 38.18 s,
+// k = 1 28.05 s, k = 2 26.14 s).
+TEST(MeetDelayClosedLoop, WhereTheBoundForbidsHalfTheBaselineTheLawFormsNearTheBound) {
+  const auto r05 = [](core::LawKind kind, double k) {
+    core::Scenario s = chain(20, kind, "delay 50ms 10ms");
+    core::generate_chain(s, 20, core::Pose2{-6.88, -9.28, 0.0}, core::Vec2(3.45, 1.62), core::Link{1.01, -0.4181});
+    s.reference = {{36.2, core::Vec2(0.141, -0.156)},
+                   {73.3, core::Vec2(0.102, -0.138)},
+                   {std::numeric_limits<double>::infinity(), core::Vec2(-0.234, 0.084)}};
+    s.law.k = k;
+    return s;
+  };
+  const RunResult base = run(r05(core::LawKind::kBaseline, 1.0));
+  ASSERT_TRUE(base.metrics.converged);
+  const double free = core::formation_bounds(r05(core::LawKind::kBaseline, 1.0)).chain_free_s;
+  EXPECT_GT(free, 0.5 * *base.metrics.formation_time_s);  // no law: half is below the bound
+  for (const double k : {1.0, 2.0}) {
+    const RunResult md = run(r05(core::LawKind::kMeetDelay, k));
+    ASSERT_TRUE(md.metrics.converged) << "k = " << k;
+    EXPECT_GE(*md.metrics.formation_time_s, free) << "k = " << k;  // the bound holds
+    EXPECT_LE(*md.metrics.formation_time_s, (k == 1.0 ? 1.2 : 1.1) * free) << "k = " << k;
   }
 }
 

@@ -23,6 +23,16 @@ struct ManualClock final : Clock {
   }
 };
 
+// Period p of the plant: robot 0's state and robot 1's pose, stamped now.
+void publish_plant_period(InMemoryBus& bus, const ManualClock& clock, const core::Scenario& sc, std::int64_t p) {
+  StateSample s0;
+  s0.robot_id = 0;
+  s0.tick = p;
+  s0.stamp_ns = clock.t;
+  bus.publish_state(s0);
+  bus.publish_pose({1, p, clock.t, sc.robots[1]});
+}
+
 TEST(RealtimeLoop, LostFollowerMakesTheTailAndItsRestartIsAcceptedAtOnce) {
   const core::Scenario sc;  // 2 robots
   InMemoryBus bus(2);
@@ -37,12 +47,7 @@ TEST(RealtimeLoop, LostFollowerMakesTheTailAndItsRestartIsAcceptedAtOnce) {
   r2->start();
   std::int64_t p2 = 0;
   const auto period = [&](std::int64_t p, bool robot2) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = p;
-    s0.stamp_ns = clock.t;
-    bus.publish_state(s0);
-    bus.publish_pose({1, p, clock.t, sc.robots[1]});
+    publish_plant_period(bus, clock, sc, p);
     bus.publish_pose({2, p, clock.t, sc.robots[2]});
     EXPECT_TRUE(r1.update(p));
     if (robot2) {
@@ -93,20 +98,12 @@ TEST(RealtimeLoop, AStateTakenBeforeTheStartDoesNotStallTheLinkIntoThisRobot) {
   MemorySink sink;
   auto end = bus.connect(1);
   RealtimeLoop loop(sc, 1, *end, clock, sink, RealtimeOptions{});
-  const auto publish = [&](std::int64_t p) {
-    StateSample s0;
-    s0.robot_id = 0;
-    s0.tick = p;
-    s0.stamp_ns = clock.t;
-    bus.publish_state(s0);
-    bus.publish_pose({1, p, clock.t, sc.robots[1]});
-  };
-  publish(0);
+  publish_plant_period(bus, clock, sc, 0);
   EXPECT_TRUE(loop.update(0));  // robot 0's state taken before the start
   loop.start();
   for (std::int64_t p = 1; p <= 50; ++p) {
     clock.t += loop.period_ns();
-    publish(p);
+    publish_plant_period(bus, clock, sc, p);
     EXPECT_TRUE(loop.update(p));
   }
   EXPECT_EQ(loop.follower().last().mode, core::ViewMode::kTail);  // robot 0 heard (no robot 2)
