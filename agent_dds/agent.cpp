@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -51,8 +52,8 @@ enum class Readiness : std::uint8_t { kReady, kStopped, kRefused };
 
 // Why the plant(s) that announced this robot must not be followed ("": they may): two
 // plants for one robot, or a plant that parsed another scenario. Counted in `s`.
-std::string plant_refusal(DdsTransport& t, int robot, std::uint64_t method_hash, Summary& s) {
-  const auto plants = t.plant_announcers();
+std::string plant_refusal(const std::vector<idl::ReadyAnnouncer>& plants, int robot, std::uint64_t method_hash,
+                          Summary& s) {
   if (plants.size() > 1) {
     s.foreign_plant_announcements = static_cast<std::int64_t>(plants.size()) - 1;
     std::string who;
@@ -70,12 +71,10 @@ std::string plant_refusal(DdsTransport& t, int robot, std::uint64_t method_hash,
   return {};
 }
 
-// Whether the pinned plant announced this robot (every cefc-plant does at once).
-bool plant_announced(DdsTransport& t) {
-  for (const auto& p : t.plant_announcers()) {
-    if (p.participant == t.plant_participant()) return true;
-  }
-  return false;
+// Whether the pinned plant is among the plants that announced this robot (every
+// cefc-plant does at once).
+bool plant_announced(const std::vector<idl::ReadyAnnouncer>& plants, const dds::Guid& pinned) {
+  return std::any_of(plants.begin(), plants.end(), [&](const idl::ReadyAnnouncer& p) { return p.participant == pinned; });
 }
 
 // A refusing agent announces itself (not started) with its method hash and stays until
@@ -105,7 +104,8 @@ Readiness wait_ready(DdsTransport& t, const AgentOptions& opt, std::uint64_t met
   const int ew = t.expected_state_writers();
   const int er = t.expected_state_readers();
   while (!runtime::stop_requested()) {
-    if (const std::string why = plant_refusal(t, opt.id, method_hash, s); !why.empty()) {
+    const auto plants = t.plant_announcers();  // polls the readiness watch once per round
+    if (const std::string why = plant_refusal(plants, opt.id, method_hash, s); !why.empty()) {
       log.error("{}: refusing to start (no robot has moved)", why);
       linger_refused(t, opt.id, method_hash, announcement);
       return Readiness::kRefused;
@@ -119,7 +119,8 @@ Readiness wait_ready(DdsTransport& t, const AgentOptions& opt, std::uint64_t met
     // The plant's tick and pose writers and the neighbours' state writers are pinned
     // here (the only stop tick obeyed, the only poses and states used).
     if (m.state_writers == ew && m.state_readers >= er && m.pose_writers >= 1 &&
-        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_peers() && plant_announced(t)) {
+        m.cmd_readers >= 1 && m.tick_writers >= 1 && t.pin_peers() &&
+        plant_announced(plants, t.plant_participant())) {
       ready_ids = t.matched_neighbour_ids();
       match_ms = std::chrono::duration<double, std::milli>(Steady::now() - start).count();
       if (!opt.ready_dir.empty()) {

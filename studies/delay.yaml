@@ -1,5 +1,5 @@
 # Long chains under delay (issue 20, docs/stability.md "Long chains under delay"): the
-# baseline, the meet law and the delay-compensated meet_delay law at n = 20 and 50 on
+# baseline, the meet law and the delay-compensated meet_delay law (k = 1 and 2) at n = 20 and 50 on
 # seven geometries (link spacing and angle, the leader's offset and the chain's start)
 # and two reference profiles, without a network and with every directed link impaired
 # alike: 20 ms, 20 +- 10 ms, 50 +- 10 ms one-way delay, and 30 % random loss on top of
@@ -42,5 +42,7 @@ cases:
     - {name: baseline, set: {law.name: baseline}}
     - {name: meet, set: {law.name: meet}}
     - {name: meet_delay, set: {law.name: meet_delay}}
+    # the same at k = 2 (docs/stability.md, "The gain"; the default is k = 1)
+    - {name: meet_delay_k2, set: {law.name: meet_delay, law.k: 2}}
 grid:
   netem.delay: ["", "delay 20ms", "delay 20ms 10ms", "delay 50ms 10ms", "delay 20ms loss 30%"]

@@ -14,8 +14,8 @@ studies/delay.yaml:
 4. per law, over those runs: how many are at most half the baseline's time, how many
    cannot be by any law (T_free above half the baseline's time), how many of those the
    bound leaves room in (T_free <= 0.47 of the baseline's) are, and law / T_free.
-Also for studies/delay_gain.yaml and studies/delay_random.yaml (no reference axis: its
-geometry cases carry their own profile).
+Also for studies/delay_random.yaml (no reference axis: its geometry cases carry their own
+profile).
 """
 import csv
 import sys

@@ -14,13 +14,14 @@
 //   - a random chain whose chain-free bound is above half the baseline's time: no law
 //     can form in half of it, and meet_delay forms near the bound.
 // The other geometries and the second reference profile are in studies/delay.yaml
-// (k = 2: studies/delay_gain.yaml).
+// (k = 2: its meet_delay_k2 case).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/bounds.hpp"
 #include "core/presets.hpp"
@@ -35,6 +36,18 @@ core::Scenario chain(int n, core::LawKind kind, const std::string& net = "") {
 }
 
 RunResult run(const core::Scenario& s) { return simulate_over_network(s); }
+
+// chain() with generate_chain's geometry, its own reference profile (the last segment
+// open-ended: `until` ignored) and gain k.
+core::Scenario chain_with(int n, core::LawKind kind, const std::string& net, double k, core::Pose2 leader,
+                          core::Vec2 step, core::Link link, std::vector<core::ReferenceSegment> reference) {
+  core::Scenario s = chain(n, kind, net);
+  core::generate_chain(s, n, leader, step, link);
+  reference.back().until = std::numeric_limits<double>::infinity();
+  s.reference = std::move(reference);
+  s.law.k = k;
+  return s;
+}
 
 // Measured (cefc sim, the same conditions): meet_delay / baseline formation times [s]
 //   n = 20: 20 ms 41.67 / 107.33, 50 +- 10 ms 42.11 / 107.34, 20 ms + 30 % 41.72 / 107.33;
@@ -80,13 +93,8 @@ TEST(MeetDelayClosedLoop, WithoutANetworkWithinFivePercentOfTheMeetLaw) {
 // 63.72 s: 0.511), k = 2 makes it (30.65 s: 0.481), the leader converging in both.
 TEST(MeetDelayClosedLoop, GainTwoFormsAtHalfTheBaselineWhereGainOneDoesNot) {
   const auto right_zigzag = [](core::LawKind kind, double k) {
-    core::Scenario s = chain(20, kind, "delay 50ms 10ms");
-    core::generate_chain(s, 20, core::Pose2{0.0, -3.0, 0.0}, core::Vec2(0.0, -4.0), core::Link{1.0, -M_PI / 2});
-    s.reference = {{30.0, core::Vec2(0.2, -0.2)},
-                   {70.0, core::Vec2(-0.1, 0.25)},
-                   {std::numeric_limits<double>::infinity(), core::Vec2(0.25, 0.1)}};
-    s.law.k = k;
-    return s;
+    return chain_with(20, kind, "delay 50ms 10ms", k, {0.0, -3.0, 0.0}, {0.0, -4.0}, {1.0, -M_PI / 2},
+                      {{30.0, {0.2, -0.2}}, {70.0, {-0.1, 0.25}}, {0.0, {0.25, 0.1}}});
   };
   const RunResult base = run(right_zigzag(core::LawKind::kBaseline, 1.0));
   ASSERT_TRUE(base.metrics.converged);
@@ -110,13 +118,8 @@ TEST(MeetDelayClosedLoop, GainTwoFormsAtHalfTheBaselineWhereGainOneDoesNot) {
 // k = 1 28.05 s, k = 2 26.14 s).
 TEST(MeetDelayClosedLoop, WhereTheBoundForbidsHalfTheBaselineTheLawFormsNearTheBound) {
   const auto r05 = [](core::LawKind kind, double k) {
-    core::Scenario s = chain(20, kind, "delay 50ms 10ms");
-    core::generate_chain(s, 20, core::Pose2{-6.88, -9.28, 0.0}, core::Vec2(3.45, 1.62), core::Link{1.01, -0.4181});
-    s.reference = {{36.2, core::Vec2(0.141, -0.156)},
-                   {73.3, core::Vec2(0.102, -0.138)},
-                   {std::numeric_limits<double>::infinity(), core::Vec2(-0.234, 0.084)}};
-    s.law.k = k;
-    return s;
+    return chain_with(20, kind, "delay 50ms 10ms", k, {-6.88, -9.28, 0.0}, {3.45, 1.62}, {1.01, -0.4181},
+                      {{36.2, {0.141, -0.156}}, {73.3, {0.102, -0.138}}, {0.0, {-0.234, 0.084}}});
   };
   const RunResult base = run(r05(core::LawKind::kBaseline, 1.0));
   ASSERT_TRUE(base.metrics.converged);
